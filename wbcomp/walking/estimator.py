@@ -96,6 +96,8 @@ class StateEstimate:
         tilt_rate: Torso [roll rate, pitch rate] in the heading frame (2,) [rad/s].
         R_world_base: Estimated base orientation (3, 3).
         base_position: Estimated base position (3,) [m].
+        sole_position: Sole centres in the world by kinematics from the estimated base
+            pose (2, 3) [m] (leg odometry of a swinging foot).
     """
 
     com: np.ndarray
@@ -114,6 +116,7 @@ class StateEstimate:
     tilt_rate: np.ndarray
     R_world_base: np.ndarray
     base_position: np.ndarray
+    sole_position: np.ndarray
 
 
 class StateEstimator:
@@ -217,6 +220,7 @@ class StateEstimator:
             tilt_rate=np.zeros(2),
             R_world_base=np.eye(3),
             base_position=z3.copy(),
+            sole_position=np.zeros((2, 3)),
         )
         self.estimate.fz = self.estimate.wrench[:, 0]
         self._force = np.zeros((2, 3))
@@ -324,6 +328,10 @@ class StateEstimator:
         plan = w0 * fp[0] + w1 * fp[1]
         base = plan - R @ pbar
         est.base_position[:] = base
+        sp = est.sole_position
+        np.matmul(R, sole_l.translation, out=sp[0])
+        np.matmul(R, sole_r.translation, out=sp[1])
+        sp += base
         rel = R @ (c_b - pbar)  # CoM relative to the weighted sole, world
         est.com[:] = plan + rel
 
