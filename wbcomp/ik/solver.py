@@ -218,6 +218,41 @@ class WholeBodyIK:
         return q_full
 
     @property
+    def nq(self) -> int:
+        """Size of the IK's configuration in PlaCo's layout (:meth:`copy_configuration`)."""
+        return self._nq
+
+    def copy_configuration(self, out: np.ndarray) -> None:
+        """Copy the IK's configuration, in PlaCo's joint order, into ``out`` (:attr:`nq`,).
+
+        A cheap per-tick record of the rollout (no allocation); :meth:`to_pinocchio` maps
+        such records to Pinocchio's layout (what :attr:`q` returns), all rows at once.
+        """
+        out[...] = self._wrapper.state.q
+
+    def to_pinocchio(self, q_placo: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Configurations recorded by :meth:`copy_configuration`, in Pinocchio's layout.
+
+        Args:
+            q_placo: (..., :attr:`nq`) configurations in PlaCo's joint order.
+            out: Optional (..., robot nq) array receiving the result.
+
+        Returns:
+            (..., robot nq) configurations ``[xyz, quat xyzw, joints]``, as :attr:`q`.
+        """
+        q_placo = np.asarray(q_placo, dtype=float)
+        if q_placo.shape[-1] != self._nq:
+            raise ParameterError("q_placo", q_placo.shape, f"last axis must be {self._nq}")
+        shape = (*q_placo.shape[:-1], self.robot.model.nq)
+        if out is None:
+            out = np.empty(shape)
+        elif out.shape != shape:
+            raise ParameterError("out", out.shape, f"must have shape {shape}")
+        out[..., :7] = q_placo[..., :7]
+        out[..., self._robot_q_index] = q_placo[..., self._q_index]
+        return out
+
+    @property
     def q_cmd(self) -> np.ndarray:
         """Current joint command (n_joints,) [rad], ``robot.joint_names`` order."""
         return self._wrapper.state.q[self._q_index]

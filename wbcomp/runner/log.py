@@ -49,6 +49,8 @@ class RunLog:
         self.meta = {k: np.asarray(v) for k, v in (meta or {}).items()}
         self._k = 0
         self._slots: list[np.ndarray] | None = None
+        # Command.info key -> its ``ctrl/<key>`` array (saves a format and a lookup per key).
+        self._ctrl: dict[str, np.ndarray] = {}
 
     def _slot(self, key: str, value: Any) -> np.ndarray:
         arr = np.asarray(value, dtype=float)
@@ -82,13 +84,20 @@ class RunLog:
             ]
         for arr, value in zip(slots, values, strict=True):
             arr[k] = value
-        put = self.put
         if points is not None:
-            put(k, "gt/points/position", points[0])
-            put(k, "gt/points/force", points[1])
+            self.put(k, "gt/points/position", points[0])
+            self.put(k, "gt/points/force", points[1])
+        ctrl = self._ctrl
         for key, value in info.items():
             try:
-                put(k, f"ctrl/{key}", value)
+                slot = ctrl.get(key)
+                if slot is None:
+                    name = f"ctrl/{key}"
+                    slot = self.arrays.get(name)
+                    if slot is None:
+                        slot = self._slot(name, value)
+                    ctrl[key] = slot
+                slot[k] = value
             except (TypeError, ValueError) as exc:
                 raise ControlError(
                     f"Command.info[{key!r}] at t={obs.t:.4f} s cannot be logged "

@@ -217,6 +217,8 @@ class SafetyLayer:
             k: np.asarray(v, dtype=float) for k, v in cfg.offset_limits.items()
         }
         self._key_limit: dict[str, np.ndarray | None] = {}
+        # Command.info keys (in order) -> the (key, limit) pairs to check among them.
+        self._checked: dict[tuple[str, ...], list[tuple[str, np.ndarray]]] = {}
         self.counts = dict.fromkeys(FAULT_KINDS, 0)
         self.first_time: dict[str, float] = {}
         self.clamped_joints: dict[str, int] = {}
@@ -416,20 +418,28 @@ class SafetyLayer:
         return found
 
     def _check_offsets(self, controller: Controller, info: Mapping[str, Any], t: float) -> None:
-        tol = self.config.offset_tolerance
-        for key, value in info.items():
-            lim = self._limit_for(controller, key)
-            if lim is None:
-                continue
-            x = np.asarray(value, dtype=float)
+        keys = tuple(info)
+        checked = self._checked.get(keys)
+        if checked is None:
+            if len(self._checked) >= 64:  # info keys that keep changing: bound the cache
+                self._checked.clear()
+            checked = []
+            tol = self.config.offset_tolerance
+            for key in keys:
+                lim = self._limit_for(controller, key)
+                if lim is not None:
+                    checked.append((key, lim + tol))
+            self._checked[keys] = checked
+        for key, bound in checked:
+            x = np.asarray(info[key], dtype=float)
             try:
-                over = ~(np.abs(x) <= lim + tol)
+                inside = np.abs(x) <= bound  # False for NaN
             except ValueError:
                 raise ConfigError(
                     f"{self.path}.offset_limits",
-                    f"{lim.size} limit(s) do not fit Command.info[{key!r}] of shape {x.shape}",
+                    f"{bound.size} limit(s) do not fit Command.info[{key!r}] of shape {x.shape}",
                 ) from None
-            if over.any():
+            if not inside.all():
                 if self._events[_OFF] == 0.0:
                     self._event(_OFF, t)
                 self.offset_keys[key] = self.offset_keys.get(key, 0) + 1

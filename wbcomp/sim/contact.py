@@ -155,7 +155,8 @@ class ContactModel:
 
         Returns:
             ``(forces (3, n) [N], normal_force (n,) [N], gains (3, n) [N·s/m])`` where
-            ``gains`` is the diagonal ``(b, b, a)`` of the velocity gain in world axes.
+            ``gains`` is the diagonal ``(b, b, a)`` of the velocity gain in world axes (a
+            buffer of the model, overwritten by the next call).
         """
         if step != self._gain_step:
             self._set_gains(step)
@@ -183,7 +184,7 @@ class ContactModel:
             b = self.friction * fn / np.maximum(speed, self._v_eps)
             trial[:2] = -b * vt
             gains[0] = gains[1] = b
-        return trial, fn, gains.copy()
+        return trial, fn, gains
 
     def _set_gains(self, step: float) -> None:
         self._gain_step = step

@@ -335,6 +335,7 @@ class ContactSimulator(Backend):
         self._any_sat = False
         self._saturated: np.ndarray = np.zeros(self.nj, dtype=bool)
         self._reset_done = False
+        self._kinematics_done = False
         self.reset()
         self._reset_done = False
 
@@ -562,8 +563,11 @@ class ContactSimulator(Backend):
         dvj = vj - v[6:]
         agj_dvj = self._agj @ dvj
         # 2. Kinematics at q: contact points, their velocities with the new joint rates.
-        pin.computeJointJacobians(model, data, q)
-        self._refresh_bodies(self._active)
+        if self._kinematics_done:  # step() just computed them at this q
+            self._kinematics_done = False
+        else:
+            pin.computeJointJacobians(model, data, q)
+            self._refresh_bodies(self._active)
         points = self._stack @ self._pblk
         c = self._com
         rh = self._rh
@@ -697,6 +701,7 @@ class ContactSimulator(Backend):
         self._q, self._v = q, v
         self._k = 0
         self._reset_done = True
+        self._kinematics_done = False
         self._action_force: dict[str, np.ndarray] = {a.name: np.zeros(3) for a in self.actions}
         self._saturated = np.zeros(self.nj, dtype=bool)
         self._tau = np.zeros(self.nj)
@@ -761,7 +766,8 @@ class ContactSimulator(Backend):
         self.servo.begin_period(self._q[7:], prev, cmd, self.dt)
         if self._k % 2 == 0:  # bodies far from the ground cannot reach it in 2 periods
             pin.computeJointJacobians(self.model, self.data, self._q)
-            self._update_active()
+            self._update_active()  # refreshes every body: the first substep needs no more
+            self._kinematics_done = True
         ideal = self.servo.ideal
         for i in range(n):
             last = i == n - 1
@@ -913,11 +919,11 @@ class ContactSimulator(Backend):
             com_velocity=buf[o + 9 : o + 12],
             momentum=buf[o + 12 : o + 18],
             torso_orientation=buf[o + 27 + nj : o + 36 + nj].reshape(3, 3),
-            contact_forces={n: forces[b] for b, n in enumerate(names)},
-            contact_cops={n: cop[b] for b, n in enumerate(names)},
+            contact_forces=dict(zip(names, forces, strict=True)),
+            contact_cops=dict(zip(names, cop, strict=True)),
             penetration=max(depth_body),
             penetration_by_body=dict(zip(names, depth_body, strict=True)),
             joint_torques=buf[o + 18 : o + 18 + nj],
-            frames={role: positions[r] for r, role in enumerate(self._roles)},
+            frames=dict(zip(self._roles, positions, strict=True)),
             action_forces={k: frozen_array(f) for k, f in self._action_force.items()},
         )

@@ -117,6 +117,32 @@ def _zero_phase_lowpass(x: np.ndarray, tau: float, dt: float) -> np.ndarray:
     return np.ascontiguousarray(z[::-1])
 
 
+def _lipm_split(dgamma: np.ndarray, decay: float) -> tuple[np.ndarray, np.ndarray]:
+    """Δξ backward from Δξ(T) = 0 and Δx_c forward from Δx_c(0) = 0, Eqs. (23)-(24).
+
+    ``Δξ[k] = Δγ[k] + decay (Δξ[k+1] - Δγ[k])``, ``Δx_c[k+1] = Δξ[k] + decay (Δx_c[k] -
+    Δξ[k])`` for ``dgamma`` of shape (n, 2), on Python floats.
+
+    Returns:
+        ``(Δξ (n, 2), Δx_c (n, 2))``.
+    """
+    n = dgamma.shape[0]
+    gx, gy = np.ascontiguousarray(dgamma.T).tolist()
+    xi_x, xi_y = [0.0] * n, [0.0] * n
+    px = py = 0.0
+    for k in range(n - 2, -1, -1):
+        px = gx[k] + decay * (px - gx[k])
+        py = gy[k] + decay * (py - gy[k])
+        xi_x[k], xi_y[k] = px, py
+    c_x, c_y = [0.0] * n, [0.0] * n
+    px = py = 0.0
+    for k in range(n - 1):
+        px = xi_x[k] + decay * (px - xi_x[k])
+        py = xi_y[k] + decay * (py - xi_y[k])
+        c_x[k + 1], c_y[k + 1] = px, py
+    return np.array([xi_x, xi_y]).T, np.array([c_x, c_y]).T
+
+
 def multibody_correction(
     robot: Any,
     pattern: Any,
@@ -159,19 +185,25 @@ def multibody_correction(
     err = np.zeros((n, 2))
     qs = np.zeros((n, model.nq))
     com_target = np.zeros(3)
-    # validated once, then the per-sample targets are built in the checked form
+    # validated once, then the per-sample targets are built in the checked form, once for
+    # all passes (only the CoM target changes from one pass to the next)
     first = pattern.sole_transforms(0)
     arms = IKTargets(first[0], first[1], com_target, np.eye(3), q_arms).q_arms
-    cyl, syl = cy.tolist(), sy.tolist()
+    soles = [np.asarray(pattern.sole_transforms(k), dtype=float) for k in range(n)]
+    rotations = [
+        np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        for c, s in zip(cy.tolist(), sy.tolist(), strict=True)
+    ]
+    com_ref = pattern.com
+    qs_ik = np.zeros((n, ik.nq))  # the IK's configurations (PlaCo layout)
     for _ in range(cfg.iterations):
         ik.reset(q_init)
         for k in range(n):
-            T = np.asarray(pattern.sole_transforms(k), dtype=float)
-            c, s = cyl[k], syl[k]
-            R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-            np.add(pattern.com[k], dcom[k], out=com_target)
-            ik.solve(IKTargets.trusted(T[0], T[1], com_target, R, arms))
-            qs[k] = ik.q
+            T = soles[k]
+            np.add(com_ref[k], dcom[k], out=com_target)
+            ik.solve(IKTargets.trusted(T[0], T[1], com_target, rotations[k], arms))
+            ik.copy_configuration(qs_ik[k])
+        ik.to_pinocchio(qs_ik, out=qs)
         # centroidal momentum along the rollout
         com = np.zeros((n, 3))
         ang = np.zeros((n, 3))
@@ -191,13 +223,9 @@ def multibody_correction(
         p[:, 1] = com[:, 1] - height * acc[:, 1] / gz + ldot[:, 0] / (mass * gz)
         err = _zero_phase_lowpass(p - pattern.zmp[:, :2], cfg.smoothing, dt)
         dgamma -= cfg.gain * err
-        # DCM backward from Δξ(T) = 0, CoM forward from Δx_c(0) = 0 (Eqs. (23)-(24))
-        xi = np.zeros((n, 2))
-        for k in range(n - 2, -1, -1):
-            xi[k] = dgamma[k] + decay * (xi[k + 1] - dgamma[k])
-        c = np.zeros((n, 2))
-        for k in range(n - 1):
-            c[k + 1] = xi[k] + decay * (c[k] - xi[k])
+        # DCM backward from Δξ(T) = 0, CoM forward from Δx_c(0) = 0 (Eqs. (23)-(24)),
+        # the recursions on Python floats (the same IEEE operations as on the rows)
+        xi, c = _lipm_split(dgamma, decay)
         dcom[:, :2] = c
         dcom_vel[:, :2] = (xi - c) / b
         ddcm[:, :2] = xi
