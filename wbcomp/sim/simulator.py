@@ -224,6 +224,8 @@ class ContactSimulator(Backend):
         self._tau_watch = self.TORQUE_WATCH * self.servo.tau_max
         self._tau_limit_tol = self.servo.tau_max * (1.0 + 1e-9)
         self._base_dofs = np.arange(6)
+        self._upper = np.triu(np.ones((self.nv, self.nv), dtype=bool))
+        self._strict_lower = ~self._upper
 
         # Contact bodies, then the frames external actions hook onto.
         bodies = tuple(robot.contact_bodies)
@@ -469,9 +471,11 @@ class ContactSimulator(Backend):
         the uncorrected point forces ``f`` per loaded body.
         """
         data = self.data
-        pin.crba(self.model, data, self._q)
-        mass = np.triu(data.M)
-        mass = mass + np.triu(mass, 1).T
+        pin.crba(self.model, data, self._q)  # fills the upper triangle
+        # np.triu(M) + np.triu(M, 1).T (the same where()s, with masks made once)
+        m_full = data.M
+        mass = np.where(self._upper, m_full, 0.0)
+        mass += np.where(self._strict_lower, m_full.T, 0.0)
         g3 = self._g3
         n_pts = g3.shape[2]
         sel = self.contact.sum_by_body
@@ -481,7 +485,8 @@ class ContactSimulator(Backend):
         gn = g3[:, 2, :] if normal is None else np.add.reduce(g3 * normal[None], axis=1)
         kpts = np.einsum("rki,ski->rsi", g3 * gain_t, g3) + gn[:, None] * (gn * wn)[None]
         kbody = kpts.reshape(36, n_pts) @ sel
-        loaded = np.flatnonzero(np.count_nonzero(body_force, axis=0)).tolist()
+        kbody = np.ascontiguousarray(kbody.T).reshape(-1, 6, 6)  # (n_b, 6, 6), per body
+        loaded = np.flatnonzero(body_force.any(axis=0)).tolist()  # NaN counts as loaded
         wrenches = [np.concatenate((body_force[:, b], body_moment[:, b])) for b in loaded]
         return mass, wn, kbody, loaded, wrenches
 
@@ -518,24 +523,25 @@ class ContactSimulator(Backend):
         bias = pin.rnea(self.model, self.data, q, v, a0)
         g3 = self._g3
         jx = jc[:, x]
-        mask = self._mask
+        mask_x = self._mask[x]  # (x, n_frames)
         kx = np.zeros((x.size, x.size))
         rhs = -bias[x]
         rhs[6:] += self._tau_sign[idx_s] * self.servo.tau_max[idx_s]
         for b, wrench in zip(loaded, wrenches, strict=True):
-            jb = jx * mask[x, b]
-            kx += jb.T @ kbody[:, b].reshape(6, 6) @ jb
+            jb = jx * mask_x[:, b]
+            kx += jb.T @ kbody[b] @ jb
             rhs += jb.T @ wrench
         for a in range(len(self.actions)):
-            rhs += (jx * mask[x, self._n_b + a]).T @ self._action_wrench_com[:, a]
-        rhs += kx @ (v_star[x] - v[x])
+            rhs += (jx * mask_x[:, self._n_b + a]).T @ self._action_wrench_com[:, a]
+        v_x = v[x]
+        rhs += kx @ (v_star[x] - v_x)
         xdd = _solve(mass.take(x, 0).take(x, 1) + h * kx, rhs)
         v_new = v_star.copy()
-        v_new[x] = v[x] + h * xdd
+        v_new[x] = v_x + h * xdd
         if self.servo.limit_velocity:
             vmax = self.servo.v_max[idx_s]
             v_new[6 + idx_s] = np.minimum(np.maximum(v_new[6 + idx_s], -vmax), vmax)
-        dtw = (jx * (v_new[x] - v_star[x])) @ mask[x]  # twist change of every frame at the CoM
+        dtw = (jx * (v_new[x] - v_star[x])) @ mask_x  # twist change of every frame at the CoM
         dv = np.add.reduce(g3 * (dtw @ self._select)[:, None, :], axis=0)
         f = f - gain_t * dv
         if normal is None:
