@@ -31,7 +31,7 @@ controller:
   name: arm_compliance
   config:
     inner: {name: hold, config: {posture: initial}}
-    arm_compliance: {preset: sim}   # {preset: rigid}: the rigid-arm baseline
+    arm_compliance: {preset: paper}   # K 2e5, B 1e5, h0 0.06; {preset: rigid}: rigid arms
 metrics:
   support_bodies: [l_sole, r_sole, l_knee, r_knee]   # kneeling is not a fall
   fall_tilt_deg: 120.0            # leaning over on the hoist (torso up to ~90 deg) is the test

@@ -17,7 +17,9 @@ from wbcomp.falling.arm_compliance import (
     ARM_COMPLIANCE_PRESETS,
     ArmCompliance,
     ArmComplianceConfig,
+    offset_return_time,
 )
+from wbcomp.falling.experiments import run_falling_task
 from wbcomp.falling.impact import HandHeightEstimator
 from wbcomp.falling.protective_motion import ProtectiveMotion, packaged_path
 
@@ -82,6 +84,8 @@ def test_presets_and_overrides():
         ({"axis": {"R": "high"}}, "arm.axis.R"),
         ({"enabled": "yes"}, "arm.enabled"),
         ({"torque_rate": "exact"}, "arm.torque_rate"),
+        ({"integration": "rk4"}, "arm.integration"),
+        ({"integration": 1}, "arm.integration"),
         ({"ground_bodies": "l_knee"}, "arm.ground_bodies"),
     ],
 )
@@ -193,3 +197,158 @@ def test_offsets_keep_the_command_inside_the_joint_range(bhr6p, kneeling):
         cmd = q_des + state.offsets
         assert np.all(cmd >= lo + margin - 1e-9) and np.all(cmd <= hi - margin + 1e-9)
     assert np.any(np.abs(state.offsets) >= 0.01 - 1e-9)  # they went to the bound
+
+
+# ---------------------------------------------------------------------------- stepping
+def pitched(robot, q, angle):
+    """q with the whole robot pitched forwards by ``angle`` [rad] (lowers the hands)."""
+    R = pin.utils.rotate("y", angle) @ pin.Quaternion(q[3:7]).toRotationMatrix()
+    return robot.configuration(q[7:], q[:3], R)
+
+
+def pitch_velocity(robot, q, rate, arm_rates, arms):
+    """Velocity (nv,): world pitch rate ``rate`` [rad/s] of the base, arm joint rates."""
+    v = np.zeros(robot.nv)
+    R = pin.Quaternion(q[3:7]).toRotationMatrix()
+    v[3:6] = R.T @ np.array([0.0, rate, 0.0])  # free-flyer angular velocity, base frame
+    v[6:][arms.joint_indices] = arm_rates
+    return v
+
+
+def kinematic_lowering(robot, q0, config, pitch_rate=0.5, lower=0.6, hold=0.2, lift=0.6, rest=1.2):
+    """Closed loop on an ideal servo: the arms are where they are commanded.
+
+    The kneeling robot pitches forwards at ``pitch_rate`` for ``lower`` s (hands ~0.3 m/s
+    towards the ground), holds, pitches back as fast and rests. Returns the tick times,
+    hand heights (n, 2), offsets (n, 6), offset rates (n, 6) and forces (n, 2).
+    """
+    arms = ArmCompliance(robot, DT, config)
+    q_des = q0[7:][arms.joint_indices]
+    phases = [(lower, pitch_rate), (hold, 0.0), (lift, -pitch_rate), (rest, 0.0)]
+    rates = np.concatenate([np.full(round(d / DT), r) for d, r in phases])
+    angle, dq, dq_dot = 0.0, np.zeros(6), np.zeros(6)
+    out = {k: [] for k in ("h", "dq", "dq_dot", "force")}
+    for rate in rates:
+        qj = q0[7:].copy()
+        qj[arms.joint_indices] += dq
+        q = pitched(robot, q0, angle)
+        q[7:] = qj
+        v = pitch_velocity(robot, q, rate, dq_dot, arms)
+        state = arms.update(*sensors(robot, q, v), q_des)
+        dq, dq_dot = state.offsets, arms.controller.dp_dot
+        out["h"].append(state.hand_height)
+        out["dq"].append(dq)
+        out["dq_dot"].append(dq_dot)
+        out["force"].append(state.force)
+        angle += rate * DT
+    return np.arange(rates.size) * DT, *(np.array(out[k]) for k in ("h", "dq", "dq_dot", "force"))
+
+
+def test_implicit_step_takes_the_hand_rate_at_the_end_of_the_period(bhr6p, kneeling):
+    """The fed Eq. (32) force uses ḣ' = ḣ + J_z·δ with δ the step's change of Δq̇."""
+    robot = bhr6p
+    arms = ArmCompliance(robot, DT)  # paper values, implicit, approach rate
+    impact = arms.impact
+    q = lowered(robot, kneeling, 0.125)  # hands just below h0 = 0.06 m
+    v = pitch_velocity(robot, q, 0.5, np.zeros(6), arms)  # hands approaching
+    state = arms.update(*sensors(robot, q, v), q[7:][arms.joint_indices])
+    h, hd = state.hand_height, state.hand_rate
+    assert np.all(h < impact.rest_height) and np.all(hd < -0.1)
+    rate_end = -(state.force - impact.stiffness * (impact.rest_height - h)) / impact.damping
+    delta = arms.controller.dp_dot  # from rest: the change of Δq̇ in this step
+    q_est = arms.estimator.configuration(*sensors(robot, q)[::2])
+    for i, side in enumerate(("left", "right")):
+        jz = robot.arm_jacobian(q_est, side)[2]
+        assert rate_end[i] == pytest.approx(hd[i] + jz @ delta[3 * i : 3 * i + 3], rel=1e-9)
+        # Eq. (30): the torque is the virtual work of the fed force
+        assert state.torque[3 * i : 3 * i + 3] == pytest.approx(jz * state.force[i], rel=1e-12)
+    assert np.all(rate_end < 0.0) and np.all(np.abs(rate_end) < 0.2 * np.abs(hd))
+
+
+def test_approach_rate_is_zero_while_the_virtual_spring_extends(bhr6p, kneeling):
+    robot = bhr6p
+    q = lowered(robot, kneeling, 0.14)
+    accelerations = {}
+    for rate in ("approach", "model"):
+        arms = ArmCompliance(robot, DT, ArmComplianceConfig(torque_rate=rate))
+        v = pitch_velocity(robot, q, -0.3, np.zeros(6), arms)  # robot lifted: hands rise
+        state = arms.update(*sensors(robot, q, v), q[7:][arms.joint_indices])
+        assert np.all(state.hand_rate > 0.0) and np.all(state.force > 0.0)
+        accelerations[rate] = arms.controller.dp_ddot
+        kappa1 = arms.controller.kappa[:, 0]
+        spring_only = -kappa1 * state.torque  # Δq = Δq̇ = 0: Eq. (17) without the τ̇ term
+    assert accelerations["approach"] == pytest.approx(spring_only, rel=1e-12)
+    # the two-sided rate pulls the arms back towards the ground faster than the spring lets go
+    assert np.all(np.abs(accelerations["model"] - spring_only) > 1.0)
+
+
+@pytest.mark.parametrize("integration", ["implicit", "explicit"])
+def test_paper_values_on_an_ideal_servo(bhr6p, kneeling, integration):
+    """K = 2e5: the explicit step kicks the hands far above h0 (a limit cycle); the
+    implicit one holds them at h0 while lowered and returns the arms once lifted."""
+    cfg = ArmComplianceConfig(integration=integration)
+    t, h, dq, dq_dot, force = kinematic_lowering(bhr6p, kneeling, cfg)
+    h0 = cfg.impact.rest_height
+    limit = cfg.axis.dp_dot_limit
+    touching = force.max(axis=1) > 0.0
+    first = int(np.argmax(touching))
+    held = slice(first + 5, round(0.6 / DT))  # after the onset, still being lowered
+    if integration == "explicit":
+        assert np.abs(dq_dot).max() >= limit - 1e-9  # offset rate at its clamp
+        assert h[held].max() > h0 + 0.05  # kicked 5 cm above h0 while being lowered
+        return
+    assert np.abs(dq_dot).max() < limit
+    assert np.all(np.abs(h[held] - h0) < 0.005)  # hands held within 5 mm of h0
+    assert np.abs(dq).max() > 0.1
+    # once the hands leave the virtual ground nothing holds the arms back: they return as
+    # fast as Eqs. (16)-(17) do in free space from the same state (Table I: ~1.2 s from the
+    # full offset to 1 % of it), without overshooting the nominal posture
+    k = int(np.flatnonzero(touching)[-1]) + 1
+    kappa = ArmCompliance(bhr6p, DT, cfg).controller.kappa
+    p, p_dot, free = dq[k].copy(), dq_dot[k].copy(), [dq[k].copy()]
+    for _ in range(t.size - k - 1):
+        p_dot += DT * (-kappa[:, 2] * p - kappa[:, 3] * p_dot)
+        p += DT * p_dot
+        free.append(p.copy())
+    free = np.vstack([np.zeros((k, 6)), free])
+    free[0] = np.abs(dq).max()  # same peak, hence the same tolerance
+    expected = offset_return_time(t, free, t[k])
+    assert offset_return_time(t, dq, t[k]) <= expected + 2 * DT
+    assert expected < 1.5
+    assert np.all(dq[k:] * dq[k] >= -0.01 * np.abs(dq).max() ** 2)
+
+
+def test_offset_return_time():
+    t = np.arange(0.0, 3.0, 0.004)
+    offsets = np.where(t[:, None] < 1.0, 0.5, 0.5 * np.exp(-5.0 * (t[:, None] - 1.0)))
+    offsets = np.hstack([offsets, -offsets])
+    # 1 % of the 0.5 rad peak: exp(-5 s) = 0.01 at s = ln(100) / 5
+    assert offset_return_time(t, offsets, 1.0) == pytest.approx(np.log(100.0) / 5.0, abs=0.005)
+    assert offset_return_time(t, offsets, 2.5) == 0.0
+    assert offset_return_time(t, offsets, 0.0, 0.01) == pytest.approx(
+        1.0 + np.log(100) / 5, abs=5e-3
+    )
+    offsets[-1] = 0.3
+    assert offset_return_time(t, offsets, 1.0) == np.inf
+    with pytest.raises(ParameterError):
+        offset_return_time(t, offsets[:10], 1.0)
+    with pytest.raises(ParameterError):
+        offset_return_time(t, offsets, 1.0, 0.0)
+
+
+# ---------------------------------------------------------------------------- arm_lowering
+def test_short_arm_lowering_returns_within_1s_of_the_lift(bhr6p):
+    """Task arm_lowering (paper's K, B, h0), cut 1.1 s after the lift ends."""
+    result = run_falling_task("arm_lowering", {"duration": 4.6}, robot=bhr6p)
+    log, m = result.log, result.metrics
+    t, offsets = log["t"], log["ctrl/arm/offsets"]
+    force = log["ctrl/arm/force"].max(axis=1)
+    keyframes = result.task.actions[0].keyframes  # hold, lower, hold, lift
+    lift_start, lift_end = keyframes[3][0], keyframes[4][0]
+    assert np.abs(offsets).max() > 0.2  # the arms yielded
+    assert m["peak_hand_force_N"] == 0.0  # and the hands never touched the ground
+    assert m["hand_height_error_m"] < 0.005
+    leave = t[np.flatnonzero(force > 0.0)[-1]]  # the hands leave the virtual ground
+    assert lift_start < leave < lift_end  # while the robot is being lifted
+    assert offset_return_time(t, offsets, leave) < 1.0
+    assert offset_return_time(t, offsets, lift_end) < 1.0

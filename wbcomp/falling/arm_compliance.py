@@ -49,10 +49,19 @@ from .impact import SIDES, HandHeightEstimator, VirtualImpactModel
 
 __all__ = [
     "ARM_COMPLIANCE_PRESETS",
+    "INTEGRATIONS",
+    "TORQUE_RATES",
     "ArmCompliance",
     "ArmComplianceConfig",
     "ArmComplianceState",
+    "offset_return_time",
 ]
+
+
+#: Sources of ``τ̇`` of Eq. (31) (:attr:`ArmComplianceConfig.torque_rate`).
+TORQUE_RATES: tuple[str, ...] = ("approach", "model", "filter")
+#: Steppings of Eqs. (16)-(17) (:attr:`ArmComplianceConfig.integration`).
+INTEGRATIONS: tuple[str, ...] = ("implicit", "explicit")
 
 
 def _arm_axis_default() -> ComplianceAxisConfig:
@@ -81,11 +90,19 @@ class ArmComplianceConfig:
             ``"contact_points"``; the paper takes the knees, we add the soles so that the
             estimate holds while the knees are off the ground (before they touch, or
             bouncing), as long as a knee or a toe is down.
-        torque_rate: How ``τ̇`` of Eq. (31) is obtained: ``"filter"`` (the compliance
-            core's limited forward difference of τ, the default of every axis) or
-            ``"model"`` (``τ̇ = Jᵀ Ḟ`` with ``Ḟ = -K ḣ`` while ``h < h0``: the rate of the
-            spring term of Eq. (32), without differentiating the measured velocity that
-            its damping term already contains).
+        torque_rate: How ``τ̇`` of Eq. (31) is obtained: ``"approach"`` (default,
+            ``τ̇ = Jᵀ Ḟ`` with ``Ḟ = -K·min(ḣ, 0)`` while ``h < h0``: the rate of the spring
+            term of Eq. (32) while the virtual spring is being compressed, zero while it
+            extends, like Eq. (32)'s damping), ``"model"`` (the same on both directions,
+            ``Ḟ = -K ḣ``) or ``"filter"`` (the compliance core's limited forward
+            difference of τ, the default of every axis). ``"model"`` and ``"approach"``
+            do not differentiate the measured velocity that Eq. (32)'s damping term
+            already contains. See the module docstring for why ``"approach"``.
+        integration: How Eqs. (16)-(17) are stepped against the virtual contact:
+            ``"implicit"`` (default: the Eq. (32) terms that depend on the hand velocity,
+            ``B·ḣ`` and the model ``τ̇``, are taken at the end of the period, solved in
+            closed form through ``J_z``) or ``"explicit"`` (the paper's Eq. (16) with
+            the terms of this tick's measurement).
     """
 
     enabled: bool = True
@@ -94,7 +111,8 @@ class ArmComplianceConfig:
     joint_margin: float = 0.02
     height_reference: str = "contact_points"
     ground_bodies: tuple[str, ...] = ("l_knee", "r_knee", "l_sole", "r_sole")
-    torque_rate: str = "model"
+    torque_rate: str = "approach"
+    integration: str = "implicit"
 
     def __post_init__(self) -> None:
         if not isinstance(self.enabled, bool):
@@ -112,8 +130,14 @@ class ArmComplianceConfig:
             and all(isinstance(b, str) for b in self.ground_bodies)
         ):
             raise ParameterError("ground_bodies", self.ground_bodies, "must be body names")
-        if self.torque_rate not in ("filter", "model"):
-            raise ParameterError("torque_rate", self.torque_rate, "must be 'filter' or 'model'")
+        if self.torque_rate not in TORQUE_RATES:
+            raise ParameterError(
+                "torque_rate", self.torque_rate, f"must be one of {', '.join(TORQUE_RATES)}"
+            )
+        if self.integration not in INTEGRATIONS:
+            raise ParameterError(
+                "integration", self.integration, f"must be one of {', '.join(INTEGRATIONS)}"
+            )
         if self.height_reference not in HandHeightEstimator.REFERENCES:
             raise ParameterError(
                 "height_reference",
@@ -168,7 +192,7 @@ class ArmComplianceConfig:
             if not isinstance(value, list | tuple) or not all(isinstance(v, str) for v in value):
                 raise ConfigError(f"{path}.ground_bodies", "must be a list of body names", source)
             kwargs["ground_bodies"] = tuple(value)
-        for key in ("height_reference", "torque_rate"):
+        for key in ("height_reference", "torque_rate", "integration"):
             if key in d:
                 if not isinstance(d[key], str):
                     raise ConfigError(f"{path}.{key}", "must be a string", source)
@@ -203,28 +227,75 @@ class ArmComplianceConfig:
 
 #: Named starting points for :meth:`ArmComplianceConfig.from_dict`:
 #:
-#: * ``paper``: the paper's Eq. (32) values, K = 2e5 N/m, B = 1e5 N·s/m, h0 = 0.06 m, and
-#:   the Table I arm axis (R = 100);
-#: * ``sim``: our setting for the simulated BHR-6P, K = 2e4 N/m, B = 1e5 N·s/m,
-#:   h0 = 0.10 m (same axis). K is 10x lower because the virtual spring, seen in joint
-#:   space (K·|J_z|² up to 4e4 N·m/rad), made the sampled loop of the paper's values
-#:   oscillate (a limit cycle of the hands bouncing above the ground, see
-#:   ``docs/falling.md``); h0 is larger because the hands meet the ground at about
-#:   3 m/s in the simulated fall and the arms need about 30 ms (servo lag, 5 rad/s offset
-#:   rate limit) to start yielding;
-#: * ``rigid``: the ``sim`` estimate with the offsets off (the rigid-arm baseline).
+#: * ``paper``: the paper's Eq. (32) values, K = 2e5 N/m, B = 1e5 N·s/m, h0 = 0.06 m, the
+#:   Table I arm axis (R = 100), ``τ̇`` on approach only and the implicit stepping (the
+#:   defaults of :class:`ArmComplianceConfig`); ``arm_lowering`` uses it;
+#: * ``sim``: the session-1 setting of ``fall_forward``, K = 2e4 N/m, B = 1e5 N·s/m,
+#:   h0 = 0.10 m, same axis, with the session-1 stepping (``torque_rate: model``,
+#:   ``integration: explicit``) kept so that the measured ``fall_forward`` tables stay
+#:   valid. K was lowered because the explicit stepping made the paper's values limit-cycle
+#:   (fixed by the implicit stepping, see the module docstring); h0 is larger because the
+#:   hands meet the ground at about 3 m/s in the simulated fall and the arms need about
+#:   30 ms (servo lag, 5 rad/s offset rate limit) to start yielding;
+#: * ``rigid``: the ``sim`` estimate with the offsets off (the rigid-arm baseline; the
+#:   estimate is only logged, the arms do not move).
 ARM_COMPLIANCE_PRESETS: Mapping[str, ArmComplianceConfig] = MappingProxyType(
     {
         "paper": ArmComplianceConfig(),
         "sim": ArmComplianceConfig(
-            impact=ImpactConfig(stiffness=2.0e4, damping=1.0e5, rest_height=0.10)
+            impact=ImpactConfig(stiffness=2.0e4, damping=1.0e5, rest_height=0.10),
+            torque_rate="model",
+            integration="explicit",
         ),
         "rigid": ArmComplianceConfig(
             enabled=False,
             impact=ImpactConfig(stiffness=2.0e4, damping=1.0e5, rest_height=0.10),
+            torque_rate="model",
+            integration="explicit",
         ),
     }
 )
+
+
+def offset_return_time(
+    t: Any, offsets: Any, start: float, relative_tolerance: float = 0.01
+) -> float:
+    """Time [s] after ``start`` from which every arm offset stays within tolerance.
+
+    "Returned to the nominal posture" means ``max_i |Δq_i| ≤ relative_tolerance · peak``
+    from that time to the end of the log, with ``peak`` the largest ``|Δq_i|`` of the
+    whole log (a 1 % settling time by default).
+
+    Args:
+        t: (n,) [s] tick times, increasing.
+        offsets: (n, m) [rad] arm offsets Δq (``ctrl/arm/offsets``).
+        start: [s] reference time (e.g. when the hands leave the virtual ground).
+        relative_tolerance: Fraction of the peak offset that counts as returned (> 0).
+
+    Returns:
+        0 if the offsets are within tolerance from ``start`` on, ``inf`` if they are
+        still outside it at the last tick, else the time from ``start`` to the first
+        tick of the final within-tolerance stretch.
+
+    Raises:
+        ParameterError: Mismatched shapes or a tolerance outside (0, 1).
+    """
+    t = np.asarray(t, dtype=float)
+    mag = np.abs(np.nan_to_num(np.asarray(offsets, dtype=float), nan=0.0))
+    if mag.ndim != 2 or t.shape != (mag.shape[0],):
+        raise ParameterError("t/offsets", (t.shape, mag.shape), "need shapes (n,) and (n, m)")
+    if not 0.0 < relative_tolerance < 1.0:
+        raise ParameterError("relative_tolerance", relative_tolerance, "must be in (0, 1)")
+    mag = mag.max(axis=1)
+    tolerance = relative_tolerance * float(mag.max(initial=0.0))
+    k0 = int(np.searchsorted(t, start))
+    away = np.flatnonzero(mag[k0:] > tolerance)
+    if away.size == 0:
+        return 0.0
+    last = k0 + int(away[-1])
+    if last >= t.size - 1:
+        return math.inf
+    return float(t[last + 1] - start)
 
 
 class ArmComplianceState(NamedTuple):
@@ -285,9 +356,12 @@ class ArmCompliance:
         self._q_lo = np.asarray(robot.q_min)[self.joint_indices] + m
         self._q_hi = np.asarray(robot.q_max)[self.joint_indices] - m
         self._limit = self.controller.dp_limit.copy()
-        self._force3 = np.zeros(3)
-        self._tau = np.zeros(6)
-        self._tau_dot = np.zeros(6)
+        self._unit = np.array([0.0, 0.0, 1.0])  # Eq. (30) with F = 1 N: τ = J_zᵀ
+        self._u = np.zeros((2, 3))
+        kappa = self.controller.kappa
+        # -κ1 >= 0 and -κ2 >= 0 per axis, (2, 3) (left, right)
+        self._g1 = -kappa[:, 0].reshape(2, 3)
+        self._g2 = -kappa[:, 1].reshape(2, 3)
         self._zero6 = np.zeros(6)
         self._lo = np.zeros(6)
         self._hi = np.zeros(6)
@@ -300,6 +374,49 @@ class ArmCompliance:
     def reset(self) -> None:
         """Zero the offsets and the controller's filter history."""
         self.controller.reset()
+
+    def _rate(self, inside: np.ndarray, rate: np.ndarray) -> np.ndarray:
+        """(2,) [N/s] Ḟ of the model torque rates while the hands are within h0."""
+        if self.config.torque_rate == "approach":
+            rate = np.minimum(rate, 0.0)
+        return np.where(inside, -self.impact.stiffness * rate, 0.0)
+
+    def _end_of_period_rate(
+        self, h: np.ndarray, hd: np.ndarray, inside: np.ndarray, u: np.ndarray
+    ) -> np.ndarray:
+        """(2,) [m/s] hand rates at the end of this period, with this period's Eq. (17).
+
+        One step of Eqs. (16)-(17) changes the offset rates by ``δ = T·(c - w·ḣ')``,
+        where ``c`` holds the terms that do not depend on the hand rate (the spring
+        force, ``κ3 Δq``, ``κ4 Δq̇``) and ``w = (B·(-κ1) + K·(-κ2))∘J_z`` the ones that do
+        (Eq. (32)'s damping through κ1, the model ``τ̇`` through κ2), and the hand rate
+        becomes ``ḣ' = ḣ + J_z·δ`` (the body keeps its velocity, the servos follow the
+        command). Taking both at the end of the period gives, per arm,
+        ``ḣ' = (ḣ + T J_z·c) / (1 + T J_z·w)``. The terms are one-sided (approach only)
+        and the sign of ``ḣ'`` is the sign of ``ḣ + T J_z·c`` whatever the branch, so the
+        branch is known before solving.
+        """
+        ctrl = self.controller
+        dt = self.dt
+        k = self.impact.stiffness
+        b = self.impact.damping
+        spring = np.where(inside, k * (self.impact.rest_height - h), 0.0)
+        g1, g2 = self._g1, self._g2
+        kappa = ctrl.kappa
+        back = (kappa[:, 2] * ctrl.dp + kappa[:, 3] * ctrl.dp_dot).reshape(2, 3)
+        c = g1 * u * spring[:, None] - back
+        x = hd + dt * np.einsum("ij,ij->i", u, c)
+        approaching = inside & (x < 0.0)
+        uu = u * u
+        damping = np.where(approaching, b, 0.0)[:, None] * g1
+        if self.config.torque_rate == "model":
+            rate_gain = np.where(inside, k, 0.0)
+        elif self.config.torque_rate == "approach":
+            rate_gain = np.where(approaching, k, 0.0)
+        else:  # "filter": the core differentiates τ itself
+            rate_gain = np.zeros(2)
+        w = damping + rate_gain[:, None] * g2
+        return x / (1.0 + dt * np.einsum("ij,ij->i", uu, w))
 
     def update(
         self,
@@ -324,23 +441,19 @@ class ArmCompliance:
         """
         robot = self.robot
         est = self.estimator
+        cfg = self.config
         q = est.configuration(R_world_imu, q_joints)
         v = est.velocity(q, angular_velocity_imu, v_joints)
         h, hd = est.heights(q, v)
-        force = self.impact.force(h, hd)
-        tau = self._tau
-        tau_dot = self._tau_dot
-        f3 = self._force3
-        model_rate = self.config.torque_rate == "model"
-        if model_rate:
-            k = self.impact.stiffness
-            f_dot = np.where(h < self.impact.rest_height, -k * hd, 0.0)
+        u = self._u
         for i, side in enumerate(SIDES):
-            f3[2] = force[i]
-            tau[3 * i : 3 * i + 3] = robot.arm_joint_torques(q, side, f3)
-            if model_rate:
-                f3[2] = f_dot[i]
-                tau_dot[3 * i : 3 * i + 3] = robot.arm_joint_torques(q, side, f3)
+            u[i] = robot.arm_joint_torques(q, side, self._unit)  # J_z,iᵀ, Eq. (30)
+        inside = h < self.impact.rest_height
+        rate = hd
+        if cfg.enabled and cfg.integration == "implicit":
+            rate = self._end_of_period_rate(h, hd, inside, u)
+        force = self.impact.force(h, rate)
+        tau = (u * force[:, None]).reshape(6)
         if not self.config.enabled:
             return ArmComplianceState(self._zero6.copy(), h, hd, force, tau.copy())
         qd = np.asarray(q_desired, dtype=float)
@@ -353,7 +466,8 @@ class ArmCompliance:
         np.maximum(self._hi, 0.0, out=self._hi)
         np.minimum(self._hi, self._limit, out=self._hi)
         self.controller.set_dp_bounds(self._lo, self._hi)
-        if model_rate:
+        if cfg.torque_rate != "filter":
+            tau_dot = (u * self._rate(inside, rate)[:, None]).reshape(6)
             dq = self.controller.step(tau, 0.0, tau_dot, 0.0)
         else:
             # f^d = 0 is constant, so its estimated rate is 0: pass it (same result, skips
