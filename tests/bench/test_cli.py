@@ -38,6 +38,7 @@ def test_bench_repeat_3_writes_json_with_every_case(tmp_path):
         "walk_tick",
         "ik_speedup",
         "walk_uneven_rtf",
+        "walk_flat_rtf",
         "sim_vs_mujoco",
     }
     # the printed table lists every case

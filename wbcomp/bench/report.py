@@ -195,6 +195,14 @@ TARGETS: tuple[Target, ...] = (
         "x",
     ),
     Target(
+        "walk_flat_rtf",
+        "walk_flat >= 10x faster than real time (while walk_uneven falls)",
+        _rtf("e2e.walk_flat"),
+        ">=",
+        10.0,
+        "x",
+    ),
+    Target(
         "sim_vs_mujoco",
         "simulator period within 5x of MuJoCo (same sim time)",
         _ratio("sim.vs_mujoco"),
