@@ -22,13 +22,22 @@ exerts about the joint axis, with ``f = -k p`` for an environment pushed into. H
 an environment, ``κ1 < 0`` makes ``Δq`` grow along ``τ``, and ``J_z Δq = -κ1/κ3 · K·J_z J_zᵀ
 (h0 - h) ≥ 0``: the arms yield upwards whatever their posture.
 
-Stiff virtual spring. In joint space the virtual spring has the stiffness ``K·J_z²``
-(≈ 8e3 N·m/rad for the shoulder pitch of BHR-6P's hanging arm, ≈ 7e4 for a horizontal
-arm) while the Table I design model has ``k2 = 500 N·m/rad``: more than the ≈ 14x margin
-of the sampled loop (:func:`wbcomp.control.analysis.max_stable_stiffness_scale`). The loop
-closes through the joint servos (the encoders measure where the arm actually is), whose
-lag and the ``ḟ`` filter set where it really stands; see ``docs/falling.md`` for what the
-simulations show.
+Stiff virtual spring. In joint space the virtual contact has the stiffness ``K·J_zᵀJ_z``
+(``K·|J_z|² ≈ 1.5e4-4e4 N·m/rad`` on the kneeling posture with the paper's K, 30-80x the
+Table I design model's ``k2 = 500``) and, on approach, the damping ``B·J_zᵀJ_z``. Through
+κ1 and κ2 they damp ``Δq̇`` by ``(|κ2|K + |κ1|B)·|J_z|²``, and the paper's explicit
+Eq. (16) is stable only if ``T`` times that is below 2; with the paper's values it is 4-12
+at 4 ms (a limit cycle: the hands are kicked far above h0 each time they enter it).
+``integration: implicit`` (default) therefore takes those hand-rate terms at the end of
+the period (:meth:`ArmCompliance._end_of_period_rate`, closed form per arm) and passes them
+to the unchanged compliance core: Eq. (17) is the same law, stepped stably.
+
+Approach-only ``τ̇``. Fed on both directions, ``τ̇`` makes Eq. (17) hold the contact force
+while the robot is lifted; in contact its closed loop has a slow pole
+``(κ3 + |κ1|k_e)/(κ4 + |κ2|k_e)`` (≈ 0.17 s⁻¹ for ``k_e = 4e3``), so the hands stay
+below h0 long after the lift. ``torque_rate: approach`` (default) feeds the spring's rate
+only while it is compressed, as Eq. (32) does for its damping. See ``docs/falling.md``
+(Fig. 8a) for the measurements.
 """
 
 from __future__ import annotations
