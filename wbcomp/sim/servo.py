@@ -99,6 +99,8 @@ class Servo:
         self._v_low = -self.v_max
         #: Whether the position limits are checked this period (see begin_period).
         self.check_position = self.limit_position
+        self._reach_dt = 0.0
+        self._reach = np.zeros_like(self.v_max)  # v_max * dt of the last begin_period dt
 
     def acceleration(
         self, q: np.ndarray, v: np.ndarray, r: np.ndarray, r_dot: np.ndarray
@@ -136,7 +138,9 @@ class Servo:
         if not self.limit_position:
             self.check_position = False
             return
-        reach = self.v_max * dt
+        if dt != self._reach_dt:
+            self._reach_dt, self._reach = dt, self.v_max * dt
+        reach = self._reach
         low = np.minimum(np.minimum(q, start), end)
         high = np.maximum(np.maximum(q, start), end)
         self.check_position = bool(

@@ -287,7 +287,6 @@ class ContactSimulator(Backend):
         self._lam = np.zeros((6, 6))
         self._lam[:3, :3] = self.mass * np.eye(3)
         self._xc = np.eye(6)
-        self._xc_inv = np.eye(6)
         self._active = list(range(n_b))
 
         frames = robot.frames.as_dict()
@@ -380,13 +379,11 @@ class ContactSimulator(Backend):
         self._lam[3:, 3:] = data.Ig.inertia
         c = data.com[0].copy()
         self._com = c
-        # Spatial velocity at the origin -> at the CoM (v_c = v_o - [c]x w), and back.
+        # Spatial velocity at the origin -> at the CoM (v_c = v_o - [c]x w).
         c0, c1, c2 = c.tolist()
-        xc, xi = self._xc, self._xc_inv
+        xc = self._xc
         xc[0, 4], xc[0, 5], xc[1, 3] = c2, -c1, -c2
         xc[1, 5], xc[2, 3], xc[2, 4] = c0, c1, -c0
-        xi[0, 4], xi[0, 5], xi[1, 3] = -c2, c1, c2
-        xi[1, 5], xi[2, 3], xi[2, 4] = -c0, -c1, c0
 
     def _refresh_bodies(self, bodies: Sequence[int]) -> None:
         """Placements of the listed contact bodies into the stack (kinematics done)."""
@@ -589,12 +586,14 @@ class ContactSimulator(Backend):
         if self._flat:
             f_star, fn, gains = self.contact.forces_flat(points, vel, self._ground, h)
             normal = None
-            depth = self._ground - points[2]
+            if last:  # only the observation and the ground truth read it
+                self._depth = self._ground - points[2]
             gain_t, gain_n = gains[0], gains[2]
         else:
             depth, normal = self.terrain.penetration_columns(points)
             f_star, fn, gain_n, gain_t = self.contact.forces(points, vel, depth, normal, h)
-        self._fn, self._points, self._depth, self._normal = fn, points, depth, normal
+            self._depth = depth
+        self._fn, self._points, self._normal = fn, points, normal
         wrench = gf @ f_star.ravel()
         wrench[:3] += self._weight
         if self.actions:  # evaluated mid-substep, held over it
@@ -610,20 +609,20 @@ class ContactSimulator(Backend):
         if not any_sat:
             # 3. Linearly implicit momentum step: (Λ + h K) Δν = h W − A_Gj Δv_j.
             rhs = h * wrench - agj_dvj
-            f = f_star.copy()
+            f = f_star  # (f_star is this substep's fresh array; the corrections make new ones)
             loaded = np.count_nonzero(fn) > 0
             if normal is None and loaded:
                 # C_i = diag(b, b, a) in world axes: K = Σ G_i C_i G_iᵀ in one product.
                 kmat = (g3 * gains).reshape(6, 3 * n_pts) @ gf.T
                 dnu = _solve(self._lam + h * kmat, rhs)
-                f -= gains * (dnu @ gf).reshape(3, n_pts)
+                f = f_star - gains * (dnu @ gf).reshape(3, n_pts)
             elif loaded:
                 wn = gain_n - gain_t
                 kmat = (g3 * gain_t).reshape(6, 3 * n_pts) @ gf.T
                 gn = g3[:, 2, :] if normal is None else np.add.reduce(g3 * normal[None], axis=1)
                 kmat += (gn * wn) @ gn.T
                 dnu = _solve(self._lam + h * kmat, rhs)
-                f -= gain_t * (dnu @ gf).reshape(3, n_pts) + (wn * (dnu @ gn)) * normal
+                f = f_star - (gain_t * (dnu @ gf).reshape(3, n_pts) + (wn * (dnu @ gn)) * normal)
             else:
                 dnu = _solve(self._lam, rhs)
             momentum = self._momentum + self._lam @ dnu + agj_dvj
