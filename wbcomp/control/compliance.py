@@ -55,6 +55,7 @@ Robustness
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -198,6 +199,7 @@ class ComplianceController:
         self._tmp = np.zeros(n)
         self._ok = np.zeros(n, dtype=bool)
         self._bad = np.zeros(n, dtype=bool)
+        self._bad_set = False  # whether _bad may hold a True (saves the fill and the test)
         self._mask = np.zeros(n, dtype=bool)
         self._shapes = ((), (n,))
         self._fault_count = np.zeros(n, dtype=np.int64)
@@ -303,6 +305,7 @@ class ComplianceController:
             buf.fill(np.nan)
         self._fault_count.fill(0)
         self._bad.fill(False)
+        self._bad_set = False
         self._rate_filter.reset()
 
     # ------------------------------------------------------------------ step
@@ -315,6 +318,7 @@ class ComplianceController:
         np.copyto(held, x, where=self._ok)
         np.logical_not(self._ok, out=self._ok)
         self._bad |= self._ok
+        self._bad_set = True
 
     def _staged(
         self,
@@ -386,7 +390,9 @@ class ComplianceController:
             ``Δp`` [m] or [rad], shape (N,): ``out``, or a new array.
         """
         bad = self._bad
-        bad.fill(False)
+        if self._bad_set:
+            bad.fill(False)
+            self._bad_set = False
         with np.errstate(over="ignore", invalid="ignore"):
             if self._staged(f, f_des, f_dot, f_dot_des):
                 # Fast path: all inputs finite, staged in one buffer, taken as they are.
@@ -418,11 +424,14 @@ class ComplianceController:
             np.add.reduce(self._prod, axis=0, out=acc)
             np.negative(acc, out=acc)
             # Overflowing (finite) inputs give ±inf or inf - inf = NaN: a fault, no push.
-            np.isfinite(acc, out=mask)
-            np.logical_not(mask, out=mask)
-            if np.count_nonzero(mask):
-                np.copyto(acc, 0.0, where=mask)
-                bad |= mask
+            # (A finite sum means every entry is finite: the per-entry test only if not.)
+            if not math.isfinite(np.add.reduce(acc)):
+                np.isfinite(acc, out=mask)
+                np.logical_not(mask, out=mask)
+                if np.count_nonzero(mask):
+                    np.copyto(acc, 0.0, where=mask)
+                    bad |= mask
+                    self._bad_set = True
 
             # Eq. (16) with velocity clamp
             np.multiply(acc, self.dt, out=tmp)
@@ -441,7 +450,7 @@ class ComplianceController:
                 np.copyto(dp, self._lower, where=mask)
                 np.maximum(dp_dot, 0.0, out=dp_dot, where=mask)
 
-        if np.count_nonzero(bad):
+        if self._bad_set and np.count_nonzero(bad):
             self._fault_count += bad
         if out is None:
             return dp.copy()

@@ -72,6 +72,7 @@ class MetricsTracker:
         self._com_limit = ground_height + config.fall_com_height_ratio * (com0[2] - ground_height)
         self._cos_tilt = math.cos(math.radians(config.fall_tilt_deg))
         self._others = [b for b in body_names if b not in config.support_bodies]
+        self._others_set = frozenset(self._others)
         self._threshold2 = config.contact_threshold**2
         self.max_tilt_cos = 1.0
         self.peak = dict.fromkeys(body_names, 0.0)
@@ -87,14 +88,12 @@ class MetricsTracker:
         if cz < self.max_tilt_cos:
             self.max_tilt_cos = cz
         fallen = cz < self._cos_tilt
-        peak = self.peak
+        peak, others, threshold2 = self.peak, self._others_set, self._threshold2
         for name, force in gt.contact_forces.items():
             f2 = float(force @ force)
             if f2 > peak[name]:
                 peak[name] = f2
-        for name in self._others:
-            force = gt.contact_forces[name]
-            if float(force @ force) > self._threshold2:
+            if f2 > threshold2 and name in others:  # a body other than the feet touches
                 fallen = True
         com_z = float(gt.com[2])
         if com_z < self.min_com:
