@@ -98,6 +98,8 @@ class StateEstimate:
         base_position: Estimated base position (3,) [m].
         sole_position: Sole centres in the world by kinematics from the estimated base
             pose (2, 3) [m] (leg odometry of a swinging foot).
+        sole_yaw: Sole headings about the world z axis by kinematics from the IMU
+            orientation (2,) [rad].
     """
 
     com: np.ndarray
@@ -117,6 +119,13 @@ class StateEstimate:
     R_world_base: np.ndarray
     base_position: np.ndarray
     sole_position: np.ndarray
+
+
+def _floats3(x: np.ndarray) -> list[float]:
+    """A 3-vector as Python floats (``tolist`` of a float64 array, without a copy)."""
+    if type(x) is np.ndarray and x.dtype == np.float64:
+        return x.tolist()
+    return np.asarray(x, dtype=float).reshape(3).tolist()
 
 
 class StateEstimator:
@@ -221,6 +230,7 @@ class StateEstimator:
             R_world_base=np.eye(3),
             base_position=z3.copy(),
             sole_position=np.zeros((2, 3)),
+            sole_yaw=np.zeros(2),
         )
         self.estimate.fz = self.estimate.wrench[:, 0]
         self._force = np.zeros((2, 3))
@@ -277,17 +287,20 @@ class StateEstimator:
         est.R_world_base[:] = R
 
         # --- foot wrenches in the sole frames, vertical forces, anchor weights
-        force, torque = self._force, self._torque
-        force[0] = ft_force[0]
-        force[1] = ft_force[1]
-        torque[0] = ft_torque[0]
-        torque[1] = ft_torque[1]
         if self._rotate_wrench:
+            force, torque = self._force, self._torque
+            force[0] = ft_force[0]
+            force[1] = ft_force[1]
+            torque[0] = ft_torque[0]
+            torque[1] = ft_torque[1]
             force[:] = np.einsum("kij,kj->ki", self.R_sole_ft, force)
             torque[:] = np.einsum("kij,kj->ki", self.R_sole_ft, torque)
+            (fa, fb), (ta, tb) = force.tolist(), torque.tolist()
+        else:
+            fa, fb = _floats3(ft_force[0]), _floats3(ft_force[1])
+            ta, tb = _floats3(ft_torque[0]), _floats3(ft_torque[1])
         w = est.wrench
         # [f_z, τ_x, τ_y] per foot on Python floats (same IEEE operations as the arrays)
-        (fa, fb), (ta, tb) = force.tolist(), torque.tolist()
         if self._shift_torque:  # τ_ref = τ_sensor + (p_sensor - p_ref) × f, written out
             (ra, rb) = self._lever.tolist()
             w[0] = (
@@ -322,30 +335,40 @@ class StateEstimator:
         est.weights[0] = w0
         est.weights[1] = w1
 
-        # --- base position (stance-foot assumption), CoM
-        pbar = w0 * sole_l.translation + w1 * sole_r.translation  # weighted sole, base frame
-        fp = foot_position
-        plan = w0 * fp[0] + w1 * fp[1]
-        base = plan - R @ pbar
+        # --- base position (stance-foot assumption), CoM: 3-vector sums on Python floats
+        # (the same IEEE operations as on the arrays), the products by R on arrays
+        t_l, t_r = sole_l.translation, sole_r.translation
+        (la, lb, lc), (ra_, rb_, rc_) = t_l.tolist(), t_r.tolist()
+        # weighted sole, base frame
+        pbar = np.array((w0 * la + w1 * ra_, w0 * lb + w1 * rb_, w0 * lc + w1 * rc_))
+        (pa, pb, pc_), (qa, qb, qc) = np.asarray(foot_position, dtype=float).tolist()
+        plan0, plan1, plan2 = w0 * pa + w1 * qa, w0 * pb + w1 * qb, w0 * pc_ + w1 * qc
+        s0, s1, s2 = (R @ pbar).tolist()
+        base = (plan0 - s0, plan1 - s1, plan2 - s2)
+        base0, base1, base2 = base
         est.base_position[:] = base
         sp = est.sole_position
-        np.matmul(R, sole_l.translation, out=sp[0])
-        np.matmul(R, sole_r.translation, out=sp[1])
+        np.matmul(R, t_l, out=sp[0])
+        np.matmul(R, t_r, out=sp[1])
         sp += base
-        rel = R @ (c_b - pbar)  # CoM relative to the weighted sole, world
-        est.com[:] = plan + rel
+        xl = R @ sole_l.rotation[:, 0]
+        xr = R @ sole_r.rotation[:, 0]
+        est.sole_yaw[0] = math.atan2(xl[1], xl[0])
+        est.sole_yaw[1] = math.atan2(xr[1], xr[0])
+        r0, r1, r2 = (R @ (c_b - pbar)).tolist()  # CoM relative to the weighted sole, world
+        c0, c1, c2 = plan0 + r0, plan1 + r1, plan2 + r2
+        com = est.com
+        com[0], com[1], com[2] = c0, c1, c2
 
         # --- CoM velocity: stance feet at rest; base rate from the gyro minus the waist motion
         vel_l = pin.getFrameVelocity(model, data, self._sole_ids[0], _LWA).linear
         vel_r = pin.getFrameVelocity(model, data, self._sole_ids[1], _LWA).linear
         w_imu = pin.getFrameVelocity(model, data, self._imu_id, _LWA).angular
-        omega_world = R_world_imu @ gyro
-        omega = omega_world - R @ w_imu
+        (wx, wy, wz), (i0, i1, i2) = (R_world_imu @ gyro).tolist(), (R @ w_imu).tolist()
         v_rel = R @ (vc_b - w0 * vel_l - w1 * vel_r)
         vel = est.com_velocity
         # scalar algebra on Python floats (same IEEE operations as on numpy scalars)
-        o0, o1, o2 = omega.tolist()
-        r0, r1, r2 = rel.tolist()
+        o0, o1, o2 = wx - i0, wy - i1, wz - i2  # ω: gyro minus the waist motion, world
         u0, u1, u2 = v_rel.tolist()
         vx = o1 * r2 - o2 * r1 + u0
         vy = o2 * r0 - o0 * r2 + u1
@@ -360,7 +383,6 @@ class StateEstimator:
             vz = p2 + a * (vz - p2)
         vel[0], vel[1], vel[2] = vx, vy, vz
         b = self.b
-        c0, c1, c2 = est.com.tolist()
         dcm = est.dcm
         dcm[0], dcm[1], dcm[2] = c0 + b * vx, c1 + b * vy, c2 + b * vz
 
@@ -377,9 +399,9 @@ class StateEstimator:
             local[0] = (-tau[1] - d * fx) * inv
             local[1] = (tau[0] - d * fy) * inv
             local[2] = -d
-            p = base + R @ (ft.translation + sole.rotation @ local)
-            cop[i] = p
-            p0, p1, p2 = p.tolist()
+            d0, d1, d2 = (R @ (ft.translation + sole.rotation @ local)).tolist()
+            p0, p1, p2 = base0 + d0, base1 + d1, base2 + d2
+            cop[i] = p0, p1, p2
             zsum += fzi
             zx += fzi * p0
             zy += fzi * p1
@@ -393,13 +415,11 @@ class StateEstimator:
         vrp[0], vrp[1], vrp[2] = m0, m1, m2 + self.com_height
 
         # --- torso tilt in the heading frame
-        Rt = R @ R_b_torso
-        r20, r21, r22 = float(Rt[2, 0]), float(Rt[2, 1]), float(Rt[2, 2])
-        yaw = math.atan2(Rt[1, 0], Rt[0, 0])
+        (r00, _, _), (r10, _, _), (r20, r21, r22) = (R @ R_b_torso).tolist()
+        yaw = math.atan2(r10, r00)
         cy, sy = math.cos(yaw), math.sin(yaw)
         est.tilt[0] = math.atan2(r21, r22)
         est.tilt[1] = math.atan2(-r20, math.sqrt(r21 * r21 + r22 * r22))
-        wx, wy = float(omega_world[0]), float(omega_world[1])
         est.tilt_rate[0] = cy * wx + sy * wy
         est.tilt_rate[1] = -sy * wx + cy * wy
         return est
