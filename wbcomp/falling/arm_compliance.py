@@ -371,6 +371,8 @@ class ArmCompliance:
         # -κ1 >= 0 and -κ2 >= 0 per axis, (2, 3) (left, right)
         self._g1 = -kappa[:, 0].reshape(2, 3)
         self._g2 = -kappa[:, 1].reshape(2, 3)
+        self._k3 = kappa[:, 2].reshape(2, 3).copy()
+        self._k4 = kappa[:, 3].reshape(2, 3).copy()
         self._zero6 = np.zeros(6)
         self._lo = np.zeros(6)
         self._hi = np.zeros(6)
@@ -408,24 +410,18 @@ class ArmCompliance:
         ctrl = self.controller
         dt = self.dt
         k = self.impact.stiffness
-        b = self.impact.damping
-        spring = np.where(inside, k * (self.impact.rest_height - h), 0.0)
-        g1, g2 = self._g1, self._g2
-        kappa = ctrl.kappa
-        back = (kappa[:, 2] * ctrl.dp + kappa[:, 3] * ctrl.dp_dot).reshape(2, 3)
-        c = g1 * u * spring[:, None] - back
-        x = hd + dt * np.einsum("ij,ij->i", u, c)
+        spring = (k * (self.impact.rest_height - h)) * inside
+        back = self._k3 * ctrl.dp.reshape(2, 3) + self._k4 * ctrl.dp_dot.reshape(2, 3)
+        c = self._g1 * u * spring[:, None] - back
+        x = hd + dt * (u * c).sum(axis=1)
         approaching = inside & (x < 0.0)
         uu = u * u
-        damping = np.where(approaching, b, 0.0)[:, None] * g1
-        if self.config.torque_rate == "model":
-            rate_gain = np.where(inside, k, 0.0)
-        elif self.config.torque_rate == "approach":
-            rate_gain = np.where(approaching, k, 0.0)
-        else:  # "filter": the core differentiates τ itself
-            rate_gain = np.zeros(2)
-        w = damping + rate_gain[:, None] * g2
-        return x / (1.0 + dt * np.einsum("ij,ij->i", uu, w))
+        damping = (self.impact.damping * (self._g1 * uu).sum(axis=1)) * approaching
+        rate = self.config.torque_rate
+        if rate == "filter":  # the core differentiates τ itself
+            return x / (1.0 + dt * damping)
+        rate_gain = (k * (self._g2 * uu).sum(axis=1)) * (inside if rate == "model" else approaching)
+        return x / (1.0 + dt * (damping + rate_gain))
 
     def update(
         self,
