@@ -119,6 +119,7 @@ class StateEstimate:
     R_world_base: np.ndarray
     base_position: np.ndarray
     sole_position: np.ndarray
+    sole_yaw: np.ndarray
 
 
 def _floats3(x: np.ndarray) -> list[float]:
