@@ -1,3 +1,4 @@
+import numpy as np
 import pytest
 
 from wbcomp.exceptions import ConfigError
@@ -53,3 +54,31 @@ def test_from_dict_custom_root_path():
 def test_not_a_mapping():
     with pytest.raises(ConfigError):
         IKConfig.from_dict([("dt", 0.1)])  # type: ignore[arg-type]
+
+
+def test_joint_weights_hold_listed_joints_at_the_reference():
+    import wbcomp
+    from wbcomp.exceptions import NameLookupError
+    from wbcomp.ik import WholeBodyIK
+
+    robot = wbcomp.load_robot("bhr6p")
+    q0 = robot.q_stand.copy()
+    free = WholeBodyIK(robot, IKConfig())
+    held = WholeBodyIK(robot, IKConfig(joint_weights={"waist_roll": 1e4, "waist_pitch": 1e4}))
+    targets = free.targets_at(q0)
+    # ask for a CoM 3 cm to the side: the free waist leans, the held one stays near 0
+    moved = targets.__class__(
+        targets.T_world_lsole,
+        targets.T_world_rsole,
+        targets.com_world + np.array([0.0, 0.03, 0.0]),
+        targets.R_world_torso,
+        targets.q_arms,
+    )
+    i = list(robot.joint_names).index("waist_roll")
+    j0 = q0[7:]
+    q_free = free.solve(moved, converge=True)
+    q_held = held.solve(moved, converge=True)
+    assert abs(q_free[i] - j0[i]) > 0.01
+    assert abs(q_held[i] - j0[i]) < 0.2 * abs(q_free[i] - j0[i])
+    with pytest.raises(NameLookupError, match="no_such_joint"):
+        WholeBodyIK(robot, IKConfig(joint_weights={"no_such_joint": 1.0}))

@@ -71,6 +71,9 @@ class IKConfig(ConfigBase):
         arms: Arm joint targets (``q_arms``) [rad].
         posture_weight: Weight of the posture regularisation pulling every joint towards the
             reference posture (``robot.q_stand`` unless changed) [1/rad²]; 0 disables it.
+        joint_weights: Joint name -> weight [1/rad²] of an extra soft task holding that joint
+            at its reference posture (e.g. the waist joints while walking, so that the
+            redundant waist does not let the pelvis tilt); joints not listed: none.
         damping: Weight of PlaCo's step regularisation ``||dq||²`` that keeps the QP strictly
             convex [1/rad²].
         position_tolerance: Residual bound for hard position/CoM tasks [m].
@@ -92,6 +95,7 @@ class IKConfig(ConfigBase):
     torso: TaskConfig = field(default_factory=lambda: TaskConfig(priority="soft", weight=10.0))
     arms: TaskConfig = field(default_factory=lambda: TaskConfig(priority="soft", weight=1.0))
     posture_weight: Annotated[float, NonNegative] = 1e-3
+    joint_weights: dict[str, Annotated[float, Positive]] = field(default_factory=dict)
     damping: Annotated[float, NonNegative] = 1e-6
     position_tolerance: Annotated[float, Positive] = 1e-3
     orientation_tolerance: Annotated[float, Positive] = 1e-2

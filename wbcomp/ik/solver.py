@@ -160,6 +160,14 @@ class WholeBodyIK:
         if cfg.posture_weight > 0 and self._posture_joints:
             self._posture = s.add_joints_task()
             self._posture.configure("posture", "soft", cfg.posture_weight)
+        # Extra per-joint posture tasks (one soft joints task per listed joint).
+        self._held: dict[str, Any] = {}
+        for n, w in cfg.joint_weights.items():
+            if n not in self._joint_names:
+                raise NameLookupError("joint", n, self._joint_names)
+            task = s.add_joints_task()
+            task.configure(f"hold_{n}", "soft", float(w))
+            self._held[n] = task
         if cfg.damping > 0:
             s.add_regularization_task(cfg.damping)
 
@@ -303,6 +311,8 @@ class WholeBodyIK:
         ref = dict(zip(self._joint_names, (float(v) for v in q_joints), strict=True))
         if self._posture is not None:
             self._posture.set_joints({n: ref[n] for n in self._posture_joints})
+        for n, task in self._held.items():
+            task.set_joints({n: ref[n]})
         for side, names in self._arm_joints.items():
             self._arm_tasks[side].set_joints({n: ref[n] for n in names})
         self._arm_ref = {side: [ref[n] for n in names] for side, names in self._arm_joints.items()}
