@@ -352,3 +352,26 @@ def test_short_arm_lowering_returns_within_1s_of_the_lift(bhr6p):
     assert lift_start < leave < lift_end  # while the robot is being lifted
     assert offset_return_time(t, offsets, leave) < 1.0
     assert offset_return_time(t, offsets, lift_end) < 1.0
+
+
+def test_arm_torques_are_the_virtual_work_of_the_estimated_force(bhr6p, kneeling):
+    """Eq. (30): τ·δq = F·δz for a small arm motion δq (δz of each hand frame)."""
+    robot = bhr6p
+    arms = ArmCompliance(robot, DT)
+    q = lowered(robot, kneeling, 0.13)
+    state = arms.update(*sensors(robot, q), q[7:][arms.joint_indices])
+    assert np.all(state.force > 0.0)
+    q_est = arms.estimator.configuration(*sensors(robot, q)[::2])
+    rng = np.random.default_rng(3)
+    eps = 1e-6
+    for i, frame in enumerate((robot.frames.l_hand, robot.frames.r_hand)):
+        dq = np.zeros(robot.n_joints)
+        dq[arms.joint_indices[3 * i : 3 * i + 3]] = eps * rng.normal(size=3)
+        R = pin.Quaternion(q_est[3:7]).toRotationMatrix()
+        z = [
+            robot.frame_placement(robot.configuration(q_est[7:] + s * dq, q_est[:3], R), frame)
+            for s in (1.0, -1.0)
+        ]
+        dz = (z[0].translation[2] - z[1].translation[2]) / 2.0
+        work = state.torque[3 * i : 3 * i + 3] @ dq[arms.joint_indices[3 * i : 3 * i + 3]]
+        assert work == pytest.approx(state.force[i] * dz, rel=1e-6)
