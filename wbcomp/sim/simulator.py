@@ -807,14 +807,20 @@ class ContactSimulator(Backend):
     def _ft_wrenches(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Contact wrench of each sole body at its F/T sensor, in the sensor frame."""
         out = {}
-        c = self._body_com
+        c0, c1, c2 = self._body_com.tolist()
+        forces, moments = self._body_force.T.tolist(), self._body_moment.T.tolist()
+        positions = self._role_pos.T.tolist()
         for sensor, b in self._ft_body.items():
             rot_t = self._role_rotation(sensor).T
-            f = self._body_force[:, b]
-            torque = self._body_moment[:, b] + _cross3(
-                c - self._role_pos[:, self._ft_role[sensor]], f
+            # moment about the sensor: m_b + (c - p_sensor) x f, on Python floats
+            f0, f1, f2 = forces[b]
+            m0, m1, m2 = moments[b]
+            p0, p1, p2 = positions[self._ft_role[sensor]]
+            a0, a1, a2 = c0 - p0, c1 - p1, c2 - p2
+            torque = np.array(
+                (m0 + (a1 * f2 - a2 * f1), m1 + (a2 * f0 - a0 * f2), m2 + (a0 * f1 - a1 * f0))
             )
-            out[sensor] = (rot_t @ f, rot_t @ torque)
+            out[sensor] = (rot_t @ self._body_force[:, b], rot_t @ torque)
         return out
 
     def _observe(self) -> Observation:
