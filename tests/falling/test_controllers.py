@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -118,8 +116,11 @@ def test_normal_control_until_the_fall_then_the_protective_motion(bhr6p, context
     hold = np.asarray(bhr6p.q_stand[7:])
     t_det = ctrl.detection_time
     assert t_det is not None
-    # the detector's rule: tilt > 5°, rate > 0.5 rad/s, tilt + 0.2·rate > 15°, 3 samples
-    assert math.radians(5.0) < t_det * 1.0 <= math.radians(5.0) + 4 * DT
+    # the detector's rule: tilt > min_tilt, rate > 0.5 rad/s, tilt + 0.2·rate > 0.3 rad,
+    # 3 samples; at 1 rad/s the tilt is t (the rate condition holds from the start)
+    rule = ctrl.config.detection.detector
+    first = max(rule.min_tilt, rule.tilt_threshold - rule.prediction_horizon * 1.0)
+    assert first < t_det * 1.0 <= first + 4 * DT
     t_start = ctrl.motion_start
     cfg = ctrl.config.protective_motion
     assert t_start is not None and t_start >= t_det

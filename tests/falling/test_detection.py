@@ -168,3 +168,19 @@ def test_slow_lean_without_rate_does_not_fire():
             i * DT, rot_y(p), np.array([0.0, 0.1 if p < math.radians(20) else 0.0, 0.0])
         )
     assert not detector.detected
+
+
+def test_a_walking_lurch_that_recovers_does_not_fire():
+    # walk_uneven stepping onto its box: the torso lurches forwards to ~9.6 deg at up to
+    # ~1 rad/s and the walking controller brings it back (a half-sine of the tilt rate)
+    rng = np.random.default_rng(3)
+    detector = FallDetector()
+    peak, duration = math.radians(9.6), 0.3
+    amplitude = peak * math.pi / (2.0 * duration)  # [rad/s] rate peak, ~0.9 rad/s
+    for i in range(int(1.5 / DT)):
+        t = i * DT
+        phase = min(t / duration, 2.0)
+        rate = amplitude * math.sin(math.pi * phase) if phase < 2.0 else 0.0
+        pitch = peak * (1.0 - math.cos(math.pi * phase)) / 2.0 if phase < 2.0 else 0.0
+        R, w = imu_sample(0.3, pitch, 0.02, [0.0, rate, 0.0], rng)
+        assert not detector.update(t, R, w)

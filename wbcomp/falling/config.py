@@ -17,7 +17,6 @@ when the dataclass is built directly.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Annotated, Any, ClassVar
 
@@ -72,14 +71,18 @@ class FallDetectorConfig(ConfigBase):
     its rate (from the IMU gyro). A sample is "falling" when the tilt is above ``min_tilt``,
     the forward tilt rate is above ``tilt_rate_threshold`` and the tilt predicted
     ``prediction_horizon`` ahead (tilt + horizon·rate) is above ``tilt_threshold``. With
-    ``prediction_horizon = 0`` this is a plain tilt threshold. Standing and walking keep the
-    torso within a few degrees and well below 0.5 rad/s, so the defaults leave a margin of
-    about 10° in tilt and a factor > 2 in rate.
+    ``prediction_horizon = 0`` this is a plain tilt threshold. Standing and walking on flat
+    ground keep the torso within 0.1°; stepping onto the 2.5 cm box of ``walk_uneven``
+    lurches it forwards to 9.6° at up to 1 rad/s, and the walking controller recovers. The
+    defaults therefore ask for 0.19 rad (10.9°) of tilt, about the tilt from which the
+    protective motion is played (``ProtectiveMotionConfig.initial_tilt``, 0.2 rad), so
+    detecting later than that would not start the motion any earlier.
 
     Attributes:
-        tilt_threshold: [rad] predicted forward tilt that declares a fall (default 15°).
-        min_tilt: [rad] minimum current forward tilt (default 5°), so that a fast but small
-            torso oscillation never fires.
+        tilt_threshold: [rad] predicted forward tilt that declares a fall (default 0.3 rad,
+            17°).
+        min_tilt: [rad] minimum current forward tilt (default 0.19 rad), so that a fast but
+            small torso oscillation (a lurch while walking) never fires.
         tilt_rate_threshold: [rad/s] minimum forward tilt rate (default 0.5 rad/s).
         prediction_horizon: [s] look-ahead used to predict the tilt (default 0.2 s).
         debounce_samples: number of consecutive falling samples before the detector latches.
@@ -90,8 +93,8 @@ class FallDetectorConfig(ConfigBase):
         dcm_margin: [m] distance of the DCM outside the support polygon that counts as falling.
     """
 
-    tilt_threshold: Annotated[float, Positive] = math.radians(15.0)
-    min_tilt: Annotated[float, NonNegative] = math.radians(5.0)
+    tilt_threshold: Annotated[float, Positive] = 0.3
+    min_tilt: Annotated[float, NonNegative] = 0.19
     tilt_rate_threshold: Annotated[float, NonNegative] = 0.5
     prediction_horizon: Annotated[float, NonNegative] = 0.2
     debounce_samples: Annotated[int, Range(1)] = 3

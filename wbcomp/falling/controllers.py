@@ -28,8 +28,12 @@ standing and walking.
             detection: on                      # or a mapping: {enabled: true, detector: {...}}
             protective_motion: on              # off: freeze the last inner command instead
             arm_compliance: on                 # off: rigid arms (same motion)
+            arm_hold: {offset_limit: [0.3, 0.1, 0.3], delay: 0.05}   # off: yield to the end
 
     ``detection: off`` never leaves normal control (the "no protection" baseline).
+    ``arm_hold`` (:class:`ArmHoldStageConfig`) bounds the stroke of each arm's offsets and
+    freezes them shortly after that hand's estimated touchdown: the compliance cushions the
+    touchdown, then the arms carry the torso instead of yielding until it lies on the chest.
 
 Logged every tick (``ctrl/...``): ``fall/detected``, ``fall/tilt``, ``fall/tilt_rate``,
 ``fall/motion_time`` (NaN before the trigger), ``arm/offsets`` (6,), ``arm/hand_height``
@@ -66,6 +70,7 @@ __all__ = [
     "ArmComplianceControllerConfig",
     "DetectionStageConfig",
     "FallProtectionConfig",
+    "ArmHoldStageConfig",
     "FallProtectionController",
     "InnerControllerConfig",
     "ProtectiveMotionStageConfig",
@@ -209,6 +214,33 @@ class ProtectiveMotionStageConfig:
 
 
 @dataclass(frozen=True)
+class ArmHoldStageConfig:
+    """Hold stage of the compliant arms in ``fall_protection``: cushion, then support.
+
+    Each arm's compliance offsets are frozen (held at their value) once that hand has been
+    on the ground (estimated height ``<= contact_height``) for ``delay``: the compliance
+    cushions the touchdown, then the arm, position-controlled at its yielded posture,
+    carries the torso (the servo's torque limit still lets it give way under overload).
+    Without it, Eq. (32) keeps the arms yielding as long as the hands are below h0,
+    until they no longer carry the torso, which then lands on the chest.
+
+    Attributes:
+        enabled: Freeze the offsets after the touchdown (false: the compliance acts until
+            the end, the paper's behaviour).
+        contact_height: [m] estimated hand height that counts as a touchdown.
+        delay: [s] time the hand stays compliant after its touchdown.
+        offset_limit: [rad] largest |Δq| applied to (shoulder pitch, shoulder roll, elbow)
+            of each arm during the fall (the stroke of the cushion); ``None``: only the
+            compliance's own ``dp_limit`` and the joint range.
+    """
+
+    enabled: bool = True
+    contact_height: float = 0.005
+    delay: float = 0.05
+    offset_limit: tuple[float, float, float] | None = None
+
+
+@dataclass(frozen=True)
 class FallProtectionConfig:
     """Configuration of the ``fall_protection`` controller.
 
@@ -217,6 +249,7 @@ class FallProtectionConfig:
         detection: Fall detection stage.
         protective_motion: Protective motion stage.
         arm_compliance: Arm compliance stage (active after the detection only).
+        arm_hold: When each arm's compliance offsets are frozen (after its touchdown).
     """
 
     inner: InnerControllerConfig = field(default_factory=InnerControllerConfig)
@@ -225,8 +258,9 @@ class FallProtectionConfig:
         default_factory=ProtectiveMotionStageConfig
     )
     arm_compliance: ArmComplianceConfig = field(default_factory=ArmComplianceConfig)
+    arm_hold: ArmHoldStageConfig = field(default_factory=ArmHoldStageConfig)
 
-    KEYS = ("inner", "detection", "protective_motion", "arm_compliance")
+    KEYS = ("inner", "detection", "protective_motion", "arm_compliance", "arm_hold")
 
     @classmethod
     def from_dict(cls, d: Any, path: str = "controller.config") -> FallProtectionConfig:
@@ -274,7 +308,32 @@ class FallProtectionConfig:
         if enabled is not None:
             sub = {**sub, "enabled": enabled}
         arms = ArmComplianceConfig.from_dict(sub, p)
-        return cls(inner=inner, detection=detection, protective_motion=stage, arm_compliance=arms)
+
+        p = f"{path}.arm_hold"
+        enabled, sub = _switch(d.get("arm_hold"), p)
+        sub = _mapping(sub, p, ("contact_height", "delay", "offset_limit"))
+        limit = sub.get("offset_limit")
+        if limit is not None:
+            if not isinstance(limit, list | tuple) or len(limit) != 3:
+                raise ConfigError(
+                    f"{p}.offset_limit", f"must be 3 numbers [rad] or null, got {limit!r}"
+                )
+            limit = tuple(_number(v, f"{p}.offset_limit.{i}") for i, v in enumerate(limit))
+        hold = ArmHoldStageConfig(
+            enabled=True if enabled is None else enabled,
+            contact_height=_number(
+                sub.get("contact_height", 0.005), f"{p}.contact_height", -math.inf
+            ),
+            delay=_number(sub.get("delay", 0.05), f"{p}.delay"),
+            offset_limit=limit,
+        )
+        return cls(
+            inner=inner,
+            detection=detection,
+            protective_motion=stage,
+            arm_compliance=arms,
+            arm_hold=hold,
+        )
 
 
 # ------------------------------------------------------------------------------ helpers
@@ -388,6 +447,8 @@ class FallProtectionController:
         self.detector = FallDetector(cfg.detection.detector)
         self.arms = ArmCompliance(robot, dt, cfg.arm_compliance)
         self._idx = self.arms.joint_indices
+        limit = cfg.arm_hold.offset_limit
+        self._offset_limit = None if limit is None else np.tile(np.asarray(limit, float), 2)
         self.motion: ProtectiveMotion | None = None
         stage = cfg.protective_motion
         if stage.enabled and stage.file is not None:
@@ -414,6 +475,9 @@ class FallProtectionController:
         self._blend_offset = np.zeros(self.robot.n_joints)
         self._max_offset = 0.0
         self._peak_force = 0.0
+        self._touchdown = np.full(2, math.inf)  # [s] first estimated touchdown per hand
+        self._held: np.ndarray | None = None  # (6,) offsets applied, frozen per side
+        self._frozen = np.zeros(2, dtype=bool)
 
     def reset(self, obs: Observation) -> None:
         """Reset the inner controller, the detector and the compliance state."""
@@ -454,6 +518,27 @@ class FallProtectionController:
             q += (1.0 - _smoothstep(tau / stage.blend_time)) * self._blend_offset
         return q
 
+    def _hold_offsets(self, t: float, state: Any) -> np.ndarray:
+        """Compliance offsets with the sides that have landed frozen (``arm_hold``)."""
+        hold = self.config.arm_hold
+        offsets = np.asarray(state.offsets, dtype=float)
+        if self._offset_limit is not None:
+            offsets = np.clip(offsets, -self._offset_limit, self._offset_limit)
+        if not hold.enabled:
+            return offsets
+        down = (np.asarray(state.hand_height) <= hold.contact_height) & ~np.isfinite(
+            self._touchdown
+        )
+        self._touchdown[down] = t
+        if self._held is None:
+            self._held = offsets.copy()
+        for i in range(2):
+            side = slice(3 * i, 3 * i + 3)
+            if not self._frozen[i]:
+                self._held[side] = offsets[side]
+                self._frozen[i] = t - self._touchdown[i] >= hold.delay
+        return self._held.copy()
+
     def step(self, obs: Observation) -> Command:
         """Command of the current stage (see the module docstring)."""
         t = float(obs.t)
@@ -488,6 +573,7 @@ class FallProtectionController:
             imu.orientation, imu.angular_velocity, obs.q_joints, obs.v_joints, q_arm
         )
         if self.detected and self.arms.enabled:
+            state = state._replace(offsets=self._hold_offsets(t, state))
             q = q.copy()
             q[idx] = q_arm + state.offsets
             self._max_offset = max(self._max_offset, float(np.max(np.abs(state.offsets))))
