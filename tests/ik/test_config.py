@@ -82,3 +82,23 @@ def test_joint_weights_hold_listed_joints_at_the_reference():
     assert abs(q_held[i] - j0[i]) < 0.2 * abs(q_free[i] - j0[i])
     with pytest.raises(NameLookupError, match="no_such_joint"):
         WholeBodyIK(robot, IKConfig(joint_weights={"no_such_joint": 1.0}))
+
+
+def test_best_effort_reaches_a_jumped_target_where_hold_stays_still():
+    import wbcomp
+    from wbcomp.ik import WholeBodyIK
+
+    robot = wbcomp.load_robot("bhr6p")
+    q0 = robot.q_stand.copy()
+    hold = WholeBodyIK(robot, IKConfig(on_failure="hold"))
+    best = WholeBodyIK(robot, IKConfig(on_failure="best_effort"))
+    t = hold.targets_at(q0)
+    T_l = t.T_world_lsole.copy()
+    T_l[0, 3] += 0.05  # 5 cm in one tick: beyond one velocity-limited step
+    jumped = t.__class__(T_l, t.T_world_rsole, t.com_world, t.R_world_torso, t.q_arms)
+    for _ in range(60):
+        q_hold = hold.solve(jumped)
+        q_best = best.solve(jumped)
+    assert not hold.ok and np.allclose(q_hold, q0[7:])  # held still
+    assert best.ok  # reached over the ticks
+    assert np.all(np.isfinite(q_best))

@@ -54,7 +54,7 @@ def test_config_switches_and_sections():
     assert not cfg.ankle_compliance.enabled
     assert cfg.posture.kp_roll == 100.0
     assert cfg.walking.n_steps == 3
-    assert cfg.ik.on_failure == "hold"
+    assert cfg.ik.on_failure == "best_effort"
     full = WalkingControllerConfig.from_dict(None)
     assert full.stabilizer_enabled and full.posture_enabled and full.ankle_compliance.enabled
 
@@ -349,3 +349,47 @@ def test_support_shift_moves_the_references_towards_the_found_support(robot):
     fresh.landing.offset[:] = [0.0, 0.001]
     c4, _, _ = fresh._support_shift(k, est, com, dcm, vrp)
     np.testing.assert_array_equal(c4, com)
+
+
+def test_reanchor_moves_the_targets_by_the_stance_foot_error(robot):
+    """A stance foot found 3 cm off and 5° yawed: the IK targets follow it rigidly."""
+    from types import SimpleNamespace
+
+    ctrl = WalkingController(robot, DT, {"walking": {"n_steps": 2}})
+    pat = ctrl.pattern
+    k = int(np.flatnonzero(pat.support == 0)[20])  # single support on the left foot
+    ctrl.reset(SimpleNamespace(q_joints=robot.q_stand[7:], t=0.0))
+    T = np.array(pat.sole_transforms(k))
+    plan_left = T[0, :3, 3].copy()
+    ctrl._latched[:] = [True, False]
+    ctrl._anchor[0] = plan_left[:2] + np.array([0.03, -0.01])
+    yaw_err = math.radians(5.0)
+    ctrl._anchor_yaw[0] = pat.feet.yaw[k, 0] + yaw_err  # heading latched at touch-down
+    est = SimpleNamespace(
+        weights=np.array([1.0, 0.0]),
+        supported=True,
+        sole_yaw=np.zeros(2),
+    )
+    com = ctrl.com_ref[k].copy()
+    com_ik = com.copy()
+    R = ctrl._reanchored(k, est, T, com_ik, ctrl._R_torso[k])
+    # the stance foot keeps its planned pose in the IK frame
+    np.testing.assert_allclose(T[0, :3, 3], plan_left, atol=1e-12)
+    np.testing.assert_allclose(T[0, :3, :3], pat.sole_transforms(k)[0][:3, :3], atol=1e-12)
+    # the CoM target: the world target seen from the real stance, i.e. rotated by -5° about
+    # the real foot and put back on the planned one
+    rel = com[:2] - ctrl._anchor[0]
+    c, s = math.cos(-yaw_err), math.sin(-yaw_err)
+    expected = plan_left[:2] + np.array([c * rel[0] - s * rel[1], s * rel[0] + c * rel[1]])
+    np.testing.assert_allclose(com_ik[:2], expected, atol=1e-12)
+    assert com_ik[2] == com[2]
+    yaw_torso = math.atan2(R[1, 0], R[0, 0])
+    yaw_plan = math.atan2(ctrl._R_torso[k][1, 0], ctrl._R_torso[k][0, 0])
+    assert yaw_torso == pytest.approx(yaw_plan - yaw_err)
+    # not standing on the feet (a bounce): the last transform is kept, no jump
+    T2 = np.array(pat.sole_transforms(k))
+    est.supported = False
+    com2 = com.copy()
+    ctrl._reanchored(k, est, T2, com2, ctrl._R_torso[k])
+    np.testing.assert_allclose(T2, T, atol=1e-12)
+    np.testing.assert_allclose(com2, com_ik, atol=1e-12)

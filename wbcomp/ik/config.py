@@ -28,7 +28,7 @@ from typing import Annotated, ClassVar, Literal
 from ..runner.schema import ConfigBase, NonNegative, Positive, Range, validate
 
 Priority = Literal["hard", "soft"]
-OnFailure = Literal["raise", "hold"]
+OnFailure = Literal["raise", "hold", "best_effort"]
 
 
 @dataclass(frozen=True)
@@ -81,7 +81,11 @@ class IKConfig(ConfigBase):
         joint_tolerance: Residual bound for hard joint tasks (arms) [rad].
         on_failure: ``"raise"``: a QP failure or a missed hard target raises
             :class:`~wbcomp.exceptions.IKError`; ``"hold"``: the last valid command is returned
-            and the solver's ``ok`` flag is False.
+            and the solver's ``ok`` flag is False; ``"best_effort"``: like ``"hold"`` on a QP
+            failure or a non-finite result, but a solved step that only misses a checked
+            residual is kept (``ok`` False): a target that jumped further than one
+            velocity-limited step is then reached over the next ticks instead of holding
+            the robot still forever.
         joint_limits: Enforce the robot's joint position limits ``q_min <= q <= q_max``.
         velocity_limits: Enforce ``|dq| <= v_max * dt`` on each tick.
         dt: Control period used by the velocity limits [s].

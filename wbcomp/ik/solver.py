@@ -367,13 +367,27 @@ class WholeBodyIK:
             s.enable_velocity_limits(False)
         else:
             limit, tol = iterations, -1.0
+        best_effort = self.config.on_failure == "best_effort"
         try:
             while steps < limit:
                 try:
                     dq = s.solve(True)
                 except RuntimeError as err:  # PlaCo raises QPError as RuntimeError
                     failure = f"QP failed at step {steps + 1}: {err}"
-                    break
+                    if not (best_effort and self.config.velocity_limits and not converge):
+                        break
+                    # best effort: a target beyond one velocity-limited step made the QP
+                    # infeasible; take the step without the velocity limits (the runner's
+                    # safety layer still clamps the joint velocities)
+                    s.enable_velocity_limits(False)
+                    try:
+                        dq = s.solve(True)
+                        failure = "velocity limits relaxed"
+                    except RuntimeError as err2:
+                        failure = f"QP failed at step {steps + 1}: {err2}"
+                        break
+                    finally:
+                        s.enable_velocity_limits(True)
                 w.update_kinematics()
                 steps += 1
                 if tol > 0 and float(np.abs(dq[6:]).max()) < tol:
@@ -398,8 +412,14 @@ class WholeBodyIK:
                     f"(tolerance {check.bound:.3g})"
                 )
         q = w.state.q
-        if failure is None and not math.isfinite(q @ q):
-            failure = "non-finite configuration (non-finite targets?)"
+        missed = failure is not None and not failure.startswith("QP failed")
+        if not math.isfinite(q @ q):
+            failure, missed = "non-finite configuration (non-finite targets?)", False
+        if failure is not None and missed and self.config.on_failure == "best_effort":
+            self._q_valid = q.copy()
+            self._ok = False
+            self._error = IKError(f"whole-body IK: {failure}", self.residuals)
+            return q[self._q_index]
         if failure is None:
             self._q_valid = q.copy()  # state.q is a view into PlaCo's memory
             self._ok = True

@@ -74,6 +74,7 @@ from .metrics import WalkingMetrics, WalkingMetricsConfig
 from .pattern import WalkingPattern, generate_pattern
 from .posture import PostureFeedback
 from .stabilizer import CoMStabilizer
+from .step_adjustment import StepAdjuster, StepAdjustmentConfig, plan_sensitivities
 from .swing import LandingAdapter, LandingConfig, foot_trajectories
 
 __all__ = ["WalkingController", "WalkingControllerConfig", "initial_stance"]
@@ -128,6 +129,17 @@ class WalkingControllerConfig:
             ``"sole"``, the sole centre on the ground, which is the centre of the Eq. (21)
             roll/pitch offsets (a change of f_z alone then leaves the torques unchanged), or
             ``"sensor"``, the F/T sensor (0.02 m behind and inside, 0.03 m above it).
+        foot_anchor: Where the estimator assumes a loaded foot stands: ``"odometry"``, where
+            kinematics put it at the tick it became loaded (leg odometry: a foot that landed
+            early or short is not taken for its plan), or ``"plan"``, its planned position.
+        reanchor: Express the IK targets relative to the real stance (``foot_anchor:
+            odometry`` only): the soles, CoM and torso targets are moved by the planar
+            transform taking the loaded feet's estimated poses (odometry position, heading
+            from the IMU and the joints) to their planned poses, blended by the feet's load
+            shares. A stance foot that slipped or yawed then no longer carries the whole
+            walk off its plan: the next footstep lands where the plan put it in the world.
+            The swing foot starts from where it really lifted off (its error decays with
+            the swing's quintic).
         walking: Pattern generator (Eqs. (22)-(26)).
         stabilizer_enabled: Run the CoM stabilizer (YAML ``stabilizer: off`` disables it).
         stabilizer: CoM stabilizer gains design and limits (Eqs. (27)-(29)).
@@ -138,6 +150,8 @@ class WalkingControllerConfig:
         landing: Early-contact handling of the swing foot (:class:`~wbcomp.walking.swing.
             LandingAdapter`): a swing foot that touches unknown terrain early is held at
             the height it touched.
+        step_adjustment: DCM step adjustment of the swing foot's landing
+            (:mod:`~wbcomp.walking.step_adjustment`; not in the paper, ``off`` disables it).
         dynamics_filter: Multi-body correction of the CoM reference
             (:mod:`~wbcomp.walking.dynamics_filter`).
         ik: Whole-body IK weights and limits (default ``on_failure: hold``).
@@ -148,6 +162,8 @@ class WalkingControllerConfig:
     mode: Mode = "walk"
     start_time: float = 0.0
     torque_reference: Literal["sole", "sensor"] = "sole"
+    foot_anchor: Literal["odometry", "plan"] = "plan"
+    reanchor: bool = False
     walking: WalkingConfig = field(default_factory=WalkingConfig)
     stabilizer_enabled: bool = True
     stabilizer: StabilizerConfig = field(default_factory=StabilizerConfig)
@@ -156,8 +172,9 @@ class WalkingControllerConfig:
     ankle_compliance: AnkleComplianceConfig = field(default_factory=AnkleComplianceConfig)
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
     landing: LandingConfig = field(default_factory=LandingConfig)
+    step_adjustment: StepAdjustmentConfig = field(default_factory=StepAdjustmentConfig)
     dynamics_filter: DynamicsFilterConfig = field(default_factory=DynamicsFilterConfig)
-    ik: IKConfig = field(default_factory=lambda: IKConfig(on_failure="hold"))
+    ik: IKConfig = field(default_factory=lambda: IKConfig(on_failure="best_effort"))
     metrics: WalkingMetricsConfig = field(default_factory=WalkingMetricsConfig)
     log: bool = True
 
@@ -165,12 +182,15 @@ class WalkingControllerConfig:
         "mode",
         "start_time",
         "torque_reference",
+        "foot_anchor",
+        "reanchor",
         "walking",
         "stabilizer",
         "posture",
         "ankle_compliance",
         "estimator",
         "landing",
+        "step_adjustment",
         "dynamics_filter",
         "ik",
         "metrics",
@@ -219,6 +239,19 @@ class WalkingControllerConfig:
                     f"must be 'sole' or 'sensor', got {d['torque_reference']!r}",
                 )
             kw["torque_reference"] = d["torque_reference"]
+        if "foot_anchor" in d:
+            if d["foot_anchor"] not in ("odometry", "plan"):
+                raise ConfigError(
+                    f"{path}.foot_anchor",
+                    f"must be 'odometry' or 'plan', got {d['foot_anchor']!r}",
+                )
+            kw["foot_anchor"] = d["foot_anchor"]
+        if "reanchor" in d:
+            if not isinstance(d["reanchor"], bool):
+                raise ConfigError(
+                    f"{path}.reanchor", f"must be true or false, got {d['reanchor']!r}"
+                )
+            kw["reanchor"] = d["reanchor"]
         if "start_time" in d:
             v = d["start_time"]
             if isinstance(v, bool) or not isinstance(v, int | float) or not 0 <= v < math.inf:
@@ -242,11 +275,15 @@ class WalkingControllerConfig:
         if isinstance(landing, bool):
             landing = {"enabled": landing}
         kw["landing"] = LandingConfig.from_dict(landing, f"{path}.landing")
+        adjust = d.get("step_adjustment")
+        if isinstance(adjust, bool):
+            adjust = {"enabled": adjust}
+        kw["step_adjustment"] = StepAdjustmentConfig.from_dict(adjust, f"{path}.step_adjustment")
         kw["dynamics_filter"] = DynamicsFilterConfig.from_dict(
             d.get("dynamics_filter"), f"{path}.dynamics_filter"
         )
         ik = dict(d.get("ik") or {})
-        ik.setdefault("on_failure", "hold")
+        ik.setdefault("on_failure", "best_effort")
         kw["ik"] = IKConfig.from_dict(ik, f"{path}.ik")
         kw["metrics"] = WalkingMetricsConfig.from_dict(d.get("metrics"), f"{path}.metrics")
         if "log" in d:
@@ -258,6 +295,11 @@ class WalkingControllerConfig:
     def replace(self, **changes: Any) -> WalkingControllerConfig:
         """A copy with some fields changed."""
         return dataclasses.replace(self, **changes)
+
+
+def _wrap(a: float) -> float:
+    """Angle wrapped to [-π, π) [rad]."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def _switch(value: Any, path: str) -> tuple[bool, dict[str, Any]]:
@@ -370,24 +412,41 @@ class WalkingController:
         self.torque_reference = (
             self.ft_offset.copy() if cfg.torque_reference == "sensor" else np.zeros((2, 3))
         )
-        self.pattern: WalkingPattern = generate_pattern(
-            plan, wc, reference_offset=self.torque_reference
-        )
         lc = cfg.landing
-        if plan.n_steps and (
+        profiled = plan.n_steps > 0 and (
             lc.horizontal_end < 1.0 or lc.horizontal_start > 0.0 or lc.rise_end is not None
-        ):
-            # swing profile for unknown terrain: rise first, come down over the placement
-            feet = foot_trajectories(
-                self.pattern.schedule,
-                self.pattern.t,
-                wc.swing_height,
-                lc.horizontal_end,
-                lc.horizontal_start,
-                lc.rise_end,
-                lc.fall_start,
+        )
+
+        def make_pattern(p: FootstepPlan) -> WalkingPattern:
+            pattern = generate_pattern(p, wc, reference_offset=self.torque_reference)
+            if profiled:
+                # swing profile for unknown terrain: rise first, come down over the placement
+                feet = foot_trajectories(
+                    pattern.schedule,
+                    pattern.t,
+                    wc.swing_height,
+                    lc.horizontal_end,
+                    lc.horizontal_start,
+                    lc.rise_end,
+                    lc.fall_start,
+                )
+                pattern = dataclasses.replace(pattern, feet=feet)
+            return pattern
+
+        self.pattern: WalkingPattern = make_pattern(plan)
+        #: DCM step adjustment (``None``: off, or a plan without steps).
+        self.step_adjuster: StepAdjuster | None = None
+        if cfg.step_adjustment.enabled and plan.n_steps:
+            pat = self.pattern
+            self.step_adjuster = StepAdjuster(
+                cfg.step_adjustment,
+                plan,
+                plan_sensitivities(make_pattern, plan, pat),
+                pat.support,
+                pat.step,
+                pat.feet.swing_phase,
+                self.dt,
             )
-            self.pattern = dataclasses.replace(self.pattern, feet=feet)
 
         # --- stages
         self.estimator = StateEstimator(
@@ -430,6 +489,8 @@ class WalkingController:
         self._T_cmd = np.zeros((2, 4, 4))
         self._T_target = np.zeros((2, 4, 4))
         self._shifted = (np.zeros(3), np.zeros(3), np.zeros(3))
+        self._adapted_refs = (np.zeros(3), np.zeros(3), np.zeros(3))
+        self._support = pat.support
         self._feet_cmd = np.zeros((2, 3))
         self._vrp = pat.vrp
         self._phase = pat.phase
@@ -439,6 +500,20 @@ class WalkingController:
         self._zero2 = np.zeros(2)
         self._z_meas = np.zeros(2)
         self._landed = np.zeros(2, dtype=bool)
+        self._odometry = cfg.foot_anchor == "odometry"
+        self._anchor = np.zeros((2, 2))
+        self._anchor_yaw = np.zeros(2)
+        self._latched = np.zeros(2, dtype=bool)
+        self._reanchor = self._odometry and cfg.reanchor and plan.n_steps > 0
+        self._yaw_plan = pat.feet.yaw
+        self._liftoff_err = np.zeros((2, 3))  # [dx, dy, dyaw] real - plan at lift-off
+        self._was_contact = np.ones(2, dtype=bool)
+        self._reanchor_xy = np.zeros((2, 3))
+        self._transform = np.zeros(5)
+        self._stance_landed = np.ones(2, dtype=bool)
+        self._com_ik = np.zeros(3)
+        self._Rz = np.eye(3)
+        self._R_torso_buf = np.eye(3)
         self._shift_foot = np.zeros((2, 2))
         self._shift = np.zeros(3)
         self._vrp_err = np.zeros(2)
@@ -468,7 +543,16 @@ class WalkingController:
         self.posture.reset()
         self.ankle.reset()
         self.landing.reset()
+        if self.step_adjuster is not None:
+            self.step_adjuster.reset()
         self._shift_foot.fill(0.0)
+        self._anchor[:] = self._foot_position[0, :, :2]
+        self._anchor_yaw[:] = self._yaw_plan[0]
+        self._latched.fill(True)
+        self._liftoff_err.fill(0.0)
+        self._was_contact.fill(True)
+        self._transform.fill(0.0)
+        self._stance_landed.fill(True)
         self.metrics_tracker.reset()
         self._t0 = float(obs.t)
         self._k = 0
@@ -489,6 +573,15 @@ class WalkingController:
         feet = self._feet_cmd
         feet[:] = self._foot_position[k]
         feet[:, 2] += h
+        adj = self.step_adjuster
+        if adj is not None:
+            feet[:, :2] += adj.feet
+        latched = self._latched
+        if self._odometry:
+            if latched[0]:
+                feet[0, :2] = self._anchor[0]
+            if latched[1]:
+                feet[1, :2] = self._anchor[1]
         est = self.estimator.update(
             obs.q_joints,
             obs.v_joints,
@@ -500,6 +593,14 @@ class WalkingController:
             self._contact[k],
         )
         supported = est.supported
+        if self._odometry:  # leg odometry: a foot is anchored where it became loaded
+            for i in (0, 1):
+                if not est.loaded[i]:
+                    latched[i] = False
+                elif not latched[i]:
+                    latched[i] = True
+                    self._anchor[i] = est.sole_position[i, :2]
+                    self._anchor_yaw[i] = est.sole_yaw[i]
         # Early contacts of the swing foot -> landing offsets of this tick
         z_meas = self._z_meas
         cop, (l0, l1) = est.cop, est.loaded.tolist()
@@ -514,6 +615,12 @@ class WalkingController:
         com_des = self.com_ref[k]
         dcm_des = self.dcm_ref[k]
         vrp_des = self._vrp[k]
+        if adj is not None:
+            sup = int(self._support[k])
+            touched = sup >= 0 and bool(self.landing.touched[1 - sup])
+            adj.update(k, est.dcm, dcm_des, supported, touched)
+            com_des, dcm_des, vrp_des = self._adapted(com_des, dcm_des, vrp_des, adj.offsets)
+            self.metrics_tracker.record_shift(k, adj.feet, adj.total)
         if cfg.landing.support_shift_gain > 0.0:
             com_des, dcm_des, vrp_des = self._support_shift(k, est, com_des, dcm_des, vrp_des)
         com_cmd[:] = com_des
@@ -546,10 +653,17 @@ class WalkingController:
         T = self._T_cmd
         T[:] = self._sole_T[k]
         T[:, 2, 3] += h
+        if adj is not None:
+            T[:, :2, 3] += adj.feet
+        # built here in the checked form: skip the per-tick validation
+        R_torso, com_ik = self._R_torso[k], com_cmd
+        if self._reanchor:
+            com_ik = self._com_ik
+            com_ik[:] = com_cmd
+            R_torso = self._reanchored(k, est, T, com_ik, R_torso)
         Tt = offset_sole_poses(T, off, out=self._T_target)  # Eq. (21), both soles
         T_l, T_r = Tt[0], Tt[1]
-        # built here in the checked form: skip the per-tick validation
-        targets = IKTargets.trusted(T_l, T_r, com_cmd, self._R_torso[k], self.q_arms)
+        targets = IKTargets.trusted(T_l, T_r, com_ik, R_torso, self.q_arms)
         q_cmd = self.ik.solve(targets)
         ik_ok = self.ik.ok
         self.metrics_tracker.update(float(obs.t), k, dcm_des, est, off, ik_ok)
@@ -582,11 +696,94 @@ class WalkingController:
             for key, sl, shape in _INFO_LAYOUT
         }
         info["com_offset"] = com_cmd[:2] - com_des[:2]
+        if adj is not None:
+            info["foot_shift"] = adj.feet.copy()
         info["landing_offset"] = buf[_LANDING_OFFSET]
         info["phase"] = float(self._phase[k])
         info["supported"] = float(supported)
         info["ik_ok"] = float(ik_ok)
         return Command(q=q_cmd.copy(), info=info)
+
+    def _reanchored(
+        self, k: int, est: Any, T: np.ndarray, com: np.ndarray, R_torso: np.ndarray
+    ) -> np.ndarray:
+        """Move the sole and CoM targets (in place) and the torso target to the real stance.
+
+        See ``WalkingControllerConfig.reanchor``. Returns the torso target.
+        """
+        contact = self._contact[k]
+        yaw_plan = self._yaw_plan[k]
+        latched, anchor = self._latched, self._anchor
+        err = self._liftoff_err
+        for i in (0, 1):  # a planned lift-off: remember how far the foot is from its plan
+            if self._was_contact[i] and not contact[i]:
+                self._stance_landed[i] = False
+                if latched[i]:
+                    err[i, 0] = anchor[i, 0] - T[i, 0, 3]
+                    err[i, 1] = anchor[i, 1] - T[i, 1, 3]
+                    err[i, 2] = _wrap(float(self._anchor_yaw[i]) - float(yaw_plan[i]))
+                else:
+                    err[i].fill(0.0)
+            self._was_contact[i] = contact[i]
+            if contact[i] and latched[i]:
+                self._stance_landed[i] = True
+        # blend by the planned load shares of the feet standing where they landed (the
+        # measured shares chatter with the contacts)
+        landed = self._stance_landed
+        f0, f1 = self._fz_des[k].tolist()
+        w0 = f0 if (landed[0] and contact[0]) else 0.0
+        w1 = f1 if (landed[1] and contact[1]) else 0.0
+        ay = self._anchor_yaw
+        xf = self._transform  # [delta, rx, ry, px - rx, py - ry]: kept while not standing
+        if w0 + w1 > 1e-9:
+            w0, w1 = w0 / (w0 + w1), w1 / (w0 + w1)
+            # planar transform real -> plan, blended by the load shares
+            d0 = _wrap(float(yaw_plan[0]) - float(ay[0]))
+            d1 = _wrap(float(yaw_plan[1]) - float(ay[1]))
+            xf[0] = w0 * d0 + w1 * d1
+            xf[1] = w0 * anchor[0, 0] + w1 * anchor[1, 0]
+            xf[2] = w0 * anchor[0, 1] + w1 * anchor[1, 1]
+            xf[3] = w0 * T[0, 0, 3] + w1 * T[1, 0, 3] - xf[1]
+            xf[4] = w0 * T[0, 1, 3] + w1 * T[1, 1, 3] - xf[2]
+        delta, rx, ry, tx, ty = xf.tolist()
+        px, py = rx + tx, ry + ty
+        c, sn = math.cos(delta), math.sin(delta)
+
+        def to_ik(x: float, y: float) -> tuple[float, float]:
+            x, y = x - rx, y - ry
+            return c * x - sn * y + px, sn * x + c * y + py
+
+        new = self._reanchor_xy
+        for i in (0, 1):
+            if contact[i] and self._stance_landed[i]:  # standing: where it was loaded
+                x, y = float(anchor[i, 0]), float(anchor[i, 1])
+                yaw = float(ay[i])
+            else:  # swinging (or not landed yet): the plan, from where it lifted off
+                s_ = 1.0 if contact[i] else float(self._swing_phase[k, i])
+                f = 1.0 - s_ * s_ * s_ * (10.0 - 15.0 * s_ + 6.0 * s_ * s_)
+                x = float(T[i, 0, 3]) + f * float(err[i, 0])
+                y = float(T[i, 1, 3]) + f * float(err[i, 1])
+                yaw = float(yaw_plan[i]) + f * float(err[i, 2])
+            new[i, 0], new[i, 1] = to_ik(x, y)
+            new[i, 2] = yaw + delta
+        for i in (0, 1):
+            T[i, 0, 3], T[i, 1, 3] = new[i, 0], new[i, 1]
+            cy, sy = math.cos(new[i, 2]), math.sin(new[i, 2])
+            T[i, 0, 0], T[i, 0, 1], T[i, 1, 0], T[i, 1, 1] = cy, -sy, sy, cy
+        com[0], com[1] = to_ik(float(com[0]), float(com[1]))
+        Rz = self._Rz
+        Rz[0, 0], Rz[0, 1], Rz[1, 0], Rz[1, 1] = c, -sn, sn, c
+        return np.matmul(Rz, R_torso, out=self._R_torso_buf)
+
+    def _adapted(
+        self, com: np.ndarray, dcm: np.ndarray, vrp: np.ndarray, offsets: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """References plus the step adjustment's horizontal offsets (into buffers)."""
+        out = self._adapted_refs
+        for o, r, d in zip(out, (com, dcm, vrp), offsets, strict=True):
+            o[:] = r
+            o[:2] += d
+        return out
 
     def _support_shift(
         self, k: int, est: Any, com: np.ndarray, dcm: np.ndarray, vrp: np.ndarray

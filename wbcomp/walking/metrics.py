@@ -101,7 +101,22 @@ class WalkingMetrics:
             [[b[1], b[3]], [b[1], b[2]], [b[0], b[2]], [b[0], b[3]]], dtype=float
         )
         self._history = np.zeros((1024, self._COLS))
+        n = pattern.t.shape[0] if pattern is not None else 0
+        #: Horizontal sole offsets per pattern sample of a step adjustment (n, 2, 2) [m].
+        self._foot_shift = np.zeros((n, 2, 2))
+        self._final_shift = np.zeros(2)
         self.reset()
+
+    def record_shift(self, k: int, feet: np.ndarray, final: np.ndarray) -> None:
+        """Record the soles' step-adjustment offsets at sample k and the final stance's.
+
+        Args:
+            k: Pattern sample index.
+            feet: Horizontal offsets of the two soles (2, 2) [m].
+            final: Horizontal offset of the final stance (2,) [m].
+        """
+        self._foot_shift[k] = feet
+        self._final_shift[:] = final
 
     def reset(self) -> None:
         """Forget everything."""
@@ -111,6 +126,8 @@ class WalkingMetrics:
         self.peak_fz = np.zeros(2)
         self.max_offset = np.zeros(3)
         self.ik_failures = 0
+        self._foot_shift.fill(0.0)
+        self._final_shift.fill(0.0)
 
     def update(
         self,
@@ -197,7 +214,8 @@ class WalkingMetrics:
                     yaw = float(pat.feet.yaw[k, i])
                     c, s = math.cos(yaw), math.sin(yaw)
                     rot = np.array([[c, -s], [s, c]])
-                    pts.append(pat.feet.position[k, i, :2] + self._corners_local @ rot.T)
+                    centre = pat.feet.position[k, i, :2] + self._foot_shift[k, i]
+                    pts.append(centre + self._corners_local @ rot.T)
             inside = support_margin(row[3:5], np.concatenate(pts))
             worst = max(worst, margin - inside)
         return worst
@@ -225,8 +243,8 @@ class WalkingMetrics:
     def result(self) -> dict[str, Any]:
         """The metrics (see the module docstring)."""
         hist = self._history[: self._n]
-        final = self.pattern.com[-1]
-        err = float(np.hypot(*(hist[-1, 11:13] - final[:2]))) if self._n else math.nan
+        final = self.pattern.com[-1][:2] + self._final_shift
+        err = float(np.hypot(*(hist[-1, 11:13] - final))) if self._n else math.nan
         t_lo, rec = self._recovery(hist) if self._n else (None, None)
         return {
             "max_torso_tilt_deg": math.degrees(self.max_tilt),

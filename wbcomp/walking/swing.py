@@ -278,6 +278,11 @@ class LandingConfig(ConfigBase):
         support_shift_limit: [m] clamp of that shift per horizontal axis.
         support_shift_height: [m] only a foot held at least this high above its planned
             sole (it found an obstacle) shifts the references.
+        decay_start: [-] normalised swing time until which a foot that stood on an
+            obstacle keeps its height offset; it then decays over the rest of the swing
+            (0: from lift-off). With ``decay_start`` at ``horizontal_end`` and
+            ``fall_start``, a foot stepping down from an unknown obstacle travels at the
+            swing height above it and comes down vertically over its placement.
     """
 
     enabled: bool = True
@@ -293,6 +298,7 @@ class LandingConfig(ConfigBase):
     support_shift_gain: Annotated[float, NonNegative] = 0.25
     support_shift_limit: Annotated[float, NonNegative] = 0.06
     support_shift_height: Annotated[float, NonNegative] = 0.005
+    decay_start: Annotated[float, Range(0.0, 1.0, hi_open=True)] = 0.0
 
 
 class LandingAdapter:
@@ -368,13 +374,17 @@ class LandingAdapter:
         use_meas = z_measured is not None and cfg.touch_height == "estimated"
         s_min, f_min, backoff = cfg.min_swing_phase, cfg.force_threshold, cfg.backoff
         n_min = cfg.confirm_samples
+        s_dec = cfg.decay_start
         for i in (0, 1):
             swing = not contact[i]
             if swing and not was[i]:
                 h0[i] = offset[i]
                 touched[i] = False
             s = float(swing_phase[i])
+            if s_dec > 0.0:  # hold the start height until decay_start, then decay
+                s = (s - s_dec) / (1.0 - s_dec) if s > s_dec else 0.0
             q = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+            s = float(swing_phase[i])
             decay = float(h0[i]) * (1.0 - q)
             above = self._above[i] = self._above[i] + 1 if fz[i] > f_min else 0
             if swing and not touched[i] and s >= s_min and above >= n_min:
