@@ -68,6 +68,9 @@ def test_switches_and_mappings():
     assert not cfg.protective_motion.enabled
     assert not cfg.arm_compliance.enabled and cfg.arm_compliance.impact.stiffness == 2e5
     assert not FallProtectionConfig.from_dict({"detection": False}).detection.enabled
+    hold = FallProtectionConfig.from_dict({"arm_hold": {"offset_limit": [0.3, 0.1, 0.3]}}).arm_hold
+    assert hold.enabled and hold.offset_limit == (0.3, 0.1, 0.3)
+    assert not FallProtectionConfig.from_dict({"arm_hold": False}).arm_hold.enabled
 
 
 @pytest.mark.parametrize(
@@ -81,6 +84,11 @@ def test_switches_and_mappings():
         ({"protective_motion": {"blend_time": -1.0}}, "c.protective_motion.blend_time"),
         ({"arm_compliance": {"impact": {"damping": 0.0}}}, "c.arm_compliance.impact.damping"),
         ({"inner": {"name": ""}}, "c.inner.name"),
+        ({"arm_hold": {"hold": 1.0}}, "c.arm_hold.hold"),
+        ({"arm_hold": {"delay": -0.1}}, "c.arm_hold.delay"),
+        ({"arm_hold": {"offset_limit": [0.3, 0.1]}}, "c.arm_hold.offset_limit"),
+        ({"arm_hold": {"offset_limit": [0.3, -0.1, 0.3]}}, "c.arm_hold.offset_limit.1"),
+        ({"arm_hold": "sometimes"}, "c.arm_hold"),
     ],
 )
 def test_bad_config_names_the_path(data, path):

@@ -239,6 +239,17 @@ class ArmHoldStageConfig:
     delay: float = 0.05
     offset_limit: tuple[float, float, float] | None = None
 
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.contact_height) and math.isfinite(self.delay)):
+            raise ParameterError("arm_hold", self, "contact_height and delay must be finite")
+        if self.delay < 0.0:
+            raise ParameterError("delay", self.delay, "must be >= 0 [s]")
+        limit = self.offset_limit
+        if limit is not None and (
+            len(limit) != 3 or not all(math.isfinite(v) and v >= 0.0 for v in limit)
+        ):
+            raise ParameterError("offset_limit", limit, "must be 3 finite numbers >= 0 [rad]")
+
 
 @dataclass(frozen=True)
 class FallProtectionConfig:
