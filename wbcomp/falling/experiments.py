@@ -21,6 +21,9 @@ Modes (overrides of the task's controller configuration):
     Same with the paper's Eq. (32) values (preset ``paper``).
 ``rigid``
     Same motion, arm compliance off (preset ``rigid``).
+``no_hold``
+    ``fall_forward`` only: compliant arms without the ``arm_hold`` stage (the arms yield
+    until the end, the paper's behaviour).
 ``none``
     ``fall_forward`` only: detection off, the robot keeps standing control while it falls.
 """
@@ -49,6 +52,7 @@ MODES: Mapping[str, Mapping[str, Any]] = {
     "compliant": {},
     "paper": {"controller.config.arm_compliance": {"preset": "paper"}},
     "rigid": {"controller.config.arm_compliance": {"preset": "rigid"}},
+    "no_hold": {"controller.config.arm_hold": False},
     "none": {"controller.config.detection": False},
 }
 
@@ -251,7 +255,7 @@ def main(argv: Sequence[str] | None = None) -> None:  # pragma: no cover - repor
         )
     )
     print("\n## fall_forward (task push)\n")
-    modes = ("compliant", "paper", "rigid", "none")
+    modes = ("compliant", "no_hold", "paper", "rigid", "none")
     print(format_table(compare_modes("fall_forward", modes, robot=robot), COLUMNS))
     f_min = minimal_falling_push(robot=robot)
     print(f"\nsmallest push that topples the standing robot: {f_min:.0f} N\n")
