@@ -35,6 +35,7 @@ from typing import Annotated, Any
 import numpy as np
 import pinocchio as pin
 
+from ..exceptions import ParameterError
 from ..ik import IKConfig, IKTargets, WholeBodyIK
 from ..runner.schema import ConfigBase, NonNegative, Range
 
@@ -150,6 +151,7 @@ def multibody_correction(
     ik_config: IKConfig,
     q_arms: Mapping[str, np.ndarray],
     config: DynamicsFilterConfig | None = None,
+    sole_transforms: np.ndarray | None = None,
 ) -> CoMCorrection:
     """CoM correction cancelling the multi-body ZMP error of a pattern (module docstring).
 
@@ -160,9 +162,15 @@ def multibody_correction(
         ik_config: IK configuration (the controller's).
         q_arms: Arm joint targets per side [rad].
         config: Iterations, gain, smoothing.
+        sole_transforms: The pattern's ``[pattern.sole_transforms(k) for k]`` as one
+            (n_samples, 2, 4, 4) array, if the caller has it already (saves rebuilding it);
+            ``None``: built here.
 
     Returns:
         The correction (zero when disabled or for a pattern without steps).
+
+    Raises:
+        ParameterError: ``sole_transforms`` of the wrong shape.
     """
     cfg = config if config is not None else DynamicsFilterConfig()
     n = pattern.n_samples
@@ -189,7 +197,13 @@ def multibody_correction(
     # all passes (only the CoM target changes from one pass to the next)
     first = pattern.sole_transforms(0)
     arms = IKTargets(first[0], first[1], com_target, np.eye(3), q_arms).q_arms
-    soles = [np.asarray(pattern.sole_transforms(k), dtype=float) for k in range(n)]
+    if sole_transforms is None:
+        soles = [np.asarray(pattern.sole_transforms(k), dtype=float) for k in range(n)]
+    else:
+        given = np.asarray(sole_transforms, dtype=float)
+        if given.shape != (n, 2, 4, 4):
+            raise ParameterError("sole_transforms", given.shape, f"must have shape ({n}, 2, 4, 4)")
+        soles = list(given)
     rotations = [
         np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
         for c, s in zip(cy.tolist(), sy.tolist(), strict=True)
