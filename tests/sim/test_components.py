@@ -191,3 +191,35 @@ def test_flat_fast_path_matches_general_law():
             np.testing.assert_allclose(fn2, fn1, atol=1e-9)
             np.testing.assert_allclose(gains, np.stack((b1, b1, a1)), atol=1e-9)
             np.testing.assert_allclose(fast.anchors[:2], general.anchors[:2], atol=1e-15)
+
+
+def test_project_cone_puts_corrected_forces_back_on_the_cone():
+    from types import SimpleNamespace
+
+    from wbcomp.sim.contact import ContactConfig, ContactModel
+
+    body = SimpleNamespace(name="foot", points=np.zeros((3, 3)), stiffness=1e5, damping=1e3)
+    model = ContactModel([body], ContactConfig(friction=0.5, project_cone=True))
+    points = np.array([[0.0, 0.1, 0.2], [0.0, 0.0, 0.0], [-0.001, -0.001, -0.001]])
+    model.reset(points)
+    f = np.array([[10.0, 400.0, 5.0], [0.0, 300.0, 0.0], [100.0, 100.0, -20.0]])
+    out = model.project_cone(f, points, None)
+    assert out is not None
+    np.testing.assert_allclose(out[:, 0], f[:, 0])  # inside: untouched
+    assert np.hypot(out[0, 1], out[1, 1]) == pytest.approx(0.5 * 100.0)  # on the cone
+    np.testing.assert_allclose(out[:2, 1] / np.hypot(*out[:2, 1]), [0.8, 0.6])  # same direction
+    np.testing.assert_allclose(out[:, 2], 0.0)  # pulling: no force at all
+    # the projected points' anchors slide so that the stick spring gives the cone force
+    np.testing.assert_allclose(1e5 * (model.anchors[:2, 1] - points[:2, 1]), out[:2, 1])
+    np.testing.assert_allclose(model.anchors[:, 0], points[:, 0])
+    assert model.project_cone(out, points, None) is None  # idempotent
+    # a tilted normal: the same projection in the normal's frame
+    n = np.tile(np.array([[0.0], [0.6], [0.8]]), (1, 3))
+    g = np.array([[80.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    g[:, 1] = 100.0 * n[:, 1]
+    g[:, 0] += 100.0 * n[:, 0]
+    out = model.project_cone(g, points, n)
+    assert out is not None
+    fn = (out * n).sum(axis=0)
+    ft = out - fn * n
+    assert fn[0] == pytest.approx(100.0) and np.linalg.norm(ft[:, 0]) == pytest.approx(50.0)

@@ -62,6 +62,10 @@ class ContactConfig(ConfigBase):
             damping.
         slip_velocity: [m/s] regularisation velocity v_ε of the ``viscous`` model.
         bodies: Contact body name -> overrides.
+        project_cone: Project the point forces the linearly implicit step corrected back
+            onto the friction cone (and drop pulling normal forces); the stick anchors of
+            the projected points slide. Without it a sticking point's corrected force can
+            leave the cone at impacts (seen: 4.3 kN tangential on a 139 N normal force).
     """
 
     friction: Annotated[float, NonNegative] = 0.8
@@ -70,6 +74,7 @@ class ContactConfig(ConfigBase):
     tangential_damping_ratio: Annotated[float, NonNegative] = 1.0
     slip_velocity: Annotated[float, Positive] = 0.01
     bodies: dict[str, BodyContactConfig] = field(default_factory=dict)
+    project_cone: bool = False
 
 
 def cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -144,6 +149,43 @@ class ContactModel:
     def reset(self, points: np.ndarray) -> None:
         """Put every stick anchor under its point (points as columns, (3, n) [m])."""
         self.anchors[:] = points
+
+    def project_cone(
+        self, f: np.ndarray, points: np.ndarray, normal: np.ndarray | None
+    ) -> np.ndarray | None:
+        """Corrected point forces projected onto the friction cone, or ``None`` if inside.
+
+        Args:
+            f: (3, n) [N] point forces (world) after the implicit correction.
+            points: (3, n) [m] point positions (their anchors slide where projected).
+            normal: (3, n) outward unit normals, or ``None`` for +z everywhere.
+
+        Returns:
+            The projected forces (a new array), or ``None`` when every force is in its cone.
+        """
+        if normal is None:
+            fn = f[2]
+            ft = f[:2]
+        else:
+            fn = np.add.reduce(f * normal, axis=0)
+            ft = f - fn * normal
+        mag = np.sqrt(np.add.reduce(ft * ft, axis=0))
+        limit = self.friction * np.maximum(fn, 0.0)
+        bad = (mag > limit * (1.0 + 1e-9) + 1e-9) | (fn < 0.0)
+        if not np.count_nonzero(bad):
+            return None
+        scale = np.where(bad, limit / (mag + 1e-300), 1.0)
+        fn_p = np.maximum(fn, 0.0)
+        out = np.empty_like(f)
+        if normal is None:
+            out[:2] = ft * scale
+            out[2] = fn_p
+            self.anchors[:2] = np.where(bad, points[:2] + self._inv_kt * out[:2], self.anchors[:2])
+        else:
+            ft_p = ft * scale
+            np.add(ft_p, fn_p * normal, out=out)
+            np.copyto(self.anchors, points + self._inv_kt * ft_p, where=bad)
+        return out
 
     def forces_flat(
         self, points: np.ndarray, velocities: np.ndarray, ground: float, step: float

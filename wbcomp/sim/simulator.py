@@ -230,6 +230,7 @@ class ContactSimulator(Backend):
         # Contact bodies, then the frames external actions hook onto.
         bodies = tuple(robot.contact_bodies)
         self.contact = ContactModel(bodies, cfg.contact)
+        self._project_cone = bool(cfg.contact.project_cone)
         self.actions: tuple[Action, ...] = tuple(
             a if isinstance(a, Action) else make_action(a, resolve_frame(robot, a.frame))
             for a in actions
@@ -626,6 +627,11 @@ class ContactSimulator(Backend):
             else:
                 dnu = _solve(self._lam, rhs)
             momentum = self._momentum + self._lam @ dnu + agj_dvj
+            if loaded and self._project_cone:
+                projected = self.contact.project_cone(f, points, normal)
+                if projected is not None:  # momentum from the projected forces
+                    momentum = momentum + h * (gf @ (projected - f).ravel())
+                    f = projected
             v_new = v_star
             v_new[:6] = _solve(self._ag[:, :6], momentum - self._agj @ vj)
             self._f = f
