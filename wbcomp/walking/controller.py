@@ -464,8 +464,16 @@ class WalkingController:
             for side, names in robot.arm_joints.items()
         }
         #: Multi-body correction of the CoM reference (zero when disabled).
+        pat = self.pattern
+        self._sole_T = np.array([pat.sole_transforms(k) for k in range(pat.n_samples)])
         self.correction: CoMCorrection = multibody_correction(
-            robot, self.pattern, q_init, cfg.ik, self.q_arms, cfg.dynamics_filter
+            robot,
+            self.pattern,
+            q_init,
+            cfg.ik,
+            self.q_arms,
+            cfg.dynamics_filter,
+            sole_transforms=self._sole_T,
         )
         self.com_ref = np.asarray(self.pattern.com + self.correction.com)
         self.dcm_ref = np.asarray(self.pattern.dcm + self.correction.dcm)
@@ -473,7 +481,6 @@ class WalkingController:
         # per-tick buffers and the pattern's per-tick references, precomputed
         pat = self.pattern
         n = pat.n_samples
-        self._sole_T = np.array([pat.sole_transforms(k) for k in range(n)])
         yaw = 0.5 * (pat.feet.yaw[:, 0] + pat.feet.yaw[:, 1])
         c, sn = np.cos(yaw), np.sin(yaw)
         self._R_torso = np.zeros((n, 3, 3))

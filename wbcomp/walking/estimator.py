@@ -352,10 +352,10 @@ class StateEstimator:
         np.matmul(R, t_l, out=sp[0])
         np.matmul(R, t_r, out=sp[1])
         sp += base
-        xl = R @ sole_l.rotation[:, 0]
-        xr = R @ sole_r.rotation[:, 0]
-        est.sole_yaw[0] = math.atan2(xl[1], xl[0])
-        est.sole_yaw[1] = math.atan2(xr[1], xr[0])
+        xl0, xl1, _ = (R @ sole_l.rotation[:, 0]).tolist()
+        xr0, xr1, _ = (R @ sole_r.rotation[:, 0]).tolist()
+        est.sole_yaw[0] = math.atan2(xl1, xl0)
+        est.sole_yaw[1] = math.atan2(xr1, xr0)
         r0, r1, r2 = (R @ (c_b - pbar)).tolist()  # CoM relative to the weighted sole, world
         c0, c1, c2 = plan0 + r0, plan1 + r1, plan2 + r2
         com = est.com
