@@ -352,6 +352,12 @@ def test_short_arm_lowering_returns_within_1s_of_the_lift(bhr6p):
     assert lift_start < leave < lift_end  # while the robot is being lifted
     assert offset_return_time(t, offsets, leave) < 1.0
     assert offset_return_time(t, offsets, lift_end) < 1.0
+    # the metrics report the same definition
+    assert m["arm_return_1pct_s"] == pytest.approx(offset_return_time(t, offsets, leave))
+    assert m["arm_return_1pct_after_lift_s"] == pytest.approx(
+        offset_return_time(t, offsets, lift_end)
+    )
+    assert m["arm_return_1pct_after_lift_start_s"] > m["arm_return_1pct_after_lift_s"]
 
 
 def test_arm_torques_are_the_virtual_work_of_the_estimated_force(bhr6p, kneeling):

@@ -22,6 +22,10 @@ run log (``gt/...`` and the controllers' ``ctrl/...`` entries) by :func:`falling
 ``arm_return_after_lift_s``
     Same, counted from the last keyframe of the task's hoist (the end of the lift) [s]
     (``None`` without a hoist).
+``arm_return_1pct_s``, ``arm_return_1pct_after_lift_s``, ``arm_return_1pct_after_lift_start_s``
+    The same return times with every offset within 1 % of its peak
+    (:func:`~wbcomp.falling.arm_compliance.offset_return_time`), counted from the hands
+    leaving h0, the end of the lift and the start of the lift [s].
 ``hand_contact_time_s``, ``knee_contact_time_s``, ``chest_contact_time_s``
     First time a hand / knee / the chest carries more than ``contact_threshold`` [s].
 ``torso_speed_at_hand_contact_mps``
@@ -206,6 +210,23 @@ def falling_metrics(
                 out["arm_return_after_lift_s"] = math.inf
             else:
                 out["arm_return_after_lift_s"] = float(t[k1 + int(away[-1]) + 1] - lift_end)
+        # the same with the relative definition: every offset within 1 % of its peak
+        from .arm_compliance import offset_return_time
+
+        arm_offsets = np.asarray(offsets, dtype=float)
+        out["arm_return_1pct_s"] = (
+            None if pushing.size == 0 else offset_return_time(t, arm_offsets, float(t[k0]))
+        )
+        if lift_end is None:
+            out["arm_return_1pct_after_lift_s"] = None
+            out["arm_return_1pct_after_lift_start_s"] = None
+        else:
+            out["arm_return_1pct_after_lift_s"] = offset_return_time(t, arm_offsets, lift_end)
+            keys = [h.keyframes for h in hoists if len(h.keyframes) >= 2]
+            lift_start = max(k[-2][0] for k in keys) if keys else None
+            out["arm_return_1pct_after_lift_start_s"] = (
+                None if lift_start is None else offset_return_time(t, arm_offsets, lift_start)
+            )
 
     estimate = log.get("ctrl/arm/hand_height")
     kneeling = knees.max(axis=1) > threshold
