@@ -8,6 +8,7 @@
 * :mod:`~wbcomp.walking.pattern`: everything sampled at the control period.
 * :mod:`~wbcomp.walking.stabilizer`: CoM stabilizer, Eqs. (27)-(29).
 * :mod:`~wbcomp.walking.posture`: torso posture feedback and Eq. (19).
+* :mod:`~wbcomp.walking.step_adjustment`: optional DCM step adjustment (not in the paper).
 """
 
 from .config import PostureConfig, StabilizerConfig, WalkingConfig
@@ -36,6 +37,12 @@ from .stabilizer import (
     rigid_closed_loop,
     state_matrices,
 )
+from .step_adjustment import (
+    PlanSensitivities,
+    StepAdjuster,
+    StepAdjustmentConfig,
+    plan_sensitivities,
+)
 from .swing import FootTrajectories, foot_trajectories
 from .wrench import ContactWrenches, contact_wrenches
 
@@ -51,12 +58,15 @@ __all__ = [
     "GaitSchedule",
     "PatternSample",
     "PhaseKind",
+    "PlanSensitivities",
     "PostureConfig",
     "PostureFeedback",
     "PostureOutput",
     "StabilizerConfig",
     "StabilizerGains",
     "StabilizerOutput",
+    "StepAdjuster",
+    "StepAdjustmentConfig",
     "StepTransition",
     "WalkingConfig",
     "WalkingPattern",
@@ -72,6 +82,7 @@ __all__ = [
     "other_side",
     "output_matrix",
     "plan_dcm",
+    "plan_sensitivities",
     "rigid_closed_loop",
     "side_index",
     "state_matrices",
