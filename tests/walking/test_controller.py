@@ -365,14 +365,9 @@ def test_reanchor_moves_the_targets_by_the_stance_foot_error(robot):
     ctrl._anchor[0] = plan_left[:2] + np.array([0.03, -0.01])
     yaw_err = math.radians(5.0)
     ctrl._anchor_yaw[0] = pat.feet.yaw[k, 0] + yaw_err  # heading latched at touch-down
-    est = SimpleNamespace(
-        weights=np.array([1.0, 0.0]),
-        supported=True,
-        sole_yaw=np.zeros(2),
-    )
     com = ctrl.com_ref[k].copy()
     com_ik = com.copy()
-    R = ctrl._reanchored(k, est, T, com_ik, ctrl._R_torso[k])
+    R = ctrl._reanchored(k, T, com_ik, ctrl._R_torso[k]).copy()
     # the stance foot keeps its planned pose in the IK frame
     np.testing.assert_allclose(T[0, :3, 3], plan_left, atol=1e-12)
     np.testing.assert_allclose(T[0, :3, :3], pat.sole_transforms(k)[0][:3, :3], atol=1e-12)
@@ -386,10 +381,12 @@ def test_reanchor_moves_the_targets_by_the_stance_foot_error(robot):
     yaw_torso = math.atan2(R[1, 0], R[0, 0])
     yaw_plan = math.atan2(ctrl._R_torso[k][1, 0], ctrl._R_torso[k][0, 0])
     assert yaw_torso == pytest.approx(yaw_plan - yaw_err)
-    # not standing on the feet (a bounce): the last transform is kept, no jump
+    # no foot standing where it landed (a bounce): the last transform is kept, no jump
     T2 = np.array(pat.sole_transforms(k))
-    est.supported = False
+    ctrl._stance_landed[:] = False
+    ctrl._latched[:] = False
     com2 = com.copy()
-    ctrl._reanchored(k, est, T2, com2, ctrl._R_torso[k])
-    np.testing.assert_allclose(T2, T, atol=1e-12)
-    np.testing.assert_allclose(com2, com_ik, atol=1e-12)
+    R2 = ctrl._reanchored(k, T2, com2, ctrl._R_torso[k]).copy()
+    np.testing.assert_allclose(com2, com_ik, atol=1e-12)  # same transform as before
+    np.testing.assert_allclose(R2, R, atol=1e-12)
+    assert not np.allclose(com2, com)  # (not the identity)

@@ -120,14 +120,41 @@ def test_no_adjustment_after_touch_or_freeze_or_without_support(walk):
 
 def test_offsets_follow_the_sensitivities(walk):
     adj, pattern = _adjuster(walk, deadband=0.0)
-    for k in _ss_samples(pattern, 2):
-        adj.update(k, pattern.dcm[k] + 0.01, pattern.dcm[k], True, False)
+    for j in (2, 3):  # the last two steps, the last one included
+        for k in _ss_samples(pattern, j):
+            adj.update(k, pattern.dcm[k] + 0.01, pattern.dcm[k], True, False)
+    assert np.all(adj.delta[[2, 3]] != 0.0)
     k = pattern.n_samples - 1
     adj.update(k, pattern.dcm[k], pattern.dcm[k], True, False)
-    np.testing.assert_allclose(adj.offsets[1], adj.total, atol=1e-12)  # final DCM
-    np.testing.assert_allclose(adj.feet, np.tile(adj.total, (2, 1)), atol=1e-12)
+    s = adj.s
+    assert np.all(adj.weight[[2, 3]] == 1.0)  # committed long ago
+    np.testing.assert_allclose(adj.offsets[1], s.dcm[k] @ adj.delta, atol=1e-12)
+    # at rest at the end the DCM is the CoM (the last step moves the final stance by half)
+    np.testing.assert_allclose(adj.offsets[1], adj.final_com_offset, atol=1e-4)
+    np.testing.assert_allclose(adj.offsets[0], adj.final_com_offset, atol=1e-12)
+    np.testing.assert_allclose(adj.feet, s.feet[k] @ adj.delta, atol=1e-12)
     adj.reset()
-    assert np.all(adj.delta == 0.0)
+    assert np.all(adj.delta == 0.0) and np.all(adj.weight == 0.0)
+
+
+@pytest.mark.parametrize("gain", [0.5, 1.0])
+def test_a_robot_that_tracks_the_reference_does_not_feed_the_step_back(walk, gain):
+    """Closed loop: the measured DCM is the applied reference plus a constant error."""
+    adj, pattern = _adjuster(walk, deadband=0.0, gain=gain, max_forward=1.0)
+    err = np.array([0.004, 0.0, 0.0])
+    last = None
+    for k in _ss_samples(pattern, 1):
+        applied = pattern.dcm[k].copy()
+        applied[:2] += adj.offsets[1]  # the reference of the previous tick, tracked
+        adj.update(k, applied + err, pattern.dcm[k], True, False)
+        if adj.active_step == 1:
+            last = k
+        else:  # the adjustment of step 1 is over: its shift is not in the reference yet
+            assert adj.weight[1] < 1.0 or k - last >= round(0.1 / CFG.dt)
+    assert last is not None
+    target = gain * err[0] / adj.s.dcm[last, 1]
+    assert adj.delta[1, 0] == pytest.approx(target, rel=0.1)  # bounded, no run-away
+    assert adj.delta[1, 0] < 2.0 * gain * err[0] / adj.config.min_sensitivity
 
 
 @pytest.mark.parametrize(

@@ -182,3 +182,20 @@ def test_landing_adapter_needs_consecutive_samples_to_take_a_touch_down():
     assert not land.touched[1]
     land.update(np.array([400.0, 100.0]), contact, phase, z)
     assert land.touched[1]
+
+
+def test_decay_start_holds_the_height_a_foot_stood_at_until_then():
+    from wbcomp.walking.swing import LandingAdapter, LandingConfig
+
+    land = LandingAdapter(LandingConfig(decay_start=0.6))
+    both = np.array([True, True])
+    land.offset[:] = [0.0, 0.025]  # the right foot stood on a 2.5 cm box
+    land.update(np.array([250.0, 250.0]), both, np.zeros(2), np.zeros(2))
+    sw = np.array([True, False])
+    for s in (0.0, 0.3, 0.6):  # held through the rise and the horizontal motion
+        h = land.update(np.array([500.0, 0.0]), sw, np.array([0.0, s]), np.zeros(2))
+        assert h[1] == pytest.approx(0.025)
+    h = land.update(np.array([500.0, 0.0]), sw, np.array([0.0, 0.8]), np.zeros(2))
+    assert h[1] == pytest.approx(0.0125)  # half-way through the descent: the quintic's half
+    h = land.update(np.array([500.0, 0.0]), sw, np.array([0.0, 0.999]), np.zeros(2))
+    assert 0.0 <= h[1] < 1e-6

@@ -81,11 +81,14 @@ class IKConfig(ConfigBase):
         joint_tolerance: Residual bound for hard joint tasks (arms) [rad].
         on_failure: ``"raise"``: a QP failure or a missed hard target raises
             :class:`~wbcomp.exceptions.IKError`; ``"hold"``: the last valid command is returned
-            and the solver's ``ok`` flag is False; ``"best_effort"``: like ``"hold"`` on a QP
-            failure or a non-finite result, but a solved step that only misses a checked
-            residual is kept (``ok`` False): a target that jumped further than one
-            velocity-limited step is then reached over the next ticks instead of holding
-            the robot still forever.
+            and the solver's ``ok`` flag is False; ``"best_effort"``: a solved step that only
+            misses a checked residual is kept (``ok`` False), so a target that jumped
+            further than one velocity-limited step is reached over the next ticks instead
+            of holding the robot still forever; a QP made infeasible by the velocity limits
+            is solved once more without them (the runner's safety layer still clamps the
+            joint velocities, so the IK's state may then run ahead of the command) and
+            ``ok`` comes from the residual checks; only a QP that fails without the
+            velocity limits, or a non-finite result, holds the last valid command.
         joint_limits: Enforce the robot's joint position limits ``q_min <= q <= q_max``.
         velocity_limits: Enforce ``|dq| <= v_max * dt`` on each tick.
         dt: Control period used by the velocity limits [s].

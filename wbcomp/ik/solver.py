@@ -176,6 +176,8 @@ class WholeBodyIK:
         self._q_ref = np.zeros(len(self._joint_names))
         self.set_reference_posture(np.asarray(robot.q_stand, dtype=float)[self._robot_q_index])
 
+        #: Ticks whose QP was solved without velocity limits (``best_effort``).
+        self._relaxed = 0
         self._q_valid = np.zeros(self._nq)
         self._ok = True
         self._error: IKError | None = None
@@ -382,7 +384,8 @@ class WholeBodyIK:
                     s.enable_velocity_limits(False)
                     try:
                         dq = s.solve(True)
-                        failure = "velocity limits relaxed"
+                        failure = None  # the residual checks below decide
+                        self._relaxed += 1
                     except RuntimeError as err2:
                         failure = f"QP failed at step {steps + 1}: {err2}"
                         break

@@ -252,6 +252,10 @@ class WalkingControllerConfig:
                     f"{path}.reanchor", f"must be true or false, got {d['reanchor']!r}"
                 )
             kw["reanchor"] = d["reanchor"]
+            if d["reanchor"] and kw.get("foot_anchor", "plan") != "odometry":
+                raise ConfigError(
+                    f"{path}.reanchor", "needs foot_anchor: odometry (the real stance poses)"
+                )
         if "start_time" in d:
             v = d["start_time"]
             if isinstance(v, bool) or not isinstance(v, int | float) or not 0 <= v < math.inf:
@@ -627,7 +631,7 @@ class WalkingController:
             touched = sup >= 0 and bool(self.landing.touched[1 - sup])
             adj.update(k, est.dcm, dcm_des, supported, touched)
             com_des, dcm_des, vrp_des = self._adapted(com_des, dcm_des, vrp_des, adj.offsets)
-            self.metrics_tracker.record_shift(k, adj.feet, adj.total)
+            self.metrics_tracker.record_shift(k, adj.feet, adj.final_com_offset)
         if cfg.landing.support_shift_gain > 0.0:
             com_des, dcm_des, vrp_des = self._support_shift(k, est, com_des, dcm_des, vrp_des)
         com_cmd[:] = com_des
@@ -667,7 +671,7 @@ class WalkingController:
         if self._reanchor:
             com_ik = self._com_ik
             com_ik[:] = com_cmd
-            R_torso = self._reanchored(k, est, T, com_ik, R_torso)
+            R_torso = self._reanchored(k, T, com_ik, R_torso)
         Tt = offset_sole_poses(T, off, out=self._T_target)  # Eq. (21), both soles
         T_l, T_r = Tt[0], Tt[1]
         targets = IKTargets.trusted(T_l, T_r, com_ik, R_torso, self.q_arms)
@@ -712,7 +716,7 @@ class WalkingController:
         return Command(q=q_cmd.copy(), info=info)
 
     def _reanchored(
-        self, k: int, est: Any, T: np.ndarray, com: np.ndarray, R_torso: np.ndarray
+        self, k: int, T: np.ndarray, com: np.ndarray, R_torso: np.ndarray
     ) -> np.ndarray:
         """Move the sole and CoM targets (in place) and the torso target to the real stance.
 

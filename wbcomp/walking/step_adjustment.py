@@ -16,19 +16,21 @@ pattern generated with those steps moved by 1 m (:func:`plan_sensitivities`). Th
 references are ``r(t) = r_plan(t) + Σ_j s_j(t) Δ_j``: a few dot products per tick, no
 replanning.
 
-**Law.** In the single support of step j, while the swing foot is before
-``freeze_phase`` and has not touched, the measured DCM ξ and the adapted reference without
-step j's own term ξ_d give the error e = ξ - ξ_d; the target is
+**Law** (capture-point form). In the single support of step j, while the swing foot is
+before ``freeze_phase`` and has not touched, the measured DCM ξ is compared with the DCM
+reference the stabilizer tracks, ξ_d (the plan with the *committed* steps' shifts, not step
+j's own: a robot that tracks its reference would otherwise feed the step back on itself):
 
-    Δ_j* = gain · deadzone(e, deadband) / s_j^dcm(t),
+    Δ_j* = gain · deadzone(ξ - ξ_d, deadband) / s_j^dcm(t),
 
-the step that makes the adapted DCM reference pass through (1 - gain) of the error: with the
-ZMP kept at the VRP, the DCM error at touch-down would be e / s_j^dcm(t), and the next foot is
-moved by that much. Δ_j follows Δ_j* through a first-order filter (``time_constant``) and is
-clipped, in the step's heading frame, to ``max_forward``/``max_backward`` and to
-``max_outward``/``max_inward`` (inward: towards the other foot). After touch-down Δ_j is part
-of the plan. The desired contact wrenches stay those of the original plan (their split in
-double support moves a little with the feet; neglected).
+the move of the landing point that keeps the touch-down DCM where the plan put it relative
+to the foot (with the ZMP kept at the VRP the error grows to e / s_j^dcm(t) at touch-down).
+Δ_j follows Δ_j* through a first-order filter (``time_constant``) and is clipped, in the
+step's heading frame, to ``max_forward``/``max_backward`` and to ``max_outward``/
+``max_inward`` (inward: towards the other foot). The swing foot follows Δ_j at once; the
+CoM/DCM/VRP references take step j's shift s_j(t) Δ_j in over ``commit_time`` once its
+adjustment ends (freeze or touch-down). The desired contact wrenches stay those of the
+original plan (their split in double support moves a little with the feet; neglected).
 """
 
 from __future__ import annotations
@@ -65,6 +67,8 @@ class StepAdjustmentConfig(ConfigBase):
         max_backward: [m] largest backward move.
         max_outward: [m] largest sideways move away from the other foot.
         max_inward: [m] largest sideways move towards the other foot.
+        commit_time: [s] ramp over which a step's shift enters the CoM/DCM/VRP references
+            once its adjustment has ended.
         min_sensitivity: [-] the law is not applied while s_j^dcm is below this (early in a
             single support the division would amplify noise).
     """
@@ -78,6 +82,7 @@ class StepAdjustmentConfig(ConfigBase):
     max_backward: Annotated[float, NonNegative] = 0.08
     max_outward: Annotated[float, NonNegative] = 0.06
     max_inward: Annotated[float, NonNegative] = 0.02
+    commit_time: Annotated[float, Positive] = 0.1
     min_sensitivity: Annotated[float, Range(0.0, 1.0, lo_open=True)] = 0.05
 
 
@@ -166,8 +171,16 @@ class StepAdjuster:
         self._outward = np.array([1.0 if s.side == "left" else -1.0 for s in plan.steps])
         self._yaw = np.array([s.yaw for s in plan.steps])
         self._alpha = 1.0 - math.exp(-dt / config.time_constant)
+        self._ramp = dt / config.commit_time
+        #: Sample at which each step's single support starts (n_steps,).
+        self._ss_start = np.array(
+            [int(np.flatnonzero((support >= 0) & (step == j))[0]) for j in range(m)],
+            dtype=int,
+        )
         #: Translation of each step and the steps after it (n_steps, 2) [m].
         self.delta = np.zeros((m, 2))
+        #: Share of each step's shift in the CoM/DCM/VRP references, 0..1 (n_steps,).
+        self.weight = np.zeros(m)
         #: Adapted-reference offsets of the last tick: CoM, DCM, VRP (3, 2) [m].
         self.offsets = np.zeros((3, 2))
         #: Sole position offsets of the last tick (2, 2) [m].
@@ -177,6 +190,7 @@ class StepAdjuster:
     def reset(self) -> None:
         """Back to the plan as generated."""
         self.delta.fill(0.0)
+        self.weight.fill(0.0)
         self.offsets.fill(0.0)
         self.feet.fill(0.0)
         self._active = -1
@@ -200,45 +214,54 @@ class StepAdjuster:
         """
         cfg = self.config
         s = self.s
-        delta = self.delta
+        delta, weight = self.delta, self.weight
         sup = int(self._support[k])
-        self._active = -1
+        active = -1
+        s_j = 0.0
         if enabled and sup >= 0:
             j = int(self._step[k])
             swing = 1 - sup
-            s_j = float(s.dcm[k, j])
-            if (
-                0 <= j < delta.shape[0]
-                and not touched
-                and self._swing_phase[k, swing] < cfg.freeze_phase
-                and s_j >= cfg.min_sensitivity
-            ):
-                self._active = j
-                d_other = s.dcm[k] @ delta - s_j * delta[j]
-                ex = float(dcm_meas[0]) - float(dcm_plan[0]) - float(d_other[0])
-                ey = float(dcm_meas[1]) - float(dcm_plan[1]) - float(d_other[1])
-                db = cfg.deadband
-                ex = math.copysign(max(abs(ex) - db, 0.0), ex)
-                ey = math.copysign(max(abs(ey) - db, 0.0), ey)
-                g = cfg.gain / s_j
-                # filter, then clip in the step's heading frame
-                a = self._alpha
-                dx = delta[j, 0] + a * (g * ex - delta[j, 0])
-                dy = delta[j, 1] + a * (g * ey - delta[j, 1])
-                c, sn = math.cos(self._yaw[j]), math.sin(self._yaw[j])
-                fwd = c * dx + sn * dy
-                side = (-sn * dx + c * dy) * self._outward[j]
-                fwd = min(max(fwd, -cfg.max_backward), cfg.max_forward)
-                side = min(max(side, -cfg.max_inward), cfg.max_outward)
-                side *= self._outward[j]
-                delta[j, 0] = c * fwd - sn * side
-                delta[j, 1] = sn * fwd + c * side
-        np.dot(s.com[k], delta, out=self.offsets[0])
-        np.dot(s.dcm[k], delta, out=self.offsets[1])
-        np.dot(s.vrp[k], delta, out=self.offsets[2])
+            if 0 <= j < delta.shape[0]:
+                s_j = float(s.dcm[k, j])
+                if (
+                    not touched
+                    and self._swing_phase[k, swing] < cfg.freeze_phase
+                    and s_j >= cfg.min_sensitivity
+                ):
+                    active = j
+        self._active = active
+        # steps whose adjustment is over take their shift into the references
+        started = self._ss_start <= k
+        weight[started] = np.minimum(weight[started] + self._ramp, 1.0)
+        if active >= 0:
+            weight[active] = 0.0
+        w_dcm = s.dcm[k] * weight
+        np.dot(w_dcm, delta, out=self.offsets[1])
+        if active >= 0:
+            j = active
+            ex = float(dcm_meas[0]) - float(dcm_plan[0]) - float(self.offsets[1, 0])
+            ey = float(dcm_meas[1]) - float(dcm_plan[1]) - float(self.offsets[1, 1])
+            db = cfg.deadband
+            ex = math.copysign(max(abs(ex) - db, 0.0), ex)
+            ey = math.copysign(max(abs(ey) - db, 0.0), ey)
+            g = cfg.gain / s_j
+            # filter, then clip in the step's heading frame
+            a = self._alpha
+            dx = delta[j, 0] + a * (g * ex - delta[j, 0])
+            dy = delta[j, 1] + a * (g * ey - delta[j, 1])
+            c, sn = math.cos(self._yaw[j]), math.sin(self._yaw[j])
+            fwd = c * dx + sn * dy
+            side = (-sn * dx + c * dy) * self._outward[j]
+            fwd = min(max(fwd, -cfg.max_backward), cfg.max_forward)
+            side = min(max(side, -cfg.max_inward), cfg.max_outward)
+            side *= self._outward[j]
+            delta[j, 0] = c * fwd - sn * side
+            delta[j, 1] = sn * fwd + c * side
+        np.dot(s.com[k] * weight, delta, out=self.offsets[0])
+        np.dot(s.vrp[k] * weight, delta, out=self.offsets[2])
         np.dot(s.feet[k], delta, out=self.feet)
 
     @property
-    def total(self) -> np.ndarray:
-        """Sum of every step's translation: the final stance's offset (2,) [m]."""
-        return self.delta.sum(axis=0)
+    def final_com_offset(self) -> np.ndarray:
+        """Shift of the plan's final CoM by every step's translation (2,) [m]."""
+        return self.s.com[-1] @ self.delta
