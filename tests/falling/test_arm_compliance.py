@@ -318,6 +318,16 @@ def test_paper_values_on_an_ideal_servo(bhr6p, kneeling, integration):
     assert np.all(dq[k:] * dq[k] >= -0.01 * np.abs(dq).max() ** 2)
 
 
+def test_offset_return_time_treats_nan_as_not_returned_and_a_late_start_as_inf():
+    t = np.arange(0.0, 3.0, 0.01)
+    offsets = np.zeros((t.size, 2))
+    offsets[:50, 0] = 0.5
+    assert offset_return_time(t, offsets, 0.0) == pytest.approx(0.5)
+    offsets[200, 1] = np.nan  # a faulted tick late in the log
+    assert offset_return_time(t, offsets, 0.0) == pytest.approx(2.01)
+    assert offset_return_time(t, offsets, 10.0) == np.inf
+
+
 def test_offset_return_time():
     t = np.arange(0.0, 3.0, 0.004)
     offsets = np.where(t[:, None] < 1.0, 0.5, 0.5 * np.exp(-5.0 * (t[:, None] - 1.0)))

@@ -283,21 +283,28 @@ def offset_return_time(
 
     Returns:
         0 if the offsets are within tolerance from ``start`` on, ``inf`` if they are
-        still outside it at the last tick, else the time from ``start`` to the first
-        tick of the final within-tolerance stretch.
+        still outside it at the last tick (or the log ends before ``start``), else the
+        time from ``start`` to the first tick of the final within-tolerance stretch. A
+        non-finite offset counts as outside the tolerance (the peak is taken over the
+        finite ones).
 
     Raises:
         ParameterError: Mismatched shapes or a tolerance outside (0, 1).
     """
     t = np.asarray(t, dtype=float)
-    mag = np.abs(np.nan_to_num(np.asarray(offsets, dtype=float), nan=0.0))
+    raw = np.asarray(offsets, dtype=float)
+    # a non-finite offset (a faulted tick) is not "returned": it counts as the peak
+    mag = np.abs(np.where(np.isfinite(raw), raw, np.inf))
     if mag.ndim != 2 or t.shape != (mag.shape[0],):
         raise ParameterError("t/offsets", (t.shape, mag.shape), "need shapes (n,) and (n, m)")
     if not 0.0 < relative_tolerance < 1.0:
         raise ParameterError("relative_tolerance", relative_tolerance, "must be in (0, 1)")
     mag = mag.max(axis=1)
-    tolerance = relative_tolerance * float(mag.max(initial=0.0))
+    finite = mag[np.isfinite(mag)]
+    tolerance = relative_tolerance * float(finite.max(initial=0.0))
     k0 = int(np.searchsorted(t, start))
+    if k0 >= t.size:  # the log ends before start: nothing shows a return
+        return math.inf
     away = np.flatnonzero(mag[k0:] > tolerance)
     if away.size == 0:
         return 0.0
@@ -368,7 +375,17 @@ class ArmCompliance:
         self._unit = np.array([0.0, 0.0, 1.0])  # Eq. (30) with F = 1 N: τ = J_zᵀ
         self._u = np.zeros((2, 3))
         kappa = self.controller.kappa
-        # -κ1 >= 0 and -κ2 >= 0 per axis, (2, 3) (left, right)
+        # -κ1 >= 0 and -κ2 >= 0 per axis, (2, 3) (left, right): the implicit step's
+        # denominators and signs rely on it (every LQR design of the model gives it)
+        if self.config.integration == "implicit" and (
+            np.any(kappa[:, 0] > 0.0) or np.any(kappa[:, 1] > 0.0)
+        ):
+            raise ParameterError(
+                "arm_compliance.axis",
+                kappa[:, :2].tolist(),
+                "implicit integration needs kappa1 <= 0 and kappa2 <= 0 (an LQR design of "
+                "the viscoelastic model); use integration: explicit for other gains",
+            )
         self._g1 = -kappa[:, 0].reshape(2, 3)
         self._g2 = -kappa[:, 1].reshape(2, 3)
         self._k3 = kappa[:, 2].reshape(2, 3).copy()
