@@ -660,6 +660,10 @@ class ContactSimulator(Backend):
                 if not any_sat:
                     break
             self._saturated |= sat
+            if self._project_cone and np.count_nonzero(fn):
+                projected = self.contact.project_cone(self._f, points, normal)
+                if projected is not None:  # (the joint rates keep the unprojected solve)
+                    self._f = projected
             # Momentum by Newton-Euler with the corrected forces (exact, as above); the
             # base velocity follows from it and the joint rates.
             momentum = wrench - gf @ f_star.ravel() + gf @ self._f.ravel()
