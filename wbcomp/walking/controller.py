@@ -228,24 +228,13 @@ class WalkingControllerConfig:
                     f"{path}.{key}", f"unknown key; valid keys: {', '.join(cls.KEYS)}"
                 )
         kw: dict[str, Any] = {}
-        if "mode" in d:
-            if d["mode"] not in ("walk", "stand"):
-                raise ConfigError(f"{path}.mode", f"must be 'walk' or 'stand', got {d['mode']!r}")
-            kw["mode"] = d["mode"]
-        if "torque_reference" in d:
-            if d["torque_reference"] not in ("sole", "sensor"):
-                raise ConfigError(
-                    f"{path}.torque_reference",
-                    f"must be 'sole' or 'sensor', got {d['torque_reference']!r}",
-                )
-            kw["torque_reference"] = d["torque_reference"]
-        if "foot_anchor" in d:
-            if d["foot_anchor"] not in ("odometry", "plan"):
-                raise ConfigError(
-                    f"{path}.foot_anchor",
-                    f"must be 'odometry' or 'plan', got {d['foot_anchor']!r}",
-                )
-            kw["foot_anchor"] = d["foot_anchor"]
+        for key, options in (
+            ("mode", ("walk", "stand")),
+            ("torque_reference", ("sole", "sensor")),
+            ("foot_anchor", ("odometry", "plan")),
+        ):
+            if key in d:
+                kw[key] = _choice(d[key], options, f"{path}.{key}")
         if "reanchor" in d:
             if not isinstance(d["reanchor"], bool):
                 raise ConfigError(
@@ -275,14 +264,10 @@ class WalkingControllerConfig:
             d.get("ankle_compliance"), f"{path}.ankle_compliance"
         )
         kw["estimator"] = EstimatorConfig.from_dict(d.get("estimator"), f"{path}.estimator")
-        landing = d.get("landing")
-        if isinstance(landing, bool):
-            landing = {"enabled": landing}
-        kw["landing"] = LandingConfig.from_dict(landing, f"{path}.landing")
-        adjust = d.get("step_adjustment")
-        if isinstance(adjust, bool):
-            adjust = {"enabled": adjust}
-        kw["step_adjustment"] = StepAdjustmentConfig.from_dict(adjust, f"{path}.step_adjustment")
+        kw["landing"] = LandingConfig.from_dict(_enabled(d.get("landing")), f"{path}.landing")
+        kw["step_adjustment"] = StepAdjustmentConfig.from_dict(
+            _enabled(d.get("step_adjustment")), f"{path}.step_adjustment"
+        )
         kw["dynamics_filter"] = DynamicsFilterConfig.from_dict(
             d.get("dynamics_filter"), f"{path}.dynamics_filter"
         )
@@ -304,6 +289,18 @@ class WalkingControllerConfig:
 def _wrap(a: float) -> float:
     """Angle wrapped to [-π, π) [rad]."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _choice(value: Any, options: tuple[str, str], path: str) -> Any:
+    """``value`` if it is one of the two ``options``, else a ConfigError naming ``path``."""
+    if value not in options:
+        raise ConfigError(path, f"must be {options[0]!r} or {options[1]!r}, got {value!r}")
+    return value
+
+
+def _enabled(value: Any) -> Any:
+    """A YAML ``on``/``off`` as ``{"enabled": ...}``; anything else unchanged."""
+    return {"enabled": value} if isinstance(value, bool) else value
 
 
 def _switch(value: Any, path: str) -> tuple[bool, dict[str, Any]]:

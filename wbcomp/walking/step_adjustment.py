@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import Annotated, NamedTuple
+from typing import Annotated, Any, NamedTuple
 
 import numpy as np
 
@@ -111,7 +111,7 @@ def _translated(plan: FootstepPlan, first: int, d: np.ndarray) -> FootstepPlan:
 
 
 def plan_sensitivities(
-    make_pattern: Callable[[FootstepPlan], object], plan: FootstepPlan, base: object
+    make_pattern: Callable[[FootstepPlan], Any], plan: FootstepPlan, base: Any
 ) -> PlanSensitivities:
     """Sensitivities of a pattern to translating each step and those after it.
 
@@ -125,17 +125,17 @@ def plan_sensitivities(
         the decoupled axes).
     """
     b = base
-    n, m = b.com.shape[0], plan.n_steps  # type: ignore[attr-defined]
+    n, m = b.com.shape[0], plan.n_steps
     out = PlanSensitivities(
         np.zeros((n, m)), np.zeros((n, m)), np.zeros((n, m)), np.zeros((n, 2, m))
     )
     unit = np.array([1.0, 0.0, 0.0])
     for j in range(m):
         p = make_pattern(_translated(plan, j, unit))
-        out.com[:, j] = p.com[:, 0] - b.com[:, 0]  # type: ignore[attr-defined]
-        out.dcm[:, j] = p.dcm[:, 0] - b.dcm[:, 0]  # type: ignore[attr-defined]
-        out.vrp[:, j] = p.vrp[:, 0] - b.vrp[:, 0]  # type: ignore[attr-defined]
-        out.feet[:, :, j] = p.feet.position[:, :, 0] - b.feet.position[:, :, 0]  # type: ignore[attr-defined]
+        out.com[:, j] = p.com[:, 0] - b.com[:, 0]
+        out.dcm[:, j] = p.dcm[:, 0] - b.dcm[:, 0]
+        out.vrp[:, j] = p.vrp[:, 0] - b.vrp[:, 0]
+        out.feet[:, :, j] = p.feet.position[:, :, 0] - b.feet.position[:, :, 0]
     return out
 
 
