@@ -29,6 +29,11 @@ import numpy as np
 
 from ..exceptions import ConfigError
 from ..runner.schema import ConfigBase, NonNegative, Positive
+from ._fast import ONE as _ONE
+from ._fast import TINY as _TINY
+from ._fast import ZERO as _ZERO
+from ._fast import count_nonzero as _count_nonzero
+from ._fast import scalar as _scalar
 
 __all__ = ["BodyContactConfig", "ContactConfig", "ContactModel", "cross_rows"]
 
@@ -135,6 +140,8 @@ class ContactModel:
         self._v_eps = self.config.slip_velocity
         self.n_points = int(self.body_index.size)
         self._gain_step = -1.0
+        self._ground = np.nan  # ground height written into anchors[2] (NaN: not written)
+        self._ground0 = _ZERO
         self._gain_n = self.damping
         self._gain_t = self._ct
         self._k3 = np.stack((self._kt, self._kt, self.stiffness))
@@ -149,6 +156,7 @@ class ContactModel:
     def reset(self, points: np.ndarray) -> None:
         """Put every stick anchor under its point (points as columns, (3, n) [m])."""
         self.anchors[:] = points
+        self._ground = np.nan
 
     def project_cone(
         self, f: np.ndarray, points: np.ndarray, normal: np.ndarray | None
@@ -172,7 +180,7 @@ class ContactModel:
         mag = np.sqrt(np.add.reduce(ft * ft, axis=0))
         limit = self.friction * np.maximum(fn, 0.0)
         bad = (mag > limit * (1.0 + 1e-9) + 1e-9) | (fn < 0.0)
-        if not np.count_nonzero(bad):
+        if not _count_nonzero(bad):
             return None
         scale = np.where(bad, limit / (mag + 1e-300), 1.0)
         fn_p = np.maximum(fn, 0.0)
@@ -185,6 +193,7 @@ class ContactModel:
             ft_p = ft * scale
             np.add(ft_p, fn_p * normal, out=out)
             np.copyto(self.anchors, points + self._inv_kt * ft_p, where=bad)
+            self._ground = np.nan
         return out
 
     def forces_flat(
@@ -203,10 +212,12 @@ class ContactModel:
         if step != self._gain_step:
             self._set_gains(step)
         anchors = self.anchors
-        anchors[2] = ground
+        if ground != self._ground:  # (only this method writes anchors[2] in between)
+            anchors[2] = ground
+            self._ground, self._ground0 = ground, _scalar(ground)
         trial = self._k3 * (anchors - points) - self._c3 * velocities
         fn = trial[2]
-        pressed = (fn > 0.0) & (points[2] < ground)
+        pressed = (fn > _ZERO) & (points[2] < self._ground0)
         fn *= pressed
         gains = self._w3
         np.multiply(self._gain_n, pressed, out=gains[2])
@@ -214,8 +225,8 @@ class ContactModel:
         if self._anchor_model:
             sq = ft * ft
             mag = np.sqrt(np.add(sq[0], sq[1], out=sq[0]), out=sq[0])  # |f_t|
-            scale = np.minimum(self.friction * fn / (mag + 1e-300), 1.0)
-            free = scale < 1.0
+            scale = np.minimum(self.friction * fn / (mag + _TINY), _ONE)
+            free = scale < _ONE
             ft *= scale
             # sliding anchors follow their points; sticking ones stay
             np.copyto(anchors[:2], points[:2] + self._inv_kt * ft, where=free)
@@ -294,6 +305,7 @@ class ContactModel:
                 anchors[:2] = np.where(free, points[:2] + self._inv_kt * ft, anchors[:2])
             else:
                 np.copyto(anchors, points + self._inv_kt * ft, where=free)
+                self._ground = np.nan
             b = self._gain_t * ~free
         else:
             speed = np.sqrt(np.add.reduce(vt * vt, axis=0))

@@ -27,6 +27,7 @@ import numpy as np
 
 from ..exceptions import ParameterError
 from ..runner.schema import ConfigBase, Positive
+from ._fast import count_nonzero as _count_nonzero
 
 __all__ = ["Servo", "ServoConfig"]
 
@@ -84,6 +85,12 @@ class Servo:
         self._kp = self.omega**2
         self._kd = 2.0 * config.damping_ratio * self.omega
         self._ff = 1.0 if config.velocity_feedforward else 0.0
+        # The gains as 0-d arrays: array * 0-d array is the same IEEE product as with a
+        # Python float, dispatched ~0.3 µs faster by numpy.
+        self._kp0 = np.array(self._kp)
+        self._kd0 = np.array(self._kd)
+        self._dt = -1.0
+        self._dt0 = np.array(0.0)
         self.q_min = np.asarray(q_min, dtype=float).copy()
         self.q_max = np.asarray(q_max, dtype=float).copy()
         self.v_max = np.asarray(v_max, dtype=float).copy()
@@ -107,8 +114,8 @@ class Servo:
     ) -> np.ndarray:
         """Second-order servo law ``ω²(r − q) + 2ζω(ṙ − v)`` [rad/s²]."""
         if self._ff == 1.0:  # velocity feed-forward on: 1.0 * ṙ is ṙ, skip the product
-            return self._kp * (r - q) + self._kd * (r_dot - v)
-        return self._kp * (r - q) + self._kd * (self._ff * r_dot - v)
+            return self._kp0 * (r - q) + self._kd0 * (r_dot - v)
+        return self._kp0 * (r - q) + self._kd0 * (self._ff * r_dot - v)
 
     def integrate(
         self, q: np.ndarray, v: np.ndarray, a: np.ndarray, dt: float
@@ -118,10 +125,13 @@ class Servo:
         Returns:
             ``(q_new, v_new)``.
         """
-        v_new = v + dt * a
+        if dt != self._dt:
+            self._dt, self._dt0 = dt, np.array(float(dt))
+        dt0 = self._dt0
+        v_new = v + dt0 * a
         if self.limit_velocity:
             v_new = np.minimum(np.maximum(v_new, self._v_low), self.v_max)
-        q_new = q + dt * v_new
+        q_new = q + dt0 * v_new
         if self.limit_position and self.check_position:
             q_new, v_new = self.stop(q_new, v_new)
         return q_new, v_new
@@ -144,8 +154,8 @@ class Servo:
         low = np.minimum(np.minimum(q, start), end)
         high = np.maximum(np.maximum(q, start), end)
         self.check_position = bool(
-            np.count_nonzero((low - reach) <= self.q_min)
-            or np.count_nonzero((high + reach) >= self.q_max)
+            _count_nonzero((low - reach) <= self.q_min)
+            or _count_nonzero((high + reach) >= self.q_max)
         )
 
     def track(self, q: np.ndarray, r_next: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -163,7 +173,7 @@ class Servo:
         """Hard stops: clamp ``q`` to the joint range, zero the velocity into a stop."""
         low = q < self.q_min
         high = q > self.q_max
-        if np.count_nonzero(low) or np.count_nonzero(high):
+        if _count_nonzero(low) or _count_nonzero(high):
             q = np.minimum(np.maximum(q, self.q_min), self.q_max)
             v = np.where((low & (v < 0)) | (high & (v > 0)), 0.0, v)
         return q, v

@@ -70,6 +70,10 @@ import pinocchio as pin
 
 from ..exceptions import FrameError, ParameterError, SimulationError
 from ..runner.schema import ConfigBase, NonNegative, Positive, Range, fail
+from ._fast import NAN, TINY, ZERO, all_true, any_true
+from ._fast import count_nonzero as _count_nonzero
+from ._fast import scalar as _scalar
+from ._fast import solve as _solve
 from .actions import Action, ActionConfig, make_action
 from .backend import Backend
 from .contact import ContactConfig, ContactModel
@@ -82,14 +86,6 @@ __all__ = ["ContactSimulator", "SimConfig", "resolve_frame"]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _LOCAL = pin.ReferenceFrame.LOCAL
-
-try:  # the gufunc behind np.linalg.solve, without its ~2 µs of Python wrapping
-    from numpy.linalg import _umath_linalg
-
-    _solve: Any = _umath_linalg.solve1
-    _solve(np.eye(2), np.ones(2))
-except (ImportError, AttributeError, TypeError):  # pragma: no cover - other numpy versions
-    _solve = np.linalg.solve
 
 
 def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -204,7 +200,12 @@ class ContactSimulator(Backend):
         cfg = self.config
         self.dt = cfg.dt
         self._h = cfg.substep
+        self._h0 = _scalar(cfg.substep)  # the substep as a 0-d array (see _scalar)
+        self._dt0 = _scalar(cfg.dt)
         self._n_sub = cfg.n_substeps
+        # Offsets i h of the substeps along the commanded line (i = 0..n), as 0-d arrays
+        # holding exactly the Python products i * h.
+        self._ih = [_scalar(i * cfg.substep) for i in range(self._n_sub + 1)]
         self.seed = int(seed)
         self.terrain = terrain if isinstance(terrain, Terrain) else Terrain(terrain)
         self._flat = self.terrain.flat
@@ -283,6 +284,8 @@ class ContactSimulator(Backend):
             lmat[(3 + row) * 3 + k, axis] = sign
         self._lmat = lmat
         self._rh = np.ones((4, n_pts))
+        self._gt_buf = np.empty((6, 3, n_pts))
+        self._vel_buf = np.empty((3, n_pts))
         self._wrenches = np.zeros((6, n_f))
         self._action_wrench_com = np.zeros((6, len(self.actions)))
         self._lam = np.zeros((6, 6))
@@ -326,6 +329,15 @@ class ContactSimulator(Backend):
         # Views of the centroidal map in self.data (Pinocchio updates them in place).
         self._ag: np.ndarray = self.data.Ag
         self._agj: np.ndarray = self._ag[:, 6:]
+        self._agb: np.ndarray = self._ag[:, :6]
+        # References into self.data that Pinocchio updates in place: the CoM (a view of
+        # data.com[0]) and the centroidal composite inertia (data.Ig); reading them
+        # through these saves the per-call conversions of ``data.com[0]`` / ``data.Ig``.
+        self._com_view: np.ndarray = self.data.com[0]
+        self._ig = self.data.Ig
+        # Whether data.oMi holds the joint placements at self._q (ccrba at the end of each
+        # substep computes them; computeJointJacobians then needs no second pass).
+        self._placements_at_q = False
         # State (set by reset).
         self._q: np.ndarray = np.zeros(self.nq)
         self._v: np.ndarray = np.zeros(self.nv)
@@ -377,14 +389,25 @@ class ContactSimulator(Backend):
         """Centroidal quantities at ``q``: A_G, locked inertia Λ, CoM, transport X_c."""
         data = self.data
         pin.ccrba(self.model, data, q, v)  # updates the views self._ag, self._agj in place
-        self._lam[3:, 3:] = data.Ig.inertia
-        c = data.com[0].copy()
+        self._lam[3:, 3:] = self._ig.inertia
+        c = self._com_view.copy()
         self._com = c
         # Spatial velocity at the origin -> at the CoM (v_c = v_o - [c]x w).
         c0, c1, c2 = c.tolist()
         xc = self._xc
         xc[0, 4], xc[0, 5], xc[1, 3] = c2, -c1, -c2
         xc[1, 5], xc[2, 3], xc[2, 4] = c0, c1, -c0
+
+    def _joint_jacobians(self) -> None:
+        """``computeJointJacobians`` at ``self._q`` (data.J and the joint placements).
+
+        When the placements at ``self._q`` are already in ``self.data`` (the substep's
+        final ``ccrba`` computed them with the same formula), only the Jacobian pass runs.
+        """
+        if self._placements_at_q:
+            pin.computeJointJacobians(self.model, self.data)
+        else:
+            pin.computeJointJacobians(self.model, self.data, self._q)
 
     def _refresh_bodies(self, bodies: Sequence[int]) -> None:
         """Placements of the listed contact bodies into the stack (kinematics done)."""
@@ -557,20 +580,21 @@ class ContactSimulator(Backend):
         servo = self.servo
         watch = self._watch
         # 1. Joints follow the servo (what it would do without torque limits).
+        q_j, v_j = q[7:], v[6:]
         if servo.ideal:
-            qj, vj = servo.track(q[7:], r_next, h)
+            qj, vj = servo.track(q_j, r_next, h)
             acc = None
         else:
-            acc = servo.acceleration(q[7:], v[6:], r, r_dot)
-            qj, vj = servo.integrate(q[7:], v[6:], acc, h)
+            acc = servo.acceleration(q_j, v_j, r, r_dot)
+            qj, vj = servo.integrate(q_j, v_j, acc, h)
         v_star = np.concatenate((v[:6], vj))
-        dvj = vj - v[6:]
+        dvj = vj - v_j
         agj_dvj = self._agj @ dvj
         # 2. Kinematics at q: contact points, their velocities with the new joint rates.
         if self._kinematics_done:  # step() just computed them at this q
             self._kinematics_done = False
         else:
-            pin.computeJointJacobians(model, data, q)
+            self._joint_jacobians()
             self._refresh_bodies(self._active)
         points = self._stack @ self._pblk
         c = self._com
@@ -583,7 +607,9 @@ class ContactSimulator(Backend):
         self._g3 = g3
         jc = self._xc @ data.J  # twists at the CoM per unit joint velocity
         twists = (jc * v_star) @ self._mask  # of every frame, at the CoM
-        vel = np.add.reduce(g3 * (twists @ self._select)[:, None, :], axis=0)
+        # point velocities v_i = G_iᵀ twist (into buffers: vel is read by the contact model only)
+        np.multiply(g3, (twists @ self._select)[:, None, :], out=self._gt_buf)
+        vel = np.add.reduce(self._gt_buf, axis=0, out=self._vel_buf)
         if self._flat:
             f_star, fn, gains = self.contact.forces_flat(points, vel, self._ground, h)
             normal = None
@@ -609,20 +635,20 @@ class ContactSimulator(Backend):
         tau = None
         if not any_sat:
             # 3. Linearly implicit momentum step: (Λ + h K) Δν = h W − A_Gj Δv_j.
-            rhs = h * wrench - agj_dvj
+            rhs = self._h0 * wrench - agj_dvj
             f = f_star  # (f_star is this substep's fresh array; the corrections make new ones)
-            loaded = np.count_nonzero(fn) > 0
+            loaded = _count_nonzero(fn) > 0
             if normal is None and loaded:
                 # C_i = diag(b, b, a) in world axes: K = Σ G_i C_i G_iᵀ in one product.
                 kmat = (g3 * gains).reshape(6, 3 * n_pts) @ gf.T
-                dnu = _solve(self._lam + h * kmat, rhs)
+                dnu = _solve(self._lam + self._h0 * kmat, rhs)
                 f = f_star - gains * (dnu @ gf).reshape(3, n_pts)
             elif loaded:
                 wn = gain_n - gain_t
                 kmat = (g3 * gain_t).reshape(6, 3 * n_pts) @ gf.T
                 gn = g3[:, 2, :] if normal is None else np.add.reduce(g3 * normal[None], axis=1)
                 kmat += (gn * wn) @ gn.T
-                dnu = _solve(self._lam + h * kmat, rhs)
+                dnu = _solve(self._lam + self._h0 * kmat, rhs)
                 f = f_star - (gain_t * (dnu @ gf).reshape(3, n_pts) + (wn * (dnu @ gn)) * normal)
             else:
                 dnu = _solve(self._lam, rhs)
@@ -633,12 +659,12 @@ class ContactSimulator(Backend):
                     momentum = momentum + h * (gf @ (projected - f).ravel())
                     f = projected
             v_new = v_star
-            v_new[:6] = _solve(self._ag[:, :6], momentum - self._agj @ vj)
+            v_new[:6] = _solve(self._agb, momentum - self._agj @ vj)
             self._f = f
             if watch:
                 tau = self._joint_torques(v_new)
                 over = np.abs(tau) > servo.tau_max
-                if np.count_nonzero(over):
+                if _count_nonzero(over):
                     sat = over
                     any_sat = True
                     self._tau_sign = np.where(tau > 0.0, 1.0, -1.0)
@@ -652,15 +678,15 @@ class ContactSimulator(Backend):
                 a_sat = (v_new[6:] - v[6:]) / h
                 over = (np.abs(tau) > self._tau_limit_tol) & ~sat
                 release = sat & (self._tau_sign * (a_sat - acc) > 0.0)
-                if not (np.count_nonzero(over) or np.count_nonzero(release)):
+                if not (_count_nonzero(over) or _count_nonzero(release)):
                     break
                 self._tau_sign = np.where(over, np.where(tau > 0.0, 1.0, -1.0), self._tau_sign)
                 sat = (sat | over) & ~release
-                any_sat = bool(np.count_nonzero(sat))
+                any_sat = bool(_count_nonzero(sat))
                 if not any_sat:
                     break
             self._saturated |= sat
-            if self._project_cone and np.count_nonzero(fn):
+            if self._project_cone and _count_nonzero(fn):
                 projected = self.contact.project_cone(self._f, points, normal)
                 if projected is not None:  # (the joint rates keep the unprojected solve)
                     self._f = projected
@@ -668,7 +694,7 @@ class ContactSimulator(Backend):
             # base velocity follows from it and the joint rates.
             momentum = wrench - gf @ f_star.ravel() + gf @ self._f.ravel()
             momentum = self._momentum + h * momentum
-            v_new[:6] = _solve(self._ag[:, :6], momentum - self._agj @ v_new[6:])
+            v_new[:6] = _solve(self._agb, momentum - self._agj @ v_new[6:])
             tau = None
             vj = v_new[6:]
             qj = q[7:] + h * vj
@@ -683,12 +709,13 @@ class ContactSimulator(Backend):
             if any_sat:  # torque-driven at their limit by construction
                 self._tau[sat] = self._tau_sign[sat] * servo.tau_max[sat]
         # 4. Positions with the new velocities; centroidal quantities at the new q.
-        q_new = pin.integrate(model, q, h * v_new)
+        q_new = pin.integrate(model, q, self._h0 * v_new)
         q_new[7:] = qj
         self._centroidal(q_new, v_new)
         # Base velocity exactly consistent with the momentum at the new q.
-        v_new[:6] = _solve(self._ag[:, :6], self._momentum - self._agj @ v_new[6:])
+        v_new[:6] = _solve(self._agb, self._momentum - self._agj @ v_new[6:])
         self._q, self._v = q_new, v_new
+        self._placements_at_q = True
 
     # ------------------------------------------------------------------ Backend API
     def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> Observation:
@@ -714,6 +741,7 @@ class ContactSimulator(Backend):
             raise ParameterError("v", v, f"must be a finite array of shape ({self.nv},)")
         model, data = self.model, self.data
         self._q, self._v = q, v
+        self._placements_at_q = False
         self._k = 0
         self._reset_done = True
         self._kinematics_done = False
@@ -767,38 +795,39 @@ class ContactSimulator(Backend):
         cmd = np.array(q_cmd, dtype=float)
         if cmd.shape != (self.nj,):
             raise SimulationError(f"q_cmd must have shape ({self.nj},), got {cmd.shape}")
-        if not np.isfinite(cmd).all():
+        if not all_true(np.isfinite(cmd)):
             bad = [self.robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(cmd))]
             raise SimulationError(f"q_cmd is not finite at t={self.t:.4f} s for {bad}")
         if self.config.command_delay:
             self._cmd_queue.append(cmd)
             cmd = self._cmd_queue.popleft()
         prev = self._cmd
-        slope = (cmd - prev) / self.dt
+        slope = (cmd - prev) / self._dt0
         h = self._h
+        ih = self._ih
         t0 = self._k * self.dt
         n = self._n_sub
         self.servo.begin_period(self._q[7:], prev, cmd, self.dt)
         if self._k % 2 == 0:  # bodies far from the ground cannot reach it in 2 periods
-            pin.computeJointJacobians(self.model, self.data, self._q)
+            self._joint_jacobians()
             self._update_active()  # refreshes every body: the first substep needs no more
             self._kinematics_done = True
         ideal = self.servo.ideal
         for i in range(n):
             last = i == n - 1
             if ideal:  # the line's point at the end of the substep
-                r = cmd if last else prev + ((i + 1) * h) * slope
+                r = cmd if last else prev + ih[i + 1] * slope
             else:  # at its start
-                r = prev + (i * h) * slope
+                r = prev + ih[i] * slope
             self._substep(r, slope, r, t0 + i * h, last)
         self._cmd = cmd
         self._k += 1
         if self.servo.limit_torque:
-            self._watch = bool(self._any_sat or (np.abs(self._tau) > self._tau_watch).any())
+            self._watch = bool(self._any_sat or any_true(np.abs(self._tau) > self._tau_watch))
             if not self._watch:
                 self._sat = np.zeros(self.nj, dtype=bool)
                 self._any_sat = False
-        if not (np.isfinite(self._q).all() and np.isfinite(self._v).all()):
+        if not (all_true(np.isfinite(self._q)) and all_true(np.isfinite(self._v))):
             raise SimulationError(f"simulation diverged (non-finite state) at t={self.t:.4f} s")
         speed = float(np.sqrt(self._v[:3] @ self._v[:3]))
         if speed > self.config.max_speed:
@@ -847,7 +876,7 @@ class ContactSimulator(Backend):
         gyro = twist.angular
         vel = rot @ twist.linear
         prev = self._imu_velocity_prev
-        acc = np.zeros(3) if prev is None else (vel - prev) / self.dt
+        acc = np.zeros(3) if prev is None else (vel - prev) / self._dt0
         self._imu_velocity_prev = vel
         specific = rot.T @ (acc - self._g)
         qj = self._q[7:]
@@ -898,14 +927,14 @@ class ContactSimulator(Backend):
         rot = self._jstack[:, 0:3]
         f = self._f
         fz = f[2] if self._normal is None else np.add.reduce(f * self._normal, axis=0)
-        fz = np.maximum(fz, 0.0)
+        fz = np.maximum(fz, ZERO)
         sel = self.contact.sum_by_body
         total = fz @ sel
         weighted = (self._points * fz) @ sel
-        cop = np.where(total > 0.0, weighted / np.maximum(total, 1e-300), np.nan).T
+        cop = np.where(total > ZERO, weighted / np.maximum(total, TINY), NAN).T
         cop.flags.writeable = False
         forces = frozen_array(self._body_force.T)
-        depth_body = np.maximum(np.maximum.reduceat(self._depth, self._body_starts), 0.0).tolist()
+        depth_body = np.maximum(np.maximum.reduceat(self._depth, self._body_starts), ZERO).tolist()
         names = self._body_names
         positions = frozen_array(self._role_pos.T)
         # One read-only buffer, viewed by the vector fields.
