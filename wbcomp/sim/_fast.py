@@ -19,7 +19,18 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["NAN", "ONE", "TINY", "ZERO", "all_true", "any_true", "count_nonzero", "scalar", "solve"]
+__all__ = [
+    "MINUS_ONE",
+    "NAN",
+    "ONE",
+    "TINY",
+    "ZERO",
+    "all_true",
+    "any_true",
+    "count_nonzero",
+    "scalar",
+    "solve",
+]
 
 try:  # the C function behind np.count_nonzero, without its Python wrapper
     from numpy._core._multiarray_umath import count_nonzero as _count_nonzero
@@ -46,6 +57,7 @@ def scalar(x: float) -> np.ndarray:
 
 ZERO = scalar(0.0)
 ONE = scalar(1.0)
+MINUS_ONE = scalar(-1.0)
 TINY = scalar(1e-300)
 NAN = scalar(np.nan)
 

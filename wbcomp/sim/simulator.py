@@ -70,7 +70,7 @@ import pinocchio as pin
 
 from ..exceptions import FrameError, ParameterError, SimulationError
 from ..runner.schema import ConfigBase, NonNegative, Positive, Range, fail
-from ._fast import NAN, TINY, ZERO, all_true, any_true
+from ._fast import MINUS_ONE, NAN, ONE, TINY, ZERO, all_true, any_true
 from ._fast import count_nonzero as _count_nonzero
 from ._fast import scalar as _scalar
 from ._fast import solve as _solve
@@ -217,6 +217,7 @@ class ContactSimulator(Backend):
         model = self.model
         self.nq, self.nv, self.nj = model.nq, model.nv, model.nv - 6
         self.mass = float(pin.computeTotalMass(model))
+        self._mass0 = _scalar(self.mass)
         self._g = np.array([0.0, 0.0, -cfg.gravity])
         self._impact_force = 0.5 * self.mass * cfg.gravity  # net upward force of 1.5 m g
         self._weight = self.mass * self._g
@@ -474,7 +475,7 @@ class ContactSimulator(Backend):
     def _joint_torques(self, v_new: np.ndarray) -> np.ndarray:
         """Joint rows of inverse dynamics of the substep from ``self._v`` to ``v_new``."""
         self._aggregate(generalized=True)
-        vdot = (v_new - self._v) / self._h
+        vdot = (v_new - self._v) / self._h0
         tau = pin.rnea(self.model, self.data, self._q, self._v, vdot)
         return np.asarray(tau[6:] - self._gen_force[6:])
 
@@ -495,8 +496,8 @@ class ContactSimulator(Backend):
         pin.crba(self.model, data, self._q)  # fills the upper triangle
         # np.triu(M) + np.triu(M, 1).T (the same where()s, with masks made once)
         m_full = data.M
-        mass = np.where(self._upper, m_full, 0.0)
-        mass += np.where(self._strict_lower, m_full.T, 0.0)
+        mass = np.where(self._upper, m_full, ZERO)
+        mass += np.where(self._strict_lower, m_full.T, ZERO)
         g3 = self._g3
         n_pts = g3.shape[2]
         sel = self.contact.sum_by_body
@@ -534,11 +535,10 @@ class ContactSimulator(Backend):
             ``(v_new (nv,), corrected point forces (3, n))``.
         """
         mass, wn, kbody, loaded, wrenches = setup
-        h = self._h
         q, v = self._q, self._v
         idx_s = np.flatnonzero(sat)
         x = np.concatenate((self._base_dofs, 6 + idx_s))
-        a0 = (v_star - v) / h  # the servo's accelerations after its velocity limits
+        a0 = (v_star - v) / self._h0  # the servo's accelerations after its velocity limits
         a0[:6] = 0.0
         a0[6 + idx_s] = 0.0
         bias = pin.rnea(self.model, self.data, q, v, a0)
@@ -556,9 +556,9 @@ class ContactSimulator(Backend):
             rhs += (jx * mask_x[:, self._n_b + a]).T @ self._action_wrench_com[:, a]
         v_x = v[x]
         rhs += kx @ (v_star[x] - v_x)
-        xdd = _solve(mass.take(x, 0).take(x, 1) + h * kx, rhs)
+        xdd = _solve(mass.take(x, 0).take(x, 1) + self._h0 * kx, rhs)
         v_new = v_star.copy()
-        v_new[x] = v_x + h * xdd
+        v_new[x] = v_x + self._h0 * xdd
         if self.servo.limit_velocity:
             vmax = self.servo.v_max[idx_s]
             v_new[6 + idx_s] = np.minimum(np.maximum(v_new[6 + idx_s], -vmax), vmax)
@@ -656,7 +656,7 @@ class ContactSimulator(Backend):
             if loaded and self._project_cone:
                 projected = self.contact.project_cone(f, points, normal)
                 if projected is not None:  # momentum from the projected forces
-                    momentum = momentum + h * (gf @ (projected - f).ravel())
+                    momentum = momentum + self._h0 * (gf @ (projected - f).ravel())
                     f = projected
             v_new = v_star
             v_new[:6] = _solve(self._agb, momentum - self._agj @ vj)
@@ -667,7 +667,7 @@ class ContactSimulator(Backend):
                 if _count_nonzero(over):
                     sat = over
                     any_sat = True
-                    self._tau_sign = np.where(tau > 0.0, 1.0, -1.0)
+                    self._tau_sign = np.where(tau > ZERO, ONE, MINUS_ONE)
         if any_sat and acc is not None:
             # 3'. Torque-limited joints solved with the base (active set on S).
             setup = self._saturated_setup(f_star, gain_n, gain_t, normal)
@@ -675,12 +675,13 @@ class ContactSimulator(Backend):
                 v_new, f = self._saturated_step(sat, v_star, acc, jc, f_star, gain_t, normal, setup)
                 self._f = f
                 tau = self._joint_torques(v_new)
-                a_sat = (v_new[6:] - v[6:]) / h
+                a_sat = (v_new[6:] - v[6:]) / self._h0
                 over = (np.abs(tau) > self._tau_limit_tol) & ~sat
-                release = sat & (self._tau_sign * (a_sat - acc) > 0.0)
+                release = sat & (self._tau_sign * (a_sat - acc) > ZERO)
                 if not (_count_nonzero(over) or _count_nonzero(release)):
                     break
-                self._tau_sign = np.where(over, np.where(tau > 0.0, 1.0, -1.0), self._tau_sign)
+                sign = np.where(tau > ZERO, ONE, MINUS_ONE)
+                self._tau_sign = np.where(over, sign, self._tau_sign)
                 sat = (sat | over) & ~release
                 any_sat = bool(_count_nonzero(sat))
                 if not any_sat:
@@ -693,11 +694,11 @@ class ContactSimulator(Backend):
             # Momentum by Newton-Euler with the corrected forces (exact, as above); the
             # base velocity follows from it and the joint rates.
             momentum = wrench - gf @ f_star.ravel() + gf @ self._f.ravel()
-            momentum = self._momentum + h * momentum
+            momentum = self._momentum + self._h0 * momentum
             v_new[:6] = _solve(self._agb, momentum - self._agj @ v_new[6:])
             tau = None
             vj = v_new[6:]
-            qj = q[7:] + h * vj
+            qj = q[7:] + self._h0 * vj
             if servo.limit_position:
                 qj, vj = servo.stop(qj, vj)
                 v_new[6:] = vj
@@ -947,7 +948,7 @@ class ContactSimulator(Backend):
                     rot @ v[:3],
                     rot @ v[3:6],
                     self._com,
-                    momentum[:3] / self.mass,
+                    momentum[:3] / self._mass0,
                     momentum,
                     self._tau,
                     rot.ravel(),
