@@ -20,6 +20,7 @@ controller:
     protective_motion: on           # off: freeze the last command after the detection
     arm_compliance: {preset: sim}   # false (or {preset: rigid}): rigid arms, same motion
     # Cushion, then support: each arm yields at most 0.3 rad in shoulder pitch and elbow and
-    # 0.1 rad in roll, and its offsets are frozen 0.05 s after its hand touches down; the
-    # arms then carry the torso (off: the compliance acts until the end, as in the paper).
-    arm_hold: {offset_limit: [0.3, 0.1, 0.3], delay: 0.05}
+    # 0.1 rad in roll (a bound of the compliance core itself, limit_mode: core), a yield once
+    # made is kept (latch), and its offsets are frozen 0.05 s after its hand touches down;
+    # the arms then carry the torso (off: the compliance acts until the end, as in the paper).
+    arm_hold: {offset_limit: [0.3, 0.1, 0.3], delay: 0.05, latch: true}

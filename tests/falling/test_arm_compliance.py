@@ -391,3 +391,30 @@ def test_arm_torques_are_the_virtual_work_of_the_estimated_force(bhr6p, kneeling
         dz = (z[0].translation[2] - z[1].translation[2]) / 2.0
         work = state.torque[3 * i : 3 * i + 3] @ dq[arms.joint_indices[3 * i : 3 * i + 3]]
         assert work == pytest.approx(state.force[i] * dz, rel=1e-6)
+
+
+# ---------------------------------------------------------------------------- stroke limit
+def test_stroke_limit_bounds_the_core_itself_without_windup(bhr6p, kneeling):
+    """``set_stroke_limit`` is part of the core's bounds: Δq and its rate stop there."""
+    robot = bhr6p
+    arms = ArmCompliance(robot, DT, ArmComplianceConfig())  # paper values
+    limit = np.tile([0.05, 0.02, 0.05], 2)
+    arms.set_stroke_limit(limit)
+    q = lowered(robot, kneeling, 0.2)  # hands below the ground: a large virtual force
+    obs = sensors(robot, q)
+    q_des = q[7:][arms.joint_indices]
+    for _ in range(100):
+        state = arms.update(*obs, q_des)
+        assert np.all(np.abs(state.offsets) <= limit + 1e-12)
+        assert np.all(np.abs(arms.controller.dp) <= limit + 1e-12)  # the core's own state
+    assert np.abs(state.offsets) == pytest.approx(limit)  # driven to the bound
+    # no windup: with the force gone the offsets leave the bound at once
+    up = sensors(robot, kneeling)
+    for _ in range(5):
+        state = arms.update(*up, q_des)
+    assert np.all(np.abs(state.offsets) < limit)
+    arms.set_stroke_limit(None)
+    with pytest.raises(ParameterError):
+        arms.set_stroke_limit([0.1] * 5)
+    with pytest.raises(ParameterError):
+        arms.set_stroke_limit([0.1, -0.1, 0.1, 0.1, 0.1, 0.1])

@@ -7,6 +7,7 @@ import pinocchio as pin
 import pytest
 
 from wbcomp.exceptions import ConfigError
+from wbcomp.falling.arm_compliance import ArmComplianceState
 from wbcomp.falling.controllers import (
     ArmComplianceController,
     FallProtectionConfig,
@@ -89,6 +90,13 @@ def test_switches_and_mappings():
         ({"arm_hold": {"offset_limit": [0.3, 0.1]}}, "c.arm_hold.offset_limit"),
         ({"arm_hold": {"offset_limit": [0.3, -0.1, 0.3]}}, "c.arm_hold.offset_limit.1"),
         ({"arm_hold": "sometimes"}, "c.arm_hold"),
+        ({"arm_hold": {"limit_mode": "wind"}}, "c.arm_hold.limit_mode"),
+        ({"arm_hold": {"latch": 1}}, "c.arm_hold.latch"),
+        ({"arm_hold": {"brake_deceleration": 50.0}}, "c.arm_hold.brake_deceleration"),
+        (
+            {"arm_hold": {"offset_limit": [0.3, 0.1, 0.3], "brake_deceleration": 0.0}},
+            "c.arm_hold.brake_deceleration",
+        ),
     ],
 )
 def test_bad_config_names_the_path(data, path):
@@ -194,3 +202,80 @@ def test_motion_file_is_played_and_bad_files_are_reported(bhr6p, context, tmp_pa
             bhr6p, DT, {"protective_motion": {"file": str(tmp_path / "none.npz")}}, context
         )
     assert err.value.path == "controller.config.protective_motion.file"
+
+
+# ---------------------------------------------------------------------------- arm_hold
+def hold_sequence(ctrl, offsets, heights=None):
+    """Applied offsets of ``_hold_offsets`` for a sequence of compliance outputs (n, 6)."""
+    out = []
+    for k, dq in enumerate(offsets):
+        h = np.full(2, 0.05) if heights is None else heights[k]
+        state = ArmComplianceState(np.asarray(dq, float), h, np.zeros(2), np.zeros(2), np.zeros(6))
+        out.append(ctrl._hold_offsets(k * DT, state))
+    return np.array(out)
+
+
+def test_stroke_limit_is_in_the_core_by_default(bhr6p, context):
+    limit = [0.3, 0.1, 0.3]
+    ctrl = FallProtectionController(bhr6p, DT, {"arm_hold": {"offset_limit": limit}}, context)
+    assert ctrl.config.arm_hold.limit_mode == "core" and not ctrl.config.arm_hold.latch
+    assert np.array_equal(ctrl.arms._stroke, np.tile(limit, 2))
+    clip = {"arm_hold": {"offset_limit": limit, "limit_mode": "clip"}}
+    assert FallProtectionController(bhr6p, DT, clip, context).arms._stroke is None
+
+
+def test_latch_keeps_each_yield_until_the_freeze(bhr6p, context):
+    config = {"arm_hold": {"offset_limit": [0.3, 0.1, 0.3], "latch": True}}
+    ctrl = FallProtectionController(bhr6p, DT, config, context)
+    ramp = np.concatenate([np.linspace(0.0, 0.2, 10), np.linspace(0.2, 0.05, 10)])
+    offsets = np.outer(ramp, [-1.0, 0.5, -1.0, -1.0, -0.5, -1.0])
+    applied = hold_sequence(ctrl, offsets)
+    peak = offsets[9]
+    assert np.allclose(applied[:10], offsets[:10])  # follows while the yield grows
+    assert np.allclose(applied[10:], peak)  # keeps it when the core comes back
+    free = FallProtectionController(bhr6p, DT, {"arm_hold": {"latch": False}}, context)
+    assert np.allclose(hold_sequence(free, offsets), offsets)
+
+
+def test_latch_and_hold_reproduce_the_windup_of_a_saturated_stroke(bhr6p, context):
+    """Core bound + latch gives what the clipped, wound-up core gave once saturated."""
+    limit = np.tile([0.3, 0.1, 0.3], 2)
+    ramp = np.concatenate([np.linspace(0.0, 2.0, 20), np.linspace(2.0, 1.2, 10)])
+    core = np.outer(ramp, -limit)  # wound up to twice the stroke, then back to 1.2x
+    clip = FallProtectionController(
+        bhr6p, DT, {"arm_hold": {"offset_limit": limit[:3].tolist(), "limit_mode": "clip"}}, context
+    )
+    latched = FallProtectionController(
+        bhr6p, DT, {"arm_hold": {"offset_limit": limit[:3].tolist(), "latch": True}}, context
+    )
+    wound = hold_sequence(clip, core)  # the clip sees the wound-up core
+    bounded = hold_sequence(latched, np.clip(core, -limit, limit))  # what the core now gives
+    assert np.allclose(wound, bounded)
+
+
+def test_freeze_after_the_touchdown_delay(bhr6p, context):
+    config = {"arm_hold": {"delay": 4.5 * DT, "contact_height": 0.005}}
+    ctrl = FallProtectionController(bhr6p, DT, config, context)
+    n = 30
+    offsets = np.outer(np.linspace(0.0, 0.3, n), np.ones(6))
+    heights = np.full((n, 2), 0.05)
+    heights[10:, 0] = 0.0  # the left hand lands at tick 10
+    applied = hold_sequence(ctrl, offsets, heights)
+    assert np.allclose(applied[15:, :3], offsets[15, :3])  # frozen 4.5 -> 5 ticks later
+    assert np.allclose(applied[:, 3:], offsets[:, 3:])  # the right arm still yields
+
+
+def test_governor_brakes_before_the_stroke_end(bhr6p, context):
+    decel = 100.0
+    config = {"arm_hold": {"offset_limit": [0.3, 0.1, 0.3], "brake_deceleration": decel}}
+    ctrl = FallProtectionController(bhr6p, DT, config, context)
+    ctrl.arms.set_stroke_limit(None)  # feed it a core output running past the limit
+    core = np.outer(np.arange(1, 61) * 5.0 * DT, [-1.0, 1.0, -1.0, -1.0, -1.0, -1.0])
+    applied = hold_sequence(ctrl, np.clip(core, -0.3, 0.3))
+    limit = np.tile([0.3, 0.1, 0.3], 2)
+    steps = np.abs(np.diff(np.vstack([np.zeros(6), applied]), axis=0))
+    room = limit - np.abs(np.vstack([np.zeros(6), applied[:-1]]))
+    assert np.all(np.abs(applied) <= limit + 1e-12)
+    assert np.all(steps <= DT * np.sqrt(2.0 * decel * room) + 1e-12)
+    assert np.all(steps[-1] < steps.max(axis=0))  # slower at the end than in the middle
+    assert np.all(np.abs(applied[-1]) > 0.9 * limit)  # and still uses most of the stroke

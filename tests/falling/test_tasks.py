@@ -82,6 +82,9 @@ def test_chest_never_hits_harder_than_the_hands(fall):
     assert m["peak_hand_force_N"] > 100.0  # the hands do take the landing
     assert m["peak_chest_force_N"] <= m["peak_hand_force_N"]
     assert m["peak_knee_force_N"] > 100.0  # so do the knees
+    # the 20 ms means are below the single-sample peaks, and still a landing
+    assert 100.0 < m["peak_hand_force_window_N"] <= m["peak_hand_force_N"]
+    assert m["peak_chest_force_window_N"] <= m["peak_hand_force_window_N"]
 
 
 def test_landed_arms_hold_their_offsets(fall):
@@ -94,6 +97,10 @@ def test_landed_arms_hold_their_offsets(fall):
     assert np.all(np.abs(offsets) <= limit + 1e-12)
     late = t > m["hand_contact_time_s"] + 0.3
     assert np.ptp(offsets[late], axis=0).max() == 0.0
+    # latch: before the freeze no |offset| ever shrinks
+    early = t <= m["hand_contact_time_s"]
+    mag = np.abs(offsets[early])
+    assert np.all(np.diff(mag, axis=0) >= -1e-12)
 
 
 def test_compliant_arms_cut_the_hand_impact_and_protection_cuts_the_chest_impact(fall):

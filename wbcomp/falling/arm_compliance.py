@@ -393,6 +393,28 @@ class ArmCompliance:
         self._zero6 = np.zeros(6)
         self._lo = np.zeros(6)
         self._hi = np.zeros(6)
+        self._stroke: np.ndarray | None = None
+
+    def set_stroke_limit(self, limit: Any) -> None:
+        """Bound ``|Δq|`` inside the compliance core (its own anti-windup bounds).
+
+        The bound is intersected with the joint range and ``dp_limit`` at every
+        :meth:`update`, so the core's ``Δq`` and ``Δq̇`` never run past it (no windup).
+
+        Args:
+            limit: (6,) [rad] largest ``|Δq|`` per joint (``joint_names`` order), finite and
+                >= 0, or ``None`` for no bound besides the joint range and ``dp_limit``.
+
+        Raises:
+            ParameterError: Wrong shape, negative or non-finite entries.
+        """
+        if limit is None:
+            self._stroke = None
+            return
+        value = np.array(limit, dtype=float)
+        if value.shape != (6,) or not np.all(np.isfinite(value)) or np.any(value < 0.0):
+            raise ParameterError("limit", limit, "must be 6 finite numbers >= 0 [rad] or None")
+        self._stroke = value
 
     @property
     def enabled(self) -> bool:
@@ -487,6 +509,9 @@ class ArmCompliance:
         np.subtract(self._q_hi, qd, out=self._hi)
         np.maximum(self._hi, 0.0, out=self._hi)
         np.minimum(self._hi, self._limit, out=self._hi)
+        if self._stroke is not None:
+            np.maximum(self._lo, -self._stroke, out=self._lo)
+            np.minimum(self._hi, self._stroke, out=self._hi)
         self.controller.set_dp_bounds(self._lo, self._hi)
         if cfg.torque_rate != "filter":
             tau_dot = (u * self._rate(inside, rate)[:, None]).reshape(6)

@@ -51,7 +51,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -215,29 +215,55 @@ class ProtectiveMotionStageConfig:
 
 @dataclass(frozen=True)
 class ArmHoldStageConfig:
-    """Hold stage of the compliant arms in ``fall_protection``: cushion, then support.
+    """Hold stage of the compliant arms in ``fall_protection``: cushion, brake, then support.
 
-    Each arm's compliance offsets are frozen (held at their value) once that hand has been
-    on the ground (estimated height ``<= contact_height``) for ``delay``: the compliance
-    cushions the touchdown, then the arm, position-controlled at its yielded posture,
-    carries the torso (the servo's torque limit still lets it give way under overload).
-    Without it, Eq. (32) keeps the arms yielding as long as the hands are below h0,
-    until they no longer carry the torso, which then lands on the chest.
+    Each arm's compliance offsets are bounded by a stroke (``offset_limit``) and frozen
+    (held at their value) once that hand has been on the ground (estimated height
+    ``<= contact_height``) for ``delay``: the compliance cushions the touchdown, then the
+    arm, position-controlled at its yielded posture, carries the torso (the servo's torque
+    limit still lets it give way under overload). Without it, Eq. (32) keeps the arms
+    yielding as long as the hands are below h0, until they no longer carry the torso,
+    which then lands on the chest.
+
+    The stroke is enforced in one of two ways (``limit_mode``):
+
+    * ``"core"`` (default): the bound is part of the compliance core's own ``Δq`` bounds
+      (:meth:`~wbcomp.falling.ArmCompliance.set_stroke_limit`), whose anti-windup stops
+      ``Δq`` and ``Δq̇`` at it: nothing runs past the stroke;
+    * ``"clip"`` (session 2): the core runs unbounded and its output is clipped; its
+      ``Δq`` winds up past the limit, which then acts as a latch (the applied offset
+      stays at the limit until the core comes back below it).
+
+    ``brake_deceleration`` adds a stroke governor on the applied offsets: their growth
+    rate is bounded by ``sqrt(2·a·(limit − |Δq|))``, so each arm decelerates at most at
+    ``a`` before the end of its stroke instead of hitting it at full yield rate (a hard
+    stop of the falling torso on the arm).
 
     Attributes:
         enabled: Freeze the offsets after the touchdown (false: the compliance acts until
-            the end, the paper's behaviour).
+            the end, the paper's behaviour; ``offset_limit`` still applies).
         contact_height: [m] estimated hand height that counts as a touchdown.
         delay: [s] time the hand stays compliant after its touchdown.
         offset_limit: [rad] largest |Δq| applied to (shoulder pitch, shoulder roll, elbow)
             of each arm during the fall (the stroke of the cushion); ``None``: only the
             compliance's own ``dp_limit`` and the joint range.
+        limit_mode: ``"core"`` or ``"clip"``, see above.
+        brake_deceleration: [rad/s²] deceleration of the stroke governor (> 0), or
+            ``None`` (no governor). Needs ``offset_limit``.
+        latch: Until an arm is frozen, its applied offsets never move back towards zero
+            (each |Δq| only grows): a yield, once made, is kept. This is what the
+            session-2 ``clip`` windup did by accident at the stroke end.
     """
 
     enabled: bool = True
     contact_height: float = 0.005
     delay: float = 0.05
     offset_limit: tuple[float, float, float] | None = None
+    limit_mode: str = "core"
+    brake_deceleration: float | None = None
+    latch: bool = False
+
+    LIMIT_MODES: ClassVar[tuple[str, ...]] = ("core", "clip")
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.contact_height) and math.isfinite(self.delay)):
@@ -249,6 +275,16 @@ class ArmHoldStageConfig:
             len(limit) != 3 or not all(math.isfinite(v) and v >= 0.0 for v in limit)
         ):
             raise ParameterError("offset_limit", limit, "must be 3 finite numbers >= 0 [rad]")
+        if self.limit_mode not in self.LIMIT_MODES:
+            raise ParameterError(
+                "limit_mode", self.limit_mode, f"must be one of {', '.join(self.LIMIT_MODES)}"
+            )
+        a = self.brake_deceleration
+        if a is not None:
+            if not (math.isfinite(a) and a > 0.0):
+                raise ParameterError("brake_deceleration", a, "must be finite and > 0 [rad/s²]")
+            if limit is None:
+                raise ParameterError("brake_deceleration", a, "needs an offset_limit")
 
 
 @dataclass(frozen=True)
@@ -322,7 +358,18 @@ class FallProtectionConfig:
 
         p = f"{path}.arm_hold"
         enabled, sub = _switch(d.get("arm_hold"), p)
-        sub = _mapping(sub, p, ("contact_height", "delay", "offset_limit"))
+        sub = _mapping(
+            sub,
+            p,
+            (
+                "contact_height",
+                "delay",
+                "offset_limit",
+                "limit_mode",
+                "brake_deceleration",
+                "latch",
+            ),
+        )
         limit = sub.get("offset_limit")
         if limit is not None:
             if not isinstance(limit, list | tuple) or len(limit) != 3:
@@ -330,6 +377,20 @@ class FallProtectionConfig:
                     f"{p}.offset_limit", f"must be 3 numbers [rad] or null, got {limit!r}"
                 )
             limit = tuple(_number(v, f"{p}.offset_limit.{i}") for i, v in enumerate(limit))
+        mode = sub.get("limit_mode", "core")
+        if mode not in ArmHoldStageConfig.LIMIT_MODES:
+            valid = " or ".join(repr(m) for m in ArmHoldStageConfig.LIMIT_MODES)
+            raise ConfigError(f"{p}.limit_mode", f"must be {valid}, got {mode!r}")
+        brake = sub.get("brake_deceleration")
+        if brake is not None:
+            brake = _number(brake, f"{p}.brake_deceleration")
+            if brake <= 0.0:
+                raise ConfigError(f"{p}.brake_deceleration", f"must be > 0, got {brake!r}")
+            if limit is None:
+                raise ConfigError(f"{p}.brake_deceleration", "needs an offset_limit")
+        latch = sub.get("latch", False)
+        if not isinstance(latch, bool):
+            raise ConfigError(f"{p}.latch", f"must be true or false, got {latch!r}")
         hold = ArmHoldStageConfig(
             enabled=True if enabled is None else enabled,
             contact_height=_number(
@@ -337,6 +398,9 @@ class FallProtectionConfig:
             ),
             delay=_number(sub.get("delay", 0.05), f"{p}.delay"),
             offset_limit=limit,
+            limit_mode=mode,
+            brake_deceleration=brake,
+            latch=latch,
         )
         return cls(
             inner=inner,
@@ -460,6 +524,8 @@ class FallProtectionController:
         self._idx = self.arms.joint_indices
         limit = cfg.arm_hold.offset_limit
         self._offset_limit = None if limit is None else np.tile(np.asarray(limit, float), 2)
+        if self._offset_limit is not None and cfg.arm_hold.limit_mode == "core":
+            self.arms.set_stroke_limit(self._offset_limit)
         self.motion: ProtectiveMotion | None = None
         stage = cfg.protective_motion
         if stage.enabled and stage.file is not None:
@@ -489,6 +555,7 @@ class FallProtectionController:
         self._touchdown = np.full(2, math.inf)  # [s] first estimated touchdown per hand
         self._held: np.ndarray | None = None  # (6,) offsets applied, frozen per side
         self._frozen = np.zeros(2, dtype=bool)
+        self._governed = np.zeros(6)  # (6,) [rad] output of the stroke governor
 
     def reset(self, obs: Observation) -> None:
         """Reset the inner controller, the detector and the compliance state."""
@@ -502,6 +569,7 @@ class FallProtectionController:
         last = self._q_last if self._q_last is not None else self.robot.q_stand[7:]
         self._q_frozen = np.array(last, dtype=float)
         self.arms.reset()
+        self._governed.fill(0.0)
 
     def _maybe_start(self, t: float) -> None:
         """Start the motion clock at ``t`` if the start condition holds."""
@@ -533,8 +601,15 @@ class FallProtectionController:
         """Compliance offsets with the sides that have landed frozen (``arm_hold``)."""
         hold = self.config.arm_hold
         offsets = np.asarray(state.offsets, dtype=float)
-        if self._offset_limit is not None:
-            offsets = np.clip(offsets, -self._offset_limit, self._offset_limit)
+        limit = self._offset_limit
+        if limit is not None and hold.limit_mode == "clip":
+            offsets = np.clip(offsets, -limit, limit)
+        if limit is not None and hold.brake_deceleration is not None:
+            offsets = self._govern(offsets, limit, hold.brake_deceleration)
+        if hold.latch and self._held is not None:
+            prev = self._held
+            keep = (np.abs(offsets) < np.abs(prev)) & (offsets * prev >= 0.0)
+            offsets = np.where(keep, prev, offsets)
         if not hold.enabled:
             return offsets
         down = (np.asarray(state.hand_height) <= hold.contact_height) & ~np.isfinite(
@@ -549,6 +624,23 @@ class FallProtectionController:
                 self._held[side] = offsets[side]
                 self._frozen[i] = t - self._touchdown[i] >= hold.delay
         return self._held.copy()
+
+    def _govern(self, offsets: np.ndarray, limit: np.ndarray, decel: float) -> np.ndarray:
+        """Stroke governor: the applied offsets brake at ``decel`` before the stroke end.
+
+        The applied offset follows the compliance output; while it grows in magnitude its
+        step is bounded by ``T·sqrt(2·decel·(limit − |Δq|))`` (the largest rate from which
+        a constant deceleration ``decel`` stops at the limit), and never past the limit.
+        Steps back towards zero are not bounded beyond the core's own rate limit.
+        """
+        g = self._governed
+        step = offsets - g
+        growing = step * np.where(g != 0.0, g, step) > 0.0
+        room = np.maximum(limit - np.abs(g), 0.0)
+        bound = np.minimum(self.dt * np.sqrt(2.0 * decel * room), room)
+        step = np.where(growing, np.clip(step, -bound, bound), step)
+        g += step
+        return g.copy()
 
     def step(self, obs: Observation) -> Command:
         """Command of the current stage (see the module docstring)."""

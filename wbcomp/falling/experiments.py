@@ -24,6 +24,12 @@ Modes (overrides of the task's controller configuration):
 ``no_hold``
     ``fall_forward`` only: compliant arms without the ``arm_hold`` stage (the arms yield
     until the end, the paper's behaviour).
+``no_latch``
+    ``fall_forward`` only: ``arm_hold`` without its latch (the core's bounded offsets may
+    move back before the freeze).
+``windup``
+    ``fall_forward`` only: the session-2 stroke, clipped outside the compliance core
+    (``limit_mode: clip``, no latch); the core winds up past the limit.
 ``none``
     ``fall_forward`` only: detection off, the robot keeps standing control while it falls.
 """
@@ -53,12 +59,18 @@ MODES: Mapping[str, Mapping[str, Any]] = {
     "paper": {"controller.config.arm_compliance": {"preset": "paper"}},
     "rigid": {"controller.config.arm_compliance": {"preset": "rigid"}},
     "no_hold": {"controller.config.arm_hold": False},
+    "no_latch": {"controller.config.arm_hold.latch": False},
+    "windup": {
+        "controller.config.arm_hold.limit_mode": "clip",
+        "controller.config.arm_hold.latch": False,
+    },
     "none": {"controller.config.detection": False},
 }
 
 #: Columns of the comparison tables: metric key → header.
 COLUMNS: Mapping[str, str] = {
     "peak_hand_force_N": "hand [N]",
+    "peak_hand_force_window_N": "hand, 20 ms mean [N]",
     "peak_chest_force_N": "chest [N]",
     "peak_knee_force_N": "knee [N]",
     "peak_foot_force_N": "feet [N]",
@@ -184,8 +196,9 @@ def push_sweep(
     Returns:
         One row per push: ``{"factor", "push_N", "modes": {mode: metrics}, "checks"}``,
         with ``checks`` (for the compliant mode): ``detected``, ``hand_cut_40pct``
-        (compliant peak hand force ≤ 60 % of rigid), ``chest_le_hands`` and
-        ``chest_below_unprotected``.
+        (compliant peak hand force ≤ 60 % of rigid), ``hand_cut_40pct_window`` (the
+        same with the 20 ms mean peaks, ``peak_hand_force_window_N``),
+        ``chest_le_hands`` and ``chest_below_unprotected``.
     """
     robot = _robot(robot)
     rows = []
@@ -198,8 +211,12 @@ def push_sweep(
             checks["detected"] = c.get("detection_time_s") is not None
             checks["chest_le_hands"] = c["peak_chest_force_N"] <= c["peak_hand_force_N"]
             if "rigid" in res:
+                rigid = res["rigid"]
                 checks["hand_cut_40pct"] = (
-                    c["peak_hand_force_N"] <= 0.6 * res["rigid"]["peak_hand_force_N"]
+                    c["peak_hand_force_N"] <= 0.6 * rigid["peak_hand_force_N"]
+                )
+                checks["hand_cut_40pct_window"] = (
+                    c["peak_hand_force_window_N"] <= 0.6 * rigid["peak_hand_force_window_N"]
                 )
             if "none" in res:
                 checks["chest_below_unprotected"] = (
@@ -255,7 +272,7 @@ def main(argv: Sequence[str] | None = None) -> None:  # pragma: no cover - repor
         )
     )
     print("\n## fall_forward (task push)\n")
-    modes = ("compliant", "no_hold", "paper", "rigid", "none")
+    modes = ("compliant", "no_latch", "windup", "no_hold", "paper", "rigid", "none")
     print(format_table(compare_modes("fall_forward", modes, robot=robot), COLUMNS))
     f_min = minimal_falling_push(robot=robot)
     print(f"\nsmallest push that topples the standing robot: {f_min:.0f} N\n")

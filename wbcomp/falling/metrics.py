@@ -5,7 +5,15 @@ run log (``gt/...`` and the controllers' ``ctrl/...`` entries) by :func:`falling
 
 ``peak_hand_force_N``, ``peak_chest_force_N``, ``peak_knee_force_N``, ``peak_foot_force_N``
     Largest contact force magnitude on either hand, the chest, either knee, either sole
-    [N] (the soles also carry the standing weight, ~250 N each).
+    [N] (the soles also carry the standing weight, ~250 N each). These are single log
+    samples: the simulator logs the penalty force of the last 1 ms substep of each 4 ms
+    tick, and at a touchdown that is dominated by the pad damping times the impact speed
+    for one substep (a spike whose sampled height depends on the substep phase).
+``peak_hand_force_window_N``, ``peak_chest_force_window_N``, ``peak_knee_force_window_N``
+    The same peaks of the force averaged over ``force_window`` (20 ms by default,
+    moving mean of the logged magnitudes, per body): the load the body carries
+    over a few ticks, less sensitive to the single-substep spikes. The raw peaks above
+    are kept unchanged.
 ``peak_arm_joint_torque_Nm``
     Largest |actuator torque| of the 6 arm joints (the simulator's inverse dynamics) [N·m].
 ``max_arm_offset_rad``
@@ -64,6 +72,7 @@ __all__ = [
     "falling_metrics",
     "falling_metrics_hook",
     "true_hand_heights",
+    "windowed_peak",
 ]
 
 HANDS = ("l_hand", "r_hand")
@@ -81,6 +90,8 @@ class FallingMetricsConfig:
         rest_speed: [m/s] base speed below which the robot is at rest.
         rest_rate: [rad/s] base angular speed below which the robot is at rest.
         rest_window: [s] final time window checked for rest.
+        force_window: [s] width of the moving mean of the ``*_window_N`` peaks (at
+            least one tick).
     """
 
     contact_threshold: float | None = None
@@ -88,9 +99,10 @@ class FallingMetricsConfig:
     rest_speed: float = 0.05
     rest_rate: float = 0.2
     rest_window: float = 0.3
+    force_window: float = 0.02
 
     def __post_init__(self) -> None:
-        for name in ("return_tolerance", "rest_speed", "rest_rate", "rest_window"):
+        for name in ("return_tolerance", "rest_speed", "rest_rate", "rest_window", "force_window"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise ParameterError(name, value, "must be finite and > 0")
@@ -126,6 +138,31 @@ def true_hand_heights(robot: Any, q: np.ndarray, ground_height: float = 0.0) -> 
 def _norms(log: Mapping[str, np.ndarray], bodies: tuple[str, ...]) -> np.ndarray:
     """(n, len(bodies)) contact force magnitudes."""
     return np.stack([np.linalg.norm(log[f"gt/contact/{b}/force"], axis=1) for b in bodies], 1)
+
+
+def windowed_peak(force: np.ndarray, samples: int) -> float:
+    """Largest mean of ``samples`` consecutive values (a moving mean), per column.
+
+    Args:
+        force: (n,) or (n, m) [N] force magnitudes, one row per tick.
+        samples: window length in ticks (>= 1; 1 gives the plain maximum).
+
+    Returns:
+        [N] the largest windowed mean over every column (0 for an empty log).
+    """
+    f = np.asarray(force, dtype=float)
+    if f.ndim == 1:
+        f = f[:, None]
+    n = int(samples)
+    if n < 1:
+        raise ParameterError("samples", samples, "must be >= 1")
+    if f.shape[0] == 0:
+        return 0.0
+    if n == 1 or f.shape[0] < n:
+        return float(f.max(initial=0.0)) if n == 1 else float(f.mean(axis=0).max(initial=0.0))
+    c = np.cumsum(np.vstack([np.zeros((1, f.shape[1])), f]), axis=0)
+    mean = (c[n:] - c[:-n]) / n
+    return float(mean.max(initial=0.0))
 
 
 def _first(t: np.ndarray, mask: np.ndarray) -> float | None:
@@ -170,6 +207,10 @@ def falling_metrics(
     out["peak_knee_force_N"] = float(knees.max(initial=0.0))
     feet = _norms(log, ("l_sole", "r_sole"))
     out["peak_foot_force_N"] = float(feet.max(initial=0.0))
+    n_window = max(1, round(cfg.force_window / dt))
+    out["peak_hand_force_window_N"] = windowed_peak(hands, n_window)
+    out["peak_chest_force_window_N"] = windowed_peak(chest, n_window)
+    out["peak_knee_force_window_N"] = windowed_peak(knees, n_window)
 
     names = list(robot.joint_names)
     arm = [names.index(j) for s in ("left", "right") for j in robot.arm_joints[s]]
