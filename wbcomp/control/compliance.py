@@ -62,6 +62,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..exceptions import ParameterError
+
+try:  # numpy's C count_nonzero without the ~0.3 µs Python wrapper of np.count_nonzero
+    from numpy._core._multiarray_umath import count_nonzero as _count_nonzero
+except ImportError:  # pragma: no cover - other numpy versions
+    _count_nonzero = np.count_nonzero
 from .config import ComplianceAxisConfig, DerivativeFilterConfig
 from .filters import ForwardDifference
 from .gains import Gains
@@ -137,6 +142,7 @@ class ComplianceController:
             raise ParameterError("dt", dt, "must be finite and > 0 [s]")
         self.n = int(k.shape[0])
         self.dt = dt_f
+        self._scalar_dt()
         stable = free_space_stable(k, self.dt)
         if not np.all(stable):
             i = int(np.argmin(stable))
@@ -309,6 +315,15 @@ class ComplianceController:
         self._rate_filter.reset()
 
     # ------------------------------------------------------------------ step
+    def _scalar_dt(self) -> NDArray[np.float64]:
+        """``self.dt`` as a 0-d array, refreshed if ``dt`` was reassigned.
+
+        ``x * dt`` with it is the same product as with the float, ~0.3 µs less dispatch.
+        """
+        self._dt_src = self.dt
+        self._dt0: NDArray[np.float64] = np.array(self.dt)
+        return self._dt0
+
     def _hold(self, name: str, value: ArrayLike, held: NDArray[np.float64]) -> None:
         """Copy the finite entries of ``value`` into ``held``; flag the others."""
         x = np.asarray(value, dtype=float)
@@ -345,8 +360,8 @@ class ComplianceController:
                 stage[row] = value
             else:
                 return False
-        # (np.count_nonzero is the cheap any/all test on small arrays, here and below)
-        return np.count_nonzero(np.isfinite(stage)) == stage.size
+        # (count_nonzero is the cheap any/all test on small arrays, here and below)
+        return _count_nonzero(np.isfinite(stage)) == stage.size
 
     def _estimate_rates(self, f_dot: bool, f_dot_des: bool, *, finite: bool) -> None:
         """Estimate ḟ (if ``f_dot``) and ḟ^d (if ``f_dot_des``) from the held f, f^d.
@@ -428,29 +443,30 @@ class ComplianceController:
             if not math.isfinite(np.add.reduce(acc)):
                 np.isfinite(acc, out=mask)
                 np.logical_not(mask, out=mask)
-                if np.count_nonzero(mask):
+                if _count_nonzero(mask):
                     np.copyto(acc, 0.0, where=mask)
                     bad |= mask
                     self._bad_set = True
 
             # Eq. (16) with velocity clamp
-            np.multiply(acc, self.dt, out=tmp)
+            dt = self._dt0 if self._dt_src == self.dt else self._scalar_dt()
+            np.multiply(acc, dt, out=tmp)
             dp_dot += tmp
             np.maximum(dp_dot, self._dp_dot_low, out=dp_dot)
             np.minimum(dp_dot, self.dp_dot_limit, out=dp_dot)
-            np.multiply(dp_dot, self.dt, out=tmp)
+            np.multiply(dp_dot, dt, out=tmp)
             dp += tmp
             # position bounds with anti-windup
             np.greater_equal(dp, self._upper, out=mask)
-            if np.count_nonzero(mask):
+            if _count_nonzero(mask):
                 np.copyto(dp, self._upper, where=mask)
                 np.minimum(dp_dot, 0.0, out=dp_dot, where=mask)
             np.less_equal(dp, self._lower, out=mask)
-            if np.count_nonzero(mask):
+            if _count_nonzero(mask):
                 np.copyto(dp, self._lower, where=mask)
                 np.maximum(dp_dot, 0.0, out=dp_dot, where=mask)
 
-        if self._bad_set and np.count_nonzero(bad):
+        if self._bad_set and _count_nonzero(bad):
             self._fault_count += bad
         if out is None:
             return dp.copy()

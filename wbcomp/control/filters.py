@@ -25,6 +25,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..exceptions import ParameterError
 
+try:  # numpy's C count_nonzero without the ~0.3 µs Python wrapper of np.count_nonzero
+    from numpy._core._multiarray_umath import count_nonzero as _count_nonzero
+except ImportError:  # pragma: no cover - other numpy versions
+    _count_nonzero = np.count_nonzero
+
 if TYPE_CHECKING:
     from .config import DerivativeFilterConfig
 
@@ -74,6 +79,8 @@ class ForwardDifference:
             raise ParameterError("n", n, "must be an integer >= 1")
         self.n = int(n)
         self.dt = float(_per_axis("dt", dt, 1, allow_inf=False)[0])
+        self._dt_src = self.dt
+        self._dt0 = np.array(self.dt)
         self.cutoff = _per_axis("cutoff", cutoff, self.n, allow_inf=True)
         self.amplitude_limit = _per_axis("amplitude_limit", amplitude_limit, self.n, allow_inf=True)
         self.rate_limit = _per_axis("rate_limit", rate_limit, self.n, allow_inf=True)
@@ -164,10 +171,14 @@ class ForwardDifference:
         that every entry of ``xs`` is finite (saves the check).
         """
         raw, ok, step, tmp = self._raw, self._ok, self._step, self._tmp
+        # dt as a 0-d array: the same division as by the float, ~0.3 µs less dispatch
+        if self._dt_src != self.dt:
+            self._dt_src, self._dt0 = self.dt, np.array(self.dt)
+        dt = self._dt0
         x_prev, y, lo, hi = self._x, self._y, self._lo, self._hi
         raw[...] = xs
-        # (np.count_nonzero: the cheap all-test on small arrays)
-        if self._all_init and (finite or np.count_nonzero(np.isfinite(raw)) == self.n):
+        # (count_nonzero: the cheap all-test on small arrays)
+        if self._all_init and (finite or _count_nonzero(np.isfinite(raw)) == self.n):
             # Fast path, the usual case: every sample accepted, every axis initialised.
             # The same operations as below without the masks (all True here).
             ok.fill(True)
@@ -179,7 +190,7 @@ class ForwardDifference:
             np.minimum(raw, hi, out=raw)
             np.subtract(raw, x_prev, out=step)
             x_prev[...] = raw
-            np.divide(step, self.dt, out=tmp)
+            np.divide(step, dt, out=tmp)
             tmp -= y
             tmp *= self.alpha
             y += tmp
@@ -202,7 +213,7 @@ class ForwardDifference:
             np.subtract(raw, x_prev, out=step, where=ok)
             np.copyto(x_prev, raw, where=ok)
             # difference, low-pass (rejected axes hold)
-            np.divide(step, self.dt, out=tmp)
+            np.divide(step, dt, out=tmp)
             tmp -= y
             tmp *= self.alpha
             np.add(y, tmp, out=y, where=ok)

@@ -172,7 +172,12 @@ class WholeBodyIK:
             s.add_regularization_task(cfg.damping)
 
         self._checks = self._make_checks()
+        # (task, bound, is the torso task) per check: the per-solve loop reads these
+        self._check_rows = [(c.task, c.bound, c.task is self._torso) for c in self._checks]
         self._residuals = np.zeros(len(self._checks))
+        # Arm targets last sent to PlaCo per side (None: unknown); equal values are not
+        # sent again (setting a joints-task target is idempotent).
+        self._arm_sent: dict[str, tuple[float, ...] | None] = {}
         self._q_ref = np.zeros(len(self._joint_names))
         self.set_reference_posture(np.asarray(robot.q_stand, dtype=float)[self._robot_q_index])
 
@@ -318,6 +323,7 @@ class WholeBodyIK:
         for side, names in self._arm_joints.items():
             self._arm_tasks[side].set_joints({n: ref[n] for n in names})
         self._arm_ref = {side: [ref[n] for n in names] for side, names in self._arm_joints.items()}
+        self._arm_sent = dict.fromkeys(self._arm_joints, None)
 
     def targets_at(self, q: np.ndarray) -> IKTargets:
         """Targets that a configuration reaches exactly (its own FK through ``robot``).
@@ -399,21 +405,20 @@ class WholeBodyIK:
             if converge:
                 s.enable_velocity_limits(self.config.velocity_limits)
         self._iterations = steps
-        residuals = self._residuals
-        for i, check in enumerate(self._checks):
-            task = check.task
-            if task is self._torso and not self._torso_active:
+        values = []
+        torso_active = self._torso_active
+        for task, bound, is_torso in self._check_rows:
+            if is_torso and not torso_active:
                 value = 0.0
             else:
                 task.update()
                 value = task.error_norm()
-            residuals[i] = value
+            values.append(value)
             # "not <=" is NaN-safe: a NaN residual is a failure.
-            if failure is None and not value <= check.bound:
-                failure = (
-                    f"task {check.name} missed its target by {value:.3g} "
-                    f"(tolerance {check.bound:.3g})"
-                )
+            if failure is None and not value <= bound:
+                name = self._checks[len(values) - 1].name
+                failure = f"task {name} missed its target by {value:.3g} (tolerance {bound:.3g})"
+        self._residuals[:] = values
         q = w.state.q
         missed = failure is not None and not failure.startswith("QP failed")
         if not math.isfinite(q @ q):
@@ -471,12 +476,17 @@ class WholeBodyIK:
                 R if self._torso_R_offset is None else R @ self._torso_R_offset
             )
         q_arms = t.q_arms
+        sent = self._arm_sent
         for side, names in self._arm_joints.items():
-            task = self._arm_tasks[side]
             values = self._arm_ref[side] if q_arms is None or side not in q_arms else q_arms[side]
-            task.set_joint(names[0], float(values[0]))
-            task.set_joint(names[1], float(values[1]))
-            task.set_joint(names[2], float(values[2]))
+            targets = (float(values[0]), float(values[1]), float(values[2]))
+            # (NaN never compares equal, and a zero is always sent: -0.0 == 0.0)
+            if targets != sent[side] or 0.0 in targets:
+                task = self._arm_tasks[side]
+                task.set_joint(names[0], targets[0])
+                task.set_joint(names[1], targets[1])
+                task.set_joint(names[2], targets[2])
+                sent[side] = targets
         if q_arms is not None:
             for side in q_arms:
                 if side not in self._arm_joints:

@@ -90,7 +90,10 @@ class MetricsTracker:
         fallen = cz < self._cos_tilt
         peak, others, threshold2 = self.peak, self._others_set, self._threshold2
         for name, force in gt.contact_forces.items():
-            f2 = float(force @ force)
+            # |F|² on Python floats: the same sequential sum as ``force @ force`` (BLAS
+            # ddot of a 3-vector), without its ~0.7 µs of dispatch per body
+            f0, f1, f2 = force.tolist()
+            f2 = f0 * f0 + f1 * f1 + f2 * f2
             if f2 > peak[name]:
                 peak[name] = f2
             if f2 > threshold2 and name in others:  # a body other than the feet touches

@@ -74,6 +74,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 
 from ..exceptions import ConfigError, ControlError
+from ..sim._fast import all_true, any_true
 from ..sim.observation import Observation
 from .controller import Command, Controller
 from .schema import ConfigBase, NonNegative, Range
@@ -326,7 +327,7 @@ class SafetyLayer:
                 command = None
             if command is not None:
                 raw = self._check_shape(command, t)
-                if np.isfinite(raw).all():
+                if all_true(np.isfinite(raw)):
                     q = raw
                     info = command.info
                     self.safe_mode = False
@@ -380,7 +381,7 @@ class SafetyLayer:
         out = np.minimum(np.maximum(q, self.q_low), self.q_high)
         mask = self._mask
         np.not_equal(out, q, out=mask)
-        if mask.any():
+        if any_true(mask):
             self._event(_POS, t)
             self._count_joints(mask)
         if not enabled:  # monitor only: what is sent is the raw command
@@ -388,7 +389,7 @@ class SafetyLayer:
         delta = self._tmp
         np.subtract(out, self._prev, out=delta)
         np.greater(np.abs(delta), self.step_max, out=mask)
-        if mask.any():
+        if any_true(mask):
             self._event(_VEL, t)
             self._count_joints(mask)
             if enabled:
@@ -439,7 +440,7 @@ class SafetyLayer:
                     f"{self.path}.offset_limits",
                     f"{bound.size} limit(s) do not fit Command.info[{key!r}] of shape {x.shape}",
                 ) from None
-            if not inside.all():
+            if not all_true(inside):
                 if self._events[_OFF] == 0.0:
                     self._event(_OFF, t)
                 self.offset_keys[key] = self.offset_keys.get(key, 0) + 1
