@@ -280,7 +280,7 @@ class ContactModel:
         else:
             vn = np.add.reduce(velocities * normal, axis=0)
         fn = self.stiffness * depth - self.damping * vn
-        pressed = (depth > 0.0) & (fn > 0.0)
+        pressed = (depth > _ZERO) & (fn > _ZERO)
         fn *= pressed
         a = self._gain_n * pressed
         limit = self.friction * fn
@@ -296,8 +296,8 @@ class ContactModel:
             ft = self._kt * s + self._ct * vt  # minus the force
             mag = np.sqrt(np.add.reduce(ft * ft, axis=0))
             # scale < 1: the stick force leaves the cone (or the point is free: limit 0)
-            scale = np.minimum(limit / (mag + 1e-300), 1.0)
-            free = scale < 1.0
+            scale = np.minimum(limit / (mag + _TINY), _ONE)
+            free = scale < _ONE
             ft *= -scale
             # Sliding points drag their anchor so that the spring alone gives the cone
             # force; points out of contact (ft = 0) put it back under themselves.

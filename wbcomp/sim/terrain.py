@@ -16,6 +16,9 @@ from typing import Annotated
 import numpy as np
 
 from ..runner.schema import ConfigBase, Positive
+from ._fast import ZERO as _ZERO
+from ._fast import count_nonzero as _count_nonzero
+from ._fast import scalar as _scalar
 
 __all__ = ["BoxConfig", "Terrain", "TerrainConfig"]
 
@@ -61,6 +64,7 @@ class Terrain:
         self.config = config if config is not None else TerrainConfig()
         boxes = self.config.boxes
         self._ground = float(self.config.ground_height)
+        self._ground0 = _scalar(self._ground)  # as a 0-d array (see wbcomp.sim._fast)
         self._n_boxes = len(boxes)
         self._cx = np.array([b.center[0] for b in boxes], dtype=float)
         self._cy = np.array([b.center[1] for b in boxes], dtype=float)
@@ -121,7 +125,7 @@ class Terrain:
             meaning +z everywhere.
         """
         z = points[2]
-        depth = self._ground - z
+        depth = self._ground0 - z
         if not self._n_boxes:
             return depth, None
         x = points[0]
@@ -131,8 +135,8 @@ class Terrain:
         side_x = self._hx - np.abs(dx)
         side_y = self._hy - np.abs(dy)
         top = self._top - z[:, None]
-        inside = (side_x > 0.0) & (side_y > 0.0) & (top > 0.0)
-        if not np.count_nonzero(inside):  # no point in a box: the ground everywhere
+        inside = (side_x > _ZERO) & (side_y > _ZERO) & (top > _ZERO)
+        if not _count_nonzero(inside):  # no point in a box: the ground everywhere
             normal = np.zeros_like(points)
             normal[2] = 1.0
             return depth, normal
@@ -147,7 +151,7 @@ class Terrain:
         use_box = d_box > depth
         normal = np.zeros_like(points)
         normal[2] = 1.0
-        if not np.count_nonzero(use_box):
+        if not _count_nonzero(use_box):
             return depth, normal
         depth = np.where(use_box, d_box, depth)
         if self._side:
