@@ -285,3 +285,30 @@ def test_hard_com_config(robot):
     ik.solve(t, converge=True)
     assert np.linalg.norm(robot.com(ik.q) - t.com_world) < 1e-9
     assert "com" in ik.residuals
+
+
+def test_arm_targets_sent_only_on_change_give_the_same_commands(robot):
+    """Skipping unchanged arm targets (and resending zeros) changes no command."""
+    t0 = stand_targets(robot)
+    left = t0.q_arms["left"]
+    streams = [
+        {"left": left + 0.2, "right": t0.q_arms["right"]},
+        {"left": left + 0.2, "right": t0.q_arms["right"]},
+        {"left": np.zeros(3), "right": t0.q_arms["right"]},
+        {"left": -np.zeros(3), "right": t0.q_arms["right"]},
+        None,  # the reference posture
+        {"left": left - 0.1, "right": t0.q_arms["right"] + 0.05},
+    ]
+    cached, uncached = WholeBodyIK(robot), WholeBodyIK(robot)
+    for i, q_arms in enumerate(streams * 3):
+        if i == 9:  # a new reference posture must reach both
+            q_ref = np.asarray(robot.q_stand[7:], dtype=float) + 0.01
+            cached.set_reference_posture(q_ref)
+            uncached.set_reference_posture(q_ref)
+        uncached._arm_sent = dict.fromkeys(uncached._arm_sent)  # forget: always send
+        targets = with_(t0, q_arms=q_arms)
+        a, b = cached.solve(targets), uncached.solve(targets)
+        assert a.tobytes() == b.tobytes()
+    arm = [robot.joint_names.index(n) for n in robot.arm_joints["left"]]
+    q = cached.solve(with_(t0, q_arms={"left": left + 0.1}), converge=True)
+    np.testing.assert_allclose(q[arm], left + 0.1, atol=1e-4)  # a soft task
