@@ -207,3 +207,78 @@ def test_bad_shapes_raise():
     ankle = AnkleCompliance(dt=DT)
     with pytest.raises(ParameterError):
         ankle.update(np.zeros(6), np.zeros(2), np.zeros((2, 2)))
+
+
+def test_landed_force_limit_lets_the_z_axis_absorb_an_impact():
+    """A landed foot follows its measured force only up to the limit: the excess moves it away."""
+    free = AnkleCompliance(dt=DT)
+    capped = AnkleCompliance(AnkleComplianceConfig(landed_force_limit=100.0), DT)
+    landed = np.array([False, True])
+    measured = wrench(490.0, 60.0)
+    for ankle in (free, capped):  # below the limit both follow the measured force
+        out = ankle.update(measured, np.array([490.0, 0.0]), np.zeros((2, 2)), landed=landed)
+        assert out.desired[1, 0] == pytest.approx(60.0)
+        assert out.offset[1, 0] == 0.0
+    impact = wrench(490.0, 900.0)
+    for _ in range(5):
+        out_free = free.update(impact, np.array([490.0, 0.0]), np.zeros((2, 2)), landed=landed)
+        out_cap = capped.update(impact, np.array([490.0, 0.0]), np.zeros((2, 2)), landed=landed)
+    assert out_free.desired[1, 0] == pytest.approx(900.0)
+    assert out_free.offset[1, 0] == 0.0
+    assert out_cap.desired[1, 0] == pytest.approx(100.0)
+    assert out_cap.offset[1, 0] > 0.0  # yields (moves up, away from the obstacle)
+
+
+def test_cop_limit_keeps_the_desired_centre_of_pressure_in_the_sole():
+    ankle = AnkleCompliance(
+        AnkleComplianceConfig(cop_limit=(0.1, 0.05), desired_force="pattern"), DT
+    )
+    tau = np.array([[30.0, -80.0], [-5.0, 2.0]])
+    out = ankle.update(wrench(400.0, 100.0), np.array([400.0, 100.0]), tau, np.array([40.0, 0.0]))
+    # left: τ_r = 30 + 40·0.8 = 62 -> 0.05·400 = 20, τ_p = -80 -> -0.1·400 = -40
+    np.testing.assert_allclose(out.desired[0, 1:], [20.0, -40.0])
+    # right: τ_r = -5 + 40·0.2 = 3 is inside 0.05·100 = 5, τ_p = 2 inside 10
+    np.testing.assert_allclose(out.desired[1, 1:], [3.0, 2.0])
+
+
+@pytest.mark.parametrize(
+    ("data", "path"),
+    [
+        ({"landed_force_limit": 0}, "ankle_compliance.landed_force_limit"),
+        ({"landed_force_limit": "x"}, "ankle_compliance.landed_force_limit"),
+        ({"cop_limit": [0.1]}, "ankle_compliance.cop_limit"),
+        ({"cop_limit": [0.1, -0.05]}, "ankle_compliance.cop_limit"),
+    ],
+)
+def test_new_limits_are_validated(data, path):
+    with pytest.raises(ConfigError) as err:
+        AnkleComplianceConfig.from_dict(data)
+    assert err.value.path == path
+
+
+def test_foot_damping_turns_a_loaded_foot_until_the_torque_error_vanishes():
+    """Eq. (18) alone is stiff at rest; the damping term keeps turning, within the clamp."""
+    plain = AnkleCompliance(AnkleComplianceConfig(desired_force="pattern"), DT)
+    damped = AnkleCompliance(
+        AnkleComplianceConfig(desired_force="pattern", damping=300.0, damping_leak_time=10.0),
+        DT,
+    )
+    measured = wrench(490.0, 0.0, tau_l=(0.0, 30.0))  # CoP 6 cm behind the wanted one
+    for ankle in (plain, damped):
+        out = run(ankle, measured, np.array([490.0, 0.0]), np.zeros((2, 2)), 50)  # 0.2 s
+    assert 0.0 < plain.output.offset[0, 2] < math.radians(0.5)  # Eq. (18) alone: stiff
+    # damping adds ~ T·n·err/D = 0.2 s · 30 / 300 = 0.02 rad (minus a 2 % leak)
+    extra = damped.output.offset[0, 2] - plain.output.offset[0, 2]
+    assert extra == pytest.approx(0.2 * 30.0 / 300.0, rel=0.05)
+    out = run(damped, measured, np.array([490.0, 0.0]), np.zeros((2, 2)), 2000)
+    assert out.offset[0, 2] == pytest.approx(math.radians(5.0))  # clamped
+    # an unloaded foot only leaks back: e^(-8 s / 10 s) of the clamp is left after 8 s
+    out = run(damped, wrench(0.0, 0.0), np.zeros(2), np.zeros((2, 2)), 2000)
+    assert out.offset[0, 2] == pytest.approx(math.radians(5.0) * math.exp(-0.8), abs=5e-3)
+
+
+@pytest.mark.parametrize("key", ["damping", "damping_leak_time", "damping_min_force"])
+def test_damping_settings_are_validated(key):
+    with pytest.raises(ConfigError) as err:
+        AnkleComplianceConfig.from_dict({key: -1.0})
+    assert err.value.path == f"ankle_compliance.{key}"

@@ -199,3 +199,49 @@ def test_decay_start_holds_the_height_a_foot_stood_at_until_then():
     assert h[1] == pytest.approx(0.0125)  # half-way through the descent: the quintic's half
     h = land.update(np.array([500.0, 0.0]), sw, np.array([0.0, 0.999]), np.zeros(2))
     assert 0.0 <= h[1] < 1e-6
+
+
+def test_seek_speed_lowers_a_foot_that_lost_its_early_contact():
+    from wbcomp.walking.swing import LandingAdapter, LandingConfig
+
+    land = LandingAdapter(LandingConfig(seek_speed=0.1), dt=0.004)
+    contact = np.array([True, False])
+    phase = np.array([0.0, 0.8])
+    land.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.02]))  # touches
+    h = land.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.01]))
+    assert h[1] == pytest.approx(0.01)  # held at the touch height while loaded
+    h = land.update(np.array([400.0, 0.0]), contact, phase, np.array([0.0, 0.01]))
+    assert h[1] == pytest.approx(0.01 - 0.1 * 0.004)  # bounced off: seeks down
+    for _ in range(100):
+        h = land.update(np.array([400.0, 0.0]), contact, phase, np.array([0.0, 0.01]))
+    assert h[1] == 0.0  # never below the plan
+    # without seek_speed the held height stays
+    still = LandingAdapter(LandingConfig(), dt=0.004)
+    still.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.02]))
+    h = still.update(np.array([400.0, 0.0]), contact, phase, np.array([0.0, 0.01]))
+    assert h[1] == pytest.approx(0.01)
+    with pytest.raises(ParameterError):
+        LandingAdapter(LandingConfig(), dt=0.0)
+
+
+def test_sole_leveler_counters_the_torso_tilt_while_swinging_then_decays():
+    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+
+    lev = SoleLeveler(LevelingConfig(enabled=True, gain=1.0, limit=0.05, decay_time=0.1), 0.004)
+    standing = np.array([True, False])
+    off = lev.update(np.array([0.02, -0.03]), standing)
+    np.testing.assert_allclose(off[1], [-0.02, 0.03])  # the swing sole is levelled
+    np.testing.assert_allclose(off[0], 0.0)  # the stance sole is not
+    off = lev.update(np.array([0.2, -0.3]), standing)
+    np.testing.assert_allclose(off[1], [-0.05, 0.05])  # clamped
+    # lands: held, then decays with the time constant
+    off = lev.update(np.array([0.0, 0.0]), np.array([True, True])).copy()
+    np.testing.assert_allclose(off[1], np.array([-0.05, 0.05]) * math.exp(-0.04))
+    for _ in range(250):
+        off = lev.update(np.array([0.01, 0.01]), np.array([True, True]))
+    assert np.all(np.abs(off) < 1e-5)
+    # non-finite tilt: no correction; disabled: always zero
+    lev.reset()
+    assert not lev.update(np.array([math.nan, 0.1]), np.array([False, False])).any()
+    off_lev = SoleLeveler(LevelingConfig(), 0.004)
+    assert not off_lev.update(np.array([0.1, 0.1]), np.array([False, False])).any()

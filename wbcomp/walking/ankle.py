@@ -136,6 +136,27 @@ class AnkleComplianceConfig:
             is half-half, and the ``measured_total`` reference is zero.
         wrench_cutoff: [Hz] first-order low-pass on the measured ``[f_z, τ_r, τ_p]`` before
             Eq. (18) (an anti-aliasing filter of the F/T sensors); ``None``: unfiltered.
+        landed_force_limit: [N] a foot that touched the ground before its planned
+            touch-down has its desired f_z follow its measured one only up to this value
+            (``inf``: all of it). Above it the z axis of Eq. (18) sees the excess, so the
+            impact of a swing foot on an unknown obstacle is absorbed (the foot yields)
+            instead of being treated as load it should carry.
+        cop_limit: ``(x, y)`` [m] the desired torques (pattern + Eq. (19) share) are
+            clipped to ``|τ_p^d| <= x f_z^d`` and ``|τ_r^d| <= y f_z^d``: the desired
+            centre of pressure stays inside a rectangle of half-sizes x, y about the sole
+            centre (``None``: not clipped). A posture correction asking for more than the
+            sole can give would otherwise keep the foot rolled onto its edge.
+        damping: [N·m·s/rad] foot damping control on roll and pitch (Kajita et al.,
+            the paper's ref. [4]), in parallel with Eq. (18): a loaded foot turns at
+            ``Δθ̇ = (τ - τ^d) / damping`` on top of its Eq. (18) offset, so that a sole
+            resting on an edge or a corner rotates until its centre of pressure is where
+            it is wanted (``None``: off, Eq. (18) alone). Eq. (18) with the Table I gains
+            is stiff at rest: its static compliance ``-κ1/κ3`` is 1.75e-4 rad/(N·m), so the
+            torque a sole can produce on an edge (~65 N·m) turns it by 0.65°, while a sole
+            bridging from a 2.5 cm box edge to the ground needs 5-8°. Not in the paper.
+        damping_leak_time: [s] time constant with which that extra rotation returns to
+            zero (always, and alone on an unloaded foot).
+        damping_min_force: [N] measured f_z above which a foot counts as loaded for it.
 
     YAML (``ankle_compliance:`` in the walking controller's configuration; an axis mapping
     overrides fields of the default axis, its ``derivative`` mapping fields of the default
@@ -154,6 +175,11 @@ class AnkleComplianceConfig:
     desired_force: DesiredForce = "measured_total"
     min_total_force: float = 10.0
     wrench_cutoff: float | None = None
+    landed_force_limit: float = math.inf
+    cop_limit: tuple[float, float] | None = None
+    damping: float | None = None
+    damping_leak_time: float = 1.0
+    damping_min_force: float = 100.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.enabled, bool):
@@ -175,6 +201,28 @@ class AnkleComplianceConfig:
         v = self.min_total_force
         if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
             raise ConfigError("min_total_force", f"must be a finite number > 0, got {v!r}")
+        v = self.landed_force_limit
+        if isinstance(v, bool) or not isinstance(v, int | float) or not 0 < v <= math.inf:
+            raise ConfigError("landed_force_limit", f"must be a number > 0 [N], got {v!r}")
+        for name in ("damping", "damping_leak_time", "damping_min_force"):
+            v = getattr(self, name)
+            if name == "damping" and v is None:
+                continue
+            if isinstance(v, bool) or not isinstance(v, int | float) or not 0 < v < math.inf:
+                raise ConfigError(name, f"must be a finite number > 0, got {v!r}")
+        c = self.cop_limit
+        if c is not None:
+            ok = (
+                isinstance(c, list | tuple)
+                and len(c) == 2
+                and all(
+                    not isinstance(x, bool) and isinstance(x, int | float) and 0 < x < math.inf
+                    for x in c
+                )
+            )
+            if not ok:
+                raise ConfigError("cop_limit", f"must be null or [x, y] > 0 [m], got {c!r}")
+            object.__setattr__(self, "cop_limit", (float(c[0]), float(c[1])))
         w = self.wrench_cutoff
         if w is not None and (
             isinstance(w, bool) or not isinstance(w, int | float) or not 0 < w < math.inf
@@ -282,6 +330,9 @@ class AnkleCompliance:
         self._ok = np.zeros((2, 3), dtype=bool)
         self._started = False
         self._dp = np.zeros(6)
+        self._damp = np.zeros((2, 2))
+        self._damp_leak = math.exp(-self.dt / c.damping_leak_time)
+        self._limits2 = np.array([axes[1].dp_limit, axes[2].dp_limit])
         self._desired = np.zeros((2, 3))
         self._desired6 = self._desired.reshape(6)
         self._share = np.zeros((2, 2))
@@ -311,7 +362,7 @@ class AnkleCompliance:
         """Zero the offsets and forget the filters."""
         self.controller.reset()
         self._rates.reset()
-        for buf in (self._dp, self._desired, self._share, self._measured, self._err):
+        for buf in (self._dp, self._damp, self._desired, self._share, self._measured, self._err):
             buf.fill(0.0)
         self._started = False
 
@@ -377,7 +428,7 @@ class AnkleCompliance:
             scale = total / planned if total >= cfg.min_total_force and planned > 1e-9 else 0.0
             des *= scale
         if landed is not None and (landed[0] or landed[1]):
-            fz_landed = np.where(landed, np.maximum(filt[:, 0], 0.0), 0.0)
+            fz_landed = np.where(landed, np.clip(filt[:, 0], 0.0, cfg.landed_force_limit), 0.0)
             rest = float(des[~landed, 0].sum())
             if rest > 1e-9:
                 des[~landed, 0] *= max(rest - float(fz_landed.sum()), 0.0) / rest
@@ -389,6 +440,12 @@ class AnkleCompliance:
             des[:, 1:] += share
         else:
             share.fill(0.0)
+        if cfg.cop_limit is not None:  # desired CoP inside the sole: |τ_r| <= y f, |τ_p| <= x f
+            fz_pos = np.maximum(des[:, 0], 0.0)
+            lim_r = cfg.cop_limit[1] * fz_pos
+            lim_p = cfg.cop_limit[0] * fz_pos
+            np.clip(des[:, 1], -lim_r, lim_r, out=des[:, 1])
+            np.clip(des[:, 2], -lim_p, lim_p, out=des[:, 2])
         if not cfg.enabled:
             return self.output
         f, fd = self._feed6, self._desired6
@@ -411,4 +468,24 @@ class AnkleCompliance:
             np.copysign(a, err, out=err)
             np.add(rate_des, err, out=self._f_dot)
             self.controller.step(f, fd, self._f_dot, rate_des, out=self._dp)
+        if cfg.damping is not None:
+            self._damping(filt, des)
         return self.output
+
+    def _damping(self, filt: np.ndarray, des: np.ndarray) -> None:
+        """Foot damping control on roll/pitch: Δθ̇ = (τ - τ^d)/D on loaded feet, leaking."""
+        cfg = self.config
+        if cfg.damping is None:
+            return
+        damp = self._damp
+        damp *= self._damp_leak
+        loaded = filt[:, 0] > cfg.damping_min_force
+        err = filt[:, 1:] - des[:, 1:]
+        step = (self.dt / cfg.damping) * err
+        step[~loaded] = 0.0
+        step[~np.isfinite(step)] = 0.0
+        damp += step
+        dp = self._dp.reshape(2, 3)
+        lim = self._limits2
+        np.clip(damp, -lim - dp[:, 1:], lim - dp[:, 1:], out=damp)
+        dp[:, 1:] += damp

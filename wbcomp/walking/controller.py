@@ -75,7 +75,7 @@ from .pattern import WalkingPattern, generate_pattern
 from .posture import PostureFeedback
 from .stabilizer import CoMStabilizer
 from .step_adjustment import StepAdjuster, StepAdjustmentConfig, plan_sensitivities
-from .swing import LandingAdapter, LandingConfig, foot_trajectories
+from .swing import LandingAdapter, LandingConfig, LevelingConfig, SoleLeveler, foot_trajectories
 
 __all__ = ["WalkingController", "WalkingControllerConfig", "initial_stance"]
 
@@ -150,6 +150,8 @@ class WalkingControllerConfig:
         landing: Early-contact handling of the swing foot (:class:`~wbcomp.walking.swing.
             LandingAdapter`): a swing foot that touches unknown terrain early is held at
             the height it touched.
+        leveling: Swing-foot leveling by the measured torso tilt
+            (:class:`~wbcomp.walking.swing.SoleLeveler`; not in the paper, off by default).
         step_adjustment: DCM step adjustment of the swing foot's landing
             (:mod:`~wbcomp.walking.step_adjustment`; not in the paper, ``off`` disables it).
         dynamics_filter: Multi-body correction of the CoM reference
@@ -172,6 +174,7 @@ class WalkingControllerConfig:
     ankle_compliance: AnkleComplianceConfig = field(default_factory=AnkleComplianceConfig)
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
     landing: LandingConfig = field(default_factory=LandingConfig)
+    leveling: LevelingConfig = field(default_factory=LevelingConfig)
     step_adjustment: StepAdjustmentConfig = field(default_factory=StepAdjustmentConfig)
     dynamics_filter: DynamicsFilterConfig = field(default_factory=DynamicsFilterConfig)
     ik: IKConfig = field(default_factory=lambda: IKConfig(on_failure="best_effort"))
@@ -190,6 +193,7 @@ class WalkingControllerConfig:
         "ankle_compliance",
         "estimator",
         "landing",
+        "leveling",
         "step_adjustment",
         "dynamics_filter",
         "ik",
@@ -265,6 +269,7 @@ class WalkingControllerConfig:
         )
         kw["estimator"] = EstimatorConfig.from_dict(d.get("estimator"), f"{path}.estimator")
         kw["landing"] = LandingConfig.from_dict(_enabled(d.get("landing")), f"{path}.landing")
+        kw["leveling"] = LevelingConfig.from_dict(_enabled(d.get("leveling")), f"{path}.leveling")
         kw["step_adjustment"] = StepAdjustmentConfig.from_dict(
             _enabled(d.get("step_adjustment")), f"{path}.step_adjustment"
         )
@@ -458,7 +463,10 @@ class WalkingController:
         )
         self.posture = PostureFeedback(cfg.posture)
         self.ankle = AnkleCompliance(cfg.ankle_compliance, self.dt)
-        self.landing = LandingAdapter(cfg.landing)
+        self.landing = LandingAdapter(cfg.landing, self.dt)
+        self.leveler = SoleLeveler(cfg.leveling, self.dt)
+        self._standing = np.zeros(2, dtype=bool)
+        self._off_ik = np.zeros((2, 3))
         self.ik = WholeBodyIK(robot, cfg.ik)
         self.q_arms = {
             side: np.array([q_init[robot.joint_q_index(n)] for n in names])
@@ -551,6 +559,7 @@ class WalkingController:
         self.posture.reset()
         self.ankle.reset()
         self.landing.reset()
+        self.leveler.reset()
         if self.step_adjuster is not None:
             self.step_adjuster.reset()
         self._shift_foot.fill(0.0)
@@ -669,7 +678,16 @@ class WalkingController:
             com_ik = self._com_ik
             com_ik[:] = com_cmd
             R_torso = self._reanchored(k, T, com_ik, R_torso)
-        Tt = offset_sole_poses(T, off, out=self._T_target)  # Eq. (21), both soles
+        if cfg.leveling.enabled:
+            standing = self._standing
+            np.logical_or(self.landing.touched, self._contact[k], out=standing)
+            lev = self.leveler.update(est.tilt, standing)
+            off_ik = self._off_ik
+            off_ik[:] = off
+            off_ik[:, 1:] += lev
+        else:
+            off_ik = off
+        Tt = offset_sole_poses(T, off_ik, out=self._T_target)  # Eq. (21), both soles
         T_l, T_r = Tt[0], Tt[1]
         targets = IKTargets.trusted(T_l, T_r, com_ik, R_torso, self.q_arms)
         q_cmd = self.ik.solve(targets)

@@ -283,6 +283,10 @@ class LandingConfig(ConfigBase):
             (0: from lift-off). With ``decay_start`` at ``horizontal_end`` and
             ``fall_start``, a foot stepping down from an unknown obstacle travels at the
             swing height above it and comes down vertically over its placement.
+        seek_speed: [m/s] a foot that touched early and then measures no force (it
+            bounced off, or the robot rotated away from the obstacle) has its held height
+            lowered at this speed, down to its plan at most, until it measures a force
+            again (0: the held height stays).
     """
 
     enabled: bool = True
@@ -299,6 +303,7 @@ class LandingConfig(ConfigBase):
     support_shift_limit: Annotated[float, NonNegative] = 0.06
     support_shift_height: Annotated[float, NonNegative] = 0.005
     decay_start: Annotated[float, Range(0.0, 1.0, hi_open=True)] = 0.0
+    seek_speed: Annotated[float, NonNegative] = 0.0
 
 
 class LandingAdapter:
@@ -315,6 +320,7 @@ class LandingAdapter:
 
     Args:
         config: Threshold and phase gate.
+        dt: [s] control period (> 0), the step of ``seek_speed``.
 
     Example::
 
@@ -323,8 +329,11 @@ class LandingAdapter:
         T_sole[:, 2, 3] += h
     """
 
-    def __init__(self, config: LandingConfig | None = None) -> None:
+    def __init__(self, config: LandingConfig | None = None, dt: float = 0.004) -> None:
+        if not math.isfinite(dt) or dt <= 0.0:
+            raise ParameterError("dt", dt, "must be finite and > 0 [s]")
         self.config = config if config is not None else LandingConfig()
+        self._seek_step = self.config.seek_speed * dt
         self.offset = np.zeros(2)
         self.touched = np.zeros(2, dtype=bool)
         self._above = [0, 0]  # consecutive samples above the threshold, per foot
@@ -394,9 +403,85 @@ class LandingAdapter:
                 touched[i] = True
             if swing:
                 if touched[i]:
+                    if self._seek_step > 0.0 and above == 0:  # lost it: seek downwards
+                        z_touch[i] = max(z_touch[i] - self._seek_step, z_planned[i])
                     d = float(z_touch[i] - z_planned[i])
                     offset[i] = 0.0 if d < 0.0 else d  # np.maximum(d, 0): NaN kept
                 else:
                     offset[i] = decay
             was[i] = swing
         return offset
+
+
+@dataclass(frozen=True)
+class LevelingConfig(ConfigBase):
+    """Swing-foot leveling by the measured torso tilt (:class:`SoleLeveler`).
+
+    Attributes:
+        enabled: Level the swinging soles (``False``: the soles follow the plan's
+            orientation in the IK's world, which is tilted with the robot when it leans).
+        gain: [-] fraction of the torso roll/pitch removed from a swinging sole's target.
+        limit: [rad] clamp of the leveling rotation per axis.
+        decay_time: [s] time constant with which a standing foot's leveling returns to
+            zero (the body is then rotated back over the flat foot).
+    """
+
+    enabled: bool = False
+    gain: Annotated[float, NonNegative] = 1.0
+    limit: Annotated[float, NonNegative] = 0.087
+    decay_time: Annotated[float, Positive] = 0.3
+
+
+class SoleLeveler:
+    """Roll/pitch corrections that keep a swinging sole parallel to level ground.
+
+    The IK places the soles in its own world, in which the torso is upright. When the real
+    robot leans by (φ, θ) (torso roll and pitch from the IMU, in the heading frame), a sole
+    commanded flat in that world is tilted by about (φ, θ) in the real one and lands on its
+    edge or toes. While a foot swings its target is rotated by ``-gain·(φ, θ)`` (clamped
+    to ``limit``); once it stands (planned contact or an early touch) the correction is
+    held and decays to zero with ``decay_time``, so the foot stays flat while the body is
+    brought back over it.
+
+    Args:
+        config: Gain, clamp and decay.
+        dt: [s] control period (> 0).
+    """
+
+    def __init__(self, config: LevelingConfig | None = None, dt: float = 0.004) -> None:
+        if not math.isfinite(dt) or dt <= 0.0:
+            raise ParameterError("dt", dt, "must be finite and > 0 [s]")
+        self.config = config if config is not None else LevelingConfig()
+        self._decay = math.exp(-dt / self.config.decay_time)
+        #: Current ``[Δθ_r, Δθ_p]`` per foot (2, 2) [rad].
+        self.offset = np.zeros((2, 2))
+
+    def reset(self) -> None:
+        """Zero both corrections."""
+        self.offset.fill(0.0)
+
+    def update(self, tilt: np.ndarray, standing: np.ndarray) -> np.ndarray:
+        """One tick: the corrections (2, 2) [rad] to add to the soles' roll/pitch offsets.
+
+        Args:
+            tilt: Torso ``[roll, pitch]`` in the heading frame (2,) [rad].
+            standing: Feet (2,) bool that stand (planned contact or touched early).
+        """
+        cfg = self.config
+        off = self.offset
+        if not cfg.enabled:
+            return off
+        lim, g, dec = cfg.limit, cfg.gain, self._decay
+        r, p = float(tilt[0]), float(tilt[1])
+        if not (math.isfinite(r) and math.isfinite(p)):
+            r = p = 0.0
+        tr = min(max(-g * r, -lim), lim)
+        tp = min(max(-g * p, -lim), lim)
+        for i in (0, 1):
+            if standing[i]:
+                off[i, 0] *= dec
+                off[i, 1] *= dec
+            else:
+                off[i, 0] = tr
+                off[i, 1] = tp
+        return off
