@@ -198,6 +198,12 @@ class ComplianceController:
         # Eq. (17) operands, rows e1 = f - f^d, e2 = ḟ - ḟ^d, Δp, Δṗ (the state lives
         # here), and the gains laid out alike: Δp̈ = -Σ_rows gains * operands.
         self._ops = np.zeros((4, n))
+        # Fixed views of those buffers for the fast path (made once, not per step)
+        self._held_meas = self._held[0::2]  # f, ḟ
+        self._held_des = self._held[1::2]  # f^d, ḟ^d
+        self._held_forces = self._held[:2].reshape(2 * n)  # f then f^d, the filter input
+        self._held_rates = self._held[2:]
+        self._errors = self._ops[:2]  # e1, e2
         self._e1, self._e2, self._dp, self._dp_dot = self._ops
         self._gain_rows = np.ascontiguousarray(k.T)
         self._prod = np.zeros((4, n))
@@ -370,8 +376,8 @@ class ComplianceController:
         """
         n, held = self.n, self._held
         if f_dot and f_dot_des:  # rows f, f^d of the holds are the filter input as is
-            rates = self._rate_filter._update(held[:2].reshape(2 * n), finite=finite)
-            held[2:] = rates.reshape(2, n)
+            rates = self._rate_filter._update(self._held_forces, finite=finite)
+            self._held_rates[...] = rates.reshape(2, n)
         elif f_dot or f_dot_des:
             x = self._rate_in
             x[:n] = held[0] if f_dot else np.nan
@@ -413,8 +419,7 @@ class ComplianceController:
                 # Fast path: all inputs finite, staged in one buffer, taken as they are.
                 self._held[...] = self._stage
                 self._estimate_rates(f_dot is None, f_dot_des is None, finite=True)
-                held = self._held
-                np.subtract(held[0::2], held[1::2], out=self._ops[:2])  # e1, e2
+                np.subtract(self._held_meas, self._held_des, out=self._errors)  # e1, e2
             else:
                 self._hold("f", f, self._f)
                 self._hold("f_des", f_des, self._f_des)
