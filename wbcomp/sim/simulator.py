@@ -306,14 +306,20 @@ class ContactSimulator(Backend):
                 parents.append(joint)
         self._role_joints = parents
         self._jstack = np.zeros((3, 4 * len(parents)))
+        # (joint, its (3, 4) block [R | p] in the stack, a view) for the observation
+        self._jstack_blocks = [
+            (joint, self._jstack[:, 4 * u : 4 * u + 4]) for u, joint in enumerate(parents)
+        ]
         self._role_blk = np.zeros((4 * len(parents), len(self._roles)))
-        self._role_rot: dict[str, tuple[int, np.ndarray]] = {}
+        # role -> (R_world_parent, a (3, 3) view into the stack; R_parent_frame)
+        self._role_rot: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         for r, (role, fid) in enumerate(self._role_fids.items()):
             frame = model.frames[fid]
             u = parents.index(int(frame.parentJoint))
             self._role_blk[4 * u : 4 * u + 3, r] = frame.placement.translation
             self._role_blk[4 * u + 3, r] = 1.0
-            self._role_rot[role] = (u, frame.placement.rotation.copy())
+            rot_parent = self._jstack[:, 4 * u : 4 * u + 3]
+            self._role_rot[role] = (rot_parent, frame.placement.rotation.copy())
         self._role_pos = np.zeros((3, len(self._roles)))
         self._ft_role = {sensor: self._roles.index(sensor) for sensor in FT_BODIES}
         self._ft_fids = {s: self._frame_id(frames[s]) for s in FT_BODIES}
@@ -336,6 +342,10 @@ class ContactSimulator(Backend):
         # through these saves the per-call conversions of ``data.com[0]`` / ``data.Ig``.
         self._com_view: np.ndarray = self.data.com[0]
         self._ig = self.data.Ig
+        self._jac: np.ndarray = self.data.J  # (a view, updated in place like Ag)
+        self._lam_inertia = self._lam[3:, 3:]  # the I_G block of Λ (a view)
+        # per contact body, its (3, 4) block [R | p] of the placement stack (views)
+        self._stack_blocks = [self._stack[:, 4 * b : 4 * b + 4] for b in range(n_b)]
         # Whether data.oMi holds the joint placements at self._q (ccrba at the end of each
         # substep computes them; computeJointJacobians then needs no second pass).
         self._placements_at_q = False
@@ -390,7 +400,7 @@ class ContactSimulator(Backend):
         """Centroidal quantities at ``q``: A_G, locked inertia Λ, CoM, transport X_c."""
         data = self.data
         pin.ccrba(self.model, data, q, v)  # updates the views self._ag, self._agj in place
-        self._lam[3:, 3:] = self._ig.inertia
+        self._lam_inertia[...] = self._ig.inertia
         c = self._com_view.copy()
         self._com = c
         # Spatial velocity at the origin -> at the CoM (v_c = v_o - [c]x w).
@@ -412,11 +422,9 @@ class ContactSimulator(Backend):
 
     def _refresh_bodies(self, bodies: Sequence[int]) -> None:
         """Placements of the listed contact bodies into the stack (kinematics done)."""
-        model, data, stack = self.model, self.data, self._stack
+        model, data, blocks, fids = self.model, self.data, self._stack_blocks, self._body_fids
         for b in bodies:
-            stack[:, 4 * b : 4 * b + 4] = pin.updateFramePlacement(
-                model, data, self._body_fids[b]
-            ).homogeneous[:3]
+            blocks[b][...] = pin.updateFramePlacement(model, data, fids[b]).homogeneous[:3]
 
     def _update_active(self) -> None:
         """Choose the contact bodies close enough to the terrain to touch it this period."""
@@ -470,7 +478,7 @@ class ContactSimulator(Backend):
             w = self._wrenches
             w[:3, :n_b] = body_force
             w[3:, :n_b] = body_moment - self._xc[:3, 3:] @ body_force  # + c x F: about origin
-            self._gen_force = np.add.reduce((self.data.J.T @ w) * self._mask, axis=1)
+            self._gen_force = np.add.reduce((self._jac.T @ w) * self._mask, axis=1)
 
     def _joint_torques(self, v_new: np.ndarray) -> np.ndarray:
         """Joint rows of inverse dynamics of the substep from ``self._v`` to ``v_new``."""
@@ -575,7 +583,7 @@ class ContactSimulator(Backend):
         self, r: np.ndarray, r_dot: np.ndarray, r_next: np.ndarray, t: float, last: bool
     ) -> None:
         h = self._h
-        model, data = self.model, self.data
+        model = self.model
         q, v = self._q, self._v
         servo = self.servo
         watch = self._watch
@@ -605,7 +613,7 @@ class ContactSimulator(Backend):
         g3 = g18.reshape(6, 3, n_pts)
         gf = g18.reshape(6, 3 * n_pts)
         self._g3 = g3
-        jc = self._xc @ data.J  # twists at the CoM per unit joint velocity
+        jc = self._xc @ self._jac  # twists at the CoM per unit joint velocity
         twists = (jc * v_star) @ self._mask  # of every frame, at the CoM
         # point velocities v_i = G_iᵀ twist (into buffers: vel is read by the contact model only)
         np.multiply(g3, (twists @ self._select)[:, None, :], out=self._gt_buf)
@@ -841,8 +849,8 @@ class ContactSimulator(Backend):
     # ------------------------------------------------------------------ sensors
     def _role_rotation(self, role: str) -> np.ndarray:
         """``R_world_frame`` of a frame role (after :meth:`_observe`'s kinematics)."""
-        u, rot_local = self._role_rot[role]
-        return self._jstack[:, 4 * u : 4 * u + 3] @ rot_local
+        rot_parent, rot_local = self._role_rot[role]
+        return rot_parent @ rot_local
 
     def _ft_wrenches(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Contact wrench of each sole body at its F/T sensor, in the sensor frame."""
@@ -867,10 +875,10 @@ class ContactSimulator(Backend):
         model, data = self.model, self.data
         t = self.t
         pin.forwardKinematics(model, data, self._q, self._v)
-        stack, omi = self._jstack, data.oMi.tolist()
-        for u, joint in enumerate(self._role_joints):
-            stack[:, 4 * u : 4 * u + 4] = omi[joint].homogeneous[:3]
-        self._role_pos = stack @ self._role_blk
+        omi = data.oMi.tolist()
+        for joint, block in self._jstack_blocks:
+            block[...] = omi[joint].homogeneous[:3]
+        self._role_pos = self._jstack @ self._role_blk
         ft = self._ft_wrenches()
         rot = self._role_rotation("imu")
         twist = pin.getFrameVelocity(model, data, self._imu_fid, _LOCAL)
