@@ -18,9 +18,18 @@ controller:
     inner: {name: hold, config: {posture: initial}}   # normal control: stand
     detection: on                   # off: never leave normal control (no protection)
     protective_motion: on           # off: freeze the last command after the detection
-    arm_compliance: {preset: sim}   # false (or {preset: rigid}): rigid arms, same motion
-    # Cushion, then support: each arm yields at most 0.3 rad in shoulder pitch and elbow and
+    # Compliant arms: the sim preset (K 2e4 N/m, B 1e5 N s/m) with the paper's h0 = 0.06 m and
+    # a 5.5 rad/s offset rate (just under the 6 rad/s arm joint limit, so the runner's
+    # velocity clamp never acts). false (or {preset: rigid}): rigid arms, same motion.
+    arm_compliance: {preset: sim, impact: {rest_height: 0.06}, axis: {dp_dot_limit: 5.5}}
+    # Cushion, then support: each arm yields at most 0.38 rad in shoulder pitch and elbow and
     # 0.1 rad in roll (a bound of the compliance core itself, limit_mode: core), a yield once
-    # made is kept (latch), and its offsets are frozen 0.05 s after its hand touches down;
-    # the arms then carry the torso (off: the compliance acts until the end, as in the paper).
-    arm_hold: {offset_limit: [0.3, 0.1, 0.3], delay: 0.05, latch: true}
+    # made is kept (latch), its offsets are frozen 0.05 s after its hand touches down and then
+    # re-extended to 80 % of the frozen yield over 0.5 s, so that the straighter arms carry
+    # the torso (off: the compliance acts until the end, as in the paper).
+    arm_hold:
+      offset_limit: [0.38, 0.1, 0.38]
+      delay: 0.05
+      latch: true
+      support_fraction: 0.8
+      support_time: 0.5

@@ -97,6 +97,8 @@ def test_switches_and_mappings():
             {"arm_hold": {"offset_limit": [0.3, 0.1, 0.3], "brake_deceleration": 0.0}},
             "c.arm_hold.brake_deceleration",
         ),
+        ({"arm_hold": {"support_fraction": 1.5}}, "c.arm_hold.support_fraction"),
+        ({"arm_hold": {"support_time": 0.0}}, "c.arm_hold.support_time"),
     ],
 )
 def test_bad_config_names_the_path(data, path):
@@ -279,3 +281,19 @@ def test_governor_brakes_before_the_stroke_end(bhr6p, context):
     assert np.all(steps <= DT * np.sqrt(2.0 * decel * room) + 1e-12)
     assert np.all(steps[-1] < steps.max(axis=0))  # slower at the end than in the middle
     assert np.all(np.abs(applied[-1]) > 0.9 * limit)  # and still uses most of the stroke
+
+
+def test_support_move_reextends_part_of_the_frozen_yield(bhr6p, context):
+    support = {"support_fraction": 0.8, "support_time": 10 * DT}
+    config = {"arm_hold": {"delay": 0.0, "contact_height": 0.005, **support}}
+    ctrl = FallProtectionController(bhr6p, DT, config, context)
+    n = 40
+    offsets = np.outer(np.linspace(0.0, 0.3, n), -np.ones(6))
+    heights = np.zeros((n, 2))
+    heights[:10] = 0.05  # both hands land at tick 10 and freeze at once
+    applied = hold_sequence(ctrl, offsets, heights)
+    frozen = offsets[10]
+    assert np.allclose(applied[10], frozen)
+    assert np.allclose(applied[21:], 0.8 * frozen)  # 80 % after support_time
+    magnitude = np.abs(applied[10:22, 0])
+    assert np.all(np.diff(magnitude) <= 1e-12)  # monotone re-extension

@@ -88,15 +88,17 @@ def test_chest_never_hits_harder_than_the_hands(fall):
 
 
 def test_landed_arms_hold_their_offsets(fall):
-    """After the touchdown (+ ``arm_hold.delay``) the applied offsets stop changing."""
+    """After the touchdown (+ delay + the support move) the applied offsets stop changing."""
     result = fall["compliant"]
     log, m = result.log, result.metrics
     t = log["t"]
     offsets = log["ctrl/arm/offsets"]
-    limit = np.tile(result.task.controller.config["arm_hold"]["offset_limit"], 2)
+    hold = result.task.controller.config["arm_hold"]
+    limit = np.tile(hold["offset_limit"], 2)
     assert np.all(np.abs(offsets) <= limit + 1e-12)
-    late = t > m["hand_contact_time_s"] + 0.3
-    assert np.ptp(offsets[late], axis=0).max() == 0.0
+    settled = hold["delay"] + hold.get("support_time", 0.0) + 0.1
+    late = t > m["hand_contact_time_s"] + settled
+    assert late.sum() > 50 and np.ptp(offsets[late], axis=0).max() == 0.0
     # latch: before the freeze no |offset| ever shrinks
     early = t <= m["hand_contact_time_s"]
     mag = np.abs(offsets[early])

@@ -253,6 +253,11 @@ class ArmHoldStageConfig:
         latch: Until an arm is frozen, its applied offsets never move back towards zero
             (each |Δq| only grows): a yield, once made, is kept. This is what the
             session-2 ``clip`` windup did by accident at the stroke end.
+        support_fraction: After its freeze, each arm's offsets move to this fraction of
+            their frozen value (1: stay where they stopped; < 1: the arm re-extends
+            part of its yield and pushes the torso back up, onto straighter arms whose
+            servos hold it within their torque limits).
+        support_time: [s] duration of that move (quintic smoothstep).
     """
 
     enabled: bool = True
@@ -262,6 +267,8 @@ class ArmHoldStageConfig:
     limit_mode: str = "core"
     brake_deceleration: float | None = None
     latch: bool = False
+    support_fraction: float = 1.0
+    support_time: float = 0.3
 
     LIMIT_MODES: ClassVar[tuple[str, ...]] = ("core", "clip")
 
@@ -279,6 +286,10 @@ class ArmHoldStageConfig:
             raise ParameterError(
                 "limit_mode", self.limit_mode, f"must be one of {', '.join(self.LIMIT_MODES)}"
             )
+        if not (math.isfinite(self.support_fraction) and 0.0 <= self.support_fraction <= 1.0):
+            raise ParameterError("support_fraction", self.support_fraction, "must be in [0, 1]")
+        if not (math.isfinite(self.support_time) and self.support_time > 0.0):
+            raise ParameterError("support_time", self.support_time, "must be > 0 [s]")
         a = self.brake_deceleration
         if a is not None:
             if not (math.isfinite(a) and a > 0.0):
@@ -368,6 +379,8 @@ class FallProtectionConfig:
                 "limit_mode",
                 "brake_deceleration",
                 "latch",
+                "support_fraction",
+                "support_time",
             ),
         )
         limit = sub.get("offset_limit")
@@ -391,6 +404,12 @@ class FallProtectionConfig:
         latch = sub.get("latch", False)
         if not isinstance(latch, bool):
             raise ConfigError(f"{p}.latch", f"must be true or false, got {latch!r}")
+        fraction = _number(sub.get("support_fraction", 1.0), f"{p}.support_fraction")
+        if fraction > 1.0:
+            raise ConfigError(f"{p}.support_fraction", f"must be in [0, 1], got {fraction!r}")
+        support_time = _number(sub.get("support_time", 0.3), f"{p}.support_time")
+        if support_time <= 0.0:
+            raise ConfigError(f"{p}.support_time", f"must be > 0 [s], got {support_time!r}")
         hold = ArmHoldStageConfig(
             enabled=True if enabled is None else enabled,
             contact_height=_number(
@@ -401,6 +420,8 @@ class FallProtectionConfig:
             limit_mode=mode,
             brake_deceleration=brake,
             latch=latch,
+            support_fraction=fraction,
+            support_time=support_time,
         )
         return cls(
             inner=inner,
@@ -556,6 +577,8 @@ class FallProtectionController:
         self._held: np.ndarray | None = None  # (6,) offsets applied, frozen per side
         self._frozen = np.zeros(2, dtype=bool)
         self._governed = np.zeros(6)  # (6,) [rad] output of the stroke governor
+        self._freeze_time = np.full(2, math.inf)  # [s] per side
+        self._latched = np.zeros(6)  # (6,) [rad] largest yields so far (latch)
 
     def reset(self, obs: Observation) -> None:
         """Reset the inner controller, the detector and the compliance state."""
@@ -570,6 +593,7 @@ class FallProtectionController:
         self._q_frozen = np.array(last, dtype=float)
         self.arms.reset()
         self._governed.fill(0.0)
+        self._latched.fill(0.0)
 
     def _maybe_start(self, t: float) -> None:
         """Start the motion clock at ``t`` if the start condition holds."""
@@ -606,10 +630,11 @@ class FallProtectionController:
             offsets = np.clip(offsets, -limit, limit)
         if limit is not None and hold.brake_deceleration is not None:
             offsets = self._govern(offsets, limit, hold.brake_deceleration)
-        if hold.latch and self._held is not None:
-            prev = self._held
+        if hold.latch:
+            prev = self._latched
             keep = (np.abs(offsets) < np.abs(prev)) & (offsets * prev >= 0.0)
             offsets = np.where(keep, prev, offsets)
+            prev[:] = offsets
         if not hold.enabled:
             return offsets
         down = (np.asarray(state.hand_height) <= hold.contact_height) & ~np.isfinite(
@@ -623,7 +648,14 @@ class FallProtectionController:
             if not self._frozen[i]:
                 self._held[side] = offsets[side]
                 self._frozen[i] = t - self._touchdown[i] >= hold.delay
-        return self._held.copy()
+                self._freeze_time[i] = t
+        if hold.support_fraction == 1.0:
+            return self._held.copy()
+        out = self._held.copy()
+        for i in np.flatnonzero(self._frozen):
+            s = _smoothstep((t - self._freeze_time[i]) / hold.support_time)
+            out[3 * i : 3 * i + 3] *= 1.0 - (1.0 - hold.support_fraction) * s
+        return out
 
     def _govern(self, offsets: np.ndarray, limit: np.ndarray, decel: float) -> np.ndarray:
         """Stroke governor: the applied offsets brake at ``decel`` before the stroke end.
