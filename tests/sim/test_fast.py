@@ -80,3 +80,25 @@ def test_jacobians_without_second_placement_pass_give_the_same_run(bhr6p):
     pb, fb, _ = full.contact_state()
     assert _same(pa, pb) and _same(fa, fb)
     assert np.abs(fa).sum() > 0.0  # the robot stands on the ground: contacts did work
+
+
+def test_placement_views_follow_pinocchio(bhr6p):
+    """The stacks filled from views of data.oMf / data.oMi equal the SE3 placements."""
+    sim = ContactSimulator(bhr6p)
+    sim.reset()
+    q_cmd = np.asarray(bhr6p.q_stand[7:], dtype=float) + 0.05
+    for _ in range(3):
+        sim.step(q_cmd)
+    q = sim.q
+    data = sim.model.createData()
+    pin.framesForwardKinematics(sim.model, data, q)
+    # the observation filled _jstack at q; refresh every body's block at q too
+    sim._joint_jacobians()
+    sim._refresh_bodies(range(len(sim.body_names)))
+    for b in range(len(sim.body_names)):
+        block = sim._stack[:, 4 * b : 4 * b + 4]
+        expected = data.oMf[sim._body_fids[b]].homogeneous[:3]
+        assert block.tobytes() == np.ascontiguousarray(expected).tobytes()
+    for u, joint in enumerate(sim._role_joints):
+        block = sim._jstack[:, 4 * u : 4 * u + 4]
+        assert block.tobytes() == data.oMi[joint].homogeneous[:3].tobytes()

@@ -306,10 +306,6 @@ class ContactSimulator(Backend):
                 parents.append(joint)
         self._role_joints = parents
         self._jstack = np.zeros((3, 4 * len(parents)))
-        # (joint, its (3, 4) block [R | p] in the stack, a view) for the observation
-        self._jstack_blocks = [
-            (joint, self._jstack[:, 4 * u : 4 * u + 4]) for u, joint in enumerate(parents)
-        ]
         self._role_blk = np.zeros((4 * len(parents), len(self._roles)))
         # role -> (R_world_parent, a (3, 3) view into the stack; R_parent_frame)
         self._role_rot: dict[str, tuple[np.ndarray, np.ndarray]] = {}
@@ -344,8 +340,25 @@ class ContactSimulator(Backend):
         self._ig = self.data.Ig
         self._jac: np.ndarray = self.data.J  # (a view, updated in place like Ag)
         self._lam_inertia = self._lam[3:, 3:]  # the I_G block of Λ (a view)
-        # per contact body, its (3, 4) block [R | p] of the placement stack (views)
-        self._stack_blocks = [self._stack[:, 4 * b : 4 * b + 4] for b in range(n_b)]
+        # Placements without SE3 objects: Pinocchio updates data.oMf / data.oMi in place,
+        # and numpy views of their rotations and translations follow (a .homogeneous
+        # per body costs ~3x more). Per contact body: (stack R block, stack p column,
+        # R_world_body view, p_world_body view, frame id).
+        data = self.data
+        self._body_views = [
+            (
+                self._stack[:, 4 * b : 4 * b + 3],
+                self._stack[:, 4 * b + 3],
+                data.oMf[fid].rotation,
+                data.oMf[fid].translation,
+                fid,
+            )
+            for b, fid in enumerate(self._body_fids)
+        ]
+        # The role joints' [R | p] blocks, concatenated into _jstack in one call.
+        self._joint_pieces: list[np.ndarray] = []
+        for joint in self._role_joints:
+            self._joint_pieces += [data.oMi[joint].rotation, data.oMi[joint].translation[:, None]]
         # Whether data.oMi holds the joint placements at self._q (ccrba at the end of each
         # substep computes them; computeJointJacobians then needs no second pass).
         self._placements_at_q = False
@@ -422,9 +435,12 @@ class ContactSimulator(Backend):
 
     def _refresh_bodies(self, bodies: Sequence[int]) -> None:
         """Placements of the listed contact bodies into the stack (kinematics done)."""
-        model, data, blocks, fids = self.model, self.data, self._stack_blocks, self._body_fids
+        model, data, views = self.model, self.data, self._body_views
         for b in bodies:
-            blocks[b][...] = pin.updateFramePlacement(model, data, fids[b]).homogeneous[:3]
+            rot, pos, R_world_body, p_world_body, fid = views[b]
+            pin.updateFramePlacement(model, data, fid)  # into data.oMf[fid], seen by the views
+            rot[...] = R_world_body
+            pos[...] = p_world_body
 
     def _update_active(self) -> None:
         """Choose the contact bodies close enough to the terrain to touch it this period."""
@@ -875,9 +891,7 @@ class ContactSimulator(Backend):
         model, data = self.model, self.data
         t = self.t
         pin.forwardKinematics(model, data, self._q, self._v)
-        omi = data.oMi.tolist()
-        for joint, block in self._jstack_blocks:
-            block[...] = omi[joint].homogeneous[:3]
+        np.concatenate(self._joint_pieces, axis=1, out=self._jstack)  # [R | p] per joint
         self._role_pos = self._jstack @ self._role_blk
         ft = self._ft_wrenches()
         rot = self._role_rotation("imu")
