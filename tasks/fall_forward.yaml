@@ -18,10 +18,11 @@ controller:
     inner: {name: hold, config: {posture: initial}}   # normal control: stand
     detection: on                   # off: never leave normal control (no protection)
     protective_motion: on           # off: freeze the last command after the detection
-    # Compliant arms: the sim preset (K 2e4 N/m, B 1e5 N s/m) with the paper's h0 = 0.06 m and
-    # a 5.5 rad/s offset rate (just under the 6 rad/s arm joint limit, so the runner's
-    # velocity clamp never acts). false (or {preset: rigid}): rigid arms, same motion.
-    arm_compliance: {preset: sim, impact: {rest_height: 0.06}, axis: {dp_dot_limit: 5.5}}
+    # Compliant arms: the paper's Eq. (32) values (K 2e5 N/m, B 1e5 N s/m, h0 0.06 m; implicit
+    # stepping) with a 5.5 rad/s offset rate instead of Table I's 5 (just under the 6 rad/s
+    # arm joint limit, so the runner's velocity clamp never acts).
+    # false (or {preset: rigid}): rigid arms, same motion.
+    arm_compliance: {preset: paper, axis: {dp_dot_limit: 5.5}}
     # Cushion, then support: each arm yields at most 0.38 rad in shoulder pitch and elbow and
     # 0.1 rad in roll (a bound of the compliance core itself, limit_mode: core), a yield once
     # made is kept (latch), its offsets are frozen 0.05 s after its hand touches down and then

@@ -35,3 +35,29 @@ def test_bad_window_is_rejected():
         windowed_peak(np.ones(5), 0)
     with pytest.raises(ParameterError):
         FallingMetricsConfig(force_window=0.0)
+
+
+def test_sweep_summary_counts_checks_and_takes_medians():
+    from wbcomp.falling.experiments import sweep_summary
+
+    def row(hand_c, hand_r, chest_c, ok):
+        modes = {
+            "compliant": {
+                "peak_hand_force_N": hand_c,
+                "peak_hand_force_window_N": hand_c / 2,
+                "peak_chest_force_N": chest_c,
+            },
+            "rigid": {"peak_hand_force_N": hand_r, "peak_hand_force_window_N": hand_r / 2},
+        }
+        return {"modes": modes, "checks": {"hand_cut_40pct": ok}}
+
+    rows = [
+        row(1000.0, 4000.0, 0.0, True),
+        row(2000.0, 2500.0, 0.0, False),
+        row(3000.0, 6000.0, 50.0, True),
+    ]
+    s = sweep_summary(rows)
+    assert s["pushes"] == 3 and s["hand_cut_40pct_count"] == 2 and s["chest_zero_count"] == 2
+    assert s["compliant_hand_N"] == 2000.0 and s["rigid_hand_N"] == 4000.0
+    assert s["median_hand_cut"] == pytest.approx(0.5)
+    assert s["median_hand_window_cut"] == pytest.approx(0.5)

@@ -28,12 +28,14 @@ standing and walking.
             detection: on                      # or a mapping: {enabled: true, detector: {...}}
             protective_motion: on              # off: freeze the last inner command instead
             arm_compliance: on                 # off: rigid arms (same motion)
-            arm_hold: {offset_limit: [0.3, 0.1, 0.3], delay: 0.05}   # off: yield to the end
+            arm_hold: {offset_limit: [0.38, 0.1, 0.38], delay: 0.05, latch: true}  # off: paper
 
     ``detection: off`` never leaves normal control (the "no protection" baseline).
-    ``arm_hold`` (:class:`ArmHoldStageConfig`) bounds the stroke of each arm's offsets and
-    freezes them shortly after that hand's estimated touchdown: the compliance cushions the
-    touchdown, then the arms carry the torso instead of yielding until it lies on the chest.
+    ``arm_hold`` (:class:`ArmHoldStageConfig`) bounds the stroke of each arm's offsets
+    inside the compliance core (no windup), optionally keeps every yield until the freeze
+    (``latch``), freezes them shortly after that hand's estimated touchdown and may then
+    re-extend them in part (``support_fraction``): the compliance cushions the touchdown,
+    then the arms carry the torso instead of yielding until it lies on the chest.
 
 Logged every tick (``ctrl/...``): ``fall/detected``, ``fall/tilt``, ``fall/tilt_rate``,
 ``fall/motion_time`` (NaN before the trigger), ``arm/offsets`` (6,), ``arm/hand_height``

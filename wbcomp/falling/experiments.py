@@ -41,6 +41,8 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import numpy as np
+
 from ..runner.run import RunResult, run_task
 from .metrics import add_falling_metrics
 
@@ -51,6 +53,7 @@ __all__ = [
     "minimal_falling_push",
     "push_sweep",
     "run_falling_task",
+    "sweep_summary",
 ]
 
 #: Mode name → task overrides.
@@ -226,6 +229,36 @@ def push_sweep(
     return rows
 
 
+def sweep_summary(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Counts and medians of a :func:`push_sweep` (with ``compliant`` and ``rigid`` modes).
+
+    Single pushes are a poor basis for the hand-force comparison: the rigid arms' peak
+    changes by several kN between pushes 1 % apart (whether the robot bounces on them).
+    The medians over the sweep compare the designs.
+
+    Returns:
+        ``pushes``; per check of the rows, the number of pushes that pass it
+        (``"<check>_count"``); ``chest_zero_count``; the medians ``compliant_hand_N``,
+        ``rigid_hand_N``, their ``median_hand_cut`` (1 − ratio of the medians) and the same
+        for the 20 ms windowed peaks (``*_window_*``).
+    """
+    out: dict[str, Any] = {"pushes": len(rows)}
+    for row in rows:
+        for name, ok in row["checks"].items():
+            out[f"{name}_count"] = out.get(f"{name}_count", 0) + int(bool(ok))
+    modes = [row["modes"] for row in rows]
+    if modes and all("compliant" in m for m in modes):
+        out["chest_zero_count"] = sum(m["compliant"]["peak_chest_force_N"] == 0.0 for m in modes)
+    if modes and all("compliant" in m and "rigid" in m for m in modes):
+        for key, tag in (("peak_hand_force_N", ""), ("peak_hand_force_window_N", "_window")):
+            c = float(np.median([m["compliant"][key] for m in modes]))
+            r = float(np.median([m["rigid"][key] for m in modes]))
+            out[f"compliant_hand{tag}_N"] = c
+            out[f"rigid_hand{tag}_N"] = r
+            out[f"median_hand{tag}_cut"] = 1.0 - c / r if r > 0.0 else math.nan
+    return out
+
+
 def _cell(value: Any) -> str:
     if value is None:
         return "–"
@@ -253,6 +286,9 @@ def main(argv: Sequence[str] | None = None) -> None:  # pragma: no cover - repor
     """Print the tables of ``docs/falling.md``."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="3 pushes instead of 5")
+    parser.add_argument(
+        "--dense", action="store_true", help="also 21 pushes from 1x to 2x, counts and medians"
+    )
     args = parser.parse_args(argv)
     robot = _robot(None)
 
@@ -281,6 +317,18 @@ def main(argv: Sequence[str] | None = None) -> None:  # pragma: no cover - repor
         print(f"### push {row['push_N']:.0f} N ({row['factor']:.2f}x)  checks: {row['checks']}\n")
         print(format_table(row["modes"], COLUMNS))
         print()
+    if args.dense:
+        dense = [1.0 + 0.05 * i for i in range(21)]
+        rows = push_sweep(f_min, dense, ("compliant", "rigid"), robot=robot)
+        print("### 21 pushes, 1x to 2x (compliant, rigid)\n")
+        for row in rows:
+            c, r = row["modes"]["compliant"], row["modes"]["rigid"]
+            print(
+                f"{row['factor']:.2f}x  hand {c['peak_hand_force_N']:.0f} / "
+                f"{r['peak_hand_force_N']:.0f} N  chest {c['peak_chest_force_N']:.0f} / "
+                f"{r['peak_chest_force_N']:.0f} N  checks {row['checks']}"
+            )
+        print(f"\nsummary: {sweep_summary(rows)}")
 
 
 if __name__ == "__main__":  # pragma: no cover
