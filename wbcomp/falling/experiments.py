@@ -15,10 +15,12 @@ Command line (prints the Markdown tables of ``docs/falling.md``)::
 Modes (overrides of the task's controller configuration):
 
 ``compliant``
-    The task as written (``fall_forward``: fall_protection with the ``sim`` arm preset;
-    ``arm_lowering``: arm_compliance with the ``sim`` preset).
+    The task as written (``fall_forward``: fall_protection with the ``paper`` arm preset
+    and a 5.5 rad/s offset rate; ``arm_lowering``: arm_compliance with the ``paper``
+    preset).
 ``paper``
-    Same with the paper's Eq. (32) values (preset ``paper``).
+    The ``paper`` preset as it is (Eq. (32) values and the Table I axis, 5 rad/s), in
+    place of the task's ``arm_compliance`` section.
 ``rigid``
     Same motion, arm compliance off (preset ``rigid``).
 ``no_hold``
