@@ -42,10 +42,10 @@ def test_table_i_presets() -> None:
 
 
 def test_ankle_z_estimate_absorbs_an_obstacle_within_the_clamp() -> None:
-    """The documented rationale: ±1.25 cm per foot at about ±110 N of force error."""
+    """The documented rationale: ±1.25 cm per foot at about ±60 N of force error."""
     c = PRESETS["ankle_z"].gains().steady_state_compliance
     error = 0.0125 / c
-    assert 80.0 < error < 140.0
+    assert 40.0 < error < 80.0
 
 
 def test_presets_are_immutable_and_copies_are_fresh() -> None:

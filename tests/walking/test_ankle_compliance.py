@@ -55,8 +55,8 @@ def test_equal_measured_and_desired_wrenches_keep_the_offsets_zero(desired_force
     [(0, 1.0), (1, 1.0), (2, 1.0)],
 )
 def test_an_excess_of_force_or_torque_moves_the_foot_away(axis, sign):
-    """Sign convention of wbcomp.control: f - f^d > 0 makes the offset grow."""
-    ankle = AnkleCompliance(AnkleComplianceConfig(desired_force="pattern"), DT)
+    """Sign convention of wbcomp.control: f - f^d > 0 makes the offset grow (Eq. (18) alone)."""
+    ankle = AnkleCompliance(AnkleComplianceConfig(desired_force="pattern", damping=None), DT)
     measured = wrench(245.0, 245.0)
     excess = [50.0, 5.0, 5.0][axis]
     measured[0, axis] += excess
@@ -211,7 +211,7 @@ def test_bad_shapes_raise():
 
 def test_landed_force_limit_lets_the_z_axis_absorb_an_impact():
     """A landed foot follows its measured force only up to the limit: the excess moves it away."""
-    free = AnkleCompliance(dt=DT)
+    free = AnkleCompliance(AnkleComplianceConfig(landed_force_limit=math.inf), DT)
     capped = AnkleCompliance(AnkleComplianceConfig(landed_force_limit=100.0), DT)
     landed = np.array([False, True])
     measured = wrench(490.0, 60.0)
@@ -258,7 +258,7 @@ def test_new_limits_are_validated(data, path):
 
 def test_foot_damping_turns_a_loaded_foot_until_the_torque_error_vanishes():
     """Eq. (18) alone is stiff at rest; the damping term keeps turning, within the clamp."""
-    plain = AnkleCompliance(AnkleComplianceConfig(desired_force="pattern"), DT)
+    plain = AnkleCompliance(AnkleComplianceConfig(desired_force="pattern", damping=None), DT)
     damped = AnkleCompliance(
         AnkleComplianceConfig(desired_force="pattern", damping=300.0, damping_leak_time=10.0),
         DT,

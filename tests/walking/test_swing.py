@@ -243,5 +243,5 @@ def test_sole_leveler_counters_the_torso_tilt_while_swinging_then_decays():
     # non-finite tilt: no correction; disabled: always zero
     lev.reset()
     assert not lev.update(np.array([math.nan, 0.1]), np.array([False, False])).any()
-    off_lev = SoleLeveler(LevelingConfig(), 0.004)
+    off_lev = SoleLeveler(LevelingConfig(enabled=False), 0.004)
     assert not off_lev.update(np.array([0.1, 0.1]), np.array([False, False])).any()

@@ -19,13 +19,18 @@ Design models (the paper gives one set of numbers)
 --------------------------------------------------
 The paper gives ``k1 = 1000``, ``b = 100``, ``k2 = 500`` for BHR-6P's torque channels
 ([N·m/rad], [N·m·s/rad]); they are used for ankle roll/pitch and the arm joints. For the
-ankle z (force) channel no value is given: **our estimate** takes the same numbers in
-SI linear units (``k1 = 1000 N/m``, ``b = 100 N·s/m``, ``k2 = 500 N/m``). With
-``R = 500`` this gives a static compliance ``-κ1/κ3 ≈ 1.13e-4 m/N``: two feet sharing a
-50 kg robot with one of them on a 2.5 cm obstacle settle with ±1.25 cm of foot offset
-at about ±110 N of force error, inside the ±0.02 m clamp, which is the behaviour of the
-paper's Fig. 7(a). A model 10x stiffer gives ``≈ 1.9e-5 m/N`` and cannot absorb the
-obstacle within the clamp. Change ``k1, k2, b`` to retune.
+ankle z (force) channel no value is given: **our estimate** is ``k1 = 1500 N/m``,
+``b = 300 N·s/m``, ``k2 = 750 N/m``. With ``R = 500`` this gives a static compliance
+``-κ1/κ3 ≈ 2.1e-4 m/N``: two feet sharing a 50 kg robot with one of them on a 2.5 cm
+obstacle settle with ±1.25 cm of foot offset at about ±60 N of force error, inside the
+±0.02 m clamp (the behaviour of the paper's Fig. 7(a)), and a foot that stops carrying
+load returns to its nominal height with the free poles ``-4.2 ± 1.6j`` rad/s (from
+12 mm to within 1 mm in about 0.8 s after a lift-off). The first estimate, the torque
+channel's numbers in linear units (``k1 = 1000, b = 100, k2 = 500``), gives 1.1e-4 m/N
+but free poles of -2.7 and -5.3 rad/s (1.1-1.2 s to recover, measured 1.13 s in
+``stand_on_obstacle``); it also made blind walking over boxes fall more often
+(docs/walking.md, *Session 3*). A model 10x stiffer gives ``≈ 2.6e-5 m/N`` and cannot
+absorb the obstacle within the clamp. Change ``k1, k2, b`` to retune.
 
 Limits: ``Δp_z`` ±0.02 m and roll/pitch ±5° (in radians) are the paper's clamps. The
 velocity limits, the arm's ``Δq`` limit (a quarter turn; narrow it at run time to the
@@ -58,7 +63,7 @@ TABLE_I_R: Mapping[str, float] = MappingProxyType(
 #: BHR-6P torque-channel model: k1 [N·m/rad], k2 [N·m/rad], b [N·m·s/rad].
 BHR6P_TORQUE_MODEL = ViscoelasticModel(k1=1000.0, k2=500.0, b=100.0)
 #: Ankle z design model, our estimate: k1 [N/m], k2 [N/m], b [N·s/m].
-ANKLE_Z_MODEL = ViscoelasticModel(k1=1000.0, k2=500.0, b=100.0)
+ANKLE_Z_MODEL = ViscoelasticModel(k1=1500.0, k2=750.0, b=300.0)
 
 
 def _is_real(value: object) -> bool:

@@ -175,9 +175,9 @@ class AnkleComplianceConfig:
     desired_force: DesiredForce = "measured_total"
     min_total_force: float = 10.0
     wrench_cutoff: float | None = None
-    landed_force_limit: float = math.inf
+    landed_force_limit: float = 100.0
     cop_limit: tuple[float, float] | None = None
-    damping: float | None = None
+    damping: float | None = 400.0
     damping_leak_time: float = 1.0
     damping_min_force: float = 100.0
 

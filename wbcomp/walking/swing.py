@@ -426,7 +426,7 @@ class LevelingConfig(ConfigBase):
             zero (the body is then rotated back over the flat foot).
     """
 
-    enabled: bool = False
+    enabled: bool = True
     gain: Annotated[float, NonNegative] = 1.0
     limit: Annotated[float, NonNegative] = 0.087
     decay_time: Annotated[float, Positive] = 0.3
