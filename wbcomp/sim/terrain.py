@@ -72,6 +72,17 @@ class Terrain:
         self._hy = np.array([0.5 * b.size[1] for b in boxes], dtype=float)
         self._top = self._ground + np.array([b.height for b in boxes], dtype=float)
         self._side = bool(self.config.side_faces)
+        self._up: dict[int, np.ndarray] = {}  # point count -> read-only +z normals
+
+    def _up_normals(self, n: int) -> np.ndarray:
+        """A read-only (3, n) array of +z normals, made once per point count."""
+        up = self._up.get(n)
+        if up is None:
+            up = np.zeros((3, n))
+            up[2] = 1.0
+            up.flags.writeable = False
+            self._up[n] = up
+        return up
 
     @property
     def max_height(self) -> float:
@@ -121,7 +132,8 @@ class Terrain:
             points: (3, n) [m] world positions, one point per column.
 
         Returns:
-            ``(depth (n,), normal (3, n))``; ``normal`` is ``None`` on flat terrain,
+            ``(depth (n,), normal (3, n))``; ``normal`` (read-only when no point is in
+            a box: a shared array of +z normals) is ``None`` on flat terrain,
             meaning +z everywhere.
         """
         z = points[2]
@@ -137,9 +149,7 @@ class Terrain:
         top = self._top - z[:, None]
         inside = (side_x > _ZERO) & (side_y > _ZERO) & (top > _ZERO)
         if not _count_nonzero(inside):  # no point in a box: the ground everywhere
-            normal = np.zeros_like(points)
-            normal[2] = 1.0
-            return depth, normal
+            return depth, self._up_normals(points.shape[1])
         if self._side:
             box_depth = np.minimum(top, np.minimum(side_x, side_y))
         else:
