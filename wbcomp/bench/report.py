@@ -196,7 +196,7 @@ TARGETS: tuple[Target, ...] = (
     ),
     Target(
         "walk_flat_rtf",
-        "walk_flat >= 10x faster than real time (while walk_uneven falls)",
+        "walk_flat >= 10x faster than real time (a walk on flat ground)",
         _rtf("e2e.walk_flat"),
         ">=",
         10.0,
