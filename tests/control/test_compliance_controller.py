@@ -133,13 +133,17 @@ def test_closed_loop_pulls_the_force_towards_the_desired_one(name: str, scale: f
 
 
 def test_obstacle_is_absorbed_within_the_clamp() -> None:
-    """A 1.25 cm obstacle under a stiff sole with 110 N of error: Δp_z ≈ +compliance·error."""
+    """An obstacle under a stiff sole with a force error inside the clamp's reach:
+    Δp_z settles at +compliance·error (the error is chosen from the preset's own static
+    compliance, 80 % of the clamp, so the test holds for any ankle_z gains)."""
     axis = PRESETS["ankle_z"]
     ctrl = ComplianceController.from_axes([axis], dt=0.004)
     c = ctrl.gains[0].steady_state_compliance  # type: ignore[index]
+    assert c > 0.0
+    error = 0.8 * axis.dp_limit / c  # [N]
     for _ in range(5000):
-        dp = ctrl.step(245.0 + 110.0, 245.0, 0.0, 0.0)
-    assert dp[0] == pytest.approx(c * 110.0, rel=1e-6)
+        dp = ctrl.step(245.0 + error, 245.0, 0.0, 0.0)
+    assert dp[0] == pytest.approx(c * error, rel=1e-6)
     assert 0.0 < dp[0] < axis.dp_limit
 
 
