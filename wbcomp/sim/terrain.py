@@ -143,11 +143,14 @@ class Terrain:
         x = points[0]
         y = points[1]
         dx = x[:, None] - self._cx
-        dy = y[:, None] - self._cy
         side_x = self._hx - np.abs(dx)
+        in_x = side_x > _ZERO
+        if not _count_nonzero(in_x):  # no point over a box's x range: the ground only
+            return depth, self._up_normals(points.shape[1])
+        dy = y[:, None] - self._cy
         side_y = self._hy - np.abs(dy)
         top = self._top - z[:, None]
-        inside = (side_x > _ZERO) & (side_y > _ZERO) & (top > _ZERO)
+        inside = in_x & (side_y > _ZERO) & (top > _ZERO)
         if not _count_nonzero(inside):  # no point in a box: the ground everywhere
             return depth, self._up_normals(points.shape[1])
         if self._side:
