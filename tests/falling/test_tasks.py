@@ -117,7 +117,7 @@ DETECTOR_TASKS = {  # task -> shortened duration [s]
     "stand_flat": 5.0,
     "stand_on_obstacle": 4.0,
     "walk_flat": 6.0,
-    "walk_uneven": 6.0,
+    "walk_uneven": None,  # the whole task: it walks over its box (docs/walking.md)
 }
 
 
@@ -140,6 +140,8 @@ def test_detector_never_fires_unless_the_robot_falls(bhr6p, name):
     import wbcomp.falling.controllers  # noqa: F401  (registers fall_protection)
 
     m = run_task(name, overrides=overrides, robot=bhr6p).metrics
+    if name == "walk_uneven":
+        assert not m["fallen"]  # the whole plan is walked: the detector must stay silent
     if m["fallen"]:
         # The task's own controller failed (walk_uneven may, while walking is tuned). The
         # detector watches forward falls only, so it may miss a sideways one; but a
