@@ -427,6 +427,9 @@ class ContactSimulator(Backend):
 
         When the placements at ``self._q`` are already in ``self.data`` (the substep's
         final ``ccrba`` computed them with the same formula), only the Jacobian pass runs.
+        ``self.data`` is the simulator's own: Pinocchio calls on it from outside at another
+        configuration between two steps would make that shortcut wrong (call
+        :meth:`reset`, which clears it).
         """
         if self._placements_at_q:
             pin.computeJointJacobians(self.model, self.data)
