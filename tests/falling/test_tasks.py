@@ -143,9 +143,9 @@ def test_detector_never_fires_unless_the_robot_falls(bhr6p, name):
     if name == "walk_uneven":
         assert not m["fallen"]  # the whole plan is walked: the detector must stay silent
     if m["fallen"]:
-        # The task's own controller failed (walk_uneven may, while walking is tuned). The
-        # detector watches forward falls only, so it may miss a sideways one; but a
-        # detection must belong to the fall, not to the walking before it.
+        # The task's own controller failed. The detector watches forward falls only, so
+        # it may miss a sideways one; but a detection must belong to the fall, not to the
+        # walking before it.
         t_det = m["detection_time_s"]
         assert t_det is None or t_det >= m["fall_time_s"] - 1.0
     else:

@@ -282,3 +282,33 @@ def test_damping_settings_are_validated(key):
     with pytest.raises(ConfigError) as err:
         AnkleComplianceConfig.from_dict({key: -1.0})
     assert err.value.path == f"ankle_compliance.{key}"
+
+
+def test_foot_damping_roll_sign_matches_eq_18():
+    """More roll torque than wanted turns the foot the same way as Eq. (18) does."""
+    plain = AnkleCompliance(AnkleComplianceConfig(desired_force="pattern", damping=None), DT)
+    damped = AnkleCompliance(AnkleComplianceConfig(desired_force="pattern"), DT)
+    measured = wrench(490.0, 0.0, tau_l=(20.0, 0.0))
+    for ankle in (plain, damped):
+        run(ankle, measured, np.array([490.0, 0.0]), np.zeros((2, 2)), 50)
+    assert plain.output.offset[0, 1] > 0.0
+    assert damped.output.offset[0, 1] > plain.output.offset[0, 1]
+
+
+def test_foot_damping_does_not_wind_up_and_freezes_on_a_rejected_sample():
+    cfg = AnkleComplianceConfig(desired_force="pattern", damping=100.0, damping_leak_time=1e3)
+    ankle = AnkleCompliance(cfg, DT)
+    lim = math.radians(5.0)
+    far = wrench(490.0, 0.0, tau_l=(0.0, 80.0))
+    out = run(ankle, far, np.array([490.0, 0.0]), np.zeros((2, 2)), 3000)  # 12 s at the clamp
+    assert out.offset[0, 2] == pytest.approx(lim)
+    assert ankle._damp[0, 1] <= lim + 1e-12  # the state itself stays inside the limit
+    # the error reverses: the foot leaves the clamp at once (no stored excess to unwind)
+    back = wrench(490.0, 0.0, tau_l=(0.0, -80.0))
+    out = run(ankle, back, np.array([490.0, 0.0]), np.zeros((2, 2)), 25)  # 0.1 s
+    assert out.offset[0, 2] < lim - 0.02
+    # a NaN sample: the damping state only leaks (here: stays), it does not integrate
+    before = ankle._damp.copy()
+    nan = wrench(490.0, 0.0, tau_l=(0.0, math.nan))
+    run(ankle, nan, np.array([490.0, 0.0]), np.zeros((2, 2)), 10)
+    np.testing.assert_allclose(ankle._damp, before * math.exp(-10 * DT / 1e3))

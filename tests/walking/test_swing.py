@@ -227,7 +227,8 @@ def test_seek_speed_lowers_a_foot_that_lost_its_early_contact():
 def test_sole_leveler_counters_the_torso_tilt_while_swinging_then_decays():
     from wbcomp.walking.swing import LevelingConfig, SoleLeveler
 
-    lev = SoleLeveler(LevelingConfig(enabled=True, gain=1.0, limit=0.05, decay_time=0.1), 0.004)
+    cfg = LevelingConfig(enabled=True, gain=1.0, limit=0.05, decay_time=0.1, rate_limit=1e3)
+    lev = SoleLeveler(cfg, 0.004)
     standing = np.array([True, False])
     off = lev.update(np.array([0.02, -0.03]), standing)
     np.testing.assert_allclose(off[1], [-0.02, 0.03])  # the swing sole is levelled
@@ -240,8 +241,28 @@ def test_sole_leveler_counters_the_torso_tilt_while_swinging_then_decays():
     for _ in range(250):
         off = lev.update(np.array([0.01, 0.01]), np.array([True, True]))
     assert np.all(np.abs(off) < 1e-5)
-    # non-finite tilt: no correction; disabled: always zero
-    lev.reset()
-    assert not lev.update(np.array([math.nan, 0.1]), np.array([False, False])).any()
+    # disabled: always zero
     off_lev = SoleLeveler(LevelingConfig(enabled=False), 0.004)
     assert not off_lev.update(np.array([0.1, 0.1]), np.array([False, False])).any()
+
+
+def test_sole_leveler_ramps_in_holds_on_nan_and_turns_into_the_sole_axes():
+    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+
+    lev = SoleLeveler(LevelingConfig(rate_limit=0.5), 0.004)
+    swing = np.array([False, False])
+    off = lev.update(np.array([0.0, 0.04]), swing)
+    np.testing.assert_allclose(off[:, 1], -0.002)  # 0.5 rad/s x 4 ms, not -0.04 at once
+    for _ in range(30):
+        off = lev.update(np.array([0.0, 0.04]), swing)
+    np.testing.assert_allclose(off[:, 1], -0.04)
+    held = off.copy()
+    off = lev.update(np.array([math.nan, 0.0]), swing)  # IMU dropout: hold, do not snap
+    np.testing.assert_array_equal(off, held)
+    # a sole yawed by 90 deg from the torso heading: the torso pitch is the sole's roll
+    lev = SoleLeveler(LevelingConfig(rate_limit=1e3), 0.004)
+    off = lev.update(np.array([0.0, 0.03]), swing, np.array([math.pi / 2, 0.0]))
+    np.testing.assert_allclose(off[0], [-0.03, 0.0], atol=1e-12)
+    np.testing.assert_allclose(off[1], [0.0, -0.03], atol=1e-12)
+    with pytest.raises(ParameterError):
+        SoleLeveler(LevelingConfig(), dt="fast")  # type: ignore[arg-type]

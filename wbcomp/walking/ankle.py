@@ -153,7 +153,12 @@ class AnkleComplianceConfig:
             it is wanted (``None``: off, Eq. (18) alone). Eq. (18) with the Table I gains
             is stiff at rest: its static compliance ``-κ1/κ3`` is 1.75e-4 rad/(N·m), so the
             torque a sole can produce on an edge (~65 N·m) turns it by 0.65°, while a sole
-            bridging from a 2.5 cm box edge to the ground needs 5-8°. Not in the paper.
+            bridging from a 2.5 cm box edge to the ground needs 5-8°. Not in the paper. The
+            damping state and the sum with the Eq. (18) offset are clamped to the roll/pitch
+            limits (anti-windup in the saturated direction); a foot whose F/T sample is
+            rejected (non-finite) only leaks. The sampled loop on a flat foot is stable for
+            ``T k_rot / damping`` well below 2 (k_rot, the sole's rotational contact
+            stiffness, is about 6e3 N·m/rad for BHR-6P: damping above ~15).
         damping_leak_time: [s] time constant with which that extra rotation returns to
             zero (always, and alone on an unloaded foot).
         damping_min_force: [N] measured f_z above which a foot counts as loaded for it.
@@ -209,7 +214,10 @@ class AnkleComplianceConfig:
             if name == "damping" and v is None:
                 continue
             if isinstance(v, bool) or not isinstance(v, int | float) or not 0 < v < math.inf:
-                raise ConfigError(name, f"must be a finite number > 0, got {v!r}")
+                unit = {"damping": "[N·m·s/rad], or null for off", "damping_leak_time": "[s]"}
+                raise ConfigError(
+                    name, f"must be a finite number > 0 {unit.get(name, '[N]')}, got {v!r}"
+                )
         c = self.cop_limit
         if c is not None:
             ok = (
@@ -280,7 +288,8 @@ class AnkleOutput:
     """Result of one ankle-compliance tick (buffers overwritten by the next tick).
 
     Attributes:
-        offset: ``[Δp_z, Δθ_r, Δθ_p]`` per foot (2, 3) [m, rad, rad] (Eq. (20)).
+        offset: ``[Δp_z, Δθ_r, Δθ_p]`` per foot (2, 3) [m, rad, rad]: Eq. (20), plus the
+            foot damping term on roll/pitch when ``damping`` is set (the sum clamped).
         desired: Desired ``[f_z, τ_r, τ_p]`` per foot after Eq. (19) (2, 3) [N, N·m, N·m].
         delta_tau: Eq. (19) share of the posture torque per foot (2, 2) [N·m].
         rate_error: Force-rate error fed to Eq. (18) after the deadband and clamp, per
@@ -295,6 +304,11 @@ class AnkleOutput:
 
 class AnkleCompliance:
     """Eqs. (18)-(20) for both ankles, six axes in one vectorised compliance controller.
+
+    With ``config.damping`` set (the default), the foot damping control of the paper's
+    ref. [4] is added on roll and pitch of the loaded feet (see
+    :class:`AnkleComplianceConfig`); ``controller`` then holds the Eq. (18) part only and
+    :attr:`output` the sum.
 
     Args:
         config: Axes, force-rate filtering, reference policy and Eq. (19) threshold.
@@ -331,6 +345,10 @@ class AnkleCompliance:
         self._started = False
         self._dp = np.zeros(6)
         self._damp = np.zeros((2, 2))
+        self._damp_step = np.zeros((2, 2))
+        self._damp_total = np.zeros((2, 2))
+        self._damp_frozen = np.zeros((2, 2), dtype=bool)  # feet without a load or a sample
+        self._damp_gain = 0.0 if c.damping is None else self.dt / c.damping
         self._damp_leak = math.exp(-self.dt / c.damping_leak_time)
         self._limits2 = np.array([axes[1].dp_limit, axes[2].dp_limit])
         self._desired = np.zeros((2, 3))
@@ -469,23 +487,35 @@ class AnkleCompliance:
             np.add(rate_des, err, out=self._f_dot)
             self.controller.step(f, fd, self._f_dot, rate_des, out=self._dp)
         if cfg.damping is not None:
+            frozen = self._damp_frozen
+            row_bad = ~np.isfinite(m).all(axis=1)
+            unloaded = ~(filt[:, 0] > cfg.damping_min_force)
+            frozen[:, 0] = row_bad | unloaded
+            frozen[:, 1] = frozen[:, 0]
             self._damping(filt, des)
         return self.output
 
     def _damping(self, filt: np.ndarray, des: np.ndarray) -> None:
-        """Foot damping control on roll/pitch: Δθ̇ = (τ - τ^d)/D on loaded feet, leaking."""
+        """Foot damping control on roll/pitch: Δθ̇ = (τ - τ^d)/D on loaded feet, leaking.
+
+        The damping state is clamped to the roll/pitch limits on its own and the output
+        ``Δθ_Eq.(18) + Δθ_damping`` to the same limits; the state does not grow further
+        in the direction of a saturated output (anti-windup), and a foot whose F/T sample
+        was rejected this tick (non-finite) only leaks.
+        """
         cfg = self.config
         if cfg.damping is None:
             return
-        damp = self._damp
+        damp, step, lim, tot = self._damp, self._damp_step, self._limits2, self._damp_total
         damp *= self._damp_leak
-        loaded = filt[:, 0] > cfg.damping_min_force
-        err = filt[:, 1:] - des[:, 1:]
-        step = (self.dt / cfg.damping) * err
-        step[~loaded] = 0.0
-        step[~np.isfinite(step)] = 0.0
+        np.subtract(filt[:, 1:], des[:, 1:], out=step)
+        step *= self._damp_gain
+        np.copyto(step, 0.0, where=self._damp_frozen)
+        np.copyto(step, 0.0, where=~np.isfinite(step))
+        dp = self._dp.reshape(2, 3)[:, 1:]
+        np.add(dp, damp, out=tot)
+        np.copyto(step, 0.0, where=((tot >= lim) & (step > 0.0)) | ((tot <= -lim) & (step < 0.0)))
         damp += step
-        dp = self._dp.reshape(2, 3)
-        lim = self._limits2
-        np.clip(damp, -lim - dp[:, 1:], lim - dp[:, 1:], out=damp)
-        dp[:, 1:] += damp
+        np.clip(damp, -lim, lim, out=damp)
+        np.add(dp, damp, out=tot)
+        np.clip(tot, -lim, lim, out=dp)

@@ -467,6 +467,8 @@ class WalkingController:
         self.leveler = SoleLeveler(cfg.leveling, self.dt)
         self._standing = np.zeros(2, dtype=bool)
         self._off_ik = np.zeros((2, 3))
+        self._lev_yaw = np.zeros(2)
+        self._tilt_limits = np.asarray(self.ankle.limits[1:], dtype=float).copy()
         self.ik = WholeBodyIK(robot, cfg.ik)
         self.q_arms = {
             side: np.array([q_init[robot.joint_q_index(n)] for n in names])
@@ -678,13 +680,18 @@ class WalkingController:
             com_ik = self._com_ik
             com_ik[:] = com_cmd
             R_torso = self._reanchored(k, T, com_ik, R_torso)
-        if cfg.leveling.enabled:
+        if cfg.leveling.enabled:  # swing soles levelled; the sum kept inside ±limit
             standing = self._standing
             np.logical_or(self.landing.touched, self._contact[k], out=standing)
-            lev = self.leveler.update(est.tilt, standing)
+            rel = self._lev_yaw
+            heading = math.atan2(float(R_torso[1, 0]), float(R_torso[0, 0]))
+            y0, y1 = self._yaw_plan[k].tolist()
+            rel[0], rel[1] = _wrap(y0 - heading), _wrap(y1 - heading)
+            lev = self.leveler.update(est.tilt, standing, rel)
             off_ik = self._off_ik
             off_ik[:] = off
             off_ik[:, 1:] += lev
+            np.clip(off_ik[:, 1:], -self._tilt_limits, self._tilt_limits, out=off_ik[:, 1:])
         else:
             off_ik = off
         Tt = offset_sole_poses(T, off_ik, out=self._T_target)  # Eq. (21), both soles
@@ -725,6 +732,8 @@ class WalkingController:
         if adj is not None:
             info["foot_shift"] = adj.feet.copy()
         info["landing_offset"] = buf[_LANDING_OFFSET]
+        if cfg.leveling.enabled:
+            info["leveling"] = self.leveler.offset.copy()
         info["phase"] = float(self._phase[k])
         info["supported"] = float(supported)
         info["ik_ok"] = float(ik_ok)

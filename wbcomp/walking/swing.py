@@ -424,12 +424,15 @@ class LevelingConfig(ConfigBase):
         limit: [rad] clamp of the leveling rotation per axis.
         decay_time: [s] time constant with which a standing foot's leveling returns to
             zero (the body is then rotated back over the flat foot).
+        rate_limit: [rad/s] largest rate of change of a swinging sole's correction (it
+            ramps in from the lift-off instead of stepping the IK target).
     """
 
     enabled: bool = True
     gain: Annotated[float, NonNegative] = 1.0
-    limit: Annotated[float, NonNegative] = 0.087
+    limit: Annotated[float, NonNegative] = math.radians(5.0)
     decay_time: Annotated[float, Positive] = 0.3
+    rate_limit: Annotated[float, Positive] = 0.5
 
 
 class SoleLeveler:
@@ -439,9 +442,10 @@ class SoleLeveler:
     robot leans by (φ, θ) (torso roll and pitch from the IMU, in the heading frame), a sole
     commanded flat in that world is tilted by about (φ, θ) in the real one and lands on its
     edge or toes. While a foot swings its target is rotated by ``-gain·(φ, θ)`` (clamped
-    to ``limit``); once it stands (planned contact or an early touch) the correction is
+    to ``limit``, approached at ``rate_limit``, turned from the heading frame into the
+    sole's own axes); once it stands (planned contact or an early touch) the correction is
     held and decays to zero with ``decay_time``, so the foot stays flat while the body is
-    brought back over it.
+    brought back over it. A non-finite tilt holds the corrections.
 
     Args:
         config: Gain, clamp and decay.
@@ -449,39 +453,50 @@ class SoleLeveler:
     """
 
     def __init__(self, config: LevelingConfig | None = None, dt: float = 0.004) -> None:
-        if not math.isfinite(dt) or dt <= 0.0:
+        if isinstance(dt, bool) or not isinstance(dt, int | float) or not 0.0 < dt < math.inf:
             raise ParameterError("dt", dt, "must be finite and > 0 [s]")
         self.config = config if config is not None else LevelingConfig()
         self._decay = math.exp(-dt / self.config.decay_time)
-        #: Current ``[Δθ_r, Δθ_p]`` per foot (2, 2) [rad].
+        self._step = self.config.rate_limit * dt
+        #: Current ``[Δθ_r, Δθ_p]`` per foot (2, 2) [rad], in each sole's axes.
         self.offset = np.zeros((2, 2))
 
     def reset(self) -> None:
         """Zero both corrections."""
         self.offset.fill(0.0)
 
-    def update(self, tilt: np.ndarray, standing: np.ndarray) -> np.ndarray:
+    def update(
+        self, tilt: np.ndarray, standing: np.ndarray, yaw: np.ndarray | None = None
+    ) -> np.ndarray:
         """One tick: the corrections (2, 2) [rad] to add to the soles' roll/pitch offsets.
 
         Args:
             tilt: Torso ``[roll, pitch]`` in the heading frame (2,) [rad].
             standing: Feet (2,) bool that stand (planned contact or touched early).
+            yaw: Heading of each sole target relative to the torso heading (2,) [rad]
+                (``None``: aligned); the correction is expressed in the sole's axes.
         """
         cfg = self.config
         off = self.offset
         if not cfg.enabled:
             return off
-        lim, g, dec = cfg.limit, cfg.gain, self._decay
+        lim, g, dec, step = cfg.limit, cfg.gain, self._decay, self._step
         r, p = float(tilt[0]), float(tilt[1])
-        if not (math.isfinite(r) and math.isfinite(p)):
-            r = p = 0.0
-        tr = min(max(-g * r, -lim), lim)
-        tp = min(max(-g * p, -lim), lim)
+        hold = not (math.isfinite(r) and math.isfinite(p))
         for i in (0, 1):
             if standing[i]:
                 off[i, 0] *= dec
                 off[i, 1] *= dec
-            else:
-                off[i, 0] = tr
-                off[i, 1] = tp
+                continue
+            if hold:
+                continue
+            tr, tp = -g * r, -g * p
+            if yaw is not None:  # heading-frame tilt vector into the sole's axes
+                c, s_ = math.cos(float(yaw[i])), math.sin(float(yaw[i]))
+                tr, tp = c * tr + s_ * tp, -s_ * tr + c * tp
+            tr = min(max(tr, -lim), lim)
+            tp = min(max(tp, -lim), lim)
+            r0, p0 = float(off[i, 0]), float(off[i, 1])
+            off[i, 0] = min(max(tr, r0 - step), r0 + step)
+            off[i, 1] = min(max(tp, p0 - step), p0 + step)
         return off
