@@ -204,7 +204,7 @@ def test_decay_start_holds_the_height_a_foot_stood_at_until_then():
 def test_seek_speed_lowers_a_foot_that_lost_its_early_contact():
     from wbcomp.walking.swing import LandingAdapter, LandingConfig
 
-    land = LandingAdapter(LandingConfig(seek_speed=0.1), dt=0.004)
+    land = LandingAdapter(LandingConfig(seek_speed=0.1, confirm_samples=1), dt=0.004)
     contact = np.array([True, False])
     phase = np.array([0.0, 0.8])
     land.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.02]))  # touches
@@ -216,7 +216,7 @@ def test_seek_speed_lowers_a_foot_that_lost_its_early_contact():
         h = land.update(np.array([400.0, 0.0]), contact, phase, np.array([0.0, 0.01]))
     assert h[1] == 0.0  # never below the plan
     # without seek_speed the held height stays
-    still = LandingAdapter(LandingConfig(), dt=0.004)
+    still = LandingAdapter(LandingConfig(confirm_samples=1), dt=0.004)
     still.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.02]))
     h = still.update(np.array([400.0, 0.0]), contact, phase, np.array([0.0, 0.01]))
     assert h[1] == pytest.approx(0.01)

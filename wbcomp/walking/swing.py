@@ -248,9 +248,12 @@ class LandingConfig(ConfigBase):
         force_threshold: [N] measured vertical force on a swinging foot above which it
             counts as landed.
         confirm_samples: [-] consecutive samples above ``force_threshold`` needed (1: the
-            first one). 3 makes ``walk_flat`` survive 3 % F/T noise and 1000 N spikes
-            (docs/hardening.md), but the foot then pushes on an unknown box 8 ms longer
-            and the robot bounces off it in ``walk_uneven``; hence the default 1.
+            first one). With 1 a single noisy or spiking F/T sample is taken for a
+            touch-down (``walk_uneven`` fell under 1 % F/T noise, ±20 N bias and 1000 N
+            spikes); 3 (8 ms later) survives them. Until session 3 the default was 1,
+            because the foot then pushed on an unknown box 8 ms longer and the robot
+            bounced off it; ``AnkleComplianceConfig.landed_force_limit`` now absorbs that
+            impact.
         min_swing_phase: [-] normalised swing time before which a force is not taken as a
             landing (lift-off transients).
         backoff: [m] the held height is this much above the commanded height at the
@@ -291,7 +294,7 @@ class LandingConfig(ConfigBase):
 
     enabled: bool = True
     force_threshold: Annotated[float, Positive] = 40.0
-    confirm_samples: Annotated[int, Range(1, None)] = 1
+    confirm_samples: Annotated[int, Range(1, None)] = 3
     min_swing_phase: Annotated[float, Range(0.0, 1.0)] = 0.5
     backoff: Annotated[float, NonNegative] = 0.0
     touch_height: Literal["commanded", "estimated"] = "commanded"
