@@ -128,7 +128,7 @@ def test_quick_campaign_injects_each_fault_and_writes_the_table(tmp_path, bhr6p)
     # the table and the files
     md = (out / "faults.md").read_text()
     assert md == campaign.to_markdown()
-    assert md.count("\n| ") == len(names) + 1 and "not fallen 20/20" in md
+    assert md.count("\n| ") == len(names) + 1 and "survived 20/20" in md
     saved = json.loads((out / "faults.json").read_text())
     assert saved["total"] == len(names) and saved["ft_full_scale"]["force_N"] == 1000.0
     assert saved["results"][0]["fault"] == "none" and "metrics" in saved["results"][0]
@@ -195,6 +195,24 @@ def test_a_diverging_run_is_a_failed_row_not_a_crash(tmp_path, bhr6p):
     for row in campaign.results:
         assert row.fallen and row.error is not None and row.error.startswith("SimulationError")
     md = (tmp_path / "c" / "faults.md").read_text()
-    assert md.count("**error**: SimulationError") == 2 and "not fallen 0/2" in md
+    assert md.count("**error**: SimulationError") == 2 and "survived 0/2" in md
     saved = json.loads((tmp_path / "c" / "faults.json").read_text())
     assert saved["results"][1]["max_torso_tilt_deg"] is None  # NaN -> null: strict JSON
+
+
+def test_a_run_latched_in_safe_mode_is_not_a_survivor():
+    """A frozen robot holding its last safe command did not fall, but did not cope either."""
+    from wbcomp.runner.faults import FaultCampaign, FaultCase, FaultResult
+
+    def row(name, latched):
+        metrics = {"safety": {"latched_time_s": latched}}
+        return FaultResult(
+            FaultCase(name, name), False, None, 1.0, {}, (0.0, 0.0, 0.0), {}, 0.0, None, metrics
+        )
+
+    ok, frozen = row("none", None), row("imu_noise", 4.7)
+    assert ok.coped and not frozen.coped and frozen.latched_time_s == pytest.approx(4.7)
+    campaign = FaultCampaign("walk_flat", 11.5, 4.6, 0, False, (ok, frozen))
+    assert campaign.survived == ("none",) and campaign.failed == ("imu_noise",)
+    md = campaign.to_markdown()
+    assert "survived 1/2" in md and "**safe mode latched** (4.70 s)" in md

@@ -318,7 +318,8 @@ def test_recovery_time_after_lift_off(robot):
 def test_support_shift_moves_the_references_towards_the_found_support(robot):
     from types import SimpleNamespace
 
-    ctrl = WalkingController(robot, DT, {"walking": {"n_steps": 2}})
+    shift = {"walking": {"n_steps": 2}, "landing": {"support_shift_gain": 0.25}}
+    ctrl = WalkingController(robot, DT, shift)
     pat = ctrl.pattern
     swing = ~pat.feet.contact
     k = int(np.flatnonzero(swing[:, 1])[-5])  # late in a swing of the right foot
@@ -344,7 +345,7 @@ def test_support_shift_moves_the_references_towards_the_found_support(robot):
         np.linalg.norm(c3[:2] - ctrl.com_ref[ds][:2]), share[1] * 0.025, atol=1e-12
     )
     # a foot not held above its plan (a normal landing) does not shift anything
-    fresh = WalkingController(robot, DT, {"walking": {"n_steps": 2}})
+    fresh = WalkingController(robot, DT, shift)
     fresh.landing.touched[:] = [False, True]
     fresh.landing.offset[:] = [0.0, 0.001]
     c4, _, _ = fresh._support_shift(k, est, com, dcm, vrp)

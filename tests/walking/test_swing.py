@@ -227,7 +227,9 @@ def test_seek_speed_lowers_a_foot_that_lost_its_early_contact():
 def test_sole_leveler_counters_the_torso_tilt_while_swinging_then_decays():
     from wbcomp.walking.swing import LevelingConfig, SoleLeveler
 
-    cfg = LevelingConfig(enabled=True, gain=1.0, limit=0.05, decay_time=0.1, rate_limit=1e3)
+    cfg = LevelingConfig(
+        enabled=True, gain=1.0, limit=0.05, decay_time=0.1, rate_limit=1e3, cutoff=None
+    )
     lev = SoleLeveler(cfg, 0.004)
     standing = np.array([True, False])
     off = lev.update(np.array([0.02, -0.03]), standing)
@@ -249,7 +251,7 @@ def test_sole_leveler_counters_the_torso_tilt_while_swinging_then_decays():
 def test_sole_leveler_ramps_in_holds_on_nan_and_turns_into_the_sole_axes():
     from wbcomp.walking.swing import LevelingConfig, SoleLeveler
 
-    lev = SoleLeveler(LevelingConfig(rate_limit=0.5), 0.004)
+    lev = SoleLeveler(LevelingConfig(rate_limit=0.5, cutoff=None), 0.004)
     swing = np.array([False, False])
     off = lev.update(np.array([0.0, 0.04]), swing)
     np.testing.assert_allclose(off[:, 1], -0.002)  # 0.5 rad/s x 4 ms, not -0.04 at once
@@ -260,9 +262,29 @@ def test_sole_leveler_ramps_in_holds_on_nan_and_turns_into_the_sole_axes():
     off = lev.update(np.array([math.nan, 0.0]), swing)  # IMU dropout: hold, do not snap
     np.testing.assert_array_equal(off, held)
     # a sole yawed by 90 deg from the torso heading: the torso pitch is the sole's roll
-    lev = SoleLeveler(LevelingConfig(rate_limit=1e3), 0.004)
+    lev = SoleLeveler(LevelingConfig(rate_limit=1e3, cutoff=None), 0.004)
     off = lev.update(np.array([0.0, 0.03]), swing, np.array([math.pi / 2, 0.0]))
     np.testing.assert_allclose(off[0], [-0.03, 0.0], atol=1e-12)
     np.testing.assert_allclose(off[1], [0.0, -0.03], atol=1e-12)
     with pytest.raises(ParameterError):
         SoleLeveler(LevelingConfig(), dt="fast")  # type: ignore[arg-type]
+
+
+def test_sole_leveler_low_passes_the_tilt():
+    """IMU sample noise does not reach the swing-sole targets; a step comes in at 2 Hz."""
+    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+
+    dt = 0.004
+    lev = SoleLeveler(LevelingConfig(rate_limit=1e3, cutoff=2.0), dt)
+    swing = np.array([False, False])
+    lev.update(np.zeros(2), swing)
+    off = lev.update(np.array([0.0, 0.04]), swing)
+    alpha = -math.expm1(-2.0 * math.pi * 2.0 * dt)
+    assert off[0, 1] == pytest.approx(-0.04 * alpha)
+    for _ in range(int(0.5 / dt)):  # 0.5 s = 6.3 time constants
+        off = lev.update(np.array([0.0, 0.04]), swing)
+    assert off[0, 1] == pytest.approx(-0.04, rel=0.01)
+    rng = np.random.default_rng(0)
+    lev.reset()
+    spread = [lev.update(rng.normal(scale=0.01, size=2), swing)[0, 0] for _ in range(2000)]
+    assert np.std(spread[500:]) < 0.25 * 0.01  # white noise attenuated

@@ -237,6 +237,22 @@ class FaultResult:
     error: str | None = None
     metrics: dict[str, Any] = field(default_factory=dict)
 
+    @property
+    def latched_time_s(self) -> float | None:
+        """[s] when the safety layer latched its safe mode, else ``None``.
+
+        The robot then only holds its last safe command: it did not fall, but it did not
+        cope either.
+        """
+        safety = self.metrics.get("safety")
+        t = safety.get("latched_time_s") if isinstance(safety, Mapping) else None
+        return None if t is None else float(t)
+
+    @property
+    def coped(self) -> bool:
+        """Neither fell nor ended latched in the safe mode."""
+        return not self.fallen and self.latched_time_s is None
+
     def peak_pair(self, part: str) -> float | None:
         """[N] larger peak force of ``l_<part>`` and ``r_<part>`` (``None`` if neither)."""
         values = [
@@ -297,13 +313,16 @@ class FaultCampaign:
 
     @property
     def survived(self) -> tuple[str, ...]:
-        """Faults under which the robot did not fall."""
-        return tuple(r.case.name for r in self.results if not r.fallen)
+        """Faults under which the robot did not fall and did not end latched in safe mode."""
+        return tuple(r.case.name for r in self.results if r.coped)
 
     @property
     def failed(self) -> tuple[str, ...]:
-        """Faults under which the robot fell (or the run stopped with an error)."""
-        return tuple(r.case.name for r in self.results if r.fallen)
+        """Faults under which the robot fell, stopped with an error or latched in safe mode.
+
+        A frozen robot holding its last safe command is not a survivor.
+        """
+        return tuple(r.case.name for r in self.results if not r.coped)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-data form (``faults.json``)."""
@@ -331,7 +350,8 @@ class FaultCampaign:
         head = (
             f"Fault campaign `{self.task}`: {self.duration:g} s per run, faults at "
             f"{self.fault_time:g} s, seed {self.seed}{' (quick)' if self.quick else ''}; "
-            f"not fallen {len(self.survived)}/{len(self.results)}."
+            f"survived {len(self.survived)}/{len(self.results)} (not fallen, no latched "
+            "safe mode)."
         )
         detect = any("detection_time_s" in r.metrics for r in self.results)
         cols = [
@@ -354,6 +374,8 @@ class FaultCampaign:
                 fallen = f"**error**: {r.error}"
             elif r.fallen:
                 fallen = f"**yes** ({_fmt(r.fall_time_s, 2)} s)"
+            elif r.latched_time_s is not None:
+                fallen = f"no, **safe mode latched** ({_fmt(r.latched_time_s, 2)} s)"
             else:
                 fallen = "no"
             events = ", ".join(f"{k} {v}" for k, v in r.safety_events.items() if v) or "0"

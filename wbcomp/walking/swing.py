@@ -277,7 +277,9 @@ class LandingConfig(ConfigBase):
             centre of pressure a foot measured between its early contact and its planned
             touch-down (the part of the sole that actually found support), by this
             fraction of the CoP's offset from the sole centre, weighted by the pattern's
-            share of the vertical force on that foot (0: off).
+            share of the vertical force on that foot (0: off, the default since session 3:
+            with the foot damping term it no longer changes the sweep, and it made
+            ``walk_uneven`` fall under a 20 N F/T bias, which biases the measured CoP).
         support_shift_limit: [m] clamp of that shift per horizontal axis.
         support_shift_height: [m] only a foot held at least this high above its planned
             sole (it found an obstacle) shifts the references.
@@ -302,7 +304,7 @@ class LandingConfig(ConfigBase):
     horizontal_start: Annotated[float, Range(0.0, 1.0)] = 0.15
     rise_end: Annotated[float, Range(0.0, 1.0, lo_open=True)] | None = 0.35
     fall_start: Annotated[float, Range(0.0, 1.0)] | None = 0.45
-    support_shift_gain: Annotated[float, NonNegative] = 0.25
+    support_shift_gain: Annotated[float, NonNegative] = 0.0
     support_shift_limit: Annotated[float, NonNegative] = 0.06
     support_shift_height: Annotated[float, NonNegative] = 0.005
     decay_start: Annotated[float, Range(0.0, 1.0, hi_open=True)] = 0.0
@@ -429,6 +431,9 @@ class LevelingConfig(ConfigBase):
             zero (the body is then rotated back over the flat foot).
         rate_limit: [rad/s] largest rate of change of a swinging sole's correction (it
             ramps in from the lift-off instead of stepping the IK target).
+        cutoff: [Hz] first-order low-pass on the measured tilt before it is used (the
+            IMU's sample noise would otherwise reach the swing-sole targets); ``None``:
+            unfiltered.
     """
 
     enabled: bool = True
@@ -436,6 +441,7 @@ class LevelingConfig(ConfigBase):
     limit: Annotated[float, NonNegative] = math.radians(5.0)
     decay_time: Annotated[float, Positive] = 0.3
     rate_limit: Annotated[float, Positive] = 0.5
+    cutoff: Annotated[float, Positive] | None = 2.0
 
 
 class SoleLeveler:
@@ -461,12 +467,17 @@ class SoleLeveler:
         self.config = config if config is not None else LevelingConfig()
         self._decay = math.exp(-dt / self.config.decay_time)
         self._step = self.config.rate_limit * dt
+        cut = self.config.cutoff
+        self._alpha = 1.0 if cut is None else -math.expm1(-2.0 * math.pi * cut * dt)
+        self._tilt = [0.0, 0.0]  # filtered tilt [rad]
+        self._started = False
         #: Current ``[Δθ_r, Δθ_p]`` per foot (2, 2) [rad], in each sole's axes.
         self.offset = np.zeros((2, 2))
 
     def reset(self) -> None:
-        """Zero both corrections."""
+        """Zero both corrections and restart the tilt filter."""
         self.offset.fill(0.0)
+        self._started = False
 
     def update(
         self, tilt: np.ndarray, standing: np.ndarray, yaw: np.ndarray | None = None
@@ -486,6 +497,14 @@ class SoleLeveler:
         lim, g, dec, step = cfg.limit, cfg.gain, self._decay, self._step
         r, p = float(tilt[0]), float(tilt[1])
         hold = not (math.isfinite(r) and math.isfinite(p))
+        if not hold:  # low-pass on the finite samples (a non-finite one is skipped)
+            a = self._alpha
+            if self._started and a < 1.0:
+                f = self._tilt
+                r = f[0] + a * (r - f[0])
+                p = f[1] + a * (p - f[1])
+            self._tilt = [r, p]
+            self._started = True
         for i in (0, 1):
             if standing[i]:
                 off[i, 0] *= dec
