@@ -487,15 +487,10 @@ class AnkleCompliance:
             np.add(rate_des, err, out=self._f_dot)
             self.controller.step(f, fd, self._f_dot, rate_des, out=self._dp)
         if cfg.damping is not None:
-            frozen = self._damp_frozen
-            row_bad = ~np.isfinite(m).all(axis=1)
-            unloaded = ~(filt[:, 0] > cfg.damping_min_force)
-            frozen[:, 0] = row_bad | unloaded
-            frozen[:, 1] = frozen[:, 0]
-            self._damping(filt, des)
+            self._damping(m, filt, des)
         return self.output
 
-    def _damping(self, filt: np.ndarray, des: np.ndarray) -> None:
+    def _damping(self, m: np.ndarray, filt: np.ndarray, des: np.ndarray) -> None:
         """Foot damping control on roll/pitch: Δθ̇ = (τ - τ^d)/D on loaded feet, leaking.
 
         The damping state is clamped to the roll/pitch limits on its own and the output
@@ -503,14 +498,14 @@ class AnkleCompliance:
         in the direction of a saturated output (anti-windup), and a foot whose F/T sample
         was rejected this tick (non-finite) only leaks.
         """
-        cfg = self.config
-        if cfg.damping is None:
-            return
+        frozen = self._damp_frozen  # unloaded, or this tick's sample rejected
+        frozen[:, 0] = ~np.isfinite(m).all(axis=1) | ~(filt[:, 0] > self.config.damping_min_force)
+        frozen[:, 1] = frozen[:, 0]
         damp, step, lim, tot = self._damp, self._damp_step, self._limits2, self._damp_total
         damp *= self._damp_leak
         np.subtract(filt[:, 1:], des[:, 1:], out=step)
         step *= self._damp_gain
-        np.copyto(step, 0.0, where=self._damp_frozen)
+        np.copyto(step, 0.0, where=frozen)
         np.copyto(step, 0.0, where=~np.isfinite(step))
         dp = self._dp.reshape(2, 3)[:, 1:]
         np.add(dp, damp, out=tot)
