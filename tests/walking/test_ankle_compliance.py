@@ -312,3 +312,81 @@ def test_foot_damping_does_not_wind_up_and_freezes_on_a_rejected_sample():
     nan = wrench(490.0, 0.0, tau_l=(0.0, math.nan))
     run(ankle, nan, np.array([490.0, 0.0]), np.zeros((2, 2)), 10)
     np.testing.assert_allclose(ankle._damp, before * math.exp(-10 * DT / 1e3))
+
+
+# ------------------------------------------------------------------ DCM torque (dcm_cop_gain)
+
+
+def test_dcm_error_moves_the_desired_cop_and_is_split_by_eq_19():
+    """Δτ = (F Δc_y, -F Δc_x), Δc = gain (ξ - ξ^d), added to Δτ^d before the Eq. (19) split."""
+    cfg = AnkleComplianceConfig(desired_force="pattern", dcm_cop_gain=(1.0, 0.5))
+    ankle = AnkleCompliance(cfg, DT)
+    measured = wrench(300.0, 100.0)
+    tau_des = np.array([[0.5, -0.5], [1.0, 1.5]])
+    delta = np.array([8.0, -4.0])
+    err = np.array([-0.05, 0.02])  # DCM 5 cm behind, 2 cm to the left of its reference
+    out = ankle.update(measured, np.array([300.0, 100.0]), tau_des, delta, dcm_error=err)
+    # CoP 5 cm back (τ_p = +F 0.05) and 1 cm left (τ_r = +F 0.01), F = 400 N
+    np.testing.assert_allclose(out.dcm_torque, [4.0, 20.0])
+    np.testing.assert_allclose(out.delta_tau.sum(axis=0), delta + out.dcm_torque)
+    np.testing.assert_allclose(out.delta_tau[0], 0.75 * (delta + out.dcm_torque))
+    np.testing.assert_allclose(out.desired[:, 1:], tau_des + out.delta_tau)
+    # without a posture torque the DCM torque alone is split
+    out = ankle.update(measured, np.array([300.0, 100.0]), tau_des, None, dcm_error=err)
+    np.testing.assert_allclose(out.delta_tau.sum(axis=0), [4.0, 20.0])
+
+
+def test_dcm_cop_shift_is_clamped_ignores_nan_and_can_be_switched_off():
+    ankle = AnkleCompliance(AnkleComplianceConfig(dcm_cop_gain=(1.0, 1.0)), DT)
+    measured = wrench(245.0, 245.0)
+    fz, tau = np.array([245.0, 245.0]), np.zeros((2, 2))
+    out = ankle.update(measured, fz, tau, None, dcm_error=np.array([0.5, -0.5]))
+    np.testing.assert_allclose(out.dcm_torque, [-490.0 * 0.1, -490.0 * 0.1])  # 0.1 m clamp
+    out = ankle.update(measured, fz, tau, None, dcm_error=np.array([math.nan, 0.02]))
+    np.testing.assert_allclose(out.dcm_torque, [490.0 * 0.02, 0.0])
+    out = ankle.update(measured, fz, tau, None, dcm_error=None)  # hoisted / not given
+    np.testing.assert_array_equal(out.dcm_torque, 0.0)
+    np.testing.assert_array_equal(out.delta_tau, 0.0)
+    off = AnkleCompliance(AnkleComplianceConfig(dcm_cop_gain=(0.0, 0.0)), DT)
+    out = off.update(measured, fz, tau, None, dcm_error=np.array([0.05, 0.05]))
+    np.testing.assert_array_equal(out.dcm_torque, 0.0)
+    # the default acts along the heading only
+    out = AnkleCompliance(dt=DT).update(measured, fz, tau, None, dcm_error=np.array([0.05, 0.05]))
+    np.testing.assert_allclose(out.dcm_torque, [0.0, -490.0 * 0.05])
+
+
+def test_a_heel_cop_that_catches_a_lagging_dcm_is_not_undone():
+    """Sole on its heel (CoP 0.135 m behind the centre), DCM behind its reference.
+
+    Without the DCM torque the heel CoP is a torque error and the ankle plantarflexes
+    (Eq. (18) and the damping term turn the toes down, which on a sole that cannot turn
+    further turns the robot back); with it the desired CoP is where the recovery needs it.
+    """
+    fz = 485.0
+    heel = wrench(0.0, fz, tau_r=(0.0, 0.135 * fz))  # right foot in single support
+    fz_des, tau_des = np.array([0.0, fz]), np.zeros((2, 2))
+    err = np.array([-0.135, 0.0])  # the CoP the neutral capture-point law puts at the heel
+    cfg = AnkleComplianceConfig(desired_force="pattern", dcm_cop_limit=0.2)
+    plain, dcm = AnkleCompliance(cfg, DT), AnkleCompliance(cfg, DT)
+    for _ in range(100):  # 0.4 s
+        plain.update(heel, fz_des, tau_des, None)
+        dcm.update(heel, fz_des, tau_des, None, dcm_error=err)
+    assert plain.output.offset[1, 2] > math.radians(2.0)  # toes down by degrees
+    np.testing.assert_allclose(dcm.output.desired[1, 2], 0.135 * fz)
+    assert abs(dcm.output.offset[1, 2]) < 1e-9
+
+
+@pytest.mark.parametrize(
+    ("data", "path"),
+    [
+        ({"dcm_cop_gain": [1.0]}, "ankle_compliance.dcm_cop_gain"),
+        ({"dcm_cop_gain": [1.0, -0.5]}, "ankle_compliance.dcm_cop_gain"),
+        ({"dcm_cop_gain": 1.0}, "ankle_compliance.dcm_cop_gain"),
+        ({"dcm_cop_limit": 0.0}, "ankle_compliance.dcm_cop_limit"),
+        ({"dcm_cop_limit": math.inf}, "ankle_compliance.dcm_cop_limit"),
+    ],
+)
+def test_dcm_cop_settings_are_validated(data, path):
+    with pytest.raises(ConfigError) as err:
+        AnkleComplianceConfig.from_dict(data)
+    assert err.value.path == path

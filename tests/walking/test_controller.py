@@ -391,3 +391,27 @@ def test_reanchor_moves_the_targets_by_the_stance_foot_error(robot):
     np.testing.assert_allclose(com2, com_ik, atol=1e-12)  # same transform as before
     np.testing.assert_allclose(R2, R, atol=1e-12)
     assert not np.allclose(com2, com)  # (not the identity)
+
+
+def test_the_dcm_error_reaches_the_ankle_in_the_heading_frame(robot, standing):
+    """``ankle_compliance.dcm_cop_gain``: the controller passes ξ - ξ^d (heading frame)."""
+    _, obs = standing
+    seen = []
+    for gain, expect in (([1.0, 0.0], True), ([0.0, 0.0], False)):
+        ctrl = WalkingController(
+            robot, DT, {"mode": "stand", "ankle_compliance": {"dcm_cop_gain": gain}}
+        )
+        update = ctrl.ankle.update
+
+        def spy(*args, dcm_error=None, _update=update, **kw):
+            seen.append(None if dcm_error is None else np.array(dcm_error))
+            return _update(*args, dcm_error=dcm_error, **kw)
+
+        ctrl.ankle.update = spy
+        ctrl.reset(obs)
+        info = ctrl.step(obs).info
+        if expect:  # stand mode: heading 0, so the heading frame is the world's
+            np.testing.assert_allclose(seen[-1], (info["dcm_meas"] - info["dcm_des"])[:2])
+            assert seen[-1].any()
+        else:
+            assert seen[-1] is None

@@ -162,6 +162,24 @@ class AnkleComplianceConfig:
         damping_leak_time: [s] time constant with which that extra rotation returns to
             zero (always, and alone on an unloaded foot).
         damping_min_force: [N] measured f_z above which a foot counts as loaded for it.
+        dcm_cop_gain: ``(along, across)`` [-] the desired centre of pressure of the feet is
+            moved by this gain times the estimated DCM error ξ - ξ^d (in the heading frame:
+            along the walking direction, and to its left), as the torque ``Δτ = (F Δc_y,
+            -F Δc_x)`` (F the total measured vertical force) added to the posture
+            feedback's Δτ^d before the Eq. (19) split. With the pattern's torques alone
+            the ankle wants the pattern's CoP whatever the DCM does: when the DCM falls
+            behind its reference (a sole landed with its toes on an obstacle edge, the
+            robot rotated back about that edge), the CoP the recovery needs (at the heel)
+            reads as a torque error, and Eq. (18) with the foot damping term rotates the
+            ankle back towards the plan; a sole that cannot turn further then turns the
+            whole robot back instead. Gain 1 is the neutral capture-point law: with the
+            CoP moved by the DCM error, ξ̇ - ξ̇^d = ω (ξ - ξ^d - Δc) = 0, the DCM error
+            stops growing (> 1: it decays). ``(0, 0)``: off, the paper's desired torques.
+            Across the heading it is off by default: the lateral DCM estimate carries the
+            stance-foot slip on an edge (docs/walking.md), and on ``walk_uneven`` a
+            lateral gain of 1 ended the walk 0.23 m off the plan instead of 0.11 m. Not in
+            the paper (a DCM-tracking reference for the ankle torques).
+        dcm_cop_limit: [m] clamp of each component of that CoP shift Δc.
 
     YAML (``ankle_compliance:`` in the walking controller's configuration; an axis mapping
     overrides fields of the default axis, its ``derivative`` mapping fields of the default
@@ -185,6 +203,8 @@ class AnkleComplianceConfig:
     damping: float | None = 400.0
     damping_leak_time: float = 1.0
     damping_min_force: float = 100.0
+    dcm_cop_gain: tuple[float, float] = (1.0, 0.0)
+    dcm_cop_limit: float = 0.1
 
     def __post_init__(self) -> None:
         if not isinstance(self.enabled, bool):
@@ -218,6 +238,21 @@ class AnkleComplianceConfig:
                 raise ConfigError(
                     name, f"must be a finite number > 0 {unit.get(name, '[N]')}, got {v!r}"
                 )
+        g = self.dcm_cop_gain
+        ok = (
+            isinstance(g, list | tuple)
+            and len(g) == 2
+            and all(
+                not isinstance(x, bool) and isinstance(x, int | float) and 0 <= x < math.inf
+                for x in g
+            )
+        )
+        if not ok:
+            raise ConfigError("dcm_cop_gain", f"must be [along, across] >= 0 [-], got {g!r}")
+        object.__setattr__(self, "dcm_cop_gain", (float(g[0]), float(g[1])))
+        v = self.dcm_cop_limit
+        if isinstance(v, bool) or not isinstance(v, int | float) or not 0 < v < math.inf:
+            raise ConfigError("dcm_cop_limit", f"must be a finite number > 0 [m], got {v!r}")
         c = self.cop_limit
         if c is not None:
             ok = (
@@ -291,7 +326,9 @@ class AnkleOutput:
         offset: ``[Δp_z, Δθ_r, Δθ_p]`` per foot (2, 3) [m, rad, rad]: Eq. (20), plus the
             foot damping term on roll/pitch when ``damping`` is set (the sum clamped).
         desired: Desired ``[f_z, τ_r, τ_p]`` per foot after Eq. (19) (2, 3) [N, N·m, N·m].
-        delta_tau: Eq. (19) share of the posture torque per foot (2, 2) [N·m].
+        delta_tau: Eq. (19) share of the posture torque (and of the DCM torque, see
+            ``dcm_cop_gain``) per foot (2, 2) [N·m].
+        dcm_torque: The DCM torque ``[Δτ_r, Δτ_p]`` before the split (2,) [N·m] (``dcm_cop_gain``).
         rate_error: Force-rate error fed to Eq. (18) after the deadband and clamp, per
             foot (2, 3) [N/s, N·m/s, N·m/s].
     """
@@ -300,6 +337,7 @@ class AnkleOutput:
     desired: np.ndarray
     delta_tau: np.ndarray
     rate_error: np.ndarray
+    dcm_torque: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
 
 class AnkleCompliance:
@@ -357,8 +395,14 @@ class AnkleCompliance:
         self._err = np.zeros(6)
         self._abs = np.zeros(6)
         self._f_dot = np.zeros(6)
+        self._dcm_tau = np.zeros(2)
+        self._tau_sum = np.zeros(2)
         self.output = AnkleOutput(
-            self._dp.reshape(2, 3), self._desired, self._share, self._err.reshape(2, 3)
+            self._dp.reshape(2, 3),
+            self._desired,
+            self._share,
+            self._err.reshape(2, 3),
+            self._dcm_tau,
         )
 
     @property
@@ -380,7 +424,8 @@ class AnkleCompliance:
         """Zero the offsets and forget the filters."""
         self.controller.reset()
         self._rates.reset()
-        for buf in (self._dp, self._damp, self._desired, self._share, self._measured, self._err):
+        bufs = (self._dp, self._damp, self._desired, self._share, self._measured, self._err)
+        for buf in (*bufs, self._dcm_tau):
             buf.fill(0.0)
         self._started = False
 
@@ -391,6 +436,7 @@ class AnkleCompliance:
         pattern_torque: np.ndarray,
         delta_tau: np.ndarray | None = None,
         landed: np.ndarray | None = None,
+        dcm_error: np.ndarray | None = None,
     ) -> AnkleOutput:
         """One control tick.
 
@@ -407,6 +453,9 @@ class AnkleCompliance:
                 their desired f_z is their measured one (they are treated as landed: not
                 pushed away for carrying load the pattern gives the other foot) and the
                 other foot's desired f_z is reduced by the same amount.
+            dcm_error: Estimated DCM error ξ - ξ^d ``[along, across]`` the heading (2,) [m]
+                (``None``: no DCM torque, e.g. while the robot is hoisted); see
+                ``dcm_cop_gain``. A non-finite component counts as zero.
 
         Returns:
             Offsets, desired wrench, Eq. (19) shares and the force-rate error (buffers
@@ -451,6 +500,24 @@ class AnkleCompliance:
             if rest > 1e-9:
                 des[~landed, 0] *= max(rest - float(fz_landed.sum()), 0.0) / rest
             des[landed, 0] = fz_landed[landed]
+        dcm_tau = self._dcm_tau
+        gx, gy = cfg.dcm_cop_gain
+        if dcm_error is not None and (gx > 0.0 or gy > 0.0):
+            # desired CoP moved by gain * DCM error (clamped): Δτ = (F Δc_y, -F Δc_x)
+            ex, ey = float(dcm_error[0]), float(dcm_error[1])
+            lim = cfg.dcm_cop_limit
+            cx = min(max(gx * ex, -lim), lim) if math.isfinite(ex) else 0.0
+            cy = min(max(gy * ey, -lim), lim) if math.isfinite(ey) else 0.0
+            fz0, fz1 = float(filt[0, 0]), float(filt[1, 0])
+            total = (fz0 if fz0 > 0.0 else 0.0) + (fz1 if fz1 > 0.0 else 0.0)
+            dcm_tau[0] = total * cy
+            dcm_tau[1] = -total * cx
+            if delta_tau is None:
+                delta_tau = dcm_tau
+            else:
+                delta_tau = np.add(delta_tau, dcm_tau, out=self._tau_sum)
+        else:
+            dcm_tau.fill(0.0)
         if delta_tau is not None:  # Eq. (19)
             left, right = distribute_torque(delta_tau, filt[0, 0], filt[1, 0], cfg.min_total_force)
             share[0] = left

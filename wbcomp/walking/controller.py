@@ -516,6 +516,7 @@ class WalkingController:
         self._tau_des = np.ascontiguousarray(pat.wrenches.torque_local[:, :, :2])
         self._com_cmd = np.zeros(3)
         self._zero2 = np.zeros(2)
+        self._dcm_err_h = np.zeros(2)  # DCM error in the heading frame (dcm_cop_gain)
         self._z_meas = np.zeros(2)
         self._landed = np.zeros(2, dtype=bool)
         self._odometry = cfg.foot_anchor == "odometry"
@@ -664,8 +665,21 @@ class WalkingController:
         # Ankle compliance, Eqs. (18)-(20) with Eq. (19)
         landed = self._landed
         np.greater(self.landing.touched, self._contact[k], out=landed)  # touched & ~contact
+        dcm_err = None
+        if supported and cfg.ankle_compliance.dcm_cop_gain != (0.0, 0.0):
+            (d0, d1, _), (e0, e1, _) = est.dcm.tolist(), dcm_des.tolist()
+            Rh = self._R_torso[k]  # the path heading
+            c_, s_ = float(Rh[0, 0]), float(Rh[1, 0])
+            dcm_err = self._dcm_err_h
+            dcm_err[0] = c_ * (d0 - e0) + s_ * (d1 - e1)
+            dcm_err[1] = -s_ * (d0 - e0) + c_ * (d1 - e1)
         ank = self.ankle.update(
-            est.wrench, self._fz_des[k], self._tau_des[k], delta_tau, landed=landed
+            est.wrench,
+            self._fz_des[k],
+            self._tau_des[k],
+            delta_tau,
+            landed=landed,
+            dcm_error=dcm_err,
         )
         off = ank.offset
         # Targets, Eq. (21), and IK
