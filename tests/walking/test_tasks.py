@@ -1,5 +1,7 @@
 """Short forms of the walking tasks through the runner library API (each a few seconds)."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -101,5 +103,11 @@ def test_walk_uneven_walks_over_the_box(robot):
     # the stance sole stepping down from the box yaws by ~10 deg on the box edge and the
     # rest of the walk is turned by as much: the end lies ~0.16 m to the side
     assert np.linalg.norm(com[-1, :2] - com_des[-1, :2]) < 0.25
-    assert m["max_torso_tilt_deg"] < 7.0  # (the issue's target is 5 deg: 6.3 deg reached)
+    assert m["max_torso_tilt_deg"] < 5.0  # the issue's target (4.2 deg reached)
     assert m["max_compliance_offset"]["pitch_rad"] > 0.02  # the feet did conform
+    # the right sole, landed with its toes on the box edge and then down on its heel
+    # (3.9-4.2 s, the CoP at the heel catching the lagging DCM), keeps its toe-up offset:
+    # with the pattern's torque reference alone (dcm_cop_gain [0, 0]) it went back to 0
+    t = log["t"]
+    heel = (t > 3.9) & (t < 4.2)
+    assert log["ctrl/offset"][heel, 1, 2].max() < math.radians(-1.0)
