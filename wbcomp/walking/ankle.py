@@ -179,7 +179,9 @@ class AnkleComplianceConfig:
             stance-foot slip on an edge (docs/walking.md), and on ``walk_uneven`` a
             lateral gain of 1 ended the walk 0.23 m off the plan instead of 0.11 m. Not in
             the paper (a DCM-tracking reference for the ankle torques).
-        dcm_cop_limit: [m] clamp of each component of that CoP shift Δc.
+        dcm_cop_limit: [m] clamp of each component of that CoP shift Δc (0.1 m: inside the
+            0.135 m from the sole centre to its heel and toe edges, so that a spike of the
+            DCM estimate at an impact does not ask for a CoP far outside the sole).
 
     YAML (``ankle_compliance:`` in the walking controller's configuration; an axis mapping
     overrides fields of the default axis, its ``derivative`` mapping fields of the default
