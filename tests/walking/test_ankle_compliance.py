@@ -390,3 +390,35 @@ def test_dcm_cop_settings_are_validated(data, path):
     with pytest.raises(ConfigError) as err:
         AnkleComplianceConfig.from_dict(data)
     assert err.value.path == path
+
+
+def test_damping_edge_hold_stops_the_leak_of_a_foot_resting_on_its_sole_edge():
+    """``damping_edge_hold``: a CoP at the sole's edge keeps the damping rotation."""
+    cfg = AnkleComplianceConfig(desired_force="pattern", damping_leak_time=0.1)
+    held = AnkleComplianceConfig(
+        desired_force="pattern", damping_leak_time=0.1, damping_edge_hold=(0.12, 0.065)
+    )
+    fz = 485.0
+    fz_des = np.array([0.0, fz])
+    results = []
+    for c in (cfg, held):
+        ankle = AnkleCompliance(c, DT)
+        ankle._damp[1] = [0.02, -0.05]  # turned toe-up (and rolled) by earlier errors
+        heel = wrench(0.0, fz, tau_r=(0.0, 0.135 * fz))  # CoP at the heel edge ...
+        tau = np.array([[0.0, 0.0], [0.0, 0.135 * fz]])  # ... where it is wanted: no error
+        for _ in range(50):  # 0.2 s = 2 leak time constants
+            ankle.update(heel, fz_des, tau, None)
+        results.append(ankle._damp[1].copy())
+        # a CoP inside the sole: the leak acts again
+        mid = wrench(0.0, fz, tau_r=(0.0, 0.05 * fz))
+        tau_mid = np.array([[0.0, 0.0], [0.0, 0.05 * fz]])
+        before = ankle._damp[1, 1]
+        ankle.update(mid, fz_des, tau_mid, None)
+        assert abs(ankle._damp[1, 1]) < abs(before)
+    plain, hold = results
+    assert abs(plain[1]) < 0.2 * 0.05  # leaked away
+    assert hold[1] == pytest.approx(-0.05)  # pitch at the heel edge: kept
+    assert abs(hold[0]) < 0.2 * 0.02  # roll CoP at the centre: leaked as before
+    with pytest.raises(ConfigError) as err:
+        AnkleComplianceConfig.from_dict({"damping_edge_hold": [0.1, 0.0]})
+    assert err.value.path == "ankle_compliance.damping_edge_hold"

@@ -162,6 +162,18 @@ class AnkleComplianceConfig:
         damping_leak_time: [s] time constant with which that extra rotation returns to
             zero (always, and alone on an unloaded foot).
         damping_min_force: [N] measured f_z above which a foot counts as loaded for it.
+        damping_edge_hold: ``(x, y)`` [m] while a loaded foot's measured centre of pressure
+            is at least this far from its sole centre along x (pitch) or y (roll), the
+            damping state of that axis does not leak (``None``: it always leaks). The leak
+            returns the extra rotation of a foot standing flat to the plan's orientation; a
+            foot whose CoP sits at its sole's edge is resting on that edge (its toe row on
+            an obstacle edge, or its heel once it has turned down from it), and turning it
+            back to the plan there turns the robot instead, by the support's inclination.
+            ``[0.12, 0.065]`` is 1.5 cm inside the BHR-6P sole's edges (0.135 m and 0.08 m
+            from the centre, about which the torques are taken with ``torque_reference:
+            sole``). Off by default: with it ``walk_uneven`` tilts 3.8° instead of 4.2° and
+            the sweep is unchanged (17/24 upright), but one fault of the campaign (a -20 N
+            F/T bias) then makes it fall (19/20; docs/walking.md, *Session 4*).
         dcm_cop_gain: ``(along, across)`` [-] the desired centre of pressure of the feet is
             moved by this gain times the estimated DCM error ξ - ξ^d (in the heading frame:
             along the walking direction, and to its left), as the torque ``Δτ = (F Δc_y,
@@ -205,6 +217,7 @@ class AnkleComplianceConfig:
     damping: float | None = 400.0
     damping_leak_time: float = 1.0
     damping_min_force: float = 100.0
+    damping_edge_hold: tuple[float, float] | None = None
     dcm_cop_gain: tuple[float, float] = (1.0, 0.0)
     dcm_cop_limit: float = 0.1
 
@@ -240,6 +253,19 @@ class AnkleComplianceConfig:
                 raise ConfigError(
                     name, f"must be a finite number > 0 {unit.get(name, '[N]')}, got {v!r}"
                 )
+        e = self.damping_edge_hold
+        if e is not None:
+            ok = (
+                isinstance(e, list | tuple)
+                and len(e) == 2
+                and all(
+                    not isinstance(x, bool) and isinstance(x, int | float) and 0 < x < math.inf
+                    for x in e
+                )
+            )
+            if not ok:
+                raise ConfigError("damping_edge_hold", f"must be null or [x, y] > 0 [m], got {e!r}")
+            object.__setattr__(self, "damping_edge_hold", (float(e[0]), float(e[1])))
         g = self.dcm_cop_gain
         ok = (
             isinstance(g, list | tuple)
@@ -388,6 +414,12 @@ class AnkleCompliance:
         self._damp_step = np.zeros((2, 2))
         self._damp_total = np.zeros((2, 2))
         self._damp_frozen = np.zeros((2, 2), dtype=bool)  # feet without a load or a sample
+        hold = c.damping_edge_hold
+        # CoP half-extents [y (roll), x (pitch)] beyond which the damping state does not leak
+        self._edge = None if hold is None else np.array([hold[1], hold[0]])
+        self._cop_abs = np.zeros((2, 2))
+        self._fz_pos = np.zeros(2)
+        self._leaking = np.zeros((2, 2), dtype=bool)
         self._damp_gain = 0.0 if c.damping is None else self.dt / c.damping
         self._damp_leak = math.exp(-self.dt / c.damping_leak_time)
         self._limits2 = np.array([axes[1].dp_limit, axes[2].dp_limit])
@@ -565,13 +597,23 @@ class AnkleCompliance:
         The damping state is clamped to the roll/pitch limits on its own and the output
         ``Δθ_Eq.(18) + Δθ_damping`` to the same limits; the state does not grow further
         in the direction of a saturated output (anti-windup), and a foot whose F/T sample
-        was rejected this tick (non-finite) only leaks.
+        was rejected this tick (non-finite) only leaks. With ``damping_edge_hold`` an axis
+        of a loaded foot whose CoP is at its sole's edge does not leak.
         """
         frozen = self._damp_frozen  # unloaded, or this tick's sample rejected
         frozen[:, 0] = ~np.isfinite(m).all(axis=1) | ~(filt[:, 0] > self.config.damping_min_force)
         frozen[:, 1] = frozen[:, 0]
         damp, step, lim, tot = self._damp, self._damp_step, self._limits2, self._damp_total
-        damp *= self._damp_leak
+        if self._edge is None:
+            damp *= self._damp_leak
+        else:  # no leak on an axis whose CoP is at the sole's edge (damping_edge_hold)
+            cop, fz, leaking = self._cop_abs, self._fz_pos, self._leaking
+            np.maximum(filt[:, 0], 1.0, out=fz)
+            np.abs(filt[:, 1:], out=cop)  # |τ_r| = f |c_y|, |τ_p| = f |c_x| (sole centre)
+            cop /= fz[:, None]
+            np.less(cop, self._edge, out=leaking)
+            leaking |= frozen
+            np.multiply(damp, self._damp_leak, out=damp, where=leaking)
         np.subtract(filt[:, 1:], des[:, 1:], out=step)
         step *= self._damp_gain
         np.copyto(step, 0.0, where=frozen)
