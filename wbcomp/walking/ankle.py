@@ -538,18 +538,23 @@ class AnkleCompliance:
         gx, gy = cfg.dcm_cop_gain
         if dcm_error is not None and (gx > 0.0 or gy > 0.0):
             # desired CoP moved by gain * DCM error (clamped): Δτ = (F Δc_y, -F Δc_x)
-            ex, ey = float(dcm_error[0]), float(dcm_error[1])
+            ex, ey = np.asarray(dcm_error, dtype=float).tolist()  # on floats: 2 axes
             lim = cfg.dcm_cop_limit
             cx = min(max(gx * ex, -lim), lim) if math.isfinite(ex) else 0.0
             cy = min(max(gy * ey, -lim), lim) if math.isfinite(ey) else 0.0
-            fz0, fz1 = float(filt[0, 0]), float(filt[1, 0])
+            (fz0, _, _), (fz1, _, _) = filt.tolist()
             total = (fz0 if fz0 > 0.0 else 0.0) + (fz1 if fz1 > 0.0 else 0.0)
-            dcm_tau[0] = total * cy
-            dcm_tau[1] = -total * cx
+            tr, tp = total * cy, -total * cx
+            dcm_tau[0] = tr
+            dcm_tau[1] = tp
             if delta_tau is None:
                 delta_tau = dcm_tau
             else:
-                delta_tau = np.add(delta_tau, dcm_tau, out=self._tau_sum)
+                d0, d1 = np.asarray(delta_tau, dtype=float).tolist()
+                tau_sum = self._tau_sum
+                tau_sum[0] = d0 + tr
+                tau_sum[1] = d1 + tp
+                delta_tau = tau_sum
         else:
             dcm_tau.fill(0.0)
         if delta_tau is not None:  # Eq. (19)
