@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from wbcomp.sim import ContactSimulator
+from wbcomp.sim import ContactSimulator, SimConfig
 from wbcomp.sim._fast import all_true, any_true, count_nonzero, scalar
 
 SPECIAL = np.array([0.0, -0.0, 1.0, -1.0, 1e-300, -1e-300, 1e308, -1e308, np.inf, -np.inf, np.nan])
@@ -84,7 +84,7 @@ def test_jacobians_without_second_placement_pass_give_the_same_run(bhr6p):
 
 def test_placement_views_follow_pinocchio(bhr6p):
     """The stacks filled from views of data.oMf / data.oMi equal the SE3 placements."""
-    sim = ContactSimulator(bhr6p)
+    sim = ContactSimulator(bhr6p, SimConfig(kernel="numpy"))  # (the numpy kernel's stacks)
     sim.reset()
     q_cmd = np.asarray(bhr6p.q_stand[7:], dtype=float) + 0.05
     for _ in range(3):

@@ -60,16 +60,19 @@ Sensors (sampled once per control period, then passed through
 
 from __future__ import annotations
 
+import ctypes
+import warnings
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import pinocchio as pin
 
 from ..exceptions import FrameError, ParameterError, SimulationError
 from ..runner.schema import ConfigBase, NonNegative, Positive, Range, fail
+from . import _kernels as _k
 from ._fast import MINUS_ONE, NAN, ONE, TINY, ZERO, all_true, any_true
 from ._fast import count_nonzero as _count_nonzero
 from ._fast import scalar as _scalar
@@ -101,6 +104,38 @@ def _frozen(x: np.ndarray) -> np.ndarray:
     return x
 
 
+_NUMBA_WARNED = False  # one warning per process when numba cannot be used
+
+
+def _placements_view(data: Any, njoints: int) -> np.ndarray | None:
+    """A (njoints, 12) float view of ``data.oMi`` (rotation column-major, translation).
+
+    Pinocchio stores the joint placements as one contiguous vector of SE3 (9 + 3
+    doubles each); the view lets the kernels read them without a Python call per joint.
+    Returns ``None`` if the memory layout is not that one (checked joint by joint).
+    """
+    stride = 12 * 8
+    base = data.oMi[0].rotation.__array_interface__["data"][0]
+    for j in range(njoints):
+        rot, trans = data.oMi[j].rotation, data.oMi[j].translation
+        if (
+            rot.__array_interface__["data"][0] != base + stride * j
+            or trans.__array_interface__["data"][0] != base + stride * j + 72
+            or rot.strides != (8, 24)
+            or trans.strides != (8,)
+        ):
+            return None
+    buf = (ctypes.c_double * (12 * njoints)).from_address(base)
+    view = np.ctypeslib.as_array(buf).reshape(njoints, 12)
+    for j in range(njoints):
+        if not (
+            np.array_equal(view[j, :9].reshape(3, 3, order="F"), data.oMi[j].rotation)
+            and np.array_equal(view[j, 9:], data.oMi[j].translation)
+        ):
+            return None  # pragma: no cover
+    return view
+
+
 #: Which contact body lies below which F/T sensor role.
 FT_BODIES = {"l_ft": "l_sole", "r_ft": "r_sole"}
 
@@ -121,6 +156,11 @@ class SimConfig(ConfigBase):
         activation_margin: [m] a contact body whose lowest point is higher than this
             above the highest terrain point is skipped for the next two control periods
             (a speed-up; it would need a speed > margin / (2 dt) to hit the ground).
+        kernel: Implementation of the substep: ``"numba"`` (default; compiled kernels of
+            :mod:`wbcomp.sim._kernels`, several times faster) or ``"numpy"`` (the
+            reference implementation). Both integrate the same equations; they differ by
+            rounding (summation order), about 1e-12 relative after one period. Without
+            numba installed, ``"numba"`` falls back to ``"numpy"`` with one warning.
     """
 
     dt: Annotated[float, Positive] = 0.004
@@ -131,6 +171,7 @@ class SimConfig(ConfigBase):
     command_delay: Annotated[int, NonNegative] = 0
     max_speed: Annotated[float, Positive] = 50.0
     activation_margin: Annotated[float, Positive] = 0.05
+    kernel: Literal["numba", "numpy"] = "numba"
 
     @property
     def n_substeps(self) -> int:
@@ -206,6 +247,7 @@ class ContactSimulator(Backend):
         # Offsets i h of the substeps along the commanded line (i = 0..n), as 0-d arrays
         # holding exactly the Python products i * h.
         self._ih = [_scalar(i * cfg.substep) for i in range(self._n_sub + 1)]
+        self._ih_f = [i * cfg.substep for i in range(self._n_sub + 1)]
         self.seed = int(seed)
         self.terrain = terrain if isinstance(terrain, Terrain) else Terrain(terrain)
         self._flat = self.terrain.flat
@@ -289,9 +331,12 @@ class ContactSimulator(Backend):
         self._vel_buf = np.empty((3, n_pts))
         self._wrenches = np.zeros((6, n_f))
         self._action_wrench_com = np.zeros((6, len(self.actions)))
-        self._lam = np.zeros((6, 6))
+        # Λ, X_c and a work matrix in one (3, 6, 6) array (the kernels' MATS).
+        self._mats = np.zeros((_k.N_MATS, 6, 6))
+        self._lam = self._mats[_k.M_LAM]
         self._lam[:3, :3] = self.mass * np.eye(3)
-        self._xc = np.eye(6)
+        self._xc = self._mats[_k.M_XC]
+        self._xc[...] = np.eye(6)
         self._active = list(range(n_b))
 
         frames = robot.frames.as_dict()
@@ -370,10 +415,12 @@ class ContactSimulator(Backend):
         self._g3: np.ndarray = np.zeros((6, 3, n_pts))
         self._watch: bool = False
         self._sat: np.ndarray = np.zeros(self.nj, dtype=bool)
+        self._tau_sign: np.ndarray = np.ones(self.nj)
         self._any_sat = False
         self._saturated: np.ndarray = np.zeros(self.nj, dtype=bool)
         self._reset_done = False
         self._kinematics_done = False
+        self._use_numba = cfg.kernel == "numba" and self._init_kernels()
         self.reset()
         self._reset_done = False
 
@@ -447,6 +494,13 @@ class ContactSimulator(Backend):
 
     def _update_active(self) -> None:
         """Choose the contact bodies close enough to the terrain to touch it this period."""
+        if self._use_numba:
+            _k.update_active(self._kP, self._kPI, self._omi, self._kstarts, self._kthreshold)
+        else:
+            self._update_active_numpy()
+
+    def _update_active_numpy(self) -> None:
+        """:meth:`_update_active` in numpy (refreshes every body's placement)."""
         self._refresh_bodies(range(self._n_b))
         z = self._stack[2] @ self._pblk
         lowest = np.minimum.reduceat(z, self._body_starts)
@@ -486,6 +540,20 @@ class ContactSimulator(Backend):
 
     def _aggregate(self, generalized: bool) -> None:
         """Per-body wrenches of the point forces; generalized forces J^T w if asked."""
+        if self._use_numba:
+            _k.aggregate(
+                self._f, self._kG3, self._kPI, self._kST, self._mats, self._kbody_force,
+                self._kbody_moment, self._wrenches, self._jac, self._kmask, self._kgen,
+                generalized,
+            )  # fmt: skip
+            self._body_force, self._body_moment = self._kbody_force, self._kbody_moment
+            self._body_com = self._kST[_k.S_BCOM : _k.S_BCOM + 3]
+            self._gen_force = self._kgen
+        else:
+            self._aggregate_numpy(generalized)
+
+    def _aggregate_numpy(self, generalized: bool) -> None:
+        """:meth:`_aggregate` in numpy."""
         f = self._f
         sel = self.contact.sum_by_body
         body_force = f @ sel  # (3, n_b)
@@ -598,6 +666,63 @@ class ContactSimulator(Backend):
             f -= (wn * np.add.reduce(dv * normal, axis=0)) * normal
         return v_new, f
 
+    def _saturated_solve(
+        self,
+        sat: np.ndarray,
+        v_star: np.ndarray,
+        acc: np.ndarray,
+        jc: np.ndarray,
+        f_star: np.ndarray,
+        gain_n: np.ndarray,
+        gain_t: np.ndarray,
+        normal: np.ndarray | None,
+        points: np.ndarray,
+        fn: np.ndarray,
+        wrench: np.ndarray,
+        gf: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]:
+        """The torque-saturated substep (numpy, both kernels): active set on ``sat``.
+
+        Sets ``self._f`` (the corrected forces), ``self._tau_sign`` and ``self._saturated``.
+
+        Returns:
+            ``(v_new, q_joints_new, momentum, sat, any_sat)``.
+        """
+        q, v, servo = self._q, self._v, self.servo
+        any_sat = True
+        setup = self._saturated_setup(f_star, gain_n, gain_t, normal)
+        for _ in range(self.ACTIVE_SET_ITERATIONS):
+            v_new, f = self._saturated_step(sat, v_star, acc, jc, f_star, gain_t, normal, setup)
+            self._f = f
+            tau = self._joint_torques(v_new)
+            a_sat = (v_new[6:] - v[6:]) / self._h0
+            over = (np.abs(tau) > self._tau_limit_tol) & ~sat
+            release = sat & (self._tau_sign * (a_sat - acc) > ZERO)
+            if not (_count_nonzero(over) or _count_nonzero(release)):
+                break
+            sign = np.where(tau > ZERO, ONE, MINUS_ONE)
+            self._tau_sign = np.where(over, sign, self._tau_sign)
+            sat = (sat | over) & ~release
+            any_sat = bool(_count_nonzero(sat))
+            if not any_sat:
+                break
+        self._saturated |= sat
+        if self._project_cone and _count_nonzero(fn):
+            projected = self.contact.project_cone(self._f, points, normal)
+            if projected is not None:  # (the joint rates keep the unprojected solve)
+                self._f = projected
+        # Momentum by Newton-Euler with the corrected forces (exact, as above); the
+        # base velocity follows from it and the joint rates.
+        momentum = wrench - gf @ f_star.ravel() + gf @ self._f.ravel()
+        momentum = self._momentum + self._h0 * momentum
+        v_new[:6] = _solve(self._agb, momentum - self._agj @ v_new[6:])
+        vj = v_new[6:]
+        qj = q[7:] + self._h0 * vj
+        if servo.limit_position:
+            qj, vj = servo.stop(qj, vj)
+            v_new[6:] = vj
+        return v_new, qj, momentum, sat, any_sat
+
     def _substep(
         self, r: np.ndarray, r_dot: np.ndarray, r_next: np.ndarray, t: float, last: bool
     ) -> None:
@@ -697,38 +822,10 @@ class ContactSimulator(Backend):
                     self._tau_sign = np.where(tau > ZERO, ONE, MINUS_ONE)
         if any_sat and acc is not None:
             # 3'. Torque-limited joints solved with the base (active set on S).
-            setup = self._saturated_setup(f_star, gain_n, gain_t, normal)
-            for _ in range(self.ACTIVE_SET_ITERATIONS):
-                v_new, f = self._saturated_step(sat, v_star, acc, jc, f_star, gain_t, normal, setup)
-                self._f = f
-                tau = self._joint_torques(v_new)
-                a_sat = (v_new[6:] - v[6:]) / self._h0
-                over = (np.abs(tau) > self._tau_limit_tol) & ~sat
-                release = sat & (self._tau_sign * (a_sat - acc) > ZERO)
-                if not (_count_nonzero(over) or _count_nonzero(release)):
-                    break
-                sign = np.where(tau > ZERO, ONE, MINUS_ONE)
-                self._tau_sign = np.where(over, sign, self._tau_sign)
-                sat = (sat | over) & ~release
-                any_sat = bool(_count_nonzero(sat))
-                if not any_sat:
-                    break
-            self._saturated |= sat
-            if self._project_cone and _count_nonzero(fn):
-                projected = self.contact.project_cone(self._f, points, normal)
-                if projected is not None:  # (the joint rates keep the unprojected solve)
-                    self._f = projected
-            # Momentum by Newton-Euler with the corrected forces (exact, as above); the
-            # base velocity follows from it and the joint rates.
-            momentum = wrench - gf @ f_star.ravel() + gf @ self._f.ravel()
-            momentum = self._momentum + self._h0 * momentum
-            v_new[:6] = _solve(self._agb, momentum - self._agj @ v_new[6:])
+            v_new, qj, momentum, sat, any_sat = self._saturated_solve(
+                sat, v_star, acc, jc, f_star, gain_n, gain_t, normal, points, fn, wrench, gf
+            )
             tau = None
-            vj = v_new[6:]
-            qj = q[7:] + self._h0 * vj
-            if servo.limit_position:
-                qj, vj = servo.stop(qj, vj)
-                v_new[6:] = vj
         self._sat = sat
         self._any_sat = any_sat
         self._momentum = momentum
@@ -744,6 +841,232 @@ class ContactSimulator(Backend):
         v_new[:6] = _solve(self._agb, self._momentum - self._agj @ v_new[6:])
         self._q, self._v = q_new, v_new
         self._placements_at_q = True
+
+    # ------------------------------------------------------------------ numba kernels
+    def _init_kernels(self) -> bool:
+        """Arrays of the compiled kernels (:mod:`wbcomp.sim._kernels`); False: use numpy."""
+        global _NUMBA_WARNED
+        if not _k.AVAILABLE:
+            if not _NUMBA_WARNED:
+                warnings.warn(
+                    f"numba is not available ({_k.IMPORT_ERROR}): the simulator uses its "
+                    "numpy kernel (sim.kernel: numpy), several times slower",
+                    RuntimeWarning,
+                    stacklevel=3,
+                )
+                _NUMBA_WARNED = True
+            return False
+        omi = _placements_view(self.data, self.model.njoints)
+        if omi is None:  # pragma: no cover - another Pinocchio memory layout
+            if not _NUMBA_WARNED:
+                warnings.warn(
+                    "unexpected layout of pinocchio Data.oMi: the simulator uses its numpy "
+                    "kernel (sim.kernel: numpy)",
+                    RuntimeWarning,
+                    stacklevel=3,
+                )
+                _NUMBA_WARNED = True
+            return False
+        model, cfg, contact, servo = self.model, self.config, self.contact, self.servo
+        n, nv, nj = contact.n_points, self.nv, self.nj
+        h = cfg.substep
+        P = np.zeros((_k.N_PROWS, n))
+        P[_k.K_N] = contact.stiffness
+        P[_k.C_N] = contact.damping
+        P[_k.K_T] = contact._kt
+        P[_k.C_T] = contact._ct
+        P[_k.MU] = contact.friction
+        P[_k.INV_KT] = contact._inv_kt
+        P[_k.GAIN_N] = contact.damping + h * contact.stiffness  # as ContactModel._set_gains
+        P[_k.GAIN_T] = contact._ct + h * contact._kt
+        PI = np.zeros((3, n), dtype=np.int64)
+        PI[_k.BODY] = contact.body_index
+        PI[_k.ACTIVE] = 1
+        for b, body in enumerate(self.robot.contact_bodies):
+            frame = model.frames[self._body_fids[b]]
+            sl = contact.body_index == b
+            pts = np.asarray(body.points, dtype=float).reshape(-1, 3).T
+            rot, pos = frame.placement.rotation, frame.placement.translation
+            P[_k.LOC : _k.LOC + 3, sl] = rot @ pts + pos[:, None]  # in the parent joint
+            PI[_k.JOINT, sl] = int(frame.parentJoint)
+        JA = np.zeros((_k.N_JROWS, nj))
+        JA[_k.QMIN], JA[_k.QMAX], JA[_k.VMAX] = servo.q_min, servo.q_max, servo.v_max
+        ST = np.zeros(_k.N_STATE)
+        ST[_k.S_WEIGHT : _k.S_WEIGHT + 3] = self._weight
+        ST[_k.S_GRAV : _k.S_GRAV + 3] = self._g
+        ST[_k.S_H] = h
+        ST[_k.S_GROUND] = self._ground
+        ST[_k.S_VEPS] = contact._v_eps
+        ST[_k.S_KP], ST[_k.S_KD], ST[_k.S_FF] = servo._kp, servo._kd, servo._ff
+        terrain = self.terrain
+        BX = np.zeros((5, max(terrain._n_boxes, 1)))[:, : terrain._n_boxes].copy()
+        BX[_k.B_CX], BX[_k.B_CY] = terrain._cx, terrain._cy
+        BX[_k.B_HX], BX[_k.B_HY], BX[_k.B_TOP] = terrain._hx, terrain._hy, terrain._top
+        FL = np.zeros(_k.N_FLAGS, dtype=np.int64)
+        FL[_k.F_FLAT] = self._flat
+        FL[_k.F_ANCHOR] = contact._anchor_model
+        FL[_k.F_PROJECT] = self._project_cone
+        FL[_k.F_LIMIT_VEL] = servo.limit_velocity
+        FL[_k.F_SIDE] = terrain._side
+        n_f = self._wrenches.shape[1]
+        self._kP, self._kPI, self._kJA, self._kST, self._kBX, self._kFL = P, PI, JA, ST, BX, FL
+        self._kG3 = np.zeros((6, 3, n))
+        self._kJC = np.zeros((6, nv))
+        self._kTW = np.zeros((6, n_f))
+        self._kmask = np.ascontiguousarray(self._mask)
+        self._omi = omi
+        self._kvbufs = (np.zeros(nv), np.zeros(nv))
+        self._kbody_force = np.zeros((3, self._n_b))
+        self._kbody_moment = np.zeros((3, self._n_b))
+        self._kgen = np.zeros(nv)
+        self._kthreshold = float(terrain.max_height + cfg.activation_margin)
+        self._kstarts = np.ascontiguousarray(self._body_starts, dtype=np.int64)
+        # Observation: the role frames from their parent joints, the F/T sensors.
+        roles = self._roles
+        self._krole_joint = np.array(
+            [int(model.frames[self._role_fids[r]].parentJoint) for r in roles], dtype=np.int64
+        )
+        self._krole_rot_local = np.array(
+            [model.frames[self._role_fids[r]].placement.rotation for r in roles]
+        )
+        self._krole_trans_local = np.array(
+            [model.frames[self._role_fids[r]].placement.translation for r in roles]
+        )
+        self._krole_rot = np.zeros((len(roles), 3, 3))
+        self._kbase_rot = np.zeros((3, 3))
+        sensors = tuple(FT_BODIES)
+        self._kft_names = sensors
+        self._kft_body = np.array([self._ft_body[s] for s in sensors], dtype=np.int64)
+        self._kft_role = np.array([self._ft_role[s] for s in sensors], dtype=np.int64)
+        self._kft = np.zeros((len(sensors), 6))
+        self._kimu = roles.index("imu")
+        self._ktorso = roles.index("torso")
+        # Views the rest of the simulator reads (kept bound; see _sync_kernel_state).
+        contact.anchors = P[_k.ANC : _k.ANC + 3]
+        self._kf = P[_k.FORCE : _k.FORCE + 3]
+        self._kgf = self._kG3.reshape(6, 3 * n)
+        return True
+
+    def _sync_kernel_state(self) -> None:
+        """Copy the state :meth:`reset` computed (numpy) into the kernels' arrays."""
+        P, ST = self._kP, self._kST
+        P[_k.PTS : _k.PTS + 3] = self._points
+        P[_k.FORCE : _k.FORCE + 3] = self._f
+        P[_k.FN] = self._fn
+        P[_k.DEPTH] = self._depth
+        if self._normal is not None:
+            P[_k.NORMAL : _k.NORMAL + 3] = self._normal
+        self._points = P[_k.PTS : _k.PTS + 3]
+        self._f = self._kf
+        self._fn = P[_k.FN]
+        self._depth = P[_k.DEPTH]
+        self._normal = None if self._flat else P[_k.NORMAL : _k.NORMAL + 3]
+        self._kG3[...] = self._g3
+        self._g3 = self._kG3
+        ST[_k.S_MOM : _k.S_MOM + 6] = self._momentum
+        ST[_k.S_MOMNEW : _k.S_MOMNEW + 6] = self._momentum
+        self._momentum = ST[_k.S_MOM : _k.S_MOM + 6]
+        ST[_k.S_COM : _k.S_COM + 3] = self._com
+        self._com = ST[_k.S_COM : _k.S_COM + 3]
+        active = np.zeros(self._n_b, dtype=np.int64)
+        active[self._active] = 1
+        self._kPI[_k.ACTIVE] = active[self.contact.body_index]
+        self._aggregate(generalized=True)
+
+    def _substep_numba(self, ih: float, t: float, last: bool) -> None:
+        """:meth:`_substep` with the compiled kernels (the servo line is in ``_kJA``)."""
+        h = self._h
+        model, data = self.model, self.data
+        q, v = self._q, self._v
+        servo = self.servo
+        watch = self._watch
+        P, ST, JA = self._kP, self._kST, self._kJA
+        bufs = self._kvbufs
+        v_new = bufs[0] if bufs[0] is not v else bufs[1]
+        if self._kinematics_done:  # step() just computed them at this q
+            self._kinematics_done = False
+        else:
+            self._joint_jacobians()
+        any_sat = self._any_sat
+        self._f = self._kf
+        phase = 1 if (self.actions or any_sat) else 3
+        args = (
+            P, self._kPI, self._kG3, self._kJC, self._kTW, self._kmask, JA, ST, self._mats,
+            self._omi, self._jac, self._ag, q, v, v_new, self._kBX, self._kFL, ih,
+        )  # fmt: skip
+        flags = (1 if servo.ideal else 0, servo.limit_position and servo.check_position, last)
+        _k.substep(*args, phase, *flags)
+        wrench = ST[_k.S_WRENCH : _k.S_WRENCH + 6]
+        if self.actions:  # evaluated mid-substep, held over it
+            fa, ma = self._actions_wrench(t + 0.5 * h, self._kTW)
+            wrench[:3] += fa
+            wrench[3:] += ma
+        if not watch and servo.limit_torque and wrench[2] > self._impact_force:
+            watch = self._watch = True
+        sat = self._sat
+        tau = None
+        if not any_sat:
+            if phase == 1:
+                _k.substep(*args, 2, *flags)
+            if watch:
+                tau = self._joint_torques(v_new)
+                over = np.abs(tau) > servo.tau_max
+                if _count_nonzero(over):
+                    sat = over
+                    any_sat = True
+                    self._tau_sign = np.where(tau > ZERO, ONE, MINUS_ONE)
+        qj = JA[_k.QJ]
+        if any_sat and not servo.ideal:
+            normal = None if self._flat else P[_k.NORMAL : _k.NORMAL + 3]
+            v_new, qj, momentum, sat, any_sat = self._saturated_solve(
+                sat, v_new, JA[_k.ACC], self._kJC, P[_k.FSTAR : _k.FSTAR + 3],
+                P[_k.GAINS + 2], P[_k.GAINS], normal, P[_k.PTS : _k.PTS + 3], P[_k.FN],
+                wrench, self._kgf,
+            )  # fmt: skip
+            ST[_k.S_MOMNEW : _k.S_MOMNEW + 6] = momentum
+            tau = None
+        self._sat = sat
+        self._any_sat = any_sat
+        if last:
+            self._tau = self._joint_torques(v_new) if tau is None else tau
+            if any_sat:  # torque-driven at their limit by construction
+                self._tau[sat] = self._tau_sign[sat] * servo.tau_max[sat]
+        q_new = pin.integrate(model, q, self._h0 * v_new)
+        q_new[7:] = qj
+        pin.ccrba(model, data, q_new, v_new)
+        _k.finish(self._ig.inertia, self._com_view, self._mats, ST, self._ag, v_new)
+        self._q, self._v = q_new, v_new
+        self._placements_at_q = True
+
+    def _step_numba(self, prev: np.ndarray, cmd: np.ndarray, slope: np.ndarray) -> None:
+        """The substeps of :meth:`step` with the compiled kernels."""
+        JA = self._kJA
+        JA[_k.PREV] = prev
+        JA[_k.SLOPE] = slope
+        h = self._h
+        t0 = self._k * self.dt
+        n = self._n_sub
+        servo = self.servo
+        for i in range(n):
+            last = i == n - 1
+            if servo.ideal:  # the line's point at the end of the substep
+                r = cmd if last else prev + self._ih[i + 1] * slope
+                qj, vj = servo.track(self._q[7:], r, h)
+                JA[_k.QJ] = qj
+                JA[_k.VJ] = vj
+            self._substep_numba(self._ih_f[i], t0 + i * h, last)
+
+    def _observe_numba(self) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], np.ndarray]:
+        """Role frames and F/T wrenches (kernel); returns ``(ft, R_world_imu)`` (fresh)."""
+        pin.forwardKinematics(self.model, self.data, self._q, self._v)
+        _k.observe(
+            self._omi, self._krole_joint, self._krole_rot_local, self._krole_trans_local,
+            self._role_pos, self._krole_rot, self._kbody_force, self._kbody_moment, self._kST,
+            self._kft_body, self._kft_role, self._kft, self._kbase_rot,
+        )  # fmt: skip
+        ft = self._kft.copy()
+        out = {s: (ft[i, :3], ft[i, 3:]) for i, s in enumerate(self._kft_names)}
+        return out, self._krole_rot[self._kimu].copy()
 
     # ------------------------------------------------------------------ Backend API
     def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> Observation:
@@ -785,7 +1108,7 @@ class ContactSimulator(Backend):
         self._momentum = self._ag @ v
         # Anchors start under the points; forces of the initial state (no step).
         pin.computeJointJacobians(model, data, q)
-        self._update_active()
+        self._update_active_numpy()
         points = self._stack @ self._pblk
         self.contact.reset(points)
         for action, fid in zip(self.actions, self._action_fids, strict=True):
@@ -802,7 +1125,9 @@ class ContactSimulator(Backend):
         self._f, self._fn, self._points, self._depth, self._normal = f, fn, points, depth, normal
         if self.actions:
             self._actions_wrench(0.0, twists)
-        self._aggregate(generalized=True)
+        self._aggregate_numpy(generalized=True)
+        if self._use_numba:
+            self._sync_kernel_state()
         self._cmd = q[7:].copy()
         self._cmd_queue: deque[np.ndarray] = deque(
             [q[7:].copy() for _ in range(self.config.command_delay)]
@@ -841,13 +1166,16 @@ class ContactSimulator(Backend):
             self._update_active()  # refreshes every body: the first substep needs no more
             self._kinematics_done = True
         ideal = self.servo.ideal
-        for i in range(n):
-            last = i == n - 1
-            if ideal:  # the line's point at the end of the substep
-                r = cmd if last else prev + ih[i + 1] * slope
-            else:  # at its start
-                r = prev + ih[i] * slope
-            self._substep(r, slope, r, t0 + i * h, last)
+        if self._use_numba:
+            self._step_numba(prev, cmd, slope)
+        else:
+            for i in range(n):
+                last = i == n - 1
+                if ideal:  # the line's point at the end of the substep
+                    r = cmd if last else prev + ih[i + 1] * slope
+                else:  # at its start
+                    r = prev + ih[i] * slope
+                self._substep(r, slope, r, t0 + i * h, last)
         self._cmd = cmd
         self._k += 1
         if self.servo.limit_torque:
@@ -868,6 +1196,8 @@ class ContactSimulator(Backend):
     # ------------------------------------------------------------------ sensors
     def _role_rotation(self, role: str) -> np.ndarray:
         """``R_world_frame`` of a frame role (after :meth:`_observe`'s kinematics)."""
+        if self._use_numba:
+            return self._krole_rot[self._roles.index(role)]
         rot_parent, rot_local = self._role_rot[role]
         return rot_parent @ rot_local
 
@@ -893,11 +1223,14 @@ class ContactSimulator(Backend):
     def _observe(self) -> Observation:
         model, data = self.model, self.data
         t = self.t
-        pin.forwardKinematics(model, data, self._q, self._v)
-        np.concatenate(self._joint_pieces, axis=1, out=self._jstack)  # [R | p] per joint
-        self._role_pos = self._jstack @ self._role_blk
-        ft = self._ft_wrenches()
-        rot = self._role_rotation("imu")
+        if self._use_numba:
+            ft, rot = self._observe_numba()
+        else:
+            pin.forwardKinematics(model, data, self._q, self._v)
+            np.concatenate(self._joint_pieces, axis=1, out=self._jstack)  # [R | p] per joint
+            self._role_pos = self._jstack @ self._role_blk
+            ft = self._ft_wrenches()
+            rot = self._role_rotation("imu")
         twist = pin.getFrameVelocity(model, data, self._imu_fid, _LOCAL)
         gyro = twist.angular
         vel = rot @ twist.linear
@@ -950,7 +1283,7 @@ class ContactSimulator(Backend):
     def ground_truth(self) -> GroundTruth:
         """The true state at the time of the last observation."""
         q, v, nq, nv = self._q, self._v, self.nq, self.nv
-        rot = self._jstack[:, 0:3]
+        rot = self._kbase_rot if self._use_numba else self._jstack[:, 0:3]
         f = self._f
         fz = f[2] if self._normal is None else np.add.reduce(f * self._normal, axis=0)
         fz = np.maximum(fz, ZERO)

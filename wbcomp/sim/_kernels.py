@@ -1,0 +1,827 @@
+"""Compiled (numba) kernels of the contact simulator's substep.
+
+The numpy implementation of :class:`~wbcomp.sim.ContactSimulator` costs what its ~100
+small numpy calls per substep cost (dispatch, not arithmetic). These kernels fuse the
+work *between* the Pinocchio calls into a few compiled calls on preallocated arrays:
+
+* :func:`substep`: the servo law and limits, the contact points from the joint
+  placements, ``G_i = [I; [r_i]x]``, the frame twists and point velocities from the joint
+  Jacobians, the terrain penetration (flat ground or axis-aligned boxes), the penalty
+  forces with anchor or viscous friction, the contact wrench (phase 1); the linearly
+  implicit 6×6 momentum step, the force correction, the optional cone projection and the
+  base velocity (phase 2);
+* :func:`finish`: the centroidal quantities after ``ccrba`` (Λ, CoM, X_c) and the base
+  velocity consistent with the momentum at the new configuration;
+* :func:`aggregate`: per-body wrenches and the generalized contact forces ``Jᵀ w``;
+* :func:`update_active`: all contact points, and the bodies near the terrain;
+* :func:`observe`: the role frames and the F/T wrenches of the observation.
+
+They implement exactly the equations of the numpy path (same operations, same NaN
+behaviour of min/max), in a different summation order: results agree to rounding.
+Everything is passed in arrays laid out by the row constants below; the simulator owns
+them (:class:`KernelState`). Compiled with ``cache=True`` (no fastmath) into the
+package's ``__pycache__`` (or ``NUMBA_CACHE_DIR``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+numba: Any
+try:
+    import numba
+
+    AVAILABLE = True
+    IMPORT_ERROR = ""
+except ImportError as _exc:  # pragma: no cover - numba is a dependency
+    numba = None
+    AVAILABLE = False
+    IMPORT_ERROR = str(_exc)
+
+__all__ = ["AVAILABLE", "IMPORT_ERROR", "aggregate", "finish", "observe", "substep"]
+
+# Rows of the per-point float array P (n_rows, n_points).
+K_N, C_N, K_T, C_T, MU, INV_KT, GAIN_N, GAIN_T = range(8)
+LOC = 8  # 8..10: the point in its parent joint's frame [m]
+PTS = 11  # 11..13: world position [m]
+VEL = 14  # 14..16: world velocity [m/s]
+ANC = 17  # 17..19: stick anchor [m]
+FSTAR = 20  # 20..22: trial (uncorrected) force [N]
+FORCE = 23  # 23..25: corrected force [N]
+GAINS = 26  # 26..28: velocity gains (b, b, a) [N·s/m]
+FN = 29  # normal force [N]
+DEPTH = 30  # penetration [m]
+NORMAL = 31  # 31..33: outward unit normal
+N_PROWS = 34
+# Rows of the per-point int array PI (3, n_points).
+BODY, JOINT, ACTIVE = range(3)
+# Rows of the per-joint array JA (n_rows, n_joints).
+QMIN, QMAX, VMAX, PREV, SLOPE, QJ, VJ, ACC = range(8)
+N_JROWS = 8
+# Entries of the state vector ST.
+S_MOM = 0  # 0..5 centroidal momentum (committed)
+S_MOMNEW = 6  # 6..11 momentum after this substep's implicit step
+S_WRENCH = 12  # 12..17 contact wrench about the CoM + weight (+ actions)
+S_AGJDVJ = 18  # 18..23 A_Gj Δv_j
+S_COM = 24  # 24..26 CoM
+S_BCOM = 27  # 27..29 CoM the body moments are taken about
+S_WEIGHT = 30  # 30..32 m g
+S_H = 33  # substep [s]
+S_GROUND = 34  # ground height [m]
+S_VEPS = 35  # viscous slip velocity [m/s]
+S_KP, S_KD, S_FF = 36, 37, 38  # servo gains
+S_GRAV = 39  # 39..41 gravity vector (for the IMU)
+N_STATE = 42
+# Matrices MATS (n, 6, 6).
+M_LAM, M_XC, M_WORK = range(3)
+N_MATS = 3
+# Flags FL (int).
+F_FLAT, F_ANCHOR, F_PROJECT, F_LIMIT_VEL, F_SIDE = range(5)
+N_FLAGS = 5
+# Boxes BX (5, n_boxes).
+B_CX, B_CY, B_HX, B_HY, B_TOP = range(5)
+
+
+def _njit(fn: Any) -> Any:
+    if numba is None:  # pragma: no cover
+        return fn
+    return numba.njit(cache=True, fastmath=False, error_model="numpy")(fn)
+
+
+@_njit
+def _solve6(a: np.ndarray, b: np.ndarray, x: np.ndarray) -> None:  # pragma: no cover
+    """Solve ``a x = b`` (6×6, Gaussian elimination with partial pivoting; a, b destroyed)."""
+    for k in range(6):
+        p = k
+        m = abs(a[k, k])
+        for i in range(k + 1, 6):
+            if abs(a[i, k]) > m:
+                m = abs(a[i, k])
+                p = i
+        if p != k:
+            for j in range(6):
+                tmp = a[k, j]
+                a[k, j] = a[p, j]
+                a[p, j] = tmp
+            tmp = b[k]
+            b[k] = b[p]
+            b[p] = tmp
+        piv = a[k, k]
+        for i in range(k + 1, 6):
+            lk = a[i, k] / piv
+            if lk != 0.0:
+                for j in range(k + 1, 6):
+                    a[i, j] -= lk * a[k, j]
+                b[i] -= lk * b[k]
+    for i in range(5, -1, -1):
+        s = b[i]
+        for j in range(i + 1, 6):
+            s -= a[i, j] * x[j]
+        x[i] = s / a[i, i]
+
+
+@_njit
+def _base_velocity(
+    ag: np.ndarray, mom: np.ndarray, vnew: np.ndarray, work: np.ndarray
+) -> None:  # pragma: no cover
+    """``vnew[:6] = A_Gb⁻¹ (h_G − A_Gj vnew[6:])``."""
+    nv = vnew.shape[0]
+    rhs = np.empty(6)
+    x = np.empty(6)
+    for r in range(6):
+        s = 0.0
+        for k in range(6, nv):
+            s += ag[r, k] * vnew[k]
+        rhs[r] = mom[r] - s
+        for c in range(6):
+            work[r, c] = ag[r, c]
+    _solve6(work, rhs, x)
+    for r in range(6):
+        vnew[r] = x[r]
+
+
+@_njit
+def _points(
+    P: np.ndarray, PI: np.ndarray, omi: np.ndarray, all_points: bool
+) -> None:  # pragma: no cover
+    """World positions of the active (or all) points from their joints' placements."""
+    n = P.shape[1]
+    for i in range(n):
+        if all_points or PI[ACTIVE, i]:
+            j = PI[JOINT, i]
+            lx = P[LOC, i]
+            ly = P[LOC + 1, i]
+            lz = P[LOC + 2, i]
+            for r in range(3):
+                P[PTS + r, i] = (omi[j, r] * lx + omi[j, r + 3] * ly + omi[j, r + 6] * lz) + omi[
+                    j, 9 + r
+                ]
+
+
+@_njit
+def update_active(
+    P: np.ndarray, PI: np.ndarray, omi: np.ndarray, starts: np.ndarray, threshold: float
+) -> None:  # pragma: no cover
+    """Every point from the placements; bodies whose lowest point is below ``threshold`` active."""
+    _points(P, PI, omi, True)
+    n = P.shape[1]
+    nb = starts.shape[0]
+    for b in range(nb):
+        lo = starts[b]
+        hi = starts[b + 1] if b + 1 < nb else n
+        z = P[PTS + 2, lo]
+        for i in range(lo + 1, hi):
+            zi = P[PTS + 2, i]
+            if zi < z or zi != zi:
+                z = zi
+            if z != z:
+                break
+        near = 1 if z < threshold else 0
+        for i in range(lo, hi):
+            PI[ACTIVE, i] = near
+
+
+@_njit
+def _terrain(P: np.ndarray, BX: np.ndarray, ground: float, side: bool) -> None:  # pragma: no cover
+    """Depth and outward normal of every point (ground and boxes, Terrain.penetration)."""
+    n = P.shape[1]
+    nbox = BX.shape[1]
+    for i in range(n):
+        x = P[PTS, i]
+        y = P[PTS + 1, i]
+        z = P[PTS + 2, i]
+        depth = ground - z
+        nx = 0.0
+        ny = 0.0
+        nz = 1.0
+        best = -1
+        d_best = -np.inf
+        for j in range(nbox):
+            dx = x - BX[B_CX, j]
+            sx = BX[B_HX, j] - abs(dx)
+            if not sx > 0.0:
+                continue
+            dy = y - BX[B_CY, j]
+            sy = BX[B_HY, j] - abs(dy)
+            tp = BX[B_TOP, j] - z
+            if not (sy > 0.0 and tp > 0.0):
+                continue
+            if side:
+                m = sx if sx < sy else sy
+                d = tp if tp < m else m
+            else:
+                d = tp
+            if best < 0 or d > d_best:
+                best = j
+                d_best = d
+        if best >= 0 and d_best > depth:
+            depth = d_best
+            if side:
+                dx = x - BX[B_CX, best]
+                dy = y - BX[B_CY, best]
+                sx = BX[B_HX, best] - abs(dx)
+                sy = BX[B_HY, best] - abs(dy)
+                tp = BX[B_TOP, best] - z
+                if sx < tp and sx <= sy:
+                    nz = 0.0
+                    nx = 1.0 if dx > 0.0 else (-1.0 if dx < 0.0 else 0.0)
+                elif sy < tp and sy < sx:
+                    nz = 0.0
+                    ny = 1.0 if dy > 0.0 else (-1.0 if dy < 0.0 else 0.0)
+        P[DEPTH, i] = depth
+        P[NORMAL, i] = nx
+        P[NORMAL + 1, i] = ny
+        P[NORMAL + 2, i] = nz
+
+
+@_njit
+def _forces_flat(
+    P: np.ndarray, ground: float, anchor: bool, v_eps: float, last: bool
+) -> None:  # pragma: no cover
+    """ContactModel.forces_flat: trial forces, normal forces, gains; anchors updated."""
+    n = P.shape[1]
+    for i in range(n):
+        P[ANC + 2, i] = ground
+        pz = P[PTS + 2, i]
+        t0 = P[K_T, i] * (P[ANC, i] - P[PTS, i]) - P[C_T, i] * P[VEL, i]
+        t1 = P[K_T, i] * (P[ANC + 1, i] - P[PTS + 1, i]) - P[C_T, i] * P[VEL + 1, i]
+        fn = P[K_N, i] * (ground - pz) - P[C_N, i] * P[VEL + 2, i]
+        pressed = 1.0 if (fn > 0.0 and pz < ground) else 0.0
+        fn = fn * pressed
+        P[GAINS + 2, i] = P[GAIN_N, i] * pressed
+        if anchor:
+            mag = math.sqrt(t0 * t0 + t1 * t1)
+            scale = P[MU, i] * fn / (mag + 1e-300)
+            if scale >= 1.0:
+                scale = 1.0
+            free = scale < 1.0
+            t0 = t0 * scale
+            t1 = t1 * scale
+            if free:
+                P[ANC, i] = P[PTS, i] + P[INV_KT, i] * t0
+                P[ANC + 1, i] = P[PTS + 1, i] + P[INV_KT, i] * t1
+                g = 0.0
+            else:
+                g = P[GAIN_T, i]
+            P[GAINS, i] = g
+            P[GAINS + 1, i] = g
+        else:
+            vx = P[VEL, i]
+            vy = P[VEL + 1, i]
+            speed = math.sqrt(vx * vx + vy * vy)
+            b = P[MU, i] * fn / (speed if speed >= v_eps or speed != speed else v_eps)
+            t0 = -b * vx
+            t1 = -b * vy
+            P[GAINS, i] = b
+            P[GAINS + 1, i] = b
+        P[FSTAR, i] = t0
+        P[FSTAR + 1, i] = t1
+        P[FSTAR + 2, i] = fn
+        P[FN, i] = fn
+        if last:
+            P[DEPTH, i] = ground - pz
+
+
+@_njit
+def _forces_general(P: np.ndarray, anchor: bool, v_eps: float) -> None:  # pragma: no cover
+    """ContactModel.forces with explicit normals (terrain with boxes)."""
+    n = P.shape[1]
+    for i in range(n):
+        n0 = P[NORMAL, i]
+        n1 = P[NORMAL + 1, i]
+        n2 = P[NORMAL + 2, i]
+        v0 = P[VEL, i]
+        v1 = P[VEL + 1, i]
+        v2 = P[VEL + 2, i]
+        vn = v0 * n0 + v1 * n1 + v2 * n2
+        depth = P[DEPTH, i]
+        fn = P[K_N, i] * depth - P[C_N, i] * vn
+        pressed = 1.0 if (depth > 0.0 and fn > 0.0) else 0.0
+        fn = fn * pressed
+        a = P[GAIN_N, i] * pressed
+        limit = P[MU, i] * fn
+        vt0 = v0 - vn * n0
+        vt1 = v1 - vn * n1
+        vt2 = v2 - vn * n2
+        if anchor:
+            s0 = P[PTS, i] - P[ANC, i]
+            s1 = P[PTS + 1, i] - P[ANC + 1, i]
+            s2 = P[PTS + 2, i] - P[ANC + 2, i]
+            sn = s0 * n0 + s1 * n1 + s2 * n2
+            s0 -= sn * n0
+            s1 -= sn * n1
+            s2 -= sn * n2
+            f0 = P[K_T, i] * s0 + P[C_T, i] * vt0
+            f1 = P[K_T, i] * s1 + P[C_T, i] * vt1
+            f2 = P[K_T, i] * s2 + P[C_T, i] * vt2
+            mag = math.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
+            scale = limit / (mag + 1e-300)
+            if scale >= 1.0:
+                scale = 1.0
+            free = scale < 1.0
+            f0 = f0 * -scale
+            f1 = f1 * -scale
+            f2 = f2 * -scale
+            if free:
+                ik = P[INV_KT, i]
+                P[ANC, i] = P[PTS, i] + ik * f0
+                P[ANC + 1, i] = P[PTS + 1, i] + ik * f1
+                P[ANC + 2, i] = P[PTS + 2, i] + ik * f2
+                b = 0.0
+            else:
+                b = P[GAIN_T, i]
+        else:
+            speed = math.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2)
+            b = limit / (speed if speed >= v_eps or speed != speed else v_eps)
+            f0 = -b * vt0
+            f1 = -b * vt1
+            f2 = -b * vt2
+        P[GAINS, i] = b
+        P[GAINS + 1, i] = b
+        P[GAINS + 2, i] = a
+        P[FN, i] = fn
+        P[FSTAR, i] = fn * n0 + f0
+        P[FSTAR + 1, i] = fn * n1 + f1
+        P[FSTAR + 2, i] = fn * n2 + f2
+
+
+@_njit
+def _project(
+    P: np.ndarray, G3: np.ndarray, flat: bool, h: float, mom: np.ndarray
+) -> None:  # pragma: no cover
+    """ContactModel.project_cone on FORCE, with the momentum correction h Σ G_i Δf_i."""
+    n = P.shape[1]
+    any_bad = False
+    for i in range(n):
+        f0 = P[FORCE, i]
+        f1 = P[FORCE + 1, i]
+        f2 = P[FORCE + 2, i]
+        if flat:
+            fn = f2
+            t0 = f0
+            t1 = f1
+            t2 = 0.0
+        else:
+            n0 = P[NORMAL, i]
+            n1 = P[NORMAL + 1, i]
+            n2 = P[NORMAL + 2, i]
+            fn = f0 * n0 + f1 * n1 + f2 * n2
+            t0 = f0 - fn * n0
+            t1 = f1 - fn * n1
+            t2 = f2 - fn * n2
+        mag = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+        fp = fn if fn > 0.0 or fn != fn else 0.0
+        limit = P[MU, i] * fp
+        if mag > limit * (1.0 + 1e-9) + 1e-9 or fn < 0.0:
+            any_bad = True
+            break
+    if not any_bad:
+        return
+    d = np.zeros(6)
+    for i in range(n):
+        f0 = P[FORCE, i]
+        f1 = P[FORCE + 1, i]
+        f2 = P[FORCE + 2, i]
+        n0 = 0.0
+        n1 = 0.0
+        n2 = 1.0
+        if flat:
+            fn = f2
+            t0 = f0
+            t1 = f1
+            t2 = 0.0
+        else:
+            n0 = P[NORMAL, i]
+            n1 = P[NORMAL + 1, i]
+            n2 = P[NORMAL + 2, i]
+            fn = f0 * n0 + f1 * n1 + f2 * n2
+            t0 = f0 - fn * n0
+            t1 = f1 - fn * n1
+            t2 = f2 - fn * n2
+        mag = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+        fp = fn if fn > 0.0 or fn != fn else 0.0
+        limit = P[MU, i] * fp
+        bad = mag > limit * (1.0 + 1e-9) + 1e-9 or fn < 0.0
+        scale = limit / (mag + 1e-300) if bad else 1.0
+        t0 *= scale
+        t1 *= scale
+        t2 *= scale
+        if flat:
+            o0, o1, o2 = t0, t1, fp
+            if bad:
+                P[ANC, i] = P[PTS, i] + P[INV_KT, i] * o0
+                P[ANC + 1, i] = P[PTS + 1, i] + P[INV_KT, i] * o1
+        else:
+            o0 = t0 + fp * n0
+            o1 = t1 + fp * n1
+            o2 = t2 + fp * n2
+            if bad:
+                P[ANC, i] = P[PTS, i] + P[INV_KT, i] * t0
+                P[ANC + 1, i] = P[PTS + 1, i] + P[INV_KT, i] * t1
+                P[ANC + 2, i] = P[PTS + 2, i] + P[INV_KT, i] * t2
+        d0 = o0 - f0
+        d1 = o1 - f1
+        d2 = o2 - f2
+        r0 = G3[4, 2, i]  # [r]x[1, 2] = -r0 -> r0 = -G3[4, 2]
+        r0 = -r0
+        r1 = G3[3, 2, i]
+        r2 = G3[4, 0, i]
+        d[0] += d0
+        d[1] += d1
+        d[2] += d2
+        d[3] += r1 * d2 - r2 * d1
+        d[4] += r2 * d0 - r0 * d2
+        d[5] += r0 * d1 - r1 * d0
+        P[FORCE, i] = o0
+        P[FORCE + 1, i] = o1
+        P[FORCE + 2, i] = o2
+    for k in range(6):
+        mom[k] = mom[k] + h * d[k]
+
+
+@_njit
+def substep(
+    P: np.ndarray,
+    PI: np.ndarray,
+    G3: np.ndarray,
+    JC: np.ndarray,
+    TW: np.ndarray,
+    MASK: np.ndarray,
+    JA: np.ndarray,
+    ST: np.ndarray,
+    MATS: np.ndarray,
+    omi: np.ndarray,
+    jac: np.ndarray,
+    ag: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    vnew: np.ndarray,
+    BX: np.ndarray,
+    FL: np.ndarray,
+    ih: float,
+    phase: int,
+    servo_mode: int,
+    check_pos: bool,
+    last: bool,
+) -> None:  # pragma: no cover
+    """One substep's work between the Pinocchio calls (see the module docstring).
+
+    ``phase & 1``: servo, kinematics of the points, forces, wrench (into ``ST``);
+    ``phase & 2``: implicit momentum step, correction, projection, base velocity. The
+    joint Jacobians and placements (``jac``, ``omi``) must be at ``q``.
+    """
+    n = P.shape[1]
+    nv = v.shape[0]
+    nj = nv - 6
+    nf = TW.shape[1]
+    h = ST[S_H]
+    flat = FL[F_FLAT] != 0
+    if phase & 1:
+        # 1. Servo (second order: law, velocity limits, integration, hard stops).
+        kp = ST[S_KP]
+        kd = ST[S_KD]
+        ff = ST[S_FF]
+        limvel = FL[F_LIMIT_VEL] != 0
+        for k in range(nj):
+            qk = q[7 + k]
+            vk = v[6 + k]
+            if servo_mode == 0:
+                r = JA[PREV, k] + ih * JA[SLOPE, k]
+                a = kp * (r - qk) + kd * (ff * JA[SLOPE, k] - vk)
+                vn = vk + h * a
+                if limvel:
+                    if vn < -JA[VMAX, k]:
+                        vn = -JA[VMAX, k]
+                    if vn > JA[VMAX, k]:
+                        vn = JA[VMAX, k]
+                qn = qk + h * vn
+                if check_pos:
+                    if qn < JA[QMIN, k]:
+                        qn = JA[QMIN, k]
+                        if vn < 0.0:
+                            vn = 0.0
+                    elif qn > JA[QMAX, k]:
+                        qn = JA[QMAX, k]
+                        if vn > 0.0:
+                            vn = 0.0
+                JA[ACC, k] = a
+                JA[QJ, k] = qn
+                JA[VJ, k] = vn
+            vnew[6 + k] = JA[VJ, k]
+        for k in range(6):
+            vnew[k] = v[k]
+        for r in range(6):
+            s = 0.0
+            for k in range(nj):
+                s += ag[r, 6 + k] * (vnew[6 + k] - v[6 + k])
+            ST[S_AGJDVJ + r] = s
+        # 2. Points, twists at the CoM per unit joint velocity, frame twists.
+        _points(P, PI, omi, False)
+        c0 = ST[S_COM]
+        c1 = ST[S_COM + 1]
+        c2 = ST[S_COM + 2]
+        xc = MATS[M_XC]
+        for k in range(nv):
+            j3 = jac[3, k]
+            j4 = jac[4, k]
+            j5 = jac[5, k]
+            for r in range(3):
+                JC[r, k] = jac[r, k] + (xc[r, 3] * j3 + xc[r, 4] * j4 + xc[r, 5] * j5)
+            JC[3, k] = j3
+            JC[4, k] = j4
+            JC[5, k] = j5
+        for f in range(nf):
+            for r in range(6):
+                s = 0.0
+                for k in range(nv):
+                    if MASK[k, f] != 0.0:
+                        s += JC[r, k] * vnew[k]
+                TW[r, f] = s
+        # 3. G_i = [I; [r_i]x] and point velocities v_i = v_c + w x r_i.
+        for i in range(n):
+            r0 = P[PTS, i] - c0
+            r1 = P[PTS + 1, i] - c1
+            r2 = P[PTS + 2, i] - c2
+            for a in range(3):
+                for b in range(3):
+                    G3[a, b, i] = 1.0 if a == b else 0.0
+            G3[3, 0, i] = 0.0
+            G3[3, 1, i] = -r2
+            G3[3, 2, i] = r1
+            G3[4, 0, i] = r2
+            G3[4, 1, i] = 0.0
+            G3[4, 2, i] = -r0
+            G3[5, 0, i] = -r1
+            G3[5, 1, i] = r0
+            G3[5, 2, i] = 0.0
+            b = PI[BODY, i]
+            w0 = TW[3, b]
+            w1 = TW[4, b]
+            w2 = TW[5, b]
+            P[VEL, i] = TW[0, b] + (w1 * r2 - w2 * r1)
+            P[VEL + 1, i] = TW[1, b] + (w2 * r0 - w0 * r2)
+            P[VEL + 2, i] = TW[2, b] + (w0 * r1 - w1 * r0)
+        # 4. Terrain and penalty forces.
+        anchor = FL[F_ANCHOR] != 0
+        if flat:
+            _forces_flat(P, ST[S_GROUND], anchor, ST[S_VEPS], last)
+        else:
+            _terrain(P, BX, ST[S_GROUND], FL[F_SIDE] != 0)
+            _forces_general(P, anchor, ST[S_VEPS])
+        # 5. Wrench about the CoM: sum of G_i f_i, plus the weight.
+        w = np.zeros(6)
+        for i in range(n):
+            f0 = P[FSTAR, i]
+            f1 = P[FSTAR + 1, i]
+            f2 = P[FSTAR + 2, i]
+            r0 = P[PTS, i] - c0
+            r1 = P[PTS + 1, i] - c1
+            r2 = P[PTS + 2, i] - c2
+            w[0] += f0
+            w[1] += f1
+            w[2] += f2
+            w[3] += r1 * f2 - r2 * f1
+            w[4] += r2 * f0 - r0 * f2
+            w[5] += r0 * f1 - r1 * f0
+        for k in range(6):
+            ST[S_WRENCH + k] = w[k]
+        for k in range(3):
+            ST[S_WRENCH + k] += ST[S_WEIGHT + k]
+    if phase & 2:
+        # 6. Linearly implicit momentum step (Λ + h K) Δν = h W − A_Gj Δv_j.
+        lam = MATS[M_LAM]
+        work = MATS[M_WORK]
+        rhs = np.empty(6)
+        for k in range(6):
+            rhs[k] = h * ST[S_WRENCH + k] - ST[S_AGJDVJ + k]
+        loaded = False
+        for i in range(n):
+            if P[FN, i] != 0.0:
+                loaded = True
+                break
+        kmat = np.zeros((6, 6))
+        if loaded:
+            for i in range(n):
+                ga = P[GAINS, i]
+                gb = P[GAINS + 1, i]
+                gc = P[GAINS + 2, i]
+                if flat:
+                    if ga == 0.0 and gb == 0.0 and gc == 0.0:
+                        continue
+                    for k in range(6):
+                        x0 = G3[k, 0, i] * ga
+                        x1 = G3[k, 1, i] * gb
+                        x2 = G3[k, 2, i] * gc
+                        for m in range(6):
+                            kmat[k, m] += x0 * G3[m, 0, i] + x1 * G3[m, 1, i] + x2 * G3[m, 2, i]
+                else:
+                    bt = ga
+                    wn = gc - ga
+                    if bt == 0.0 and wn == 0.0:
+                        continue
+                    n0 = P[NORMAL, i]
+                    n1 = P[NORMAL + 1, i]
+                    n2 = P[NORMAL + 2, i]
+                    for k in range(6):
+                        x0 = G3[k, 0, i] * bt
+                        x1 = G3[k, 1, i] * bt
+                        x2 = G3[k, 2, i] * bt
+                        gk = G3[k, 0, i] * n0 + G3[k, 1, i] * n1 + G3[k, 2, i] * n2
+                        for m in range(6):
+                            gm = G3[m, 0, i] * n0 + G3[m, 1, i] * n1 + G3[m, 2, i] * n2
+                            kmat[k, m] += (
+                                x0 * G3[m, 0, i] + x1 * G3[m, 1, i] + x2 * G3[m, 2, i]
+                            ) + gk * (gm * wn)
+        for k in range(6):
+            for m in range(6):
+                work[k, m] = lam[k, m] + h * kmat[k, m] if loaded else lam[k, m]
+        dnu = np.empty(6)
+        _solve6(work, rhs, dnu)
+        # 7. Force correction f_i = f*_i − C_i G_iᵀ Δν.
+        for i in range(n):
+            f0 = P[FSTAR, i]
+            f1 = P[FSTAR + 1, i]
+            f2 = P[FSTAR + 2, i]
+            if loaded:
+                r0 = -G3[4, 2, i]
+                r1 = G3[3, 2, i]
+                r2 = G3[4, 0, i]
+                dv0 = dnu[0] + (dnu[4] * r2 - dnu[5] * r1)
+                dv1 = dnu[1] + (dnu[5] * r0 - dnu[3] * r2)
+                dv2 = dnu[2] + (dnu[3] * r1 - dnu[4] * r0)
+                if flat:
+                    f0 = f0 - P[GAINS, i] * dv0
+                    f1 = f1 - P[GAINS + 1, i] * dv1
+                    f2 = f2 - P[GAINS + 2, i] * dv2
+                else:
+                    bt = P[GAINS, i]
+                    wn = P[GAINS + 2, i] - bt
+                    n0 = P[NORMAL, i]
+                    n1 = P[NORMAL + 1, i]
+                    n2 = P[NORMAL + 2, i]
+                    dn = wn * (dv0 * n0 + dv1 * n1 + dv2 * n2)
+                    f0 = f0 - (bt * dv0 + dn * n0)
+                    f1 = f1 - (bt * dv1 + dn * n1)
+                    f2 = f2 - (bt * dv2 + dn * n2)
+            P[FORCE, i] = f0
+            P[FORCE + 1, i] = f1
+            P[FORCE + 2, i] = f2
+        mom = ST[S_MOMNEW : S_MOMNEW + 6]
+        for k in range(6):
+            s = 0.0
+            for m in range(6):
+                s += lam[k, m] * dnu[m]
+            mom[k] = ST[S_MOM + k] + s + ST[S_AGJDVJ + k]
+        if loaded and FL[F_PROJECT] != 0:
+            _project(P, G3, flat, h, mom)
+        # 8. Base velocity from the momentum (at q).
+        _base_velocity(ag, mom, vnew, work)
+
+
+@_njit
+def finish(
+    inertia: np.ndarray,
+    com: np.ndarray,
+    MATS: np.ndarray,
+    ST: np.ndarray,
+    ag: np.ndarray,
+    vnew: np.ndarray,
+) -> None:  # pragma: no cover
+    """After ``ccrba`` at the new q: Λ, CoM, X_c, momentum committed, base velocity."""
+    lam = MATS[M_LAM]
+    for r in range(3):
+        for c in range(3):
+            lam[3 + r, 3 + c] = inertia[r, c]
+    c0 = com[0]
+    c1 = com[1]
+    c2 = com[2]
+    ST[S_COM] = c0
+    ST[S_COM + 1] = c1
+    ST[S_COM + 2] = c2
+    xc = MATS[M_XC]
+    xc[0, 4] = c2
+    xc[0, 5] = -c1
+    xc[1, 3] = -c2
+    xc[1, 5] = c0
+    xc[2, 3] = c1
+    xc[2, 4] = -c0
+    for k in range(6):
+        ST[S_MOM + k] = ST[S_MOMNEW + k]
+    _base_velocity(ag, ST[S_MOM : S_MOM + 6], vnew, MATS[M_WORK])
+
+
+@_njit
+def aggregate(
+    F: np.ndarray,
+    G3: np.ndarray,
+    PI: np.ndarray,
+    ST: np.ndarray,
+    MATS: np.ndarray,
+    body_force: np.ndarray,
+    body_moment: np.ndarray,
+    wrenches: np.ndarray,
+    jac: np.ndarray,
+    MASK: np.ndarray,
+    gen: np.ndarray,
+    generalized: bool,
+) -> None:  # pragma: no cover
+    """Per-body force and moment about the CoM; generalized forces ``Σ_b J_bᵀ w_b``."""
+    n = F.shape[1]
+    nb = body_force.shape[1]
+    body_force[:] = 0.0
+    body_moment[:] = 0.0
+    for i in range(n):
+        b = PI[BODY, i]
+        f0 = F[0, i]
+        f1 = F[1, i]
+        f2 = F[2, i]
+        r0 = -G3[4, 2, i]
+        r1 = G3[3, 2, i]
+        r2 = G3[4, 0, i]
+        body_force[0, b] += f0
+        body_force[1, b] += f1
+        body_force[2, b] += f2
+        body_moment[0, b] += r1 * f2 - r2 * f1
+        body_moment[1, b] += r2 * f0 - r0 * f2
+        body_moment[2, b] += r0 * f1 - r1 * f0
+    for k in range(3):
+        ST[S_BCOM + k] = ST[S_COM + k]
+    if not generalized:
+        return
+    xc = MATS[M_XC]
+    for b in range(nb):
+        for r in range(3):
+            wrenches[r, b] = body_force[r, b]
+            wrenches[3 + r, b] = body_moment[r, b] - (
+                xc[r, 3] * body_force[0, b]
+                + xc[r, 4] * body_force[1, b]
+                + xc[r, 5] * body_force[2, b]
+            )
+    nv = gen.shape[0]
+    nf = wrenches.shape[1]
+    for k in range(nv):
+        s = 0.0
+        for f in range(nf):
+            if MASK[k, f] != 0.0:
+                t = 0.0
+                for r in range(6):
+                    t += jac[r, k] * wrenches[r, f]
+                s += t
+        gen[k] = s
+
+
+@_njit
+def observe(
+    omi: np.ndarray,
+    role_joint: np.ndarray,
+    role_rot: np.ndarray,
+    role_trans: np.ndarray,
+    role_pos: np.ndarray,
+    rot_out: np.ndarray,
+    body_force: np.ndarray,
+    body_moment: np.ndarray,
+    ST: np.ndarray,
+    ft_body: np.ndarray,
+    ft_role: np.ndarray,
+    ft_out: np.ndarray,
+    base_rot: np.ndarray,
+) -> None:  # pragma: no cover
+    """Role frame positions and rotations; F/T wrenches in their sensor frames.
+
+    ``rot_out[r]`` is ``R_world_role``; ``ft_out[s] = [force (3), torque (3)]`` of sensor
+    ``s`` about its origin, in its frame (the moment transported from the CoM).
+    """
+    for r in range(3):
+        for c in range(3):
+            base_rot[r, c] = omi[1, r + 3 * c]
+    nr = role_joint.shape[0]
+    for u in range(nr):
+        j = role_joint[u]
+        for r in range(3):
+            s = omi[j, 9 + r]
+            for c in range(3):
+                s += omi[j, r + 3 * c] * role_trans[u, c]
+            role_pos[r, u] = s
+            for c in range(3):
+                x = 0.0
+                for m in range(3):
+                    x += omi[j, r + 3 * m] * role_rot[u, m, c]
+                rot_out[u, r, c] = x
+    for s in range(ft_body.shape[0]):
+        b = ft_body[s]
+        u = ft_role[s]
+        f0 = body_force[0, b]
+        f1 = body_force[1, b]
+        f2 = body_force[2, b]
+        a0 = ST[S_BCOM] - role_pos[0, u]
+        a1 = ST[S_BCOM + 1] - role_pos[1, u]
+        a2 = ST[S_BCOM + 2] - role_pos[2, u]
+        t0 = body_moment[0, b] + (a1 * f2 - a2 * f1)
+        t1 = body_moment[1, b] + (a2 * f0 - a0 * f2)
+        t2 = body_moment[2, b] + (a0 * f1 - a1 * f0)
+        for c in range(3):
+            ft_out[s, c] = rot_out[u, 0, c] * f0 + rot_out[u, 1, c] * f1 + rot_out[u, 2, c] * f2
+            ft_out[s, 3 + c] = rot_out[u, 0, c] * t0 + rot_out[u, 1, c] * t1 + rot_out[u, 2, c] * t2
