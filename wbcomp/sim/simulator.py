@@ -446,6 +446,11 @@ class ContactSimulator(Backend):
         return self._v.copy()
 
     @property
+    def kernel(self) -> str:
+        """The substep implementation in use: ``"numba"`` or ``"numpy"`` (see SimConfig)."""
+        return "numba" if self._use_numba else "numpy"
+
+    @property
     def body_names(self) -> tuple[str, ...]:
         """Contact body names, in the order of the per-body outputs."""
         return self._body_names

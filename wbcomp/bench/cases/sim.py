@@ -112,9 +112,9 @@ def _walk_warning(rec: Any) -> dict[str, str]:
     return {"warning": f"the recorded {rec.task.name} run fell (t={t} s): not a walk"}
 
 
-def _sim_walk(ctx: BenchContext, n: int) -> Workload:
+def _sim_walk(ctx: BenchContext, n: int, kernel: str | None = None) -> Workload:
     rec = ctx.walk
-    sim = make_simulator(rec, ctx.robot)
+    sim = make_simulator(rec, ctx.robot, kernel)
     out: list[tuple[int, Any]] = []
 
     def before(i: int) -> None:
@@ -151,6 +151,7 @@ def _sim_walk(ctx: BenchContext, n: int) -> Workload:
             "substep_s": cfg.substep,
             "substeps_per_call": cfg.n_substeps,
             "servo": cfg.servo.model,
+            "kernel": sim.kernel,
             **_walk_warning(rec),
         },
         before=before,
@@ -189,11 +190,11 @@ def _mujoco_walk(ctx: BenchContext, n: int) -> Workload:
     )
 
 
-def _sim_stand(ctx: BenchContext, n: int) -> Workload:
-    from ...sim import ContactSimulator
+def _sim_stand(ctx: BenchContext, n: int, kernel: str = "numba") -> Workload:
+    from ...sim import ContactSimulator, SimConfig
 
     robot = ctx.robot
-    sim = ContactSimulator(robot)
+    sim = ContactSimulator(robot, SimConfig(kernel=kernel))
     sim.reset(robot.q_stand)
     cmd = np.array(robot.q_stand[7:], dtype=float)
 
@@ -212,6 +213,7 @@ def _sim_stand(ctx: BenchContext, n: int) -> Workload:
             "nv": int(robot.nv),
             "contact_points": sum(len(b.points) for b in robot.contact_bodies),
             "substeps_per_call": sim.config.n_substeps,
+            "kernel": sim.kernel,
         },
         summary=summary,
     )
@@ -260,7 +262,25 @@ register_case(
         warmup=100,
     )
 )
+register_case(
+    BenchCase(
+        "sim.period_numpy",
+        "our simulator with its numpy reference kernel (sim.kernel: numpy), same replay",
+        lambda ctx, n: _sim_walk(ctx, n, "numpy"),
+        repeat=1000,
+        warmup=100,
+    )
+)
 register_case(BenchCase("sim.stand", "our simulator, one period, standing", _sim_stand, 1000, 100))
+register_case(
+    BenchCase(
+        "sim.stand_numpy",
+        "our simulator, numpy reference kernel, one period, standing",
+        lambda ctx, n: _sim_stand(ctx, n, "numpy"),
+        1000,
+        100,
+    )
+)
 register_case(
     BenchCase("sim.mujoco_stand", "MuJoCo, one period, standing", _mujoco_stand, 1000, 100)
 )
