@@ -23,7 +23,7 @@ the observation it returns; MuJoCo's is ``mj_step`` only.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -190,7 +190,7 @@ def _mujoco_walk(ctx: BenchContext, n: int) -> Workload:
     )
 
 
-def _sim_stand(ctx: BenchContext, n: int, kernel: str = "numba") -> Workload:
+def _sim_stand(ctx: BenchContext, n: int, kernel: Literal["numba", "numpy"] = "numba") -> Workload:
     from ...sim import ContactSimulator, SimConfig
 
     robot = ctx.robot
