@@ -61,12 +61,24 @@ def _run(robot, sims, commands, q0=None, v0=None):
             worst["imu"] = max(worst["imu"], np.abs(x - y).max())
         ga, gb = a.ground_truth(), b.ground_truth()
         worst["tau"] = max(worst["tau"], np.abs(ga.joint_torques - gb.joint_torques).max())
-        for field in ("momentum", "com", "torso_orientation", "base_orientation"):
+        for field in (
+            "momentum",
+            "com",
+            "com_velocity",
+            "torso_orientation",
+            "base_orientation",
+            "base_linear_velocity",
+            "base_angular_velocity",
+        ):
             x, y = getattr(ga, field), getattr(gb, field)
             worst["gt"] = max(worst["gt"], np.abs(x - y).max())
         for name in ga.contact_forces:
             x, y = ga.contact_forces[name], gb.contact_forces[name]
             worst["f"] = max(worst["f"], np.abs(x - y).max())
+            ca, cb = ga.contact_cops[name], gb.contact_cops[name]
+            assert np.array_equal(np.isnan(ca), np.isnan(cb))
+            if not np.isnan(ca).any() and x[2] > 1.0:  # (a CoP under a few mN is noise)
+                worst["gt"] = max(worst["gt"], np.abs(ca - cb).max())
             pa, pb = ga.penetration_by_body[name], gb.penetration_by_body[name]
             worst["gt"] = max(worst["gt"], abs(pa - pb))
         for role in ga.frames:

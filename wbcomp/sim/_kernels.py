@@ -14,7 +14,8 @@ work *between* the Pinocchio calls into a few compiled calls on preallocated arr
   velocity consistent with the momentum at the new configuration;
 * :func:`aggregate`: per-body wrenches and the generalized contact forces ``Jᵀ w``;
 * :func:`update_active`: all contact points, and the bodies near the terrain;
-* :func:`observe`: the role frames and the F/T wrenches of the observation.
+* :func:`observe`: the role frames, F/T wrenches and IMU readings of the observation;
+* :func:`ground_truth`: the ground-truth vectors, per-body CoPs and penetrations.
 
 They implement exactly the equations of the numpy path (same operations, same NaN
 behaviour of min/max), in a different summation order: results agree to rounding.
@@ -41,7 +42,16 @@ except ImportError as _exc:  # pragma: no cover - numba is a dependency
     AVAILABLE = False
     IMPORT_ERROR = str(_exc)
 
-__all__ = ["AVAILABLE", "IMPORT_ERROR", "aggregate", "finish", "observe", "substep"]
+__all__ = [
+    "AVAILABLE",
+    "IMPORT_ERROR",
+    "aggregate",
+    "finish",
+    "ground_truth",
+    "observe",
+    "substep",
+    "update_active",
+]
 
 # Rows of the per-point float array P (n_rows, n_points).
 K_N, C_N, K_T, C_T, MU, INV_KT, GAIN_N, GAIN_T = range(8)
@@ -74,7 +84,11 @@ S_GROUND = 34  # ground height [m]
 S_VEPS = 35  # viscous slip velocity [m/s]
 S_KP, S_KD, S_FF = 36, 37, 38  # servo gains
 S_GRAV = 39  # 39..41 gravity vector (for the IMU)
-N_STATE = 42
+S_IMUV = 42  # 42..44 IMU velocity at the last observation (world) [m/s]
+S_HASPREV = 45  # 1.0 once S_IMUV holds a velocity
+S_DT = 46  # control period [s]
+S_MASS = 47  # total mass [kg]
+N_STATE = 48
 # Matrices MATS (n, 6, 6).
 M_LAM, M_XC, M_WORK = range(3)
 N_MATS = 3
@@ -776,6 +790,7 @@ def aggregate(
 @_njit
 def observe(
     omi: np.ndarray,
+    vel: np.ndarray,
     role_joint: np.ndarray,
     role_rot: np.ndarray,
     role_trans: np.ndarray,
@@ -786,13 +801,19 @@ def observe(
     ST: np.ndarray,
     ft_body: np.ndarray,
     ft_role: np.ndarray,
-    ft_out: np.ndarray,
+    imu: int,
     base_rot: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    out: np.ndarray,
 ) -> None:  # pragma: no cover
-    """Role frame positions and rotations; F/T wrenches in their sensor frames.
+    """The observation's readings into ``out``, and the role frames (after forward kinematics).
 
-    ``rot_out[r]`` is ``R_world_role``; ``ft_out[s] = [force (3), torque (3)]`` of sensor
-    ``s`` about its origin, in its frame (the moment transported from the CoM).
+    ``out`` = ``[q_joints, v_joints, (force, torque) of each F/T sensor in its frame
+    (moment transported from the CoM to the sensor), R_world_imu (row-major), gyro (imu
+    frame), specific force (imu frame)]``. ``rot_out[r]`` is ``R_world_role``, ``role_pos``
+    the role positions, ``base_rot`` ``R_world_base``. ``vel`` is a view of ``data.v``
+    (joint twists in joint frames, linear then angular).
     """
     for r in range(3):
         for c in range(3):
@@ -810,6 +831,11 @@ def observe(
                 for m in range(3):
                     x += omi[j, r + 3 * m] * role_rot[u, m, c]
                 rot_out[u, r, c] = x
+    nj = v.shape[0] - 6
+    for k in range(nj):
+        out[k] = q[7 + k]
+        out[nj + k] = v[6 + k]
+    o = 2 * nj
     for s in range(ft_body.shape[0]):
         b = ft_body[s]
         u = ft_role[s]
@@ -823,5 +849,131 @@ def observe(
         t1 = body_moment[1, b] + (a2 * f0 - a0 * f2)
         t2 = body_moment[2, b] + (a0 * f1 - a1 * f0)
         for c in range(3):
-            ft_out[s, c] = rot_out[u, 0, c] * f0 + rot_out[u, 1, c] * f1 + rot_out[u, 2, c] * f2
-            ft_out[s, 3 + c] = rot_out[u, 0, c] * t0 + rot_out[u, 1, c] * t1 + rot_out[u, 2, c] * t2
+            out[o + c] = rot_out[u, 0, c] * f0 + rot_out[u, 1, c] * f1 + rot_out[u, 2, c] * f2
+            out[o + 3 + c] = rot_out[u, 0, c] * t0 + rot_out[u, 1, c] * t1 + rot_out[u, 2, c] * t2
+        o += 6
+    # IMU: the frame's twist in its own frame from its joint's (Pinocchio's LOCAL velocity).
+    rot = rot_out[imu]
+    j = role_joint[imu]
+    p0 = role_trans[imu, 0]
+    p1 = role_trans[imu, 1]
+    p2 = role_trans[imu, 2]
+    v0, v1, v2 = vel[j, 0], vel[j, 1], vel[j, 2]
+    w0, w1, w2 = vel[j, 3], vel[j, 4], vel[j, 5]
+    l0 = v0 + (w1 * p2 - w2 * p1)
+    l1 = v1 + (w2 * p0 - w0 * p2)
+    l2 = v2 + (w0 * p1 - w1 * p0)
+    loc = role_rot[imu]
+    lin = np.empty(3)
+    for c in range(3):
+        lin[c] = loc[0, c] * l0 + loc[1, c] * l1 + loc[2, c] * l2
+        out[o + 9 + c] = loc[0, c] * w0 + loc[1, c] * w1 + loc[2, c] * w2
+    dt = ST[S_DT]
+    acc = np.empty(3)
+    for r in range(3):
+        for c in range(3):
+            out[o + 3 * r + c] = rot[r, c]
+        x = rot[r, 0] * lin[0] + rot[r, 1] * lin[1] + rot[r, 2] * lin[2]
+        acc[r] = (x - ST[S_IMUV + r]) / dt if ST[S_HASPREV] != 0.0 else 0.0
+        ST[S_IMUV + r] = x
+    ST[S_HASPREV] = 1.0
+    for c in range(3):
+        out[o + 12 + c] = (
+            rot[0, c] * (acc[0] - ST[S_GRAV])
+            + rot[1, c] * (acc[1] - ST[S_GRAV + 1])
+            + rot[2, c] * (acc[2] - ST[S_GRAV + 2])
+        )
+
+
+@_njit
+def ground_truth(
+    P: np.ndarray,
+    F: np.ndarray,
+    starts: np.ndarray,
+    flat: bool,
+    body_force: np.ndarray,
+    ST: np.ndarray,
+    base_rot: np.ndarray,
+    torso_rot: np.ndarray,
+    role_pos: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    tau: np.ndarray,
+    out: np.ndarray,
+) -> None:  # pragma: no cover
+    """Fill ``out`` with the ground truth (layout: :meth:`ContactSimulator.ground_truth`).
+
+    ``[q, v, base linear velocity, base angular velocity (world), com, com velocity,
+    momentum, tau, R_world_base, R_world_torso (row-major), body forces (n_b, 3),
+    CoPs (n_b, 3; NaN without force), depth per body (n_b, >= 0), role positions]``.
+    """
+    nq = q.shape[0]
+    nv = v.shape[0]
+    nj = tau.shape[0]
+    nb = starts.shape[0]
+    n = P.shape[1]
+    for k in range(nq):
+        out[k] = q[k]
+    o = nq
+    for k in range(nv):
+        out[o + k] = v[k]
+    o += nv
+    for r in range(3):
+        out[o + r] = base_rot[r, 0] * v[0] + base_rot[r, 1] * v[1] + base_rot[r, 2] * v[2]
+        out[o + 3 + r] = base_rot[r, 0] * v[3] + base_rot[r, 1] * v[4] + base_rot[r, 2] * v[5]
+        out[o + 6 + r] = ST[S_COM + r]
+        out[o + 9 + r] = ST[S_MOM + r] / ST[S_MASS]
+    o += 12
+    for k in range(6):
+        out[o + k] = ST[S_MOM + k]
+    o += 6
+    for k in range(nj):
+        out[o + k] = tau[k]
+    o += nj
+    for r in range(3):
+        for c in range(3):
+            out[o + 3 * r + c] = base_rot[r, c]
+            out[o + 9 + 3 * r + c] = torso_rot[r, c]
+    o += 18
+    for b in range(nb):
+        for r in range(3):
+            out[o + 3 * b + r] = body_force[r, b]
+    o += 3 * nb
+    for b in range(nb):
+        lo = starts[b]
+        hi = starts[b + 1] if b + 1 < nb else n
+        total = 0.0
+        w0 = 0.0
+        w1 = 0.0
+        w2 = 0.0
+        deepest = P[DEPTH, lo]
+        for i in range(lo, hi):
+            if flat:
+                fz = F[2, i]
+            else:
+                fz = (
+                    F[0, i] * P[NORMAL, i] + F[1, i] * P[NORMAL + 1, i] + F[2, i] * P[NORMAL + 2, i]
+                )
+            if fz < 0.0:
+                fz = 0.0
+            total += fz
+            w0 += P[PTS, i] * fz
+            w1 += P[PTS + 1, i] * fz
+            w2 += P[PTS + 2, i] * fz
+            d = P[DEPTH, i]
+            if d > deepest or d != d:
+                deepest = d
+        if total > 0.0:
+            out[o + 3 * b] = w0 / total
+            out[o + 3 * b + 1] = w1 / total
+            out[o + 3 * b + 2] = w2 / total
+        else:
+            out[o + 3 * b] = np.nan
+            out[o + 3 * b + 1] = np.nan
+            out[o + 3 * b + 2] = np.nan
+        out[o + 3 * nb + b] = deepest if deepest > 0.0 or deepest != deepest else 0.0
+    o += 4 * nb
+    nr = role_pos.shape[1]
+    for u in range(nr):
+        for r in range(3):
+            out[o + 3 * u + r] = role_pos[r, u]

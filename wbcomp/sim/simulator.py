@@ -107,6 +107,10 @@ def _frozen(x: np.ndarray) -> np.ndarray:
 _NUMBA_WARNED = False  # one warning per process when numba cannot be used
 
 
+def _address(x: np.ndarray) -> int:
+    return int(x.__array_interface__["data"][0])
+
+
 def _placements_view(data: Any, njoints: int) -> np.ndarray | None:
     """A (njoints, 12) float view of ``data.oMi`` (rotation column-major, translation).
 
@@ -114,19 +118,18 @@ def _placements_view(data: Any, njoints: int) -> np.ndarray | None:
     doubles each); the view lets the kernels read them without a Python call per joint.
     Returns ``None`` if the memory layout is not that one (checked joint by joint).
     """
-    stride = 12 * 8
-    base = data.oMi[0].rotation.__array_interface__["data"][0]
+    base = _address(data.oMi[0].rotation)
     for j in range(njoints):
         rot, trans = data.oMi[j].rotation, data.oMi[j].translation
         if (
-            rot.__array_interface__["data"][0] != base + stride * j
-            or trans.__array_interface__["data"][0] != base + stride * j + 72
+            _address(rot) != base + 96 * j
+            or _address(trans) != base + 96 * j + 72
             or rot.strides != (8, 24)
             or trans.strides != (8,)
         ):
             return None
-    buf = (ctypes.c_double * (12 * njoints)).from_address(base)
-    view = np.ctypeslib.as_array(buf).reshape(njoints, 12)
+    view = np.ctypeslib.as_array((ctypes.c_double * (12 * njoints)).from_address(base))
+    view = view.reshape(njoints, 12)
     for j in range(njoints):
         if not (
             np.array_equal(view[j, :9].reshape(3, 3, order="F"), data.oMi[j].rotation)
@@ -134,6 +137,17 @@ def _placements_view(data: Any, njoints: int) -> np.ndarray | None:
         ):
             return None  # pragma: no cover
     return view
+
+
+def _velocities_view(data: Any, njoints: int) -> np.ndarray | None:
+    """A (njoints, 6) float view of ``data.v`` (joint twists: linear, angular), or ``None``."""
+    base = _address(data.v[0].linear)
+    for j in range(njoints):
+        lin, ang = data.v[j].linear, data.v[j].angular
+        if _address(lin) != base + 48 * j or _address(ang) != base + 48 * j + 24:
+            return None
+    view = np.ctypeslib.as_array((ctypes.c_double * (6 * njoints)).from_address(base))
+    return view.reshape(njoints, 6)
 
 
 #: Which contact body lies below which F/T sensor role.
@@ -862,10 +876,12 @@ class ContactSimulator(Backend):
                 _NUMBA_WARNED = True
             return False
         omi = _placements_view(self.data, self.model.njoints)
-        if omi is None:  # pragma: no cover - another Pinocchio memory layout
+        vel = _velocities_view(self.data, self.model.njoints)
+        if omi is None or vel is None:  # pragma: no cover - another Pinocchio memory layout
             if not _NUMBA_WARNED:
                 warnings.warn(
-                    "unexpected layout of pinocchio Data.oMi: the simulator uses its numpy "
+                    "unexpected layout of pinocchio Data.oMi / Data.v: the simulator uses its "
+                    "numpy "
                     "kernel (sim.kernel: numpy)",
                     RuntimeWarning,
                     stacklevel=3,
@@ -903,6 +919,8 @@ class ContactSimulator(Backend):
         ST[_k.S_GROUND] = self._ground
         ST[_k.S_VEPS] = contact._v_eps
         ST[_k.S_KP], ST[_k.S_KD], ST[_k.S_FF] = servo._kp, servo._kd, servo._ff
+        ST[_k.S_DT] = cfg.dt
+        ST[_k.S_MASS] = self.mass
         terrain = self.terrain
         BX = np.zeros((5, max(terrain._n_boxes, 1)))[:, : terrain._n_boxes].copy()
         BX[_k.B_CX], BX[_k.B_CY] = terrain._cx, terrain._cy
@@ -920,6 +938,7 @@ class ContactSimulator(Backend):
         self._kTW = np.zeros((6, n_f))
         self._kmask = np.ascontiguousarray(self._mask)
         self._omi = omi
+        self._kvel = vel
         self._kvbufs = (np.zeros(nv), np.zeros(nv))
         self._kbody_force = np.zeros((3, self._n_b))
         self._kbody_moment = np.zeros((3, self._n_b))
@@ -943,9 +962,11 @@ class ContactSimulator(Backend):
         self._kft_names = sensors
         self._kft_body = np.array([self._ft_body[s] for s in sensors], dtype=np.int64)
         self._kft_role = np.array([self._ft_role[s] for s in sensors], dtype=np.int64)
-        self._kft = np.zeros((len(sensors), 6))
         self._kimu = roles.index("imu")
         self._ktorso = roles.index("torso")
+        self._kobs_size = 2 * nj + 6 * len(sensors) + 15
+        n_roles, n_b = len(roles), self._n_b
+        self._kgt_size = self.nq + nv + 18 + nj + 18 + 7 * n_b + 3 * n_roles
         # Views the rest of the simulator reads (kept bound; see _sync_kernel_state).
         contact.anchors = P[_k.ANC : _k.ANC + 3]
         self._kf = P[_k.FORCE : _k.FORCE + 3]
@@ -973,6 +994,7 @@ class ContactSimulator(Backend):
         self._momentum = ST[_k.S_MOM : _k.S_MOM + 6]
         ST[_k.S_COM : _k.S_COM + 3] = self._com
         self._com = ST[_k.S_COM : _k.S_COM + 3]
+        ST[_k.S_HASPREV] = 0.0  # (the IMU has no previous velocity yet)
         active = np.zeros(self._n_b, dtype=np.int64)
         active[self._active] = 1
         self._kPI[_k.ACTIVE] = active[self.contact.body_index]
@@ -1061,17 +1083,39 @@ class ContactSimulator(Backend):
                 JA[_k.VJ] = vj
             self._substep_numba(self._ih_f[i], t0 + i * h, last)
 
-    def _observe_numba(self) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], np.ndarray]:
-        """Role frames and F/T wrenches (kernel); returns ``(ft, R_world_imu)`` (fresh)."""
+    def _observe_numba(self) -> Observation:
+        """:meth:`_observe` with the compiled kernel: one fresh buffer, read-only views."""
         pin.forwardKinematics(self.model, self.data, self._q, self._v)
+        buf = np.empty(self._kobs_size)
         _k.observe(
-            self._omi, self._krole_joint, self._krole_rot_local, self._krole_trans_local,
-            self._role_pos, self._krole_rot, self._kbody_force, self._kbody_moment, self._kST,
-            self._kft_body, self._kft_role, self._kft, self._kbase_rot,
+            self._omi, self._kvel, self._krole_joint, self._krole_rot_local,
+            self._krole_trans_local, self._role_pos, self._krole_rot, self._kbody_force,
+            self._kbody_moment, self._kST, self._kft_body, self._kft_role, self._kimu,
+            self._kbase_rot, self._q, self._v, buf,
         )  # fmt: skip
-        ft = self._kft.copy()
-        out = {s: (ft[i, :3], ft[i, 3:]) for i, s in enumerate(self._kft_names)}
-        return out, self._krole_rot[self._kimu].copy()
+        buf.flags.writeable = False  # (the views below inherit it)
+        nj = self.nj
+        o = 2 * nj
+        ft = {}
+        for name in self._kft_names:
+            ft[name] = (buf[o : o + 3], buf[o + 3 : o + 6])
+            o += 6
+        rot, gyro, specific = (
+            buf[o : o + 9].reshape(3, 3),
+            buf[o + 9 : o + 12],
+            buf[o + 12 : o + 15],
+        )
+        if self.sensors.enabled:
+            return self._faulty_observation(
+                self.t, buf[:nj], buf[nj : 2 * nj], ft, rot, gyro, specific
+            )
+        return Observation(
+            t=self.t,
+            q_joints=buf[:nj],
+            v_joints=buf[nj : 2 * nj],
+            ft={k: Wrench(f, m) for k, (f, m) in ft.items()},
+            imu=ImuReading(rot, gyro, specific),
+        )
 
     # ------------------------------------------------------------------ Backend API
     def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> Observation:
@@ -1227,15 +1271,14 @@ class ContactSimulator(Backend):
 
     def _observe(self) -> Observation:
         model, data = self.model, self.data
-        t = self.t
         if self._use_numba:
-            ft, rot = self._observe_numba()
-        else:
-            pin.forwardKinematics(model, data, self._q, self._v)
-            np.concatenate(self._joint_pieces, axis=1, out=self._jstack)  # [R | p] per joint
-            self._role_pos = self._jstack @ self._role_blk
-            ft = self._ft_wrenches()
-            rot = self._role_rotation("imu")
+            return self._observe_numba()
+        t = self.t
+        pin.forwardKinematics(model, data, self._q, self._v)
+        np.concatenate(self._joint_pieces, axis=1, out=self._jstack)  # [R | p] per joint
+        self._role_pos = self._jstack @ self._role_blk
+        ft = self._ft_wrenches()
+        rot = self._role_rotation("imu")
         twist = pin.getFrameVelocity(model, data, self._imu_fid, _LOCAL)
         gyro = twist.angular
         vel = rot @ twist.linear
@@ -1256,6 +1299,20 @@ class ContactSimulator(Backend):
                 ft={k: Wrench(_frozen(f), _frozen(m)) for k, (f, m) in ft.items()},
                 imu=ImuReading(_frozen(rot), frozen_array(gyro), _frozen(specific)),
             )
+        return self._faulty_observation(t, qj, vj, ft, rot, gyro, specific)
+
+    def _faulty_observation(
+        self,
+        t: float,
+        qj: np.ndarray,
+        vj: np.ndarray,
+        ft: dict[str, tuple[np.ndarray, np.ndarray]],
+        rot: np.ndarray,
+        gyro: np.ndarray,
+        specific: np.ndarray,
+    ) -> Observation:
+        """The true readings through the sensor model (faults enabled), copied read-only."""
+        sensors = self.sensors
         lf = sensors.l_ft.apply(t, ft["l_ft"])
         rf = sensors.r_ft.apply(t, ft["r_ft"])
         rot, gyro, specific = sensors.imu.apply(t, (rot, gyro.copy(), specific))
@@ -1287,6 +1344,8 @@ class ContactSimulator(Backend):
 
     def ground_truth(self) -> GroundTruth:
         """The true state at the time of the last observation."""
+        if self._use_numba:
+            return self._ground_truth_numba()
         q, v, nq, nv = self._q, self._v, self.nq, self.nv
         rot = self._kbase_rot if self._use_numba else self._jstack[:, 0:3]
         f = self._f
@@ -1339,5 +1398,43 @@ class ContactSimulator(Backend):
             penetration_by_body=dict(zip(names, depth_body, strict=True)),
             joint_torques=buf[o + 18 : o + 18 + nj],
             frames=dict(zip(self._roles, positions, strict=True)),
+            action_forces={k: frozen_array(f) for k, f in self._action_force.items()},
+        )
+
+    def _ground_truth_numba(self) -> GroundTruth:
+        """:meth:`ground_truth` from one buffer filled by the compiled kernel."""
+        nq, nv, nj, n_b = self.nq, self.nv, self.nj, self._n_b
+        buf = np.empty(self._kgt_size)
+        _k.ground_truth(
+            self._kP, self._f, self._kstarts, self._flat, self._body_force, self._kST,
+            self._kbase_rot, self._krole_rot[self._ktorso], self._role_pos, self._q, self._v,
+            self._tau, buf,
+        )  # fmt: skip
+        buf.flags.writeable = False
+        o = nq + nv
+        b = o + 36 + nj  # per-body blocks
+        names = self._body_names
+        forces = buf[b : b + 3 * n_b].reshape(n_b, 3)
+        cops = buf[b + 3 * n_b : b + 6 * n_b].reshape(n_b, 3)
+        depth_body = buf[b + 6 * n_b : b + 7 * n_b].tolist()
+        frames = buf[b + 7 * n_b :].reshape(-1, 3)
+        return GroundTruth(
+            t=self.t,
+            q=buf[:nq],
+            v=buf[nq:o],
+            base_position=buf[:3],
+            base_orientation=buf[o + 18 + nj : o + 27 + nj].reshape(3, 3),
+            base_linear_velocity=buf[o : o + 3],
+            base_angular_velocity=buf[o + 3 : o + 6],
+            com=buf[o + 6 : o + 9],
+            com_velocity=buf[o + 9 : o + 12],
+            momentum=buf[o + 12 : o + 18],
+            torso_orientation=buf[o + 27 + nj : o + 36 + nj].reshape(3, 3),
+            contact_forces=dict(zip(names, forces, strict=True)),
+            contact_cops=dict(zip(names, cops, strict=True)),
+            penetration=max(depth_body),
+            penetration_by_body=dict(zip(names, depth_body, strict=True)),
+            joint_torques=buf[o + 18 : o + 18 + nj],
+            frames=dict(zip(self._roles, frames, strict=True)),
             action_forces={k: frozen_array(f) for k, f in self._action_force.items()},
         )
