@@ -217,3 +217,53 @@ def test_kernel_from_task_dict():
     assert SimConfig.from_dict({"kernel": "numpy"}, path="sim").kernel == "numpy"
     with pytest.raises(ConfigError, match=r"sim\.kernel"):
         SimConfig.from_dict({"kernel": "fortran"}, path="sim")
+
+
+def test_sensor_faults_see_the_same_readings(bhr6p):
+    """Noise, bias, delay and a dropout applied to the kernel's read-only readings."""
+    from wbcomp.sim import (
+        ChannelFaults,
+        DropoutWindow,
+        EncoderFaults,
+        FtFaults,
+        ImuFaults,
+        SensorsConfig,
+    )
+
+    sensors = SensorsConfig(
+        l_ft=FtFaults(force=ChannelFaults(noise_std=2.0, bias=(0.0, 0.0, 20.0)), delay=0.008),
+        imu=ImuFaults(
+            orientation=ChannelFaults(noise_std=0.01),
+            dropout=(DropoutWindow(start=0.1, duration=0.02, mode="stale"),),
+        ),
+        encoders=EncoderFaults(velocity=ChannelFaults(noise_std=0.01)),
+    )
+    sims = _pair(bhr6p, sensors=sensors, seed=3)
+    _check(_run(bhr6p, sims, _scripted_commands(bhr6p, 60)))
+    obs = [sim.step(np.asarray(bhr6p.q_stand[7:], dtype=float)) for sim in sims]
+    for a, b in (
+        (obs[0].ft["l_ft"].force, obs[1].ft["l_ft"].force),
+        (obs[0].v_joints, obs[1].v_joints),
+    ):
+        np.testing.assert_allclose(a, b, atol=1e-6)
+        assert not b.flags.writeable
+    ideal = ContactSimulator(bhr6p, SimConfig(kernel="numba"), seed=3)
+    ideal.reset()
+    plain = ideal.step(np.asarray(bhr6p.q_stand[7:], dtype=float))
+    assert not np.allclose(plain.ft["l_ft"].force, obs[1].ft["l_ft"].force, atol=1.0)
+
+
+def test_observation_arrays_are_read_only_and_fresh(bhr6p):
+    sim = ContactSimulator(bhr6p)
+    assert sim.kernel == "numba"
+    cmd = np.asarray(bhr6p.q_stand[7:], dtype=float)
+    first = sim.step(cmd)
+    gt = sim.ground_truth()
+    kept = (first.q_joints.copy(), first.ft["r_ft"].torque.copy(), gt.com.copy())
+    for x in (first.q_joints, first.imu.orientation, first.ft["l_ft"].force, gt.q, gt.com):
+        assert not x.flags.writeable
+    for _ in range(5):
+        sim.step(cmd + 0.05)
+    assert np.array_equal(first.q_joints, kept[0])
+    assert np.array_equal(first.ft["r_ft"].torque, kept[1])
+    assert np.array_equal(gt.com, kept[2])
