@@ -14,6 +14,8 @@ work *between* the Pinocchio calls into a few compiled calls on preallocated arr
   velocity consistent with the momentum at the new configuration;
 * :func:`aggregate`: per-body wrenches and the generalized contact forces ``Jᵀ w``;
 * :func:`update_active`: all contact points, and the bodies near the terrain;
+* :func:`begin_period`, :func:`end_period`: the commanded line and the servo's position
+  limit check; the torque watch and the divergence checks;
 * :func:`observe`: the role frames, F/T wrenches and IMU readings of the observation;
 * :func:`ground_truth`: the ground-truth vectors, per-body CoPs and penetrations.
 
@@ -46,6 +48,8 @@ __all__ = [
     "AVAILABLE",
     "IMPORT_ERROR",
     "aggregate",
+    "begin_period",
+    "end_period",
     "finish",
     "ground_truth",
     "observe",
@@ -977,3 +981,48 @@ def ground_truth(
     for u in range(nr):
         for r in range(3):
             out[o + 3 * u + r] = role_pos[r, u]
+
+
+@_njit
+def begin_period(
+    q: np.ndarray, prev: np.ndarray, cmd: np.ndarray, JA: np.ndarray, ST: np.ndarray, limits: bool
+) -> bool:  # pragma: no cover
+    """The commanded line (PREV, SLOPE) and Servo.begin_period's position-limit check."""
+    nj = cmd.shape[0]
+    dt = ST[S_DT]
+    check = False
+    for k in range(nj):
+        a = prev[k]
+        b = cmd[k]
+        JA[PREV, k] = a
+        JA[SLOPE, k] = (b - a) / dt
+        if limits and not check:
+            x = q[7 + k]
+            lo = x if x < a else a
+            lo = lo if lo < b else b
+            hi = x if x > a else a
+            hi = hi if hi > b else b
+            reach = JA[VMAX, k] * dt
+            if lo - reach <= JA[QMIN, k] or hi + reach >= JA[QMAX, k]:
+                check = True
+    return check
+
+
+@_njit
+def end_period(
+    q: np.ndarray, v: np.ndarray, tau: np.ndarray, tau_watch: np.ndarray
+) -> tuple[bool, float, bool]:  # pragma: no cover
+    """``(q and v finite, base speed [m/s], some |tau| > tau_watch)``."""
+    finite = True
+    for k in range(q.shape[0]):
+        if not math.isfinite(q[k]):
+            finite = False
+    for k in range(v.shape[0]):
+        if not math.isfinite(v[k]):
+            finite = False
+    speed = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    over = False
+    for k in range(tau.shape[0]):
+        if abs(tau[k]) > tau_watch[k]:
+            over = True
+    return finite, speed, over

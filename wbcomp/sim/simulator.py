@@ -430,6 +430,7 @@ class ContactSimulator(Backend):
         self._watch: bool = False
         self._sat: np.ndarray = np.zeros(self.nj, dtype=bool)
         self._tau_sign: np.ndarray = np.ones(self.nj)
+        self._cmd: np.ndarray = np.zeros(self.nj)
         self._any_sat = False
         self._saturated: np.ndarray = np.zeros(self.nj, dtype=bool)
         self._reset_done = False
@@ -1065,23 +1066,54 @@ class ContactSimulator(Backend):
         self._q, self._v = q_new, v_new
         self._placements_at_q = True
 
-    def _step_numba(self, prev: np.ndarray, cmd: np.ndarray, slope: np.ndarray) -> None:
-        """The substeps of :meth:`step` with the compiled kernels."""
+    def _step_numba(self, q_cmd: np.ndarray) -> Observation:
+        """:meth:`step` with the compiled kernels (same checks and errors)."""
+        cmd = np.array(q_cmd, dtype=float)
+        if cmd.shape != (self.nj,):
+            raise SimulationError(f"q_cmd must have shape ({self.nj},), got {cmd.shape}")
+        if not all_true(np.isfinite(cmd)):
+            bad = [self.robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(cmd))]
+            raise SimulationError(f"q_cmd is not finite at t={self.t:.4f} s for {bad}")
+        if self.config.command_delay:
+            self._cmd_queue.append(cmd)
+            cmd = self._cmd_queue.popleft()
+        prev = self._cmd
         JA = self._kJA
-        JA[_k.PREV] = prev
-        JA[_k.SLOPE] = slope
+        servo = self.servo
+        servo.check_position = _k.begin_period(
+            self._q, prev, cmd, JA, self._kST, servo.limit_position
+        )
+        if self._k % 2 == 0:  # bodies far from the ground cannot reach it in 2 periods
+            self._joint_jacobians()
+            self._update_active()  # every point at q: the first substep needs no more
+            self._kinematics_done = True
         h = self._h
         t0 = self._k * self.dt
         n = self._n_sub
-        servo = self.servo
         for i in range(n):
             last = i == n - 1
             if servo.ideal:  # the line's point at the end of the substep
-                r = cmd if last else prev + self._ih[i + 1] * slope
+                r = cmd if last else prev + self._ih[i + 1] * JA[_k.SLOPE]
                 qj, vj = servo.track(self._q[7:], r, h)
                 JA[_k.QJ] = qj
                 JA[_k.VJ] = vj
             self._substep_numba(self._ih_f[i], t0 + i * h, last)
+        self._cmd = cmd
+        self._k += 1
+        finite, speed, over = _k.end_period(self._q, self._v, self._tau, self._tau_watch)
+        if servo.limit_torque:
+            self._watch = bool(self._any_sat or over)
+            if not self._watch:
+                self._sat = np.zeros(self.nj, dtype=bool)
+                self._any_sat = False
+        if not finite:
+            raise SimulationError(f"simulation diverged (non-finite state) at t={self.t:.4f} s")
+        if speed > self.config.max_speed:
+            raise SimulationError(
+                f"simulation diverged at t={self.t:.4f} s: base speed {speed:.1f} m/s "
+                f"> max_speed {self.config.max_speed:g}"
+            )
+        return self._observe_numba()
 
     def _observe_numba(self) -> Observation:
         """:meth:`_observe` with the compiled kernel: one fresh buffer, read-only views."""
@@ -1194,6 +1226,8 @@ class ContactSimulator(Backend):
         """
         if not self._reset_done:
             self.reset()
+        if self._use_numba:
+            return self._step_numba(q_cmd)
         cmd = np.array(q_cmd, dtype=float)
         if cmd.shape != (self.nj,):
             raise SimulationError(f"q_cmd must have shape ({self.nj},), got {cmd.shape}")
@@ -1215,16 +1249,13 @@ class ContactSimulator(Backend):
             self._update_active()  # refreshes every body: the first substep needs no more
             self._kinematics_done = True
         ideal = self.servo.ideal
-        if self._use_numba:
-            self._step_numba(prev, cmd, slope)
-        else:
-            for i in range(n):
-                last = i == n - 1
-                if ideal:  # the line's point at the end of the substep
-                    r = cmd if last else prev + ih[i + 1] * slope
-                else:  # at its start
-                    r = prev + ih[i] * slope
-                self._substep(r, slope, r, t0 + i * h, last)
+        for i in range(n):
+            last = i == n - 1
+            if ideal:  # the line's point at the end of the substep
+                r = cmd if last else prev + ih[i + 1] * slope
+            else:  # at its start
+                r = prev + ih[i] * slope
+            self._substep(r, slope, r, t0 + i * h, last)
         self._cmd = cmd
         self._k += 1
         if self.servo.limit_torque:
