@@ -267,3 +267,23 @@ def test_observation_arrays_are_read_only_and_fresh(bhr6p):
     assert np.array_equal(first.q_joints, kept[0])
     assert np.array_equal(first.ft["r_ft"].torque, kept[1])
     assert np.array_equal(gt.com, kept[2])
+
+
+def test_free_flyer_integration_matches_pinocchio(bhr6p):
+    import pinocchio as pin
+
+    rng = np.random.default_rng(0)
+    model = bhr6p.model
+    for _ in range(300):
+        q = np.array(bhr6p.q_stand, dtype=float)
+        q[:3] = rng.standard_normal(3)
+        quat = rng.standard_normal(4)
+        q[3:7] = quat / np.linalg.norm(quat)
+        # from rest to fast spins: both Taylor branches of exp6/exp3 and the exact ones
+        v = rng.standard_normal(model.nv) * 10.0 ** rng.uniform(-6.0, 2.5)
+        qj = rng.standard_normal(model.nv - 6)
+        expected = pin.integrate(model, q, 0.001 * v)
+        expected[7:] = qj
+        out = np.empty(model.nq)
+        _kernels._integrate(q, v, 0.001, qj, out)
+        np.testing.assert_allclose(out, expected, rtol=0.0, atol=1e-15)

@@ -460,6 +460,81 @@ def _project(
         mom[k] = mom[k] + h * d[k]
 
 
+_EPS = float(np.finfo(np.float64).eps)
+_TS_PREC = _EPS ** (1.0 / 4.0)  # Pinocchio's TaylorSeriesExpansion<double>::precision<3>()
+
+
+@_njit
+def _integrate(
+    q: np.ndarray, vnew: np.ndarray, h: float, qj: np.ndarray, out: np.ndarray
+) -> None:  # pragma: no cover
+    """``pin.integrate(model, q, h vnew)`` for the free flyer; the joints set to ``qj``.
+
+    The free flyer as Pinocchio integrates it (SE(3) exponential with quaternions,
+    ``exp6``/``exp3`` with their Taylor branches, sign continuity, first-order
+    normalisation); quaternions stored ``(x, y, z, w)``.
+    """
+    eps = _EPS
+    prec = _TS_PREC
+    v0, v1, v2 = h * vnew[0], h * vnew[1], h * vnew[2]
+    w0, w1, w2 = h * vnew[3], h * vnew[4], h * vnew[5]
+    # exp6: translation part
+    t2 = (w0 * w0 + w1 * w1 + w2 * w2) + eps * eps
+    t = math.sqrt(t2)
+    st = math.sin(t)
+    ct = math.cos(t)
+    inv_t2 = 1.0 / t2
+    if t < prec:
+        a_wxv = 0.5 - t2 / 24.0
+        a_w2 = 1.0 / 6.0 - t2 / 120.0
+    else:
+        a_wxv = (1.0 - ct) * inv_t2
+        a_w2 = (t - st) * inv_t2 / t
+    c0 = w1 * v2 - w2 * v1  # w x v
+    c1 = w2 * v0 - w0 * v2
+    c2 = w0 * v1 - w1 * v0
+    d0 = w1 * c2 - w2 * c1  # w x (w x v)
+    d1 = w2 * c0 - w0 * c2
+    d2 = w0 * c1 - w1 * c0
+    p0 = v0 + a_wxv * c0 + a_w2 * d0
+    p1 = v1 + a_wxv * c1 + a_w2 * d1
+    p2 = v2 + a_wxv * c2 + a_w2 * d2
+    # exp3: rotation part as a quaternion
+    s2 = w0 * w0 + w1 * w1 + w2 * w2
+    if s2 > prec:
+        tt = math.sqrt(s2 + eps * eps)
+        sh = math.sin(0.5 * tt)
+        ex, ey, ez, ew = sh * (w0 / tt), sh * (w1 / tt), sh * (w2 / tt), math.cos(0.5 * tt)
+    else:
+        q2 = s2 / 4.0
+        k = 0.5 * (1.0 - q2 / 6.0 + q2 * q2 / 120.0)
+        ex, ey, ez = k * w0, k * w1, k * w2
+        ew = 1.0 - q2 / 2.0 + q2 * q2 / 24.0
+    qx, qy, qz, qw = q[3], q[4], q[5], q[6]
+    # translation: quat * p + q.head3 (Eigen's _transformVector)
+    u0 = 2.0 * (qy * p2 - qz * p1)
+    u1 = 2.0 * (qz * p0 - qx * p2)
+    u2 = 2.0 * (qx * p1 - qy * p0)
+    out[0] = (p0 + qw * u0 + (qy * u2 - qz * u1)) + q[0]
+    out[1] = (p1 + qw * u1 + (qz * u0 - qx * u2)) + q[1]
+    out[2] = (p2 + qw * u2 + (qx * u1 - qy * u0)) + q[2]
+    # rotation: quat * exp3(w), sign continuity, first-order normalisation
+    rw = qw * ew - qx * ex - qy * ey - qz * ez
+    rx = qw * ex + qx * ew + qy * ez - qz * ey
+    ry = qw * ey + qy * ew + qz * ex - qx * ez
+    rz = qw * ez + qz * ew + qx * ey - qy * ex
+    if rx * qx + ry * qy + rz * qz + rw * qw < 0.0:
+        rx, ry, rz, rw = -rx, -ry, -rz, -rw
+    n2 = rx * rx + ry * ry + rz * rz + rw * rw
+    alpha = (3.0 - n2) / 2.0
+    out[3] = rx * alpha
+    out[4] = ry * alpha
+    out[5] = rz * alpha
+    out[6] = rw * alpha
+    for k in range(qj.shape[0]):
+        out[7 + k] = qj[k]
+
+
 @_njit
 def substep(
     P: np.ndarray,
@@ -484,12 +559,14 @@ def substep(
     servo_mode: int,
     check_pos: bool,
     last: bool,
+    qnew: np.ndarray,
 ) -> None:  # pragma: no cover
     """One substep's work between the Pinocchio calls (see the module docstring).
 
     ``phase & 1``: servo, kinematics of the points, forces, wrench (into ``ST``);
-    ``phase & 2``: implicit momentum step, correction, projection, base velocity. The
-    joint Jacobians and placements (``jac``, ``omi``) must be at ``q``.
+    ``phase & 2``: implicit momentum step, correction, projection, base velocity, and the
+    new configuration ``qnew`` (:func:`_integrate`). The joint Jacobians and placements
+    (``jac``, ``omi``) must be at ``q``.
     """
     n = P.shape[1]
     nv = v.shape[0]
@@ -695,8 +772,9 @@ def substep(
             mom[k] = ST[S_MOM + k] + s + ST[S_AGJDVJ + k]
         if loaded and FL[F_PROJECT] != 0:
             _project(P, G3, flat, h, mom)
-        # 8. Base velocity from the momentum (at q).
+        # 8. Base velocity from the momentum (at q); positions with the new velocities.
         _base_velocity(ag, mom, vnew, work)
+        _integrate(q, vnew, h, JA[QJ], qnew)
 
 
 @_njit

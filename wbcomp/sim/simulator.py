@@ -1022,7 +1022,13 @@ class ContactSimulator(Backend):
             P, self._kPI, self._kG3, self._kJC, self._kTW, self._kmask, JA, ST, self._mats,
             self._omi, self._jac, self._ag, q, v, v_new, self._kBX, self._kFL, ih,
         )  # fmt: skip
-        flags = (1 if servo.ideal else 0, servo.limit_position and servo.check_position, last)
+        q_new = np.empty(self.nq)  # (written by phase 2)
+        flags = (
+            1 if servo.ideal else 0,
+            servo.limit_position and servo.check_position,
+            last,
+            q_new,
+        )
         _k.substep(*args, phase, *flags)
         wrench = ST[_k.S_WRENCH : _k.S_WRENCH + 6]
         if self.actions:  # evaluated mid-substep, held over it
@@ -1043,7 +1049,6 @@ class ContactSimulator(Backend):
                     sat = over
                     any_sat = True
                     self._tau_sign = np.where(tau > ZERO, ONE, MINUS_ONE)
-        qj = JA[_k.QJ]
         if any_sat and not servo.ideal:
             normal = None if self._flat else P[_k.NORMAL : _k.NORMAL + 3]
             v_new, qj, momentum, sat, any_sat = self._saturated_solve(
@@ -1053,14 +1058,14 @@ class ContactSimulator(Backend):
             )  # fmt: skip
             ST[_k.S_MOMNEW : _k.S_MOMNEW + 6] = momentum
             tau = None
+            q_new = pin.integrate(model, q, self._h0 * v_new)
+            q_new[7:] = qj
         self._sat = sat
         self._any_sat = any_sat
         if last:
             self._tau = self._joint_torques(v_new) if tau is None else tau
             if any_sat:  # torque-driven at their limit by construction
                 self._tau[sat] = self._tau_sign[sat] * servo.tau_max[sat]
-        q_new = pin.integrate(model, q, self._h0 * v_new)
-        q_new[7:] = qj
         pin.ccrba(model, data, q_new, v_new)
         _k.finish(self._ig.inertia, self._com_view, self._mats, ST, self._ag, v_new)
         self._q, self._v = q_new, v_new
