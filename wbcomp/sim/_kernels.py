@@ -549,14 +549,14 @@ def substep(
     omi: np.ndarray,
     jac: np.ndarray,
     ag: np.ndarray,
+    BX: np.ndarray,
+    FL: np.ndarray,
     q: np.ndarray,
     v: np.ndarray,
     vnew: np.ndarray,
-    BX: np.ndarray,
-    FL: np.ndarray,
     ih: float,
     phase: int,
-    servo_mode: int,
+    ideal: bool,
     check_pos: bool,
     last: bool,
     qnew: np.ndarray,
@@ -583,7 +583,7 @@ def substep(
         for k in range(nj):
             qk = q[7 + k]
             vk = v[6 + k]
-            if servo_mode == 0:
+            if not ideal:
                 r = JA[PREV, k] + ih * JA[SLOPE, k]
                 a = kp * (r - qk) + kd * (ff * JA[SLOPE, k] - vk)
                 vn = vk + h * a

@@ -971,6 +971,22 @@ class ContactSimulator(Backend):
         # Views the rest of the simulator reads (kept bound; see _sync_kernel_state).
         contact.anchors = P[_k.ANC : _k.ANC + 3]
         self._kf = P[_k.FORCE : _k.FORCE + 3]
+        self._kargs = (
+            P,
+            PI,
+            self._kG3,
+            self._kJC,
+            self._kTW,
+            self._kmask,
+            JA,
+            ST,
+            self._mats,
+            omi,
+            self._jac,
+            self._ag,
+            BX,
+            FL,
+        )  # fmt: skip  (the kernel's leading arguments, the same objects every substep)
         self._kgf = self._kG3.reshape(6, 3 * n)
         return True
 
@@ -1018,18 +1034,10 @@ class ContactSimulator(Backend):
         any_sat = self._any_sat
         self._f = self._kf
         phase = 1 if (self.actions or any_sat) else 3
-        args = (
-            P, self._kPI, self._kG3, self._kJC, self._kTW, self._kmask, JA, ST, self._mats,
-            self._omi, self._jac, self._ag, q, v, v_new, self._kBX, self._kFL, ih,
-        )  # fmt: skip
         q_new = np.empty(self.nq)  # (written by phase 2)
-        flags = (
-            1 if servo.ideal else 0,
-            servo.limit_position and servo.check_position,
-            last,
-            q_new,
-        )
-        _k.substep(*args, phase, *flags)
+        args = (q, v, v_new, ih)
+        flags = (servo.ideal, servo.limit_position and servo.check_position, last, q_new)
+        _k.substep(*self._kargs, *args, phase, *flags)
         wrench = ST[_k.S_WRENCH : _k.S_WRENCH + 6]
         if self.actions:  # evaluated mid-substep, held over it
             fa, ma = self._actions_wrench(t + 0.5 * h, self._kTW)
@@ -1041,7 +1049,7 @@ class ContactSimulator(Backend):
         tau = None
         if not any_sat:
             if phase == 1:
-                _k.substep(*args, 2, *flags)
+                _k.substep(*self._kargs, *args, 2, *flags)
             if watch:
                 tau = self._joint_torques(v_new)
                 over = np.abs(tau) > servo.tau_max
