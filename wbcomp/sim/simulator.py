@@ -37,12 +37,18 @@ Physics (one substep of length ``h = config.substep`` <= 1 ms):
   friction damping on the sole points (effective mass ~5 kg through the robot's pitch
   inertia) is unstable at 1 ms; the implicit step is stable for any stiffness/damping.
 
-Layout and cost: every contact point is a column of (3, n) arrays and every per-point
-operation is one numpy call on all points (no Python loop over points or axes); the
-Pinocchio calls per substep are one ``computeJointJacobians``, one frame placement per
-contact body near the ground, one ``ccrba`` and ``integrate``. Bodies whose lowest
-point is more than ``activation_margin`` above the terrain are not refreshed (their
-points cannot touch it before the next check, two periods later).
+Layout and cost: every contact point is a column of (3, n) arrays. Two implementations
+of the substep, chosen by ``SimConfig.kernel``: ``"numba"`` (default) runs the work
+between the Pinocchio calls in compiled kernels (:mod:`wbcomp.sim._kernels`: servo,
+points, twists, terrain, forces, implicit step, free-flyer integration, sensors) reading
+Pinocchio's joint placements and twists through numpy views of ``data.oMi``/``data.v``;
+``"numpy"`` is the reference, one numpy call per operation on all points (no Python loop
+over points or axes) and one frame placement per contact body near the ground. The
+Pinocchio calls per substep are one ``computeJointJacobians`` and one ``ccrba`` (numpy:
+and ``integrate``), plus ``rnea`` when torques are checked. Bodies whose lowest point is
+more than ``activation_margin`` above the terrain are not refreshed (their points cannot
+touch it before the next check, two periods later). The torque-saturated active-set
+solve (rare: falls, overloads) is numpy in both.
 
 Sensors (sampled once per control period, then passed through
 :mod:`wbcomp.sim.sensors`):
