@@ -287,3 +287,27 @@ def test_free_flyer_integration_matches_pinocchio(bhr6p):
         out = np.empty(model.nq)
         _kernels._integrate(q, v, 0.001, qj, out)
         np.testing.assert_allclose(out, expected, rtol=0.0, atol=1e-15)
+
+
+def test_hard_stops_velocity_limits_and_command_delay(bhr6p):
+    """Arm joints commanded past their range at once: velocity limits, then hard stops."""
+    names = list(bhr6p.joint_names)
+    arm = [i for i, n in enumerate(names) if "shoulder" in n or "elbow" in n]
+    assert arm
+    cmd = np.asarray(bhr6p.q_stand[7:], dtype=float).copy()
+    cmd[arm] = np.asarray(bhr6p.q_max)[arm] + 0.3
+    sims = _pair(bhr6p, SimConfig(command_delay=2))
+    _check(_run(bhr6p, sims, [cmd] * 150))
+    q_arm = sims[1].q[7:][arm]
+    assert np.all(q_arm <= np.asarray(bhr6p.q_max)[arm] + 1e-12)
+    assert np.any(q_arm >= np.asarray(bhr6p.q_max)[arm] - 1e-9)  # at the stop
+
+
+def test_numpy_fallback_on_an_unexpected_pinocchio_layout(bhr6p, monkeypatch):
+    import wbcomp.sim.simulator as simulator
+
+    monkeypatch.setattr(simulator, "_placements_view", lambda data, njoints: None)
+    monkeypatch.setattr(simulator, "_NUMBA_WARNED", False)
+    with pytest.warns(RuntimeWarning, match="layout"):
+        sim = ContactSimulator(bhr6p)
+    assert sim.kernel == "numpy"
