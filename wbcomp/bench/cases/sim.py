@@ -11,6 +11,10 @@ touch, single or double support — would no longer be that of walking. Started 
 same states, both engines see the same contacts; the reports give the mean number of
 touching points to check it. Standing (``sim.stand`` /
 ``sim.mujoco_stand``): both hold ``robot.q_stand`` on flat ground, both soles in contact.
+``sim.period_numpy`` and ``sim.stand_numpy`` are the same two workloads on the
+simulator's numpy reference kernel (``sim.kernel: numpy``; the default is ``numba``): the
+speed-up of the compiled kernels. The numpy replay of a run recorded with numba is not
+bit-identical (rounding), its summary says by how much.
 
 Same in both: 27 DoF (free base + 21 joints), the same contact points (every point of
 ``robot.contact_bodies``, 43 on BHR-6P), the same substep (``sim.substep``, MuJoCo's
