@@ -37,12 +37,18 @@ Physics (one substep of length ``h = config.substep`` <= 1 ms):
   friction damping on the sole points (effective mass ~5 kg through the robot's pitch
   inertia) is unstable at 1 ms; the implicit step is stable for any stiffness/damping.
 
-Layout and cost: every contact point is a column of (3, n) arrays and every per-point
-operation is one numpy call on all points (no Python loop over points or axes); the
-Pinocchio calls per substep are one ``computeJointJacobians``, one frame placement per
-contact body near the ground, one ``ccrba`` and ``integrate``. Bodies whose lowest
-point is more than ``activation_margin`` above the terrain are not refreshed (their
-points cannot touch it before the next check, two periods later).
+Layout and cost: every contact point is a column of (3, n) arrays. Two implementations
+of the substep, chosen by ``SimConfig.kernel``: ``"numba"`` (default) runs the work
+between the Pinocchio calls in compiled kernels (:mod:`wbcomp.sim._kernels`: servo,
+points, twists, terrain, forces, implicit step, free-flyer integration, sensors) reading
+Pinocchio's joint placements and twists through numpy views of ``data.oMi``/``data.v``;
+``"numpy"`` is the reference, one numpy call per operation on all points (no Python loop
+over points or axes) and one frame placement per contact body near the ground. The
+Pinocchio calls per substep are one ``computeJointJacobians`` and one ``ccrba`` (numpy:
+and ``integrate``), plus ``rnea`` when torques are checked. Bodies whose lowest point is
+more than ``activation_margin`` above the terrain are not refreshed (their points cannot
+touch it before the next check, two periods later). The torque-saturated active-set
+solve (rare: falls, overloads) is numpy in both.
 
 Sensors (sampled once per control period, then passed through
 :mod:`wbcomp.sim.sensors`):
@@ -60,16 +66,19 @@ Sensors (sampled once per control period, then passed through
 
 from __future__ import annotations
 
+import ctypes
+import warnings
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import pinocchio as pin
 
 from ..exceptions import FrameError, ParameterError, SimulationError
 from ..runner.schema import ConfigBase, NonNegative, Positive, Range, fail
+from . import _kernels as _k
 from ._fast import MINUS_ONE, NAN, ONE, TINY, ZERO, all_true, any_true
 from ._fast import count_nonzero as _count_nonzero
 from ._fast import scalar as _scalar
@@ -101,6 +110,52 @@ def _frozen(x: np.ndarray) -> np.ndarray:
     return x
 
 
+_NUMBA_WARNED = False  # one warning per process when numba cannot be used
+
+
+def _address(x: np.ndarray) -> int:
+    return int(x.__array_interface__["data"][0])
+
+
+def _placements_view(data: Any, njoints: int) -> np.ndarray | None:
+    """A (njoints, 12) float view of ``data.oMi`` (rotation column-major, translation).
+
+    Pinocchio stores the joint placements as one contiguous vector of SE3 (9 + 3
+    doubles each); the view lets the kernels read them without a Python call per joint.
+    Returns ``None`` if the memory layout is not that one (checked joint by joint).
+    """
+    base = _address(data.oMi[0].rotation)
+    for j in range(njoints):
+        rot, trans = data.oMi[j].rotation, data.oMi[j].translation
+        if (
+            _address(rot) != base + 96 * j
+            or _address(trans) != base + 96 * j + 72
+            or rot.strides != (8, 24)
+            or trans.strides != (8,)
+        ):
+            return None
+    view = np.ctypeslib.as_array((ctypes.c_double * (12 * njoints)).from_address(base))
+    view = view.reshape(njoints, 12)
+    for j in range(njoints):
+        if not (
+            np.array_equal(view[j, :9].reshape(3, 3, order="F"), data.oMi[j].rotation)
+            and np.array_equal(view[j, 9:], data.oMi[j].translation)
+        ):
+            return None  # pragma: no cover
+    return view
+
+
+def _velocities_view(data: Any, njoints: int) -> np.ndarray | None:
+    """A (njoints, 6) float view of ``data.v`` (joint twists: linear, angular), or ``None``."""
+    base = _address(data.v[0].linear)
+    for j in range(njoints):
+        lin, ang = data.v[j].linear, data.v[j].angular
+        if _address(lin) != base + 48 * j or _address(ang) != base + 48 * j + 24:
+            return None
+    view = np.ctypeslib.as_array((ctypes.c_double * (6 * njoints)).from_address(base))
+    return view.reshape(njoints, 6)
+
+
 #: Which contact body lies below which F/T sensor role.
 FT_BODIES = {"l_ft": "l_sole", "r_ft": "r_sole"}
 
@@ -121,6 +176,11 @@ class SimConfig(ConfigBase):
         activation_margin: [m] a contact body whose lowest point is higher than this
             above the highest terrain point is skipped for the next two control periods
             (a speed-up; it would need a speed > margin / (2 dt) to hit the ground).
+        kernel: Implementation of the substep: ``"numba"`` (default; compiled kernels of
+            :mod:`wbcomp.sim._kernels`, several times faster) or ``"numpy"`` (the
+            reference implementation). Both integrate the same equations; they differ by
+            rounding (summation order), about 1e-12 relative after one period. Without
+            numba installed, ``"numba"`` falls back to ``"numpy"`` with one warning.
     """
 
     dt: Annotated[float, Positive] = 0.004
@@ -131,6 +191,7 @@ class SimConfig(ConfigBase):
     command_delay: Annotated[int, NonNegative] = 0
     max_speed: Annotated[float, Positive] = 50.0
     activation_margin: Annotated[float, Positive] = 0.05
+    kernel: Literal["numba", "numpy"] = "numba"
 
     @property
     def n_substeps(self) -> int:
@@ -206,6 +267,7 @@ class ContactSimulator(Backend):
         # Offsets i h of the substeps along the commanded line (i = 0..n), as 0-d arrays
         # holding exactly the Python products i * h.
         self._ih = [_scalar(i * cfg.substep) for i in range(self._n_sub + 1)]
+        self._ih_f = [i * cfg.substep for i in range(self._n_sub + 1)]
         self.seed = int(seed)
         self.terrain = terrain if isinstance(terrain, Terrain) else Terrain(terrain)
         self._flat = self.terrain.flat
@@ -289,9 +351,12 @@ class ContactSimulator(Backend):
         self._vel_buf = np.empty((3, n_pts))
         self._wrenches = np.zeros((6, n_f))
         self._action_wrench_com = np.zeros((6, len(self.actions)))
-        self._lam = np.zeros((6, 6))
+        # Λ, X_c and a work matrix in one (3, 6, 6) array (the kernels' MATS).
+        self._mats = np.zeros((_k.N_MATS, 6, 6))
+        self._lam = self._mats[_k.M_LAM]
         self._lam[:3, :3] = self.mass * np.eye(3)
-        self._xc = np.eye(6)
+        self._xc = self._mats[_k.M_XC]
+        self._xc[...] = np.eye(6)
         self._active = list(range(n_b))
 
         frames = robot.frames.as_dict()
@@ -370,10 +435,13 @@ class ContactSimulator(Backend):
         self._g3: np.ndarray = np.zeros((6, 3, n_pts))
         self._watch: bool = False
         self._sat: np.ndarray = np.zeros(self.nj, dtype=bool)
+        self._tau_sign: np.ndarray = np.ones(self.nj)
+        self._cmd: np.ndarray = np.zeros(self.nj)
         self._any_sat = False
         self._saturated: np.ndarray = np.zeros(self.nj, dtype=bool)
         self._reset_done = False
         self._kinematics_done = False
+        self._use_numba = cfg.kernel == "numba" and self._init_kernels()
         self.reset()
         self._reset_done = False
 
@@ -397,6 +465,11 @@ class ContactSimulator(Backend):
     def v(self) -> np.ndarray:
         """Current velocity (nv,) (a copy)."""
         return self._v.copy()
+
+    @property
+    def kernel(self) -> str:
+        """The substep implementation in use: ``"numba"`` or ``"numpy"`` (see SimConfig)."""
+        return "numba" if self._use_numba else "numpy"
 
     @property
     def body_names(self) -> tuple[str, ...]:
@@ -447,6 +520,13 @@ class ContactSimulator(Backend):
 
     def _update_active(self) -> None:
         """Choose the contact bodies close enough to the terrain to touch it this period."""
+        if self._use_numba:
+            _k.update_active(self._kP, self._kPI, self._omi, self._kstarts, self._kthreshold)
+        else:
+            self._update_active_numpy()
+
+    def _update_active_numpy(self) -> None:
+        """:meth:`_update_active` in numpy (refreshes every body's placement)."""
         self._refresh_bodies(range(self._n_b))
         z = self._stack[2] @ self._pblk
         lowest = np.minimum.reduceat(z, self._body_starts)
@@ -486,6 +566,20 @@ class ContactSimulator(Backend):
 
     def _aggregate(self, generalized: bool) -> None:
         """Per-body wrenches of the point forces; generalized forces J^T w if asked."""
+        if self._use_numba:
+            _k.aggregate(
+                self._f, self._kG3, self._kPI, self._kST, self._mats, self._kbody_force,
+                self._kbody_moment, self._wrenches, self._jac, self._kmask, self._kgen,
+                generalized,
+            )  # fmt: skip
+            self._body_force, self._body_moment = self._kbody_force, self._kbody_moment
+            self._body_com = self._kST[_k.S_BCOM : _k.S_BCOM + 3]
+            self._gen_force = self._kgen
+        else:
+            self._aggregate_numpy(generalized)
+
+    def _aggregate_numpy(self, generalized: bool) -> None:
+        """:meth:`_aggregate` in numpy."""
         f = self._f
         sel = self.contact.sum_by_body
         body_force = f @ sel  # (3, n_b)
@@ -598,6 +692,63 @@ class ContactSimulator(Backend):
             f -= (wn * np.add.reduce(dv * normal, axis=0)) * normal
         return v_new, f
 
+    def _saturated_solve(
+        self,
+        sat: np.ndarray,
+        v_star: np.ndarray,
+        acc: np.ndarray,
+        jc: np.ndarray,
+        f_star: np.ndarray,
+        gain_n: np.ndarray,
+        gain_t: np.ndarray,
+        normal: np.ndarray | None,
+        points: np.ndarray,
+        fn: np.ndarray,
+        wrench: np.ndarray,
+        gf: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]:
+        """The torque-saturated substep (numpy, both kernels): active set on ``sat``.
+
+        Sets ``self._f`` (the corrected forces), ``self._tau_sign`` and ``self._saturated``.
+
+        Returns:
+            ``(v_new, q_joints_new, momentum, sat, any_sat)``.
+        """
+        q, v, servo = self._q, self._v, self.servo
+        any_sat = True
+        setup = self._saturated_setup(f_star, gain_n, gain_t, normal)
+        for _ in range(self.ACTIVE_SET_ITERATIONS):
+            v_new, f = self._saturated_step(sat, v_star, acc, jc, f_star, gain_t, normal, setup)
+            self._f = f
+            tau = self._joint_torques(v_new)
+            a_sat = (v_new[6:] - v[6:]) / self._h0
+            over = (np.abs(tau) > self._tau_limit_tol) & ~sat
+            release = sat & (self._tau_sign * (a_sat - acc) > ZERO)
+            if not (_count_nonzero(over) or _count_nonzero(release)):
+                break
+            sign = np.where(tau > ZERO, ONE, MINUS_ONE)
+            self._tau_sign = np.where(over, sign, self._tau_sign)
+            sat = (sat | over) & ~release
+            any_sat = bool(_count_nonzero(sat))
+            if not any_sat:
+                break
+        self._saturated |= sat
+        if self._project_cone and _count_nonzero(fn):
+            projected = self.contact.project_cone(self._f, points, normal)
+            if projected is not None:  # (the joint rates keep the unprojected solve)
+                self._f = projected
+        # Momentum by Newton-Euler with the corrected forces (exact, as above); the
+        # base velocity follows from it and the joint rates.
+        momentum = wrench - gf @ f_star.ravel() + gf @ self._f.ravel()
+        momentum = self._momentum + self._h0 * momentum
+        v_new[:6] = _solve(self._agb, momentum - self._agj @ v_new[6:])
+        vj = v_new[6:]
+        qj = q[7:] + self._h0 * vj
+        if servo.limit_position:
+            qj, vj = servo.stop(qj, vj)
+            v_new[6:] = vj
+        return v_new, qj, momentum, sat, any_sat
+
     def _substep(
         self, r: np.ndarray, r_dot: np.ndarray, r_next: np.ndarray, t: float, last: bool
     ) -> None:
@@ -697,38 +848,10 @@ class ContactSimulator(Backend):
                     self._tau_sign = np.where(tau > ZERO, ONE, MINUS_ONE)
         if any_sat and acc is not None:
             # 3'. Torque-limited joints solved with the base (active set on S).
-            setup = self._saturated_setup(f_star, gain_n, gain_t, normal)
-            for _ in range(self.ACTIVE_SET_ITERATIONS):
-                v_new, f = self._saturated_step(sat, v_star, acc, jc, f_star, gain_t, normal, setup)
-                self._f = f
-                tau = self._joint_torques(v_new)
-                a_sat = (v_new[6:] - v[6:]) / self._h0
-                over = (np.abs(tau) > self._tau_limit_tol) & ~sat
-                release = sat & (self._tau_sign * (a_sat - acc) > ZERO)
-                if not (_count_nonzero(over) or _count_nonzero(release)):
-                    break
-                sign = np.where(tau > ZERO, ONE, MINUS_ONE)
-                self._tau_sign = np.where(over, sign, self._tau_sign)
-                sat = (sat | over) & ~release
-                any_sat = bool(_count_nonzero(sat))
-                if not any_sat:
-                    break
-            self._saturated |= sat
-            if self._project_cone and _count_nonzero(fn):
-                projected = self.contact.project_cone(self._f, points, normal)
-                if projected is not None:  # (the joint rates keep the unprojected solve)
-                    self._f = projected
-            # Momentum by Newton-Euler with the corrected forces (exact, as above); the
-            # base velocity follows from it and the joint rates.
-            momentum = wrench - gf @ f_star.ravel() + gf @ self._f.ravel()
-            momentum = self._momentum + self._h0 * momentum
-            v_new[:6] = _solve(self._agb, momentum - self._agj @ v_new[6:])
+            v_new, qj, momentum, sat, any_sat = self._saturated_solve(
+                sat, v_star, acc, jc, f_star, gain_n, gain_t, normal, points, fn, wrench, gf
+            )
             tau = None
-            vj = v_new[6:]
-            qj = q[7:] + self._h0 * vj
-            if servo.limit_position:
-                qj, vj = servo.stop(qj, vj)
-                v_new[6:] = vj
         self._sat = sat
         self._any_sat = any_sat
         self._momentum = momentum
@@ -744,6 +867,306 @@ class ContactSimulator(Backend):
         v_new[:6] = _solve(self._agb, self._momentum - self._agj @ v_new[6:])
         self._q, self._v = q_new, v_new
         self._placements_at_q = True
+
+    # ------------------------------------------------------------------ numba kernels
+    def _init_kernels(self) -> bool:
+        """Arrays of the compiled kernels (:mod:`wbcomp.sim._kernels`); False: use numpy."""
+        global _NUMBA_WARNED
+        if not _k.AVAILABLE:
+            if not _NUMBA_WARNED:
+                warnings.warn(
+                    f"numba is not available ({_k.IMPORT_ERROR}): the simulator uses its "
+                    "numpy kernel (sim.kernel: numpy), several times slower",
+                    RuntimeWarning,
+                    stacklevel=3,
+                )
+                _NUMBA_WARNED = True
+            return False
+        omi = _placements_view(self.data, self.model.njoints)
+        vel = _velocities_view(self.data, self.model.njoints)
+        if omi is None or vel is None:  # pragma: no cover - another Pinocchio memory layout
+            if not _NUMBA_WARNED:
+                warnings.warn(
+                    "unexpected layout of pinocchio Data.oMi / Data.v: the simulator uses its "
+                    "numpy "
+                    "kernel (sim.kernel: numpy)",
+                    RuntimeWarning,
+                    stacklevel=3,
+                )
+                _NUMBA_WARNED = True
+            return False
+        model, cfg, contact, servo = self.model, self.config, self.contact, self.servo
+        n, nv, nj = contact.n_points, self.nv, self.nj
+        h = cfg.substep
+        P = np.zeros((_k.N_PROWS, n))
+        P[_k.K_N] = contact.stiffness
+        P[_k.C_N] = contact.damping
+        P[_k.K_T] = contact._kt
+        P[_k.C_T] = contact._ct
+        P[_k.MU] = contact.friction
+        P[_k.INV_KT] = contact._inv_kt
+        P[_k.GAIN_N] = contact.damping + h * contact.stiffness  # as ContactModel._set_gains
+        P[_k.GAIN_T] = contact._ct + h * contact._kt
+        PI = np.zeros((3, n), dtype=np.int64)
+        PI[_k.BODY] = contact.body_index
+        PI[_k.ACTIVE] = 1
+        for b, body in enumerate(self.robot.contact_bodies):
+            frame = model.frames[self._body_fids[b]]
+            sl = contact.body_index == b
+            pts = np.asarray(body.points, dtype=float).reshape(-1, 3).T
+            rot, pos = frame.placement.rotation, frame.placement.translation
+            P[_k.LOC : _k.LOC + 3, sl] = rot @ pts + pos[:, None]  # in the parent joint
+            PI[_k.JOINT, sl] = int(frame.parentJoint)
+        JA = np.zeros((_k.N_JROWS, nj))
+        JA[_k.QMIN], JA[_k.QMAX], JA[_k.VMAX] = servo.q_min, servo.q_max, servo.v_max
+        ST = np.zeros(_k.N_STATE)
+        ST[_k.S_WEIGHT : _k.S_WEIGHT + 3] = self._weight
+        ST[_k.S_GRAV : _k.S_GRAV + 3] = self._g
+        ST[_k.S_H] = h
+        ST[_k.S_GROUND] = self._ground
+        ST[_k.S_VEPS] = contact._v_eps
+        ST[_k.S_KP], ST[_k.S_KD], ST[_k.S_FF] = servo._kp, servo._kd, servo._ff
+        ST[_k.S_DT] = cfg.dt
+        ST[_k.S_MASS] = self.mass
+        terrain = self.terrain
+        BX = np.zeros((5, max(terrain._n_boxes, 1)))[:, : terrain._n_boxes].copy()
+        BX[_k.B_CX], BX[_k.B_CY] = terrain._cx, terrain._cy
+        BX[_k.B_HX], BX[_k.B_HY], BX[_k.B_TOP] = terrain._hx, terrain._hy, terrain._top
+        FL = np.zeros(_k.N_FLAGS, dtype=np.int64)
+        FL[_k.F_FLAT] = self._flat
+        FL[_k.F_ANCHOR] = contact._anchor_model
+        FL[_k.F_PROJECT] = self._project_cone
+        FL[_k.F_LIMIT_VEL] = servo.limit_velocity
+        FL[_k.F_SIDE] = terrain._side
+        n_f = self._wrenches.shape[1]
+        self._kP, self._kPI, self._kJA, self._kST, self._kBX, self._kFL = P, PI, JA, ST, BX, FL
+        self._kG3 = np.zeros((6, 3, n))
+        self._kJC = np.zeros((6, nv))
+        self._kTW = np.zeros((6, n_f))
+        self._kmask = np.ascontiguousarray(self._mask)
+        self._omi = omi
+        self._kvel = vel
+        self._kvbufs = (np.zeros(nv), np.zeros(nv))
+        self._kbody_force = np.zeros((3, self._n_b))
+        self._kbody_moment = np.zeros((3, self._n_b))
+        self._kgen = np.zeros(nv)
+        self._kthreshold = float(terrain.max_height + cfg.activation_margin)
+        self._kstarts = np.ascontiguousarray(self._body_starts, dtype=np.int64)
+        # Observation: the role frames from their parent joints, the F/T sensors.
+        roles = self._roles
+        self._krole_joint = np.array(
+            [int(model.frames[self._role_fids[r]].parentJoint) for r in roles], dtype=np.int64
+        )
+        self._krole_rot_local = np.array(
+            [model.frames[self._role_fids[r]].placement.rotation for r in roles]
+        )
+        self._krole_trans_local = np.array(
+            [model.frames[self._role_fids[r]].placement.translation for r in roles]
+        )
+        self._krole_rot = np.zeros((len(roles), 3, 3))
+        self._kbase_rot = np.zeros((3, 3))
+        sensors = tuple(FT_BODIES)
+        self._kft_names = sensors
+        self._kft_body = np.array([self._ft_body[s] for s in sensors], dtype=np.int64)
+        self._kft_role = np.array([self._ft_role[s] for s in sensors], dtype=np.int64)
+        self._kimu = roles.index("imu")
+        self._ktorso = roles.index("torso")
+        self._kobs_size = 2 * nj + 6 * len(sensors) + 15
+        n_roles, n_b = len(roles), self._n_b
+        self._kgt_size = self.nq + nv + 18 + nj + 18 + 7 * n_b + 3 * n_roles
+        # Views the rest of the simulator reads (kept bound; see _sync_kernel_state).
+        contact.anchors = P[_k.ANC : _k.ANC + 3]
+        self._kf = P[_k.FORCE : _k.FORCE + 3]
+        self._kargs = (
+            P,
+            PI,
+            self._kG3,
+            self._kJC,
+            self._kTW,
+            self._kmask,
+            JA,
+            ST,
+            self._mats,
+            omi,
+            self._jac,
+            self._ag,
+            BX,
+            FL,
+        )  # fmt: skip  (the kernel's leading arguments, the same objects every substep)
+        self._kgf = self._kG3.reshape(6, 3 * n)
+        return True
+
+    def _sync_kernel_state(self) -> None:
+        """Copy the state :meth:`reset` computed (numpy) into the kernels' arrays."""
+        P, ST = self._kP, self._kST
+        P[_k.PTS : _k.PTS + 3] = self._points
+        P[_k.FORCE : _k.FORCE + 3] = self._f
+        P[_k.FN] = self._fn
+        P[_k.DEPTH] = self._depth
+        if self._normal is not None:
+            P[_k.NORMAL : _k.NORMAL + 3] = self._normal
+        self._points = P[_k.PTS : _k.PTS + 3]
+        self._f = self._kf
+        self._fn = P[_k.FN]
+        self._depth = P[_k.DEPTH]
+        self._normal = None if self._flat else P[_k.NORMAL : _k.NORMAL + 3]
+        self._kG3[...] = self._g3
+        self._g3 = self._kG3
+        ST[_k.S_MOM : _k.S_MOM + 6] = self._momentum
+        ST[_k.S_MOMNEW : _k.S_MOMNEW + 6] = self._momentum
+        self._momentum = ST[_k.S_MOM : _k.S_MOM + 6]
+        ST[_k.S_COM : _k.S_COM + 3] = self._com
+        self._com = ST[_k.S_COM : _k.S_COM + 3]
+        ST[_k.S_HASPREV] = 0.0  # (the IMU has no previous velocity yet)
+        active = np.zeros(self._n_b, dtype=np.int64)
+        active[self._active] = 1
+        self._kPI[_k.ACTIVE] = active[self.contact.body_index]
+        self._aggregate(generalized=True)
+
+    def _substep_numba(self, ih: float, t: float, last: bool) -> None:
+        """:meth:`_substep` with the compiled kernels (the servo line is in ``_kJA``)."""
+        h = self._h
+        model, data = self.model, self.data
+        q, v = self._q, self._v
+        servo = self.servo
+        watch = self._watch
+        P, ST, JA = self._kP, self._kST, self._kJA
+        bufs = self._kvbufs
+        v_new = bufs[0] if bufs[0] is not v else bufs[1]
+        if self._kinematics_done:  # step() just computed them at this q
+            self._kinematics_done = False
+        else:
+            self._joint_jacobians()
+        any_sat = self._any_sat
+        self._f = self._kf
+        phase = 1 if (self.actions or any_sat) else 3
+        q_new = np.empty(self.nq)  # (written by phase 2)
+        args = (q, v, v_new, ih)
+        flags = (servo.ideal, servo.limit_position and servo.check_position, last, q_new)
+        _k.substep(*self._kargs, *args, phase, *flags)
+        wrench = ST[_k.S_WRENCH : _k.S_WRENCH + 6]
+        if self.actions:  # evaluated mid-substep, held over it
+            fa, ma = self._actions_wrench(t + 0.5 * h, self._kTW)
+            wrench[:3] += fa
+            wrench[3:] += ma
+        if not watch and servo.limit_torque and wrench[2] > self._impact_force:
+            watch = self._watch = True
+        sat = self._sat
+        tau = None
+        if not any_sat:
+            if phase == 1:
+                _k.substep(*self._kargs, *args, 2, *flags)
+            if watch:
+                tau = self._joint_torques(v_new)
+                over = np.abs(tau) > servo.tau_max
+                if _count_nonzero(over):
+                    sat = over
+                    any_sat = True
+                    self._tau_sign = np.where(tau > ZERO, ONE, MINUS_ONE)
+        if any_sat and not servo.ideal:
+            normal = None if self._flat else P[_k.NORMAL : _k.NORMAL + 3]
+            v_new, qj, momentum, sat, any_sat = self._saturated_solve(
+                sat, v_new, JA[_k.ACC], self._kJC, P[_k.FSTAR : _k.FSTAR + 3],
+                P[_k.GAINS + 2], P[_k.GAINS], normal, P[_k.PTS : _k.PTS + 3], P[_k.FN],
+                wrench, self._kgf,
+            )  # fmt: skip
+            ST[_k.S_MOMNEW : _k.S_MOMNEW + 6] = momentum
+            tau = None
+            q_new = pin.integrate(model, q, self._h0 * v_new)
+            q_new[7:] = qj
+        self._sat = sat
+        self._any_sat = any_sat
+        if last:
+            self._tau = self._joint_torques(v_new) if tau is None else tau
+            if any_sat:  # torque-driven at their limit by construction
+                self._tau[sat] = self._tau_sign[sat] * servo.tau_max[sat]
+        pin.ccrba(model, data, q_new, v_new)
+        _k.finish(self._ig.inertia, self._com_view, self._mats, ST, self._ag, v_new)
+        self._q, self._v = q_new, v_new
+        self._placements_at_q = True
+
+    def _step_numba(self, q_cmd: np.ndarray) -> Observation:
+        """:meth:`step` with the compiled kernels (same checks and errors)."""
+        cmd = np.array(q_cmd, dtype=float)
+        if cmd.shape != (self.nj,):
+            raise SimulationError(f"q_cmd must have shape ({self.nj},), got {cmd.shape}")
+        if not all_true(np.isfinite(cmd)):
+            bad = [self.robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(cmd))]
+            raise SimulationError(f"q_cmd is not finite at t={self.t:.4f} s for {bad}")
+        if self.config.command_delay:
+            self._cmd_queue.append(cmd)
+            cmd = self._cmd_queue.popleft()
+        prev = self._cmd
+        JA = self._kJA
+        servo = self.servo
+        servo.check_position = _k.begin_period(
+            self._q, prev, cmd, JA, self._kST, servo.limit_position
+        )
+        if self._k % 2 == 0:  # bodies far from the ground cannot reach it in 2 periods
+            self._joint_jacobians()
+            self._update_active()  # every point at q: the first substep needs no more
+            self._kinematics_done = True
+        h = self._h
+        t0 = self._k * self.dt
+        n = self._n_sub
+        for i in range(n):
+            last = i == n - 1
+            if servo.ideal:  # the line's point at the end of the substep
+                r = cmd if last else prev + self._ih[i + 1] * JA[_k.SLOPE]
+                qj, vj = servo.track(self._q[7:], r, h)
+                JA[_k.QJ] = qj
+                JA[_k.VJ] = vj
+            self._substep_numba(self._ih_f[i], t0 + i * h, last)
+        self._cmd = cmd
+        self._k += 1
+        finite, speed, over = _k.end_period(self._q, self._v, self._tau, self._tau_watch)
+        if servo.limit_torque:
+            self._watch = bool(self._any_sat or over)
+            if not self._watch:
+                self._sat = np.zeros(self.nj, dtype=bool)
+                self._any_sat = False
+        if not finite:
+            raise SimulationError(f"simulation diverged (non-finite state) at t={self.t:.4f} s")
+        if speed > self.config.max_speed:
+            raise SimulationError(
+                f"simulation diverged at t={self.t:.4f} s: base speed {speed:.1f} m/s "
+                f"> max_speed {self.config.max_speed:g}"
+            )
+        return self._observe_numba()
+
+    def _observe_numba(self) -> Observation:
+        """:meth:`_observe` with the compiled kernel: one fresh buffer, read-only views."""
+        pin.forwardKinematics(self.model, self.data, self._q, self._v)
+        buf = np.empty(self._kobs_size)
+        _k.observe(
+            self._omi, self._kvel, self._krole_joint, self._krole_rot_local,
+            self._krole_trans_local, self._role_pos, self._krole_rot, self._kbody_force,
+            self._kbody_moment, self._kST, self._kft_body, self._kft_role, self._kimu,
+            self._kbase_rot, self._q, self._v, buf,
+        )  # fmt: skip
+        buf.flags.writeable = False  # (the views below inherit it)
+        nj = self.nj
+        o = 2 * nj
+        ft = {}
+        for name in self._kft_names:
+            ft[name] = (buf[o : o + 3], buf[o + 3 : o + 6])
+            o += 6
+        rot, gyro, specific = (
+            buf[o : o + 9].reshape(3, 3),
+            buf[o + 9 : o + 12],
+            buf[o + 12 : o + 15],
+        )
+        if self.sensors.enabled:
+            return self._faulty_observation(
+                self.t, buf[:nj], buf[nj : 2 * nj], ft, rot, gyro, specific
+            )
+        return Observation(
+            t=self.t,
+            q_joints=buf[:nj],
+            v_joints=buf[nj : 2 * nj],
+            ft={k: Wrench(f, m) for k, (f, m) in ft.items()},
+            imu=ImuReading(rot, gyro, specific),
+        )
 
     # ------------------------------------------------------------------ Backend API
     def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> Observation:
@@ -785,7 +1208,7 @@ class ContactSimulator(Backend):
         self._momentum = self._ag @ v
         # Anchors start under the points; forces of the initial state (no step).
         pin.computeJointJacobians(model, data, q)
-        self._update_active()
+        self._update_active_numpy()
         points = self._stack @ self._pblk
         self.contact.reset(points)
         for action, fid in zip(self.actions, self._action_fids, strict=True):
@@ -802,7 +1225,9 @@ class ContactSimulator(Backend):
         self._f, self._fn, self._points, self._depth, self._normal = f, fn, points, depth, normal
         if self.actions:
             self._actions_wrench(0.0, twists)
-        self._aggregate(generalized=True)
+        self._aggregate_numpy(generalized=True)
+        if self._use_numba:
+            self._sync_kernel_state()
         self._cmd = q[7:].copy()
         self._cmd_queue: deque[np.ndarray] = deque(
             [q[7:].copy() for _ in range(self.config.command_delay)]
@@ -820,6 +1245,8 @@ class ContactSimulator(Backend):
         """
         if not self._reset_done:
             self.reset()
+        if self._use_numba:
+            return self._step_numba(q_cmd)
         cmd = np.array(q_cmd, dtype=float)
         if cmd.shape != (self.nj,):
             raise SimulationError(f"q_cmd must have shape ({self.nj},), got {cmd.shape}")
@@ -868,6 +1295,8 @@ class ContactSimulator(Backend):
     # ------------------------------------------------------------------ sensors
     def _role_rotation(self, role: str) -> np.ndarray:
         """``R_world_frame`` of a frame role (after :meth:`_observe`'s kinematics)."""
+        if self._use_numba:
+            return self._krole_rot[self._roles.index(role)]
         rot_parent, rot_local = self._role_rot[role]
         return rot_parent @ rot_local
 
@@ -892,6 +1321,8 @@ class ContactSimulator(Backend):
 
     def _observe(self) -> Observation:
         model, data = self.model, self.data
+        if self._use_numba:
+            return self._observe_numba()
         t = self.t
         pin.forwardKinematics(model, data, self._q, self._v)
         np.concatenate(self._joint_pieces, axis=1, out=self._jstack)  # [R | p] per joint
@@ -918,6 +1349,20 @@ class ContactSimulator(Backend):
                 ft={k: Wrench(_frozen(f), _frozen(m)) for k, (f, m) in ft.items()},
                 imu=ImuReading(_frozen(rot), frozen_array(gyro), _frozen(specific)),
             )
+        return self._faulty_observation(t, qj, vj, ft, rot, gyro, specific)
+
+    def _faulty_observation(
+        self,
+        t: float,
+        qj: np.ndarray,
+        vj: np.ndarray,
+        ft: dict[str, tuple[np.ndarray, np.ndarray]],
+        rot: np.ndarray,
+        gyro: np.ndarray,
+        specific: np.ndarray,
+    ) -> Observation:
+        """The true readings through the sensor model (faults enabled), copied read-only."""
+        sensors = self.sensors
         lf = sensors.l_ft.apply(t, ft["l_ft"])
         rf = sensors.r_ft.apply(t, ft["r_ft"])
         rot, gyro, specific = sensors.imu.apply(t, (rot, gyro.copy(), specific))
@@ -949,8 +1394,10 @@ class ContactSimulator(Backend):
 
     def ground_truth(self) -> GroundTruth:
         """The true state at the time of the last observation."""
+        if self._use_numba:
+            return self._ground_truth_numba()
         q, v, nq, nv = self._q, self._v, self.nq, self.nv
-        rot = self._jstack[:, 0:3]
+        rot = self._kbase_rot if self._use_numba else self._jstack[:, 0:3]
         f = self._f
         fz = f[2] if self._normal is None else np.add.reduce(f * self._normal, axis=0)
         fz = np.maximum(fz, ZERO)
@@ -1001,5 +1448,43 @@ class ContactSimulator(Backend):
             penetration_by_body=dict(zip(names, depth_body, strict=True)),
             joint_torques=buf[o + 18 : o + 18 + nj],
             frames=dict(zip(self._roles, positions, strict=True)),
+            action_forces={k: frozen_array(f) for k, f in self._action_force.items()},
+        )
+
+    def _ground_truth_numba(self) -> GroundTruth:
+        """:meth:`ground_truth` from one buffer filled by the compiled kernel."""
+        nq, nv, nj, n_b = self.nq, self.nv, self.nj, self._n_b
+        buf = np.empty(self._kgt_size)
+        _k.ground_truth(
+            self._kP, self._f, self._kstarts, self._flat, self._body_force, self._kST,
+            self._kbase_rot, self._krole_rot[self._ktorso], self._role_pos, self._q, self._v,
+            self._tau, buf,
+        )  # fmt: skip
+        buf.flags.writeable = False
+        o = nq + nv
+        b = o + 36 + nj  # per-body blocks
+        names = self._body_names
+        forces = buf[b : b + 3 * n_b].reshape(n_b, 3)
+        cops = buf[b + 3 * n_b : b + 6 * n_b].reshape(n_b, 3)
+        depth_body = buf[b + 6 * n_b : b + 7 * n_b].tolist()
+        frames = buf[b + 7 * n_b :].reshape(-1, 3)
+        return GroundTruth(
+            t=self.t,
+            q=buf[:nq],
+            v=buf[nq:o],
+            base_position=buf[:3],
+            base_orientation=buf[o + 18 + nj : o + 27 + nj].reshape(3, 3),
+            base_linear_velocity=buf[o : o + 3],
+            base_angular_velocity=buf[o + 3 : o + 6],
+            com=buf[o + 6 : o + 9],
+            com_velocity=buf[o + 9 : o + 12],
+            momentum=buf[o + 12 : o + 18],
+            torso_orientation=buf[o + 27 + nj : o + 36 + nj].reshape(3, 3),
+            contact_forces=dict(zip(names, forces, strict=True)),
+            contact_cops=dict(zip(names, cops, strict=True)),
+            penetration=max(depth_body),
+            penetration_by_body=dict(zip(names, depth_body, strict=True)),
+            joint_torques=buf[o + 18 : o + 18 + nj],
+            frames=dict(zip(self._roles, frames, strict=True)),
             action_forces={k: frozen_array(f) for k, f in self._action_force.items()},
         )
