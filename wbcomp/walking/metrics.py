@@ -71,11 +71,15 @@ def support_margin(point: np.ndarray, corners: np.ndarray) -> float:
         Distance to the nearest edge line, positive inside, negative outside (for points
         outside, the largest violated edge distance: a lower bound of the distance).
     """
+    eq = _hull_equations(corners)
+    return float(-np.max(eq[:, :2] @ point + eq[:, 2]))
+
+
+def _hull_equations(corners: np.ndarray) -> np.ndarray:
+    """(n_edges, 3) outward unit normals and offsets of the convex hull of ``corners``."""
     from scipy.spatial import ConvexHull
 
-    hull = ConvexHull(corners)
-    eq = hull.equations  # n_edges x 3: normal (outward, unit) and offset
-    return float(-np.max(eq[:, :2] @ point + eq[:, 2]))
+    return np.asarray(ConvexHull(corners).equations)
 
 
 class WalkingMetrics:
@@ -203,21 +207,33 @@ class WalkingMetrics:
     def _zmp_violation(self, hist: np.ndarray) -> float:
         margin = self.config.zmp_margin
         pat = self.pattern
+        rows = hist[(hist[:, 8] != 0) & ((hist[:, 5] != 0) | (hist[:, 6] != 0))]
+        if rows.shape[0] == 0:
+            return 0.0
+        # The support polygon only changes from step to step: rows are grouped by what
+        # defines it (sole centres, yaws, loaded feet), and each group's hull is computed once.
+        k = rows[:, 7].astype(int)
+        loaded = rows[:, 5:7] != 0
+        centres = pat.feet.position[k, :, :2] + self._foot_shift[k]  # (n, 2, 2)
+        yaws = pat.feet.yaw[k]  # (n, 2)
+        # (an unloaded foot's pose, e.g. a swing foot's, does not count)
+        keys = np.concatenate(
+            ((centres * loaded[:, :, None]).reshape(-1, 4), yaws * loaded, loaded), axis=1
+        )
+        _, first, group = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+        group = group.ravel()
         worst = 0.0
-        for row in hist:
-            if not row[8] or not (row[5] or row[6]):
-                continue
-            k = int(row[7])
+        for g, i in enumerate(first):
             pts = []
-            for i in (0, 1):
-                if row[5 + i]:
-                    yaw = float(pat.feet.yaw[k, i])
-                    c, s = math.cos(yaw), math.sin(yaw)
+            for foot in (0, 1):
+                if loaded[i, foot]:
+                    c, s = math.cos(float(yaws[i, foot])), math.sin(float(yaws[i, foot]))
                     rot = np.array([[c, -s], [s, c]])
-                    centre = pat.feet.position[k, i, :2] + self._foot_shift[k, i]
-                    pts.append(centre + self._corners_local @ rot.T)
-            inside = support_margin(row[3:5], np.concatenate(pts))
-            worst = max(worst, margin - inside)
+                    pts.append(centres[i, foot] + self._corners_local @ rot.T)
+            eq = _hull_equations(np.concatenate(pts))
+            zmp = rows[group == g, 3:5]
+            inside = -np.max(zmp @ eq[:, :2].T + eq[:, 2], axis=1)
+            worst = max(worst, float(np.max(margin - inside)))
         return worst
 
     def _recovery(self, hist: np.ndarray) -> tuple[float | None, float | None]:
