@@ -1,4 +1,8 @@
-"""wbcomp.control stands alone: numpy, scipy and the standard library only."""
+"""wbcomp.control stands alone: numpy, scipy and the standard library only.
+
+numba (and its llvmlite) is an optional accelerator of ``wbcomp.control._kernels``: the
+package must import and compute without it (the second test blocks it).
+"""
 
 from __future__ import annotations
 
@@ -11,20 +15,22 @@ import wbcomp.control
 
 PACKAGE = Path(wbcomp.control.__file__).parent
 ALLOWED_ROOTS = {"numpy", "scipy", "__future__"} | set(sys.stdlib_module_names)
+OPTIONAL_ROOTS = {"numba", "llvmlite"}  # only in _kernels.py, inside try/except ImportError
 ALLOWED_RELATIVE = {"exceptions"}  # ..exceptions; everything else must be inside the package
 
 
 def test_only_numpy_scipy_and_stdlib_are_imported() -> None:
     for path in sorted(PACKAGE.glob("*.py")):
         tree = ast.parse(path.read_text(), filename=str(path))
+        allowed = ALLOWED_ROOTS | (OPTIONAL_ROOTS if path.name == "_kernels.py" else set())
         for node in ast.walk(tree):
             if isinstance(node, ast.Import):
                 roots = {alias.name.split(".")[0] for alias in node.names}
-                assert roots <= ALLOWED_ROOTS, (path.name, roots)
+                assert roots <= allowed, (path.name, roots)
             elif isinstance(node, ast.ImportFrom):
                 if node.level == 0:
                     assert node.module is not None
-                    assert node.module.split(".")[0] in ALLOWED_ROOTS, (path.name, node.module)
+                    assert node.module.split(".")[0] in allowed, (path.name, node.module)
                 elif node.level == 2:
                     assert node.module in ALLOWED_RELATIVE, (path.name, node.module)
                 else:
@@ -37,7 +43,8 @@ def test_imports_without_pinocchio_placo_or_matplotlib() -> None:
 import importlib.abc, sys, types
 class Block(importlib.abc.MetaPathFinder):
     def find_spec(self, name, path=None, target=None):
-        if name.split(".")[0] in ("pinocchio", "placo", "matplotlib", "meshcat", "mujoco"):
+        blocked = ("pinocchio", "placo", "matplotlib", "meshcat", "mujoco", "numba", "llvmlite")
+        if name.split(".")[0] in blocked:
             raise ImportError("blocked: " + name)
 sys.meta_path.insert(0, Block())
 pkg = types.ModuleType("wbcomp")
@@ -47,7 +54,10 @@ import wbcomp.control as c
 m = c.ViscoelasticModel(1000.0, 500.0, 100.0)
 ctrl = c.ComplianceController.from_axes([c.PRESETS["ankle_z"]], dt=0.004)
 print(ctrl.step(300.0, 245.0)[0] > 0)
+import numpy as np
+z = np.zeros(1)
+print(ctrl.step(np.full(1, 300.0), np.full(1, 245.0), z, z)[0] > 0)
 """
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "True"
+    assert out.stdout.split() == ["True", "True"]

@@ -67,6 +67,7 @@ try:  # numpy's C count_nonzero without the ~0.3 µs Python wrapper of np.count_
     from numpy._core._multiarray_umath import count_nonzero as _count_nonzero
 except ImportError:  # pragma: no cover - other numpy versions
     _count_nonzero = np.count_nonzero
+from ._kernels import compliance_step as _step_kernel
 from .config import ComplianceAxisConfig, DerivativeFilterConfig
 from .filters import ForwardDifference
 from .gains import Gains
@@ -414,6 +415,41 @@ class ComplianceController:
         if self._bad_set:
             bad.fill(False)
             self._bad_set = False
+        if (
+            _step_kernel is not None
+            and type(f) is np.ndarray
+            and type(f_des) is np.ndarray
+            and type(f_dot) is np.ndarray
+            and type(f_dot_des) is np.ndarray
+            and f.dtype == f_des.dtype == f_dot.dtype == f_dot_des.dtype == np.float64
+            and f.shape == f_des.shape == f_dot.shape == f_dot_des.shape == (self.n,)
+        ):
+            # compiled fast path (all four inputs given as float64 (N,) arrays): the
+            # numpy fast path's operations below; -1 = an input is not finite, go there
+            faults = _step_kernel(
+                f,
+                f_des,
+                f_dot,
+                f_dot_des,
+                self._held,
+                self._ops,
+                self._gain_rows,
+                self._dp_ddot,
+                self.dt,
+                self._dp_dot_low,
+                self.dp_dot_limit,
+                self._lower,
+                self._upper,
+                bad,
+                self._fault_count,
+            )
+            if faults >= 0:
+                self._bad_set = faults > 0
+                dp = self._dp
+                if out is None:
+                    return dp.copy()
+                out[...] = dp
+                return out
         with np.errstate(over="ignore", invalid="ignore"):
             if self._staged(f, f_des, f_dot, f_dot_des):
                 # Fast path: all inputs finite, staged in one buffer, taken as they are.

@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..exceptions import ParameterError
+from ._kernels import forward_difference as _fd_kernel
 
 try:  # numpy's C count_nonzero without the ~0.3 µs Python wrapper of np.count_nonzero
     from numpy._core._multiarray_umath import count_nonzero as _count_nonzero
@@ -163,6 +164,35 @@ class ForwardDifference:
         with np.errstate(over="ignore", invalid="ignore"):
             return self._update(xs, finite=False)
 
+    def _update_compiled(self, xs: NDArray[np.float64]) -> NDArray[np.float64] | None:
+        """The compiled fast path of :meth:`_update` alone, for callers outside ``np.errstate``.
+
+        ``xs`` must have shape ``(N,)``. Returns the derivative estimate (internal buffer),
+        or ``None``, with the state untouched, when the fast path does not apply (no numba,
+        an axis not initialised yet, a non-finite sample): then call :meth:`_update`.
+        """
+        if not self._all_init or _fd_kernel is None:
+            return None
+        raw = self._raw
+        raw[...] = xs
+        if self._dt_src != self.dt:
+            self._dt_src, self._dt0 = self.dt, np.array(self.dt)
+        if _fd_kernel(
+            raw,
+            self._ok,
+            self._x,
+            self._y,
+            self._amp_low,
+            self.amplitude_limit,
+            self._max_step,
+            self.dt,
+            self.alpha,
+            self._y_low,
+            self._y_limit,
+        ):
+            return self._y
+        return None
+
     def _update(self, xs: ArrayLike, *, finite: bool) -> NDArray[np.float64]:
         """:meth:`update` without the shape check and the ``np.errstate`` context.
 
@@ -177,6 +207,25 @@ class ForwardDifference:
         dt = self._dt0
         x_prev, y, lo, hi = self._x, self._y, self._lo, self._hi
         raw[...] = xs
+        if (
+            self._all_init
+            and _fd_kernel is not None
+            and _fd_kernel(
+                raw,
+                ok,
+                x_prev,
+                y,
+                self._amp_low,
+                self.amplitude_limit,
+                self._max_step,
+                self.dt,
+                self.alpha,
+                self._y_low,
+                self._y_limit,
+            )
+        ):
+            # compiled fast path: the operations of the numpy one below, clamp included
+            return y
         # (count_nonzero: the cheap all-test on small arrays)
         if self._all_init and (finite or _count_nonzero(np.isfinite(raw)) == self.n):
             # Fast path, the usual case: every sample accepted, every axis initialised.

@@ -67,6 +67,8 @@ from ..control import (
     ForwardDifference,
 )
 from ..exceptions import ConfigError, ParameterError
+from ._kernels import ankle_damping as _ankle_damping
+from ._kernels import rate_error as _rate_error
 from .posture import distribute_torque
 
 __all__ = ["AXES", "AnkleCompliance", "AnkleComplianceConfig", "AnkleOutput", "default_axes"]
@@ -472,6 +474,30 @@ class AnkleCompliance:
         pair = self._pair
         pair[:6] = f
         pair[6:] = fd
+        if _rate_error is not None:  # compiled: the same operations, no error context needed
+            rates = self._rates._update_compiled(pair)
+            if rates is None:  # first sample or a rejected one: the masked numpy path
+                with np.errstate(over="ignore", invalid="ignore"):
+                    rates = self._rates._update(pair, finite=False)  # (12,): shape known
+            rate_des = rates[6:]
+            _rate_error(rates, self._deadband, self._rate_limit, self._err, self._abs, self._f_dot)
+            self.controller.step(f, fd, self._f_dot, rate_des, out=self._dp)
+            if cfg.damping is not None:
+                _ankle_damping(
+                    m,
+                    filt,
+                    des,
+                    cfg.damping_min_force,
+                    self._damp_frozen,
+                    self._damp,
+                    self._damp_step,
+                    self._damp_total,
+                    self._dp.reshape(2, 3),
+                    self._limits2,
+                    self._damp_leak,
+                    self._damp_gain,
+                )
+            return self.output
         # One floating-point error context for the rate filter and Eq. (17) (NaN inputs
         # are held by both).
         with np.errstate(over="ignore", invalid="ignore"):
