@@ -35,7 +35,20 @@ try:
 except ImportError:  # pragma: no cover - numba is optional
     numba = None  # type: ignore[assignment]
 
-__all__ = ["NUMBA", "compliance_step", "fma", "fmax", "fmin", "forward_difference", "njit"]
+__all__ = [
+    "NUMBA",
+    "blas_products_match",
+    "compliance_step",
+    "fma",
+    "fmax",
+    "fmin",
+    "forward_difference",
+    "gemm",
+    "gemv_c",
+    "gemv_f",
+    "inline",
+    "njit",
+]
 
 #: Whether the compiled kernels are available.
 NUMBA = numba is not None
@@ -48,10 +61,14 @@ def njit(fn: Callable[..., Any]) -> Any:
     return numba.njit(cache=True, error_model="numpy", nogil=True)(fn)
 
 
-def _inline(fn: Callable[..., Any]) -> Any:
+def inline(fn: Callable[..., Any]) -> Any:
+    """A helper for kernels, inlined into them (the plain function without numba)."""
     if numba is None:  # pragma: no cover - numba is optional
         return fn
     return numba.njit(inline="always", error_model="numpy")(fn)
+
+
+_inline = inline
 
 
 @_inline
@@ -66,10 +83,11 @@ def fmin(a: float, b: float) -> float:
     return a if (a < b or a != a) else b
 
 
+fma: Any  # the intrinsic, called in kernels as fma(a, b, c)
 if numba is not None:
 
     @intrinsic
-    def fma(typingctx: Any, a: Any, b: Any, c: Any) -> Any:
+    def _fma(typingctx: Any, a: Any, b: Any, c: Any) -> Any:
         """``a * b + c`` with one rounding (hardware fused multiply-add)."""
         sig = types.float64(types.float64, types.float64, types.float64)
 
@@ -80,6 +98,7 @@ if numba is not None:
 
         return sig, codegen
 
+    fma = _fma
 else:  # pragma: no cover - numba is optional
     fma = None
 
@@ -190,3 +209,78 @@ def _compliance_step(
 #: Compiled kernels (``None`` without numba).
 forward_difference = njit(_forward_difference)
 compliance_step = njit(_compliance_step)
+
+
+# ---------------------------------------------------------------------- 3x3 BLAS products
+# numpy sends ``A @ x`` and ``A @ B`` on float64 3x3 operands to OpenBLAS, whose kernels
+# round differently from a written-out sum (fused multiply-adds, in an order of their
+# own). These reproduce them; :func:`blas_products_match` checks, once per process, that
+# they do on this machine (another CPU may select other BLAS kernels).
+
+
+@_inline
+def gemv_c(a: Any, x0: float, x1: float, x2: float, i: int) -> float:
+    """Row ``i`` of ``A @ x`` for a C-contiguous (3, 3) ``A`` (OpenBLAS ``dgemv_t``)."""
+    return fma(a[i, 2], x2, fma(a[i, 0], x0, a[i, 1] * x1))
+
+
+@_inline
+def gemv_f(a: Any, x0: float, x1: float, x2: float, i: int) -> float:
+    """Row ``i`` of ``A @ x`` for an F-contiguous (3, 3) ``A`` (OpenBLAS ``dgemv_n``)."""
+    return (a[i, 0] * x0 + a[i, 1] * x1) + a[i, 2] * x2
+
+
+@_inline
+def gemm(a: Any, b: Any, i: int, j: int) -> float:
+    """Entry ``(i, j)`` of ``A @ B`` for (3, 3) operands of any layout (``dgemm``)."""
+    return fma(a[i, 2], b[2, j], fma(a[i, 1], b[1, j], a[i, 0] * b[0, j]))
+
+
+def _products(a: Any, b: Any, out: Any) -> None:
+    """The products of :func:`blas_products_match` by the kernels' formulas.
+
+    ``out[0] = A @ B[:, 0]`` by :func:`gemv_c`, ``out[1]`` by :func:`gemv_f`,
+    ``out[2:5] = (A @ B).T`` by :func:`gemm`.
+    """
+    for i in range(3):
+        out[0, i] = gemv_c(a, b[0, 0], b[1, 0], b[2, 0], i)
+        out[1, i] = gemv_f(a, b[0, 0], b[1, 0], b[2, 0], i)
+        for j in range(3):
+            out[2 + j, i] = gemm(a, b, i, j)
+
+
+_products_kernel = njit(_products)
+_blas_ok: bool | None = None
+
+
+def blas_products_match(samples: int = 300) -> bool:
+    """Whether :func:`gemv_c`, :func:`gemv_f` and :func:`gemm` give numpy's bits here.
+
+    Checked once per process on random operands (numpy's own ``@`` on C- and F-ordered
+    matrices); False without numba.
+    """
+    global _blas_ok
+    if _blas_ok is None:
+        if _products_kernel is None:  # pragma: no cover - numba is optional
+            _blas_ok = False
+            return _blas_ok
+        import numpy as np
+
+        rng = np.random.default_rng(12345)
+        out = np.zeros((5, 3))
+        ok = True
+        for _ in range(samples):
+            a = rng.standard_normal((3, 3)) * 10.0 ** rng.integers(-3, 4)
+            b = rng.standard_normal((3, 3))
+            x = np.ascontiguousarray(b[:, 0])
+            _products_kernel(a, b, out)
+            ok = (
+                np.array_equal(out[0], a @ x)
+                and np.array_equal(out[1], np.asfortranarray(a) @ x)
+                and np.array_equal(out[2:], (a @ b).T)
+                and np.array_equal(out[2:], (a @ np.asfortranarray(b)).T)
+            )
+            if not ok:
+                break
+        _blas_ok = bool(ok)
+    return _blas_ok

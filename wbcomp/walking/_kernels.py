@@ -11,9 +11,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..control._kernels import fmax, fmin, njit
+from ..control._kernels import fma, fmax, fmin, gemm, gemv_c, gemv_f, inline, njit
 
-__all__ = ["ankle_damping", "rate_error"]
+__all__ = ["ankle_damping", "estimate", "rate_error"]
 
 
 def _rate_error(rates: Any, deadband: Any, limit: Any, err: Any, a: Any, f_dot: Any) -> None:
@@ -73,6 +73,237 @@ def _ankle_damping(
             dp[i, j + 1] = fmin(fmax(t, lo), hi)
 
 
+@inline
+def _gemv(a: Any, x0: float, x1: float, x2: float, i: int) -> float:
+    """Row ``i`` of numpy's ``A @ x`` for a C- or F-contiguous (3, 3) ``A``."""
+    if a.strides[1] == 8:
+        return gemv_c(a, x0, x1, x2, i)
+    return gemv_f(a, x0, x1, x2, i)
+
+
+@inline
+def _gemm_t(a: Any, bt: Any, i: int, j: int) -> float:
+    """Entry ``(i, j)`` of numpy's ``A @ Bt.T`` for (3, 3) operands (``dgemm``)."""
+    return fma(a[i, 2], bt[j, 2], fma(a[i, 1], bt[j, 1], a[i, 0] * bt[j, 0]))
+
+
+@inline
+def _blas_layout(a: Any) -> bool:
+    """Whether numpy hands the (3, 3) ``a`` to BLAS as it is (C- or F-contiguous)."""
+    return a.strides[1] == 8 or a.strides[0] == 8
+
+
+@inline
+def _cop(
+    f: Any, tau: Any, d: float, R_sole: Any, p_ft: Any, R: Any, b0: float, b1: float, b2: float
+) -> tuple[float, float, float]:
+    """CoP of one foot on its sole plane, in the world (``StateEstimator.update``)."""
+    inv = 1.0 / f[2]
+    l0 = (-tau[1] - d * f[0]) * inv
+    l1 = (tau[0] - d * f[1]) * inv
+    l2 = -d
+    g0 = p_ft[0] + _gemv(R_sole, l0, l1, l2, 0)
+    g1 = p_ft[1] + _gemv(R_sole, l0, l1, l2, 1)
+    g2 = p_ft[2] + _gemv(R_sole, l0, l1, l2, 2)
+    return (
+        b0 + gemv_c(R, g0, g1, g2, 0),
+        b1 + gemv_c(R, g0, g1, g2, 1),
+        b2 + gemv_c(R, g0, g1, g2, 2),
+    )
+
+
+def _estimate(
+    R_world_imu: Any,
+    gyro: Any,
+    R_b_imu: Any,
+    R_b_torso: Any,
+    R_l: Any,
+    t_l: Any,
+    R_r: Any,
+    t_r: Any,
+    ft_l: Any,
+    ft_r: Any,
+    c_b: Any,
+    vc_b: Any,
+    vel_l: Any,
+    vel_r: Any,
+    w_imu: Any,
+    fa: Any,
+    fb: Any,
+    ta: Any,
+    tb: Any,
+    lever: Any,
+    foot_position: Any,
+    planned_contact: Any,
+    height: Any,
+    params: Any,
+    R: Any,
+    wrench: Any,
+    loaded: Any,
+    weights: Any,
+    base: Any,
+    sole_position: Any,
+    sole_yaw: Any,
+    com: Any,
+    vel: Any,
+    dcm: Any,
+    cop: Any,
+    zmp: Any,
+    vrp: Any,
+    tilt: Any,
+    tilt_rate: Any,
+) -> tuple[int, float]:
+    """``StateEstimator.update`` after its Pinocchio calls (F/T frames = sole frames).
+
+    The same operations as the numpy code, in its order; the ``R @ x`` products as
+    numpy's BLAS computes them. ``params`` = [contact_force, support_force, alpha, b,
+    com_height, shift_torque, started]. Returns ``(code, total vertical force)``; code -1,
+    changing nothing, if a 3x3 operand is neither C- nor F-contiguous, else bit 0 =
+    supported, bit 1 = velocity filter started.
+    """
+    if not (
+        _blas_layout(R_world_imu)
+        and _blas_layout(R_b_imu)
+        and _blas_layout(R_b_torso)
+        and _blas_layout(R_l)
+        and _blas_layout(R_r)
+    ):
+        return -1, 0.0
+    contact_force, support_force, alpha, b, com_height = (
+        params[0],
+        params[1],
+        params[2],
+        params[3],
+        params[4],
+    )
+    shift_torque, started = params[5] != 0.0, params[6] != 0.0
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = _gemm_t(R_world_imu, R_b_imu, i, j)
+    # foot wrenches [f_z, τ_x, τ_y]
+    if shift_torque:
+        ra, rb = lever[0], lever[1]
+        wrench[0, 0] = fa[2]
+        wrench[0, 1] = ta[0] + (ra[1] * fa[2] - ra[2] * fa[1])
+        wrench[0, 2] = ta[1] + (ra[2] * fa[0] - ra[0] * fa[2])
+        wrench[1, 0] = fb[2]
+        wrench[1, 1] = tb[0] + (rb[1] * fb[2] - rb[2] * fb[1])
+        wrench[1, 2] = tb[1] + (rb[2] * fb[0] - rb[0] * fb[2])
+    else:
+        wrench[0, 0], wrench[0, 1], wrench[0, 2] = fa[2], ta[0], ta[1]
+        wrench[1, 0], wrench[1, 1], wrench[1, 2] = fb[2], tb[0], tb[1]
+    f0, f1 = fa[2], fb[2]
+    loaded[0] = f0 > contact_force
+    loaded[1] = f1 > contact_force
+    total = f0 + f1
+    supported = total >= support_force
+    w0 = f0 if f0 > 0.0 else 0.0
+    w1 = f1 if f1 > 0.0 else 0.0
+    wsum = w0 + w1
+    if wsum >= contact_force:
+        w0, w1 = w0 / wsum, w1 / wsum
+    else:
+        c0 = 1.0 if planned_contact[0] else 0.0
+        c1 = 1.0 if planned_contact[1] else 0.0
+        n = int(c0) + int(c1)
+        if n == 0:
+            w0, w1 = 0.5, 0.5
+        else:
+            w0, w1 = c0 / n, c1 / n
+    weights[0] = w0
+    weights[1] = w1
+    # base position, sole positions and headings, CoM
+    pb0 = w0 * t_l[0] + w1 * t_r[0]
+    pb1 = w0 * t_l[1] + w1 * t_r[1]
+    pb2 = w0 * t_l[2] + w1 * t_r[2]
+    fp = foot_position
+    plan0 = w0 * fp[0, 0] + w1 * fp[1, 0]
+    plan1 = w0 * fp[0, 1] + w1 * fp[1, 1]
+    plan2 = w0 * fp[0, 2] + w1 * fp[1, 2]
+    base0 = plan0 - gemv_c(R, pb0, pb1, pb2, 0)
+    base1 = plan1 - gemv_c(R, pb0, pb1, pb2, 1)
+    base2 = plan2 - gemv_c(R, pb0, pb1, pb2, 2)
+    base[0], base[1], base[2] = base0, base1, base2
+    for i in range(3):
+        bi = base[i]
+        sole_position[0, i] = gemv_c(R, t_l[0], t_l[1], t_l[2], i) + bi
+        sole_position[1, i] = gemv_c(R, t_r[0], t_r[1], t_r[2], i) + bi
+    xl0 = gemv_c(R, R_l[0, 0], R_l[1, 0], R_l[2, 0], 0)
+    xl1 = gemv_c(R, R_l[0, 0], R_l[1, 0], R_l[2, 0], 1)
+    xr0 = gemv_c(R, R_r[0, 0], R_r[1, 0], R_r[2, 0], 0)
+    xr1 = gemv_c(R, R_r[0, 0], R_r[1, 0], R_r[2, 0], 1)
+    sole_yaw[0] = math.atan2(xl1, xl0)
+    sole_yaw[1] = math.atan2(xr1, xr0)
+    d0, d1, d2 = c_b[0] - pb0, c_b[1] - pb1, c_b[2] - pb2
+    r0 = gemv_c(R, d0, d1, d2, 0)
+    r1 = gemv_c(R, d0, d1, d2, 1)
+    r2 = gemv_c(R, d0, d1, d2, 2)
+    c0, c1, c2 = plan0 + r0, plan1 + r1, plan2 + r2
+    com[0], com[1], com[2] = c0, c1, c2
+    # CoM velocity
+    wx = _gemv(R_world_imu, gyro[0], gyro[1], gyro[2], 0)
+    wy = _gemv(R_world_imu, gyro[0], gyro[1], gyro[2], 1)
+    wz = _gemv(R_world_imu, gyro[0], gyro[1], gyro[2], 2)
+    i0 = gemv_c(R, w_imu[0], w_imu[1], w_imu[2], 0)
+    i1 = gemv_c(R, w_imu[0], w_imu[1], w_imu[2], 1)
+    i2 = gemv_c(R, w_imu[0], w_imu[1], w_imu[2], 2)
+    e0 = (vc_b[0] - w0 * vel_l[0]) - w1 * vel_r[0]
+    e1 = (vc_b[1] - w0 * vel_l[1]) - w1 * vel_r[1]
+    e2 = (vc_b[2] - w0 * vel_l[2]) - w1 * vel_r[2]
+    u0 = gemv_c(R, e0, e1, e2, 0)
+    u1 = gemv_c(R, e0, e1, e2, 1)
+    u2 = gemv_c(R, e0, e1, e2, 2)
+    o0, o1, o2 = wx - i0, wy - i1, wz - i2
+    vx = o1 * r2 - o2 * r1 + u0
+    vy = o2 * r0 - o0 * r2 + u1
+    vz = o0 * r1 - o1 * r0 + u2
+    if not started or alpha >= 1.0:
+        started = True
+    else:
+        p0, p1, p2 = vel[0], vel[1], vel[2]
+        vx = p0 + alpha * (vx - p0)
+        vy = p1 + alpha * (vy - p1)
+        vz = p2 + alpha * (vz - p2)
+    vel[0], vel[1], vel[2] = vx, vy, vz
+    dcm[0], dcm[1], dcm[2] = c0 + b * vx, c1 + b * vy, c2 + b * vz
+    # per-foot CoP and the ZMP
+    zsum = zx = zy = zz = 0.0
+    if loaded[0]:
+        p0, p1, p2 = _cop(fa, ta, height[0], R_l, ft_l, R, base0, base1, base2)
+        cop[0, 0], cop[0, 1], cop[0, 2] = p0, p1, p2
+        fzi = fa[2]
+        zsum += fzi
+        zx += fzi * p0
+        zy += fzi * p1
+        zz += fzi * p2
+    if loaded[1]:
+        p0, p1, p2 = _cop(fb, tb, height[1], R_r, ft_r, R, base0, base1, base2)
+        cop[1, 0], cop[1, 1], cop[1, 2] = p0, p1, p2
+        fzi = fb[2]
+        zsum += fzi
+        zx += fzi * p0
+        zy += fzi * p1
+        zz += fzi * p2
+    if zsum > 0.0:
+        inv = 1.0 / zsum
+        zmp[0], zmp[1], zmp[2] = zx * inv, zy * inv, zz * inv
+    vrp[0], vrp[1], vrp[2] = zmp[0], zmp[1], zmp[2] + com_height
+    # torso tilt in the heading frame
+    r00 = gemm(R, R_b_torso, 0, 0)
+    r10 = gemm(R, R_b_torso, 1, 0)
+    r20 = gemm(R, R_b_torso, 2, 0)
+    r21 = gemm(R, R_b_torso, 2, 1)
+    r22 = gemm(R, R_b_torso, 2, 2)
+    yaw = math.atan2(r10, r00)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    tilt[0] = math.atan2(r21, r22)
+    tilt[1] = math.atan2(-r20, math.sqrt(r21 * r21 + r22 * r22))
+    tilt_rate[0] = cy * wx + sy * wy
+    tilt_rate[1] = -sy * wx + cy * wy
+    return (1 if supported else 0) + (2 if started else 0), total
+
+
 #: Compiled kernels (``None`` without numba).
 rate_error = njit(_rate_error)
 ankle_damping = njit(_ankle_damping)
+estimate = njit(_estimate)

@@ -44,8 +44,10 @@ from typing import Annotated, Any
 import numpy as np
 import pinocchio as pin
 
+from ..control._kernels import blas_products_match
 from ..exceptions import ParameterError
 from ..runner.schema import ConfigBase, NonNegative, Positive
+from ._kernels import estimate as _estimate_kernel
 
 __all__ = ["EstimatorConfig", "StateEstimate", "StateEstimator"]
 
@@ -120,6 +122,39 @@ class StateEstimate:
     base_position: np.ndarray
     sole_position: np.ndarray
     sole_yaw: np.ndarray
+
+
+def _plain_inputs(
+    R: Any, gyro: Any, force: tuple[Any, Any], torque: tuple[Any, Any], feet: Any
+) -> bool:
+    """Whether the sensor inputs are float64 arrays of the documented shapes.
+
+    The compiled update takes nothing else (numba would compile for any type and does
+    not check shapes).
+    """
+    f0, f1 = force
+    t0, t1 = torque
+    nd = np.ndarray
+    if not (
+        type(R) is nd
+        and type(gyro) is nd
+        and type(f0) is nd
+        and type(f1) is nd
+        and type(t0) is nd
+        and type(t1) is nd
+        and type(feet) is nd
+    ):
+        return False
+    f64 = _F64
+    return (
+        R.dtype == gyro.dtype == f0.dtype == f1.dtype == t0.dtype == t1.dtype == feet.dtype == f64
+        and (R.shape, gyro.shape, f0.shape, f1.shape, t0.shape, t1.shape, feet.shape)
+        == _PLAIN_SHAPES
+    )
+
+
+_F64 = np.dtype(np.float64)
+_PLAIN_SHAPES = ((3, 3), (3,), (3,), (3,), (3,), (3,), (2, 3))
 
 
 def _floats3(x: np.ndarray) -> list[float]:
@@ -237,6 +272,22 @@ class StateEstimator:
         self._force = np.zeros((2, 3))
         self._torque = np.zeros((2, 3))
         self._started = False
+        # compiled update (wbcomp.walking._kernels.estimate): F/T axes along the soles'
+        # and numpy's 3x3 BLAS products reproduced on this machine
+        self._compiled = (
+            _estimate_kernel is not None and not self._rotate_wrench and blas_products_match()
+        )
+        self._kernel_params = np.array(
+            [
+                self.config.contact_force,
+                self.config.support_force,
+                self._alpha,
+                self.b,
+                self.com_height,
+                1.0 if self._shift_torque else 0.0,
+                0.0,  # velocity filter started
+            ]
+        )
 
     def reset(self) -> None:
         """Forget the filter state (the next update starts the velocity filter afresh)."""
@@ -284,6 +335,57 @@ class StateEstimator:
         ft_r = oMf(model, data, self._ft_ids[1])
         R_b_imu = oMf(model, data, self._imu_id).rotation
         R_b_torso = oMf(model, data, self._torso_id).rotation
+        if self._compiled and _plain_inputs(R_world_imu, gyro, ft_force, ft_torque, foot_position):
+            # compiled: everything below in one call, the same operations (BLAS products
+            # as numpy's BLAS rounds them, checked at construction)
+            gv = pin.getFrameVelocity
+            self._kernel_params[6] = 1.0 if self._started else 0.0
+            code, total = _estimate_kernel(
+                R_world_imu,
+                gyro,
+                R_b_imu,
+                R_b_torso,
+                sole_l.rotation,
+                sole_l.translation,
+                sole_r.rotation,
+                sole_r.translation,
+                ft_l.translation,
+                ft_r.translation,
+                c_b,
+                vc_b,
+                gv(model, data, self._sole_ids[0], _LWA).linear,
+                gv(model, data, self._sole_ids[1], _LWA).linear,
+                gv(model, data, self._imu_id, _LWA).angular,
+                ft_force[0],
+                ft_force[1],
+                ft_torque[0],
+                ft_torque[1],
+                self._lever,
+                foot_position,
+                np.asarray(planned_contact),
+                self.sensor_height,
+                self._kernel_params,
+                est.R_world_base,
+                est.wrench,
+                est.loaded,
+                est.weights,
+                est.base_position,
+                est.sole_position,
+                est.sole_yaw,
+                est.com,
+                est.com_velocity,
+                est.dcm,
+                est.cop,
+                est.zmp,
+                est.vrp,
+                est.tilt,
+                est.tilt_rate,
+            )
+            if code >= 0:
+                est.total_force = total
+                est.supported = bool(code & 1)
+                self._started = bool(code & 2)
+                return est
         R = R_world_imu @ R_b_imu.T  # R_world_base
         est.R_world_base[:] = R
 
