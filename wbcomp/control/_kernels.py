@@ -240,13 +240,15 @@ def _products(a: Any, b: Any, out: Any) -> None:
     """The products of :func:`blas_products_match` by the kernels' formulas.
 
     ``out[0] = A @ B[:, 0]`` by :func:`gemv_c`, ``out[1]`` by :func:`gemv_f`,
-    ``out[2:5] = (A @ B).T`` by :func:`gemm`.
+    ``out[2:5] = (A @ B).T`` by :func:`gemm`, ``out[5:8] = (A[:, :2] @ B[:2]).T`` by
+    the two-term ``gemm``.
     """
     for i in range(3):
         out[0, i] = gemv_c(a, b[0, 0], b[1, 0], b[2, 0], i)
         out[1, i] = gemv_f(a, b[0, 0], b[1, 0], b[2, 0], i)
         for j in range(3):
             out[2 + j, i] = gemm(a, b, i, j)
+            out[5 + j, i] = fma(a[i, 1], b[1, j], a[i, 0] * b[0, j])
 
 
 _products_kernel = njit(_products)
@@ -267,7 +269,7 @@ def blas_products_match(samples: int = 300) -> bool:
         import numpy as np
 
         rng = np.random.default_rng(12345)
-        out = np.zeros((5, 3))
+        out = np.zeros((8, 3))
         ok = True
         for _ in range(samples):
             a = rng.standard_normal((3, 3)) * 10.0 ** rng.integers(-3, 4)
@@ -277,8 +279,9 @@ def blas_products_match(samples: int = 300) -> bool:
             ok = (
                 np.array_equal(out[0], a @ x)
                 and np.array_equal(out[1], np.asfortranarray(a) @ x)
-                and np.array_equal(out[2:], (a @ b).T)
-                and np.array_equal(out[2:], (a @ np.asfortranarray(b)).T)
+                and np.array_equal(out[2:5], (a @ b).T)
+                and np.array_equal(out[2:5], (a @ np.asfortranarray(b)).T)
+                and np.array_equal(out[5:], (a[:, :2] @ b[:2]).T)
             )
             if not ok:
                 break

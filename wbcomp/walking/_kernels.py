@@ -13,7 +13,7 @@ from typing import Any
 
 from ..control._kernels import fma, fmax, fmin, gemm, gemv_c, gemv_f, inline, njit
 
-__all__ = ["ankle_damping", "estimate", "rate_error"]
+__all__ = ["ankle_damping", "estimate", "rate_error", "stabilizer_step"]
 
 
 def _rate_error(rates: Any, deadband: Any, limit: Any, err: Any, a: Any, f_dot: Any) -> None:
@@ -303,7 +303,61 @@ def _estimate(
     return (1 if supported else 0) + (2 if started else 0), total
 
 
+def _stabilizer_step(
+    vrp_error: Any,
+    dcm_error: Any,
+    last: Any,
+    M: Any,
+    N: Any,
+    x: Any,
+    lim: Any,
+    dt: float,
+    new: Any,
+    jerk: Any,
+) -> int:
+    """``CoMStabilizer.update`` (Eq. (27)) on finite inputs: ``new = M x + N e``, clamps.
+
+    The products as numpy's BLAS ``dgemm`` rounds them. Returns -1, changing nothing, if
+    an input is not finite; else 1 if a limit was hit (saturated), 0 otherwise.
+    """
+    n = x.shape[1]
+    for j in range(n):
+        if not (math.isfinite(vrp_error[j]) and math.isfinite(dcm_error[j])):
+            return -1
+    for j in range(n):
+        last[0, j] = vrp_error[j]
+        last[1, j] = dcm_error[j]
+    saturated = False
+    for i in range(3):
+        for j in range(n):
+            a = fma(M[i, 2], x[2, j], fma(M[i, 1], x[1, j], M[i, 0] * x[0, j]))
+            b = fma(N[i, 1], last[1, j], N[i, 0] * last[0, j])
+            v = a + b
+            new[i, j] = v
+            if abs(v) > lim[i, 0]:
+                saturated = True
+    if saturated:
+        for i in range(3):
+            hi = lim[i, 0]
+            for j in range(n):
+                new[i, j] = fmin(fmax(new[i, j], -hi), hi)
+        for j in range(n):
+            if abs(new[0, j]) >= lim[0, 0]:
+                p = new[0, j]
+                if new[1, j] * p > 0.0:
+                    new[1, j] = 0.0
+                if new[2, j] * p > 0.0:
+                    new[2, j] = 0.0
+    for j in range(n):
+        jerk[j] = (new[2, j] - x[2, j]) / dt
+    for i in range(3):
+        for j in range(n):
+            x[i, j] = new[i, j]
+    return 1 if saturated else 0
+
+
 #: Compiled kernels (``None`` without numba).
 rate_error = njit(_rate_error)
 ankle_damping = njit(_ankle_damping)
 estimate = njit(_estimate)
+stabilizer_step = njit(_stabilizer_step)

@@ -42,7 +42,9 @@ from typing import NamedTuple
 import numpy as np
 import scipy.linalg
 
+from ..control._kernels import blas_products_match
 from ..exceptions import ControlError, ParameterError
+from ._kernels import stabilizer_step as _stabilizer_kernel
 from .config import StabilizerConfig
 
 
@@ -340,6 +342,8 @@ class CoMStabilizer:
         self._limits = np.array(limits)[:, None]
         self._state = np.zeros((3, n_axes))
         self._last = np.zeros((2, n_axes))
+        # compiled update (numba): numpy's dgemm rounding reproduced on this machine
+        self._compiled = _stabilizer_kernel is not None and blas_products_match()
         self._fault_count = np.zeros(n_axes, dtype=np.int64)
 
     @property
@@ -381,6 +385,29 @@ class CoMStabilizer:
         Raises:
             ParameterError: Wrong input shape.
         """
+        if (
+            self._compiled
+            and type(vrp_error) is np.ndarray
+            and type(dcm_error) is np.ndarray
+            and vrp_error.dtype == dcm_error.dtype == np.float64
+            and vrp_error.shape == dcm_error.shape == (self.n_axes,)
+        ):  # compiled: the operations below in one call; -1 = a non-finite input
+            new = np.empty((3, self.n_axes))
+            jerk = np.empty(self.n_axes)
+            sat = _stabilizer_kernel(
+                vrp_error,
+                dcm_error,
+                self._last,
+                self._M,
+                self._N,
+                self._state,
+                self._limits,
+                self.dt,
+                new,
+                jerk,
+            )
+            if sat >= 0:
+                return StabilizerOutput(new[0], new[1], new[2], jerk, sat == 1, False)
         e = np.array((vrp_error, dcm_error), dtype=float)
         if e.shape != self._last.shape:
             raise ParameterError(
