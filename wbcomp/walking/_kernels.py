@@ -13,7 +13,7 @@ from typing import Any
 
 from ..control._kernels import fma, fmax, fmin, gemm, gemv_c, gemv_f, inline, njit
 
-__all__ = ["ankle_damping", "estimate", "rate_error", "stabilizer_step"]
+__all__ = ["ankle_damping", "estimate", "rate_error", "stabilizer_step", "walking_metrics"]
 
 
 def _rate_error(rates: Any, deadband: Any, limit: Any, err: Any, a: Any, f_dot: Any) -> None:
@@ -356,8 +356,76 @@ def _stabilizer_step(
     return 1 if saturated else 0
 
 
+def _walking_metrics(
+    t: float,
+    k: int,
+    dcm_des: Any,
+    com: Any,
+    dcm: Any,
+    tilt_rp: Any,
+    fz: Any,
+    offset: Any,
+    zmp: Any,
+    loaded: Any,
+    total_force: float,
+    supported: bool,
+    ik_ok: bool,
+    max_dcm: float,
+    max_tilt: float,
+    peak_fz: Any,
+    max_offset: Any,
+    history: Any,
+    n: int,
+) -> tuple[float, float]:
+    """``WalkingMetrics.update`` but the IK failure count and the history's growth.
+
+    Python's ``min``/``max`` semantics kept (NaN handling included). Returns the new
+    ``(max_dcm, max_tilt)``.
+    """
+    if supported:
+        dx = dcm[0] - dcm_des[0]
+        dy = dcm[1] - dcm_des[1]
+        d = math.sqrt(dx * dx + dy * dy)
+        if d > max_dcm:
+            max_dcm = d
+    x = math.cos(tilt_rp[0]) * math.cos(tilt_rp[1])
+    x = x if x < 1.0 else 1.0  # min(1.0, x)
+    x = x if x > -1.0 else -1.0  # max(-1.0, x)
+    tilt = math.acos(x)
+    if tilt > max_tilt:
+        max_tilt = tilt
+    if fz[0] > peak_fz[0]:
+        peak_fz[0] = fz[0]
+    if fz[1] > peak_fz[1]:
+        peak_fz[1] = fz[1]
+    z = 0.0
+    for j in range(3):
+        a0, a1 = abs(offset[0, j]), abs(offset[1, j])
+        a = a1 if a1 > a0 else a0  # max(a0, a1)
+        if a > max_offset[j]:
+            max_offset[j] = a
+        if j == 0:
+            z = a
+    row = history[n]
+    row[0] = t
+    row[1] = total_force
+    row[2] = z
+    row[3] = zmp[0]
+    row[4] = zmp[1]
+    row[5] = 1.0 if loaded[0] else 0.0
+    row[6] = 1.0 if loaded[1] else 0.0
+    row[7] = k
+    row[8] = 1.0 if supported else 0.0
+    row[9] = 1.0 if ik_ok else 0.0
+    row[10] = tilt
+    row[11] = com[0]
+    row[12] = com[1]
+    return max_dcm, max_tilt
+
+
 #: Compiled kernels (``None`` without numba).
 rate_error = njit(_rate_error)
 ankle_damping = njit(_ankle_damping)
 estimate = njit(_estimate)
 stabilizer_step = njit(_stabilizer_step)
+walking_metrics = njit(_walking_metrics)

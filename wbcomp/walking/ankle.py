@@ -422,7 +422,8 @@ class AnkleCompliance:
             raise ParameterError("measured", m.shape, "must have shape (2, 3)")
         des, share, cfg = self._desired, self._share, self.config
         filt, feed = self._measured, self._feed
-        if self._alpha >= 1.0 and math.isfinite(m.sum()):  # fast path: no filter, all finite
+        # fast path: no filter, all finite (np.add.reduce: m.sum() without its wrapper)
+        if self._alpha >= 1.0 and math.isfinite(np.add.reduce(m, axis=None)):
             filt[:] = m
             feed[:] = m
         else:

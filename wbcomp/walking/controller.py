@@ -469,6 +469,7 @@ class WalkingController:
         self._off_ik = np.zeros((2, 3))
         self._lev_yaw = np.zeros(2)
         self._tilt_limits = np.asarray(self.ankle.limits[1:], dtype=float).copy()
+        self._tilt_low = -self._tilt_limits  # np.clip as minimum(maximum()): same bits
         self.ik = WholeBodyIK(robot, cfg.ik)
         self.q_arms = {
             side: np.array([q_init[robot.joint_q_index(n)] for n in names])
@@ -691,7 +692,10 @@ class WalkingController:
             off_ik = self._off_ik
             off_ik[:] = off
             off_ik[:, 1:] += lev
-            np.clip(off_ik[:, 1:], -self._tilt_limits, self._tilt_limits, out=off_ik[:, 1:])
+            tilt_ik = off_ik[:, 1:]
+            np.minimum(
+                np.maximum(tilt_ik, self._tilt_low, out=tilt_ik), self._tilt_limits, out=tilt_ik
+            )
         else:
             off_ik = off
         Tt = offset_sole_poses(T, off_ik, out=self._T_target)  # Eq. (21), both soles

@@ -145,16 +145,22 @@ def _plain_inputs(
         and type(feet) is nd
     ):
         return False
-    f64 = _F64
+    f64 = _F64  # (``is``: the float64 dtype singleton; anything else takes the numpy path)
     return (
-        R.dtype == gyro.dtype == f0.dtype == f1.dtype == t0.dtype == t1.dtype == feet.dtype == f64
-        and (R.shape, gyro.shape, f0.shape, f1.shape, t0.shape, t1.shape, feet.shape)
-        == _PLAIN_SHAPES
+        R.dtype is f64
+        and gyro.dtype is f64
+        and f0.dtype is f64
+        and f1.dtype is f64
+        and t0.dtype is f64
+        and t1.dtype is f64
+        and feet.dtype is f64
+        and R.shape == (3, 3)
+        and gyro.shape == f0.shape == f1.shape == t0.shape == t1.shape == (3,)
+        and feet.shape == (2, 3)
     )
 
 
 _F64 = np.dtype(np.float64)
-_PLAIN_SHAPES = ((3, 3), (3,), (3,), (3,), (3,), (3,), (2, 3))
 
 
 def _floats3(x: np.ndarray) -> list[float]:

@@ -40,6 +40,7 @@ from typing import Annotated, Any
 import numpy as np
 
 from ..runner.schema import ConfigBase, NonNegative, Positive
+from ._kernels import walking_metrics as _metrics_kernel
 
 __all__ = ["WalkingMetrics", "WalkingMetricsConfig", "support_margin"]
 
@@ -148,6 +149,34 @@ class WalkingMetrics:
             offset: Ankle offsets ``[Δz, Δθ_r, Δθ_p]`` per foot (2, 3) [m, rad, rad].
             ik_ok: Whether the IK succeeded.
         """
+        if _metrics_kernel is not None:  # compiled: the same operations
+            if self._n == self._history.shape[0]:
+                self._history = np.concatenate([self._history, np.zeros_like(self._history)])
+            self.max_dcm, self.max_tilt = _metrics_kernel(
+                float(t),
+                int(k),
+                dcm_des,
+                est.com,
+                est.dcm,
+                est.tilt,
+                est.fz,
+                offset,
+                est.zmp,
+                est.loaded,
+                float(est.total_force),
+                bool(est.supported),
+                bool(ik_ok),
+                float(self.max_dcm),
+                float(self.max_tilt),
+                self.peak_fz,
+                self.max_offset,
+                self._history,
+                self._n,
+            )
+            if not ik_ok:
+                self.ik_failures += 1
+            self._n += 1
+            return
         supported = est.supported
         e0, e1, _ = est.com.tolist()
         if supported:

@@ -90,6 +90,31 @@ class PostureFeedback:
         Raises:
             ParameterError: Wrong input shape.
         """
+        if (
+            type(tilt_error) is np.ndarray
+            and type(rate_error) is np.ndarray
+            and tilt_error.shape == rate_error.shape == (2,)
+            and tilt_error.dtype == rate_error.dtype == np.float64
+        ):  # the control tick: the finite case on Python floats (same operations)
+            (t_roll, t_pitch), (r_roll, r_pitch) = tilt_error.tolist(), rate_error.tolist()
+            if (
+                math.isfinite(t_roll)
+                and math.isfinite(t_pitch)
+                and math.isfinite(r_roll)
+                and math.isfinite(r_pitch)
+            ):
+                last = self._last
+                last[0] = tilt_error
+                last[1] = rate_error
+                kp_roll, kp_pitch, kd_roll, kd_pitch = self._gains
+                tau_roll = -(kp_roll * t_roll + kd_roll * r_roll)
+                tau_pitch = -(kp_pitch * t_pitch + kd_pitch * r_pitch)
+                lim = self._limit
+                saturated = abs(tau_roll) > lim or abs(tau_pitch) > lim
+                tau = np.array((tau_roll, tau_pitch))
+                if saturated:
+                    np.clip(tau, -lim, lim, out=tau)
+                return PostureOutput(tau, saturated, False)
         e = np.array((tilt_error, rate_error), dtype=float)
         if e.shape != (2, 2):
             raise ParameterError("tilt_error/rate_error", e.shape, "must both have shape (2,)")
