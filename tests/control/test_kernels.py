@@ -10,8 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wbcomp.control import ComplianceController, ForwardDifference
-from wbcomp.control import _kernels, compliance, filters
+from wbcomp.control import ComplianceController, ForwardDifference, _kernels, compliance, filters
 
 pytestmark = pytest.mark.skipif(not _kernels.NUMBA, reason="numba not installed")
 
