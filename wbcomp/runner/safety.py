@@ -76,6 +76,7 @@ import numpy as np
 from ..exceptions import ConfigError, ControlError
 from ..sim._fast import all_true, any_true
 from ..sim.observation import Observation
+from ._kernels import limit_command as _limit_kernel
 from .controller import Command, Controller
 from .schema import ConfigBase, NonNegative, Range
 
@@ -214,6 +215,7 @@ class SafetyLayer:
         self._nan_q = np.full(n, np.nan)
         self._tmp = np.zeros(n)
         self._mask = np.zeros(n, dtype=bool)
+        self._pos_mask = np.zeros(n, dtype=bool)
         self._limits: dict[str, np.ndarray] = {
             k: np.asarray(v, dtype=float) for k, v in cfg.offset_limits.items()
         }
@@ -316,6 +318,7 @@ class SafetyLayer:
         raw = self._nan_q
         info: Mapping[str, Any] = {}
         q: np.ndarray | None = None
+        code = -1  # the compiled limits' result (-1: not run, or a non-finite command)
         if not self._failed:
             try:
                 command = controller.step(obs)
@@ -327,7 +330,23 @@ class SafetyLayer:
                 command = None
             if command is not None:
                 raw = self._check_shape(command, t)
-                if all_true(np.isfinite(raw)):
+                if _limit_kernel is not None:  # compiled: finiteness test and limits at once
+                    limited = np.empty(self.n)
+                    code = _limit_kernel(
+                        raw,
+                        self.q_low,
+                        self.q_high,
+                        self._prev,
+                        self.step_max,
+                        cfg.enabled,
+                        limited,
+                        self._pos_mask,
+                        self._mask,
+                    )
+                    finite = code >= 0
+                else:
+                    finite = all_true(np.isfinite(raw))
+                if finite:
                     q = raw
                     info = command.info
                     self.safe_mode = False
@@ -345,6 +364,16 @@ class SafetyLayer:
             self.safe_mode = True
             self.safe_mode_ticks += 1
             out = self._prev.copy()
+        elif code >= 0:  # limited by the kernel: count its events like _limit does
+            out = limited
+            if code & 1:
+                self._event(_POS, t)
+                self._count_joints(self._pos_mask)
+            if code & 2:
+                self._event(_VEL, t)
+                self._count_joints(self._mask)
+            if info:
+                self._check_offsets(controller, info, t)
         else:
             out = self._limit(q, t)
             if info:
