@@ -145,15 +145,15 @@ def _plain_inputs(
         and type(feet) is nd
     ):
         return False
-    f64 = _F64  # (``is``: the float64 dtype singleton; anything else takes the numpy path)
+    f64 = _F64
     return (
-        R.dtype is f64
-        and gyro.dtype is f64
-        and f0.dtype is f64
-        and f1.dtype is f64
-        and t0.dtype is f64
-        and t1.dtype is f64
-        and feet.dtype is f64
+        R.dtype == f64
+        and gyro.dtype == f64
+        and f0.dtype == f64
+        and f1.dtype == f64
+        and t0.dtype == f64
+        and t1.dtype == f64
+        and feet.dtype == f64
         and R.shape == (3, 3)
         and gyro.shape == f0.shape == f1.shape == t0.shape == t1.shape == (3,)
         and feet.shape == (2, 3)
