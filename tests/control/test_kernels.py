@@ -62,7 +62,7 @@ def test_forward_difference_kernel_is_bit_identical(monkeypatch: pytest.MonkeyPa
     assert _run_filter(monkeypatch, True) == _run_filter(monkeypatch, False)
 
 
-def _run_compliance(monkeypatch: pytest.MonkeyPatch, compiled: bool) -> bytes:
+def _run_compliance(monkeypatch: pytest.MonkeyPatch, compiled: bool, rates: bool) -> bytes:
     calls = _counting(monkeypatch, compliance, "_step_kernel")
     if not compiled:
         monkeypatch.setattr(compliance, "_step_kernel", None)
@@ -78,13 +78,19 @@ def _run_compliance(monkeypatch: pytest.MonkeyPatch, compiled: bool) -> bytes:
     f_dot_des = rng.standard_normal((800, 3)) * 300.0
     out = []
     for k in range(800):
-        dp = ctrl.step(f[k], f_des[k], f_dot[k], f_dot_des[k], out=np.empty(3))
+        if rates:
+            dp = ctrl.step(f[k], f_des[k], f_dot[k], f_dot_des[k], out=np.empty(3))
+        else:  # ḟ, ḟ^d estimated by the rate filter
+            dp = ctrl.step(f[k] * (1e300 if k == 100 else 1.0), f_des[k], out=np.empty(3))
         out += [dp, ctrl.dp_dot, ctrl.dp_ddot, ctrl.fault_count.astype(float)]
         out.append(ctrl.last_fault.astype(float))
     monkeypatch.undo()
-    assert (calls[0] == 800) == compiled
+    assert (calls[0] > 700) == compiled
     return np.array(out).tobytes()
 
 
-def test_compliance_step_kernel_is_bit_identical(monkeypatch: pytest.MonkeyPatch) -> None:
-    assert _run_compliance(monkeypatch, True) == _run_compliance(monkeypatch, False)
+@pytest.mark.parametrize("rates", [True, False])
+def test_compliance_step_kernel_is_bit_identical(
+    monkeypatch: pytest.MonkeyPatch, rates: bool
+) -> None:
+    assert _run_compliance(monkeypatch, True, rates) == _run_compliance(monkeypatch, False, rates)

@@ -450,6 +450,50 @@ class ComplianceController:
                     return dp.copy()
                 out[...] = dp
                 return out
+        if (
+            _step_kernel is not None
+            and f_dot is None
+            and f_dot_des is None
+            and self._rate_filter._all_init
+            and type(f) is np.ndarray
+            and type(f_des) is np.ndarray
+            and f.dtype == f_des.dtype == np.float64
+            and f.shape == f_des.shape == (self.n,)
+            and math.isfinite(np.add.reduce(f))
+            and math.isfinite(np.add.reduce(f_des))
+        ):
+            # compiled, rates estimated: the numpy fast path's holds and filter update,
+            # then Eq. (17) on the held rows (finite: the filter clamps its rates)
+            held = self._held
+            held[0] = f
+            held[1] = f_des
+            rates = self._rate_filter._update_compiled(self._held_forces)
+            if rates is not None:
+                self._held_rates[...] = rates.reshape(2, self.n)
+                faults = _step_kernel(
+                    held[0],
+                    held[1],
+                    held[2],
+                    held[3],
+                    held,
+                    self._ops,
+                    self._gain_rows,
+                    self._dp_ddot,
+                    self.dt,
+                    self._dp_dot_low,
+                    self.dp_dot_limit,
+                    self._lower,
+                    self._upper,
+                    bad,
+                    self._fault_count,
+                )
+                if faults >= 0:
+                    self._bad_set = faults > 0
+                    dp = self._dp
+                    if out is None:
+                        return dp.copy()
+                    out[...] = dp
+                    return out
         with np.errstate(over="ignore", invalid="ignore"):
             if self._staged(f, f_des, f_dot, f_dot_des):
                 # Fast path: all inputs finite, staged in one buffer, taken as they are.
