@@ -32,6 +32,9 @@ try:
     from llvmlite import ir
     from numba.core import types
     from numba.extending import intrinsic
+
+    if getattr(numba.config, "DISABLE_JIT", False):  # pragma: no cover - run as Python
+        numba = None  # type: ignore[assignment]
 except ImportError:  # pragma: no cover - numba is optional
     numba = None  # type: ignore[assignment]
 
