@@ -16,9 +16,14 @@ in one compiled call each:
 * :func:`fma` is the hardware fused multiply-add (LLVM's ``llvm.fma``), for code that
   must reproduce a BLAS kernel's rounding (OpenBLAS's 3x3 ``gemv`` on this machine).
 
-Every kernel is optional: without numba (``NUMBA`` is False) the callers keep their
-numpy paths, which compute the same bits. Compiled code is cached on disk
-(``cache=True``), so only the first run on a machine pays the compilation.
+Every kernel is optional: without numba (``NUMBA`` is False, also under
+``NUMBA_DISABLE_JIT``) the callers keep their numpy paths, which compute the same bits;
+``tests/*/test_kernels.py`` check every kernel against its numpy path byte for byte, so a
+change of the numpy code that a kernel does not follow fails there. Compiled code is
+cached on disk (``cache=True``, ``__pycache__/*.nbi, *.nbc``): only the first run on a
+machine pays the compilation (a few seconds). numba invalidates a cached kernel when its
+own file changes, not when a helper it inlines from another file does: after editing a
+helper here, delete the caches of the kernels in ``wbcomp/{walking,ik,runner}/_kernels.py``.
 """
 
 from __future__ import annotations
