@@ -589,7 +589,9 @@ class AnkleCompliance:
             rate_des = rates[6:]
             _rate_error(rates, self._deadband, self._rate_limit, self._err, self._abs, self._f_dot)
             self.controller.step(f, fd, self._f_dot, rate_des, out=self._dp)
-            if cfg.damping is not None:
+            if cfg.damping is not None and self._edge is not None:  # not in the kernel
+                self._damping(m, filt, des)
+            elif cfg.damping is not None:
                 _ankle_damping(
                     m,
                     filt,
