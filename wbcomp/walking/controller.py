@@ -518,6 +518,8 @@ class WalkingController:
         self._zero2 = np.zeros(2)
         self._dcm_err_h = np.zeros(2)  # DCM error in the heading frame (dcm_cop_gain)
         self._z_meas = np.zeros(2)
+        self._relative_touch = cfg.landing.touch_height == "relative"
+        self._dz_prev = np.zeros(2)  # last tick's Δp_z per foot (relative touch height)
         self._landed = np.zeros(2, dtype=bool)
         self._odometry = cfg.foot_anchor == "odometry"
         self._anchor = np.zeros((2, 2))
@@ -573,6 +575,7 @@ class WalkingController:
         self._was_contact.fill(True)
         self._transform.fill(0.0)
         self._stance_landed.fill(True)
+        self._dz_prev.fill(0.0)
         self.metrics_tracker.reset()
         self._t0 = float(obs.t)
         self._k = 0
@@ -624,8 +627,14 @@ class WalkingController:
         # Early contacts of the swing foot -> landing offsets of this tick
         z_meas = self._z_meas
         cop, (l0, l1) = est.cop, est.loaded.tolist()
-        z_meas[0] = cop[0, 2] if l0 else math.nan
-        z_meas[1] = cop[1, 2] if l1 else math.nan
+        if self._relative_touch:  # the other loaded foot's command + the real difference
+            zt, dz = self._T_target[:, 2, 3].tolist(), self._dz_prev
+            dzs = float(est.sole_position[0, 2] - est.sole_position[1, 2])
+            z_meas[0] = zt[1] - dz[0] + dzs if l1 else math.nan
+            z_meas[1] = zt[0] - dz[1] - dzs if l0 else math.nan
+        else:
+            z_meas[0] = cop[0, 2] if l0 else math.nan
+            z_meas[1] = cop[1, 2] if l1 else math.nan
         h = self.landing.update(
             est.fz, self._contact[k], self._swing_phase[k], self._z_plan[k], z_meas
         )
@@ -682,6 +691,8 @@ class WalkingController:
             dcm_error=dcm_err,
         )
         off = ank.offset
+        if self._relative_touch:
+            self._dz_prev[:] = off[:, 0]
         # Targets, Eq. (21), and IK
         T = self._T_cmd
         T[:] = self._sole_T[k]

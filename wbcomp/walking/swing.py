@@ -260,9 +260,24 @@ class LandingConfig(ConfigBase):
             touching tick (compensates the position servos' lag: the commanded sole is
             ahead of, i.e. below, the real one while it descends).
         touch_height: Height a touching foot is held at: ``"commanded"`` (its commanded
-            height at the touching tick) or ``"estimated"`` (its sole height estimated by
+            height at the touching tick), ``"estimated"`` (its sole height estimated by
             kinematics from the stance foot, :class:`~wbcomp.walking.estimator.
-            StateEstimator`'s per-foot CoP).
+            StateEstimator`'s per-foot CoP; at the touch the impact usually puts most of
+            the weight estimate on the touching foot itself, which then anchors the base
+            where it was planned) or ``"relative"`` (the other foot's commanded sole
+            height plus the real height difference of the two soles, by kinematics with
+            the IMU orientation: the IK's sole geometry then matches the terrain's, so a
+            robot leaning by θ with its feet d apart is not held leaning by the d sin θ
+            the lean moved the touching foot; see ``touch_rate`` and ``late_touch``).
+        touch_rate: [m/s] with ``touch_height: relative``, the held height moves from the
+            commanded height at the touch towards the relative estimate at most this fast
+            (the foot already stands where it touched; a step of the IK target would push
+            it into the terrain).
+        late_touch: With ``touch_height: relative``: a foot that met nothing before its
+            planned touch-down is still given a held height at its first confirmed
+            loading in its planned contact (a foot meeting an obstacle at or after its
+            planned touch-down, e.g. raised by the robot's lean, otherwise keeps the
+            obstacle's height out of the IK's world).
         horizontal_end: [-] normalised swing time at which the swing's horizontal motion
             ends (:func:`foot_trajectories`; 1 with ``horizontal_start: 0`` and
             ``rise_end: null``: the pattern's plain swing). The defaults (horizontal motion
@@ -299,7 +314,9 @@ class LandingConfig(ConfigBase):
     confirm_samples: Annotated[int, Range(1, None)] = 3
     min_swing_phase: Annotated[float, Range(0.0, 1.0)] = 0.5
     backoff: Annotated[float, NonNegative] = 0.0
-    touch_height: Literal["commanded", "estimated"] = "commanded"
+    touch_height: Literal["commanded", "estimated", "relative"] = "commanded"
+    touch_rate: Annotated[float, Positive] = 0.05
+    late_touch: bool = True
     horizontal_end: Annotated[float, Range(0.0, 1.0, lo_open=True)] = 0.75
     horizontal_start: Annotated[float, Range(0.0, 1.0)] = 0.15
     rise_end: Annotated[float, Range(0.0, 1.0, lo_open=True)] | None = 0.35
@@ -339,6 +356,9 @@ class LandingAdapter:
             raise ParameterError("dt", dt, "must be finite and > 0 [s]")
         self.config = config if config is not None else LandingConfig()
         self._seek_step = self.config.seek_speed * dt
+        self._touch_step = self.config.touch_rate * dt
+        self._z_goal = np.zeros(2)  # relative touch height the held one moves towards
+        self._late = [False, False]  # planned contact after a swing without a touch
         self.offset = np.zeros(2)
         self.touched = np.zeros(2, dtype=bool)
         self._above = [0, 0]  # consecutive samples above the threshold, per foot
@@ -353,6 +373,7 @@ class LandingAdapter:
         self._above = [0, 0]
         self._h0.fill(0.0)
         self._was_swinging.fill(False)
+        self._late = [False, False]
 
     def update(
         self,
@@ -386,6 +407,8 @@ class LandingAdapter:
             self._was_swinging,
         )
         use_meas = z_measured is not None and cfg.touch_height == "estimated"
+        rel = z_measured is not None and cfg.touch_height == "relative"
+        late, goal, rate = self._late, self._z_goal, self._touch_step
         s_min, f_min, backoff = cfg.min_swing_phase, cfg.force_threshold, cfg.backoff
         n_min = cfg.confirm_samples
         s_dec = cfg.decay_start
@@ -394,6 +417,7 @@ class LandingAdapter:
             if swing and not was[i]:
                 h0[i] = offset[i]
                 touched[i] = False
+                late[i] = False
             s = float(swing_phase[i])
             if s_dec > 0.0:  # hold the start height until decay_start, then decay
                 s = (s - s_dec) / (1.0 - s_dec) if s > s_dec else 0.0
@@ -401,19 +425,39 @@ class LandingAdapter:
             s = float(swing_phase[i])
             decay = float(h0[i]) * (1.0 - q)
             above = self._above[i] = self._above[i] + 1 if fz[i] > f_min else 0
+            if rel and not swing and was[i]:  # planned touch-down: late touches allowed
+                late[i] = cfg.late_touch and not touched[i]
             if swing and not touched[i] and s >= s_min and above >= n_min:
                 z_touch[i] = z_planned[i] + decay + backoff
                 if use_meas and math.isfinite(z_measured[i]):  # type: ignore[index]
                     z_touch[i] = z_measured[i] + backoff  # type: ignore[index]
+                goal[i] = z_touch[i]
+                if rel and math.isfinite(z_measured[i]):  # type: ignore[index]
+                    goal[i] = z_measured[i] + backoff  # type: ignore[index]
                 touched[i] = True
+            elif late[i] and above >= n_min:
+                late[i] = False
+                zm = float(z_measured[i]) if rel else math.nan  # type: ignore[index]
+                if math.isfinite(zm):  # held from the plan (where it stands) towards it
+                    z_touch[i] = z_planned[i] + offset[i]
+                    goal[i] = zm + backoff
+                    h0[i] = offset[i]
+                    touched[i] = True
+            if rel and touched[i]:  # the held height approaches the relative estimate
+                zt, zg = float(z_touch[i]), float(goal[i])
+                z_touch[i] = min(max(zg, zt - rate), zt + rate)
             if swing:
                 if touched[i]:
                     if self._seek_step > 0.0 and above == 0:  # lost it: seek downwards
                         z_touch[i] = max(z_touch[i] - self._seek_step, z_planned[i])
+                        goal[i] = min(goal[i], z_touch[i])
                     d = float(z_touch[i] - z_planned[i])
                     offset[i] = 0.0 if d < 0.0 else d  # np.maximum(d, 0): NaN kept
                 else:
                     offset[i] = decay
+            elif touched[i] and rel:  # standing after a touch: the held height as it moves
+                d = float(z_touch[i] - z_planned[i])
+                offset[i] = 0.0 if d < 0.0 else d
             was[i] = swing
         return offset
 
