@@ -273,6 +273,10 @@ class LandingConfig(ConfigBase):
             commanded height at the touch towards the relative estimate at most this fast
             (the foot already stands where it touched; a step of the IK target would push
             it into the terrain).
+        touch_deadband: [m] with ``touch_height: relative``, an estimate within this of
+            the commanded touch height is not used (the foot is held where it touched):
+            the kinematic estimate carries a few mm of sole deflection and servo lag, and
+            on low obstacles the commanded height already fits.
         late_touch: With ``touch_height: relative``: a foot that met nothing before its
             planned touch-down is still given a held height at its first confirmed
             loading in its planned contact (a foot meeting an obstacle at or after its
@@ -315,7 +319,8 @@ class LandingConfig(ConfigBase):
     min_swing_phase: Annotated[float, Range(0.0, 1.0)] = 0.5
     backoff: Annotated[float, NonNegative] = 0.0
     touch_height: Literal["commanded", "estimated", "relative"] = "commanded"
-    touch_rate: Annotated[float, Positive] = 0.05
+    touch_rate: Annotated[float, Positive] = 0.1
+    touch_deadband: Annotated[float, NonNegative] = 0.0
     late_touch: bool = True
     horizontal_end: Annotated[float, Range(0.0, 1.0, lo_open=True)] = 0.75
     horizontal_start: Annotated[float, Range(0.0, 1.0)] = 0.15
@@ -432,13 +437,15 @@ class LandingAdapter:
                 if use_meas and math.isfinite(z_measured[i]):  # type: ignore[index]
                     z_touch[i] = z_measured[i] + backoff  # type: ignore[index]
                 goal[i] = z_touch[i]
-                if rel and math.isfinite(z_measured[i]):  # type: ignore[index]
-                    goal[i] = z_measured[i] + backoff  # type: ignore[index]
+                zm = float(z_measured[i]) + backoff if rel else math.nan  # type: ignore[index]
+                if math.isfinite(zm) and abs(zm - goal[i]) > cfg.touch_deadband:
+                    goal[i] = zm
                 touched[i] = True
             elif late[i] and above >= n_min:
                 late[i] = False
                 zm = float(z_measured[i]) if rel else math.nan  # type: ignore[index]
-                if math.isfinite(zm):  # held from the plan (where it stands) towards it
+                far = abs(zm - z_planned[i] - offset[i]) > cfg.touch_deadband
+                if math.isfinite(zm) and far:  # held from the plan (where it stands) towards it
                     z_touch[i] = z_planned[i] + offset[i]
                     goal[i] = zm + backoff
                     h0[i] = offset[i]
