@@ -60,3 +60,18 @@ def test_eq_19_is_robust_to_unloaded_or_bad_forces():
     assert np.isfinite(left).all()
     with pytest.raises(ParameterError):
         distribute_torque(tau, 1.0, 1.0, min_total_force=0.0)
+
+
+def test_left_share_is_the_law_of_distribute_torque():
+    from wbcomp.walking.posture import left_share
+
+    rng = np.random.default_rng(3)
+    cases = [(300.0, 200.0), (0.0, 0.0), (-5.0, 400.0), (np.nan, 100.0), (np.inf, 1.0), (4.0, 5.0)]
+    cases += [tuple(rng.uniform(-50.0, 600.0, 2)) for _ in range(200)]
+    tau = np.array([3.0, -7.5])
+    for fl, fr in cases:
+        s = left_share(float(fl), float(fr), 10.0)
+        left, right = distribute_torque(tau, np.array(fl), np.array(fr))  # the array path
+        assert 0.0 <= s <= 1.0
+        np.testing.assert_allclose(left, s * tau, rtol=1e-15, atol=0.0)
+        np.testing.assert_array_equal(left + right, tau)

@@ -69,7 +69,7 @@ from ..control import (
 from ..exceptions import ConfigError, ParameterError
 from ._kernels import ankle_damping as _ankle_damping
 from ._kernels import rate_error as _rate_error
-from .posture import distribute_torque
+from .posture import left_share
 
 __all__ = ["AXES", "AnkleCompliance", "AnkleComplianceConfig", "AnkleOutput", "default_axes"]
 
@@ -561,10 +561,15 @@ class AnkleCompliance:
         else:
             dcm_tau.fill(0.0)
         if delta_tau is not None:  # Eq. (19)
-            left, right = distribute_torque(delta_tau, filt[0, 0], filt[1, 0], cfg.min_total_force)
-            share[0] = left
-            share[1] = right
-            des[:, 1:] += share
+            # (distribute_torque's law on floats: the same operations, fewer numpy calls)
+            (fz0, _, _), (fz1, _, _) = filt.tolist()
+            sl = left_share(fz0, fz1, cfg.min_total_force)
+            d0, d1 = np.asarray(delta_tau, dtype=float).tolist()
+            l0, l1 = sl * d0, sl * d1
+            r0, r1 = d0 - l0, d1 - l1
+            share[0, 0], share[0, 1], share[1, 0], share[1, 1] = l0, l1, r0, r1
+            (_, a0, a1), (_, b0, b1) = des.tolist()
+            des[0, 1], des[0, 2], des[1, 1], des[1, 2] = a0 + l0, a1 + l1, b0 + r0, b1 + r1
         else:
             share.fill(0.0)
         if cfg.cop_limit is not None:  # desired CoP inside the sole: |τ_r| <= y f, |τ_p| <= x f

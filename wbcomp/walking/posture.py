@@ -138,6 +138,20 @@ class PostureFeedback:
         return PostureOutput(tau, saturated, fault)
 
 
+def left_share(fz_left: float, fz_right: float, min_total_force: float) -> float:
+    """The left foot's share ``f_zL / (f_zL + f_zR)`` of Eq. (19), on Python floats.
+
+    The law of :func:`distribute_torque` for one pair of feet (``min_total_force`` is not
+    validated here): negative or non-finite forces count as 0, and below
+    ``min_total_force`` [N] in total the share is 0.5. The right share is ``1 - left``,
+    applied as ``Δτ - left · Δτ`` so that the two parts sum to ``Δτ`` exactly.
+    """
+    fz_l = fz_left if 0.0 < fz_left < math.inf else 0.0  # NaN, inf, <= 0 count as 0
+    fz_r = fz_right if 0.0 < fz_right < math.inf else 0.0
+    sum_fz = fz_l + fz_r
+    return fz_l / max(sum_fz, min_total_force) if sum_fz >= min_total_force else 0.5
+
+
 def distribute_torque(
     delta_tau: np.ndarray,
     fz_left: np.ndarray | float,
@@ -172,12 +186,7 @@ def distribute_torque(
     tau = np.asarray(delta_tau, dtype=float)
     if isinstance(fz_left, float) and isinstance(fz_right, float) and tau.ndim >= 1:
         # One pair of feet (the control tick): the same law on Python floats.
-        fz_l, fz_r = float(fz_left), float(fz_right)
-        fz_l = fz_l if 0.0 < fz_l < math.inf else 0.0  # NaN, inf, <= 0 count as 0
-        fz_r = fz_r if 0.0 < fz_r < math.inf else 0.0
-        sum_fz = fz_l + fz_r
-        share_l = fz_l / max(sum_fz, min_total_force) if sum_fz >= min_total_force else 0.5
-        left_tau = share_l * tau
+        left_tau = left_share(float(fz_left), float(fz_right), min_total_force) * tau
         return left_tau, tau - left_tau
     fl = np.asarray(fz_left, dtype=float)
     fr = np.asarray(fz_right, dtype=float)
