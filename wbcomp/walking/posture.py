@@ -144,7 +144,7 @@ def left_share(fz_left: float, fz_right: float, min_total_force: float) -> float
     The law of :func:`distribute_torque` for one pair of feet (``min_total_force`` is not
     validated here): negative or non-finite forces count as 0, and below
     ``min_total_force`` [N] in total the share is 0.5. The right share is ``1 - left``,
-    applied as ``Δτ - left · Δτ`` so that the two parts sum to ``Δτ`` exactly.
+    applied as ``Δτ - left · Δτ`` so that the two parts sum to ``Δτ``.
     """
     fz_l = fz_left if 0.0 < fz_left < math.inf else 0.0  # NaN, inf, <= 0 count as 0
     fz_r = fz_right if 0.0 < fz_right < math.inf else 0.0
