@@ -65,7 +65,9 @@ def test_ankle_compliance_kernels_are_bit_identical(
     assert _ankle_run(monkeypatch, True, damping) == _ankle_run(monkeypatch, False, damping)
 
 
-def _estimator_run(robot, compiled: bool, cutoff: float | None, ref: np.ndarray | None) -> bytes:
+def _estimator_run(
+    robot, compiled: bool, cutoff: float | None, ref: np.ndarray | None, retune: bool = False
+) -> bytes:
     e = StateEstimator(robot, 0.786, 0.004, EstimatorConfig(com_velocity_cutoff=cutoff), 9.81, ref)
     assert e._compiled
     e._compiled = compiled
@@ -73,6 +75,12 @@ def _estimator_run(robot, compiled: bool, cutoff: float | None, ref: np.ndarray 
     q0 = np.asarray(robot.q_stand)[7:]
     out = []
     for k in range(300):
+        if retune and k == 150:  # settings changed between two runs (public attributes)
+            e.config = EstimatorConfig(
+                contact_force=80.0, support_force=600.0, com_velocity_cutoff=cutoff
+            )
+            e.com_height = 0.7
+            e.b = (0.7 / 9.81) ** 0.5
         q = q0 + rng.standard_normal(q0.shape) * 0.05
         v = rng.standard_normal(q0.shape)
         R = random_rotation(rng)
@@ -99,6 +107,13 @@ def test_state_estimator_kernel_is_bit_identical(
 ) -> None:
     ref = None if sensor_reference else np.zeros((2, 3))  # the sole centre: torques shifted
     assert _estimator_run(robot, True, cutoff, ref) == _estimator_run(robot, False, cutoff, ref)
+
+
+def test_state_estimator_kernel_follows_changed_settings(robot) -> None:
+    """``config``, ``com_height`` and ``b`` reassigned: the kernel reads them as numpy does."""
+    on = _estimator_run(robot, True, None, None, retune=True)
+    assert on == _estimator_run(robot, False, None, None, retune=True)
+    assert on != _estimator_run(robot, True, None, None)
 
 
 def _stabilizer_run(compiled: bool) -> bytes:

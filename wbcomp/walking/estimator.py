@@ -345,7 +345,12 @@ class StateEstimator:
             # compiled: everything below in one call, the same operations (BLAS products
             # as numpy's BLAS rounds them, checked at construction)
             gv = pin.getFrameVelocity
-            self._kernel_params[6] = 1.0 if self._started else 0.0
+            params = self._kernel_params  # (read live, as the numpy path reads them)
+            params[0] = self.config.contact_force
+            params[1] = self.config.support_force
+            params[3] = self.b
+            params[4] = self.com_height
+            params[6] = 1.0 if self._started else 0.0
             code, total = _estimate_kernel(
                 R_world_imu,
                 gyro,
