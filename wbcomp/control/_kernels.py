@@ -284,12 +284,23 @@ def blas_products_match(samples: int = 300) -> bool:
             b = rng.standard_normal((3, 3))
             x = np.ascontiguousarray(b[:, 0])
             _products_kernel(a, b, out)
+            # (also the shapes and layouts the callers hand numpy: (3, 3) @ (3, 2) and
+            # (3, 2) @ (2, 2) in the stabilizer, stacked strided (3, 3) blocks in the IK
+            # targets; OpenBLAS may take another kernel for another shape)
+            stack = np.zeros((2, 4, 4))
+            stack[0, :3, :3] = a
+            stack[1, :3, :3] = b
             ok = (
                 np.array_equal(out[0], a @ x)
                 and np.array_equal(out[1], np.asfortranarray(a) @ x)
                 and np.array_equal(out[2:5], (a @ b).T)
                 and np.array_equal(out[2:5], (a @ np.asfortranarray(b)).T)
                 and np.array_equal(out[5:], (a[:, :2] @ b[:2]).T)
+                and np.array_equal(out[2:4], (a @ b[:, :2]).T)
+                and np.array_equal(out[5:7], (a[:, :2] @ b[:2, :2]).T)
+                and np.array_equal(
+                    out[2:5].T, np.matmul(stack[:, :3, :3], stack[[1, 0], :3, :3])[0]
+                )
             )
             if not ok:
                 break
