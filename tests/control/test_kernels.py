@@ -94,3 +94,31 @@ def test_compliance_step_kernel_is_bit_identical(
     monkeypatch: pytest.MonkeyPatch, rates: bool
 ) -> None:
     assert _run_compliance(monkeypatch, True, rates) == _run_compliance(monkeypatch, False, rates)
+
+
+def test_clear_stale_caches_drops_a_dependent_cache_when_the_helpers_change(tmp_path, monkeypatch):
+    import os
+
+    from wbcomp.control import _kernels as k
+
+    helpers = tmp_path / "helpers.py"
+    helpers.write_text("x = 1\n")
+    monkeypatch.setattr(k, "__file__", str(helpers))
+    module = tmp_path / "pkg" / "_kernels.py"
+    cache = module.parent / "__pycache__"
+    cache.mkdir(parents=True)
+    module.write_text("")
+    stale = [cache / "_kernels._f-10.py311.nbi", cache / "_kernels._f-10.py311.1.nbc"]
+    other = cache / "other._g-3.py311.nbi"  # another module's cache: kept
+    for p in [*stale, other]:
+        p.write_bytes(b"")
+    k.clear_stale_caches(str(module))  # no stamp yet: the caches may be stale
+    assert not any(p.exists() for p in stale) and other.exists()
+    for p in stale:
+        p.write_bytes(b"")
+    k.clear_stale_caches(str(module))  # same helpers: caches kept
+    assert all(p.exists() for p in stale)
+    helpers.write_text("x = 22\n")  # the helpers change (size and mtime)
+    os.utime(helpers, ns=(1, 1))
+    k.clear_stale_caches(str(module))
+    assert not any(p.exists() for p in stale)

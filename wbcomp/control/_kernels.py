@@ -22,13 +22,17 @@ Every kernel is optional: without numba (``NUMBA`` is False, also under
 change of the numpy code that a kernel does not follow fails there. Compiled code is
 cached on disk (``cache=True``, ``__pycache__/*.nbi, *.nbc``): only the first run on a
 machine pays the compilation (a few seconds). numba invalidates a cached kernel when its
-own file changes, not when a helper it inlines from another file does: after editing a
-helper here, delete the caches of the kernels in ``wbcomp/{walking,ik,runner}/_kernels.py``.
+own file changes, not when a helper it inlines from another file does: the kernel modules
+that inline helpers from here call :func:`clear_stale_caches` at import, which drops their
+on-disk caches in ``__pycache__`` when this file changed since they were written (caches
+elsewhere, under ``NUMBA_CACHE_DIR``, must be cleared by hand after such an edit).
 """
 
 from __future__ import annotations
 
+import glob
 import math
+import os
 from collections.abc import Callable
 from typing import Any
 
@@ -46,6 +50,7 @@ except ImportError:  # pragma: no cover - numba is optional
 __all__ = [
     "NUMBA",
     "blas_products_match",
+    "clear_stale_caches",
     "compliance_step",
     "fma",
     "fmax",
@@ -60,6 +65,42 @@ __all__ = [
 
 #: Whether the compiled kernels are available.
 NUMBA = numba is not None
+
+
+def clear_stale_caches(module_file: str) -> None:
+    """Drop the numba caches of ``module_file`` if this file changed since they were made.
+
+    For a kernel module that inlines helpers from this one (numba keys a cache on the
+    stamp of the kernel's own file only). A stamp of this file (mtime, size) is kept in a
+    marker next to the caches; when it differs, the module's ``*.nbi``/``*.nbc`` files in
+    its ``__pycache__`` are removed and the marker rewritten. Unwritable folders (an
+    installed package) are left alone.
+
+    Args:
+        module_file: ``__file__`` of the dependent kernel module.
+    """
+    try:
+        st = os.stat(__file__)
+    except OSError:  # pragma: no cover - no source file (frozen)
+        return
+    stamp = f"{st.st_mtime_ns}:{st.st_size}"
+    cache_dir = os.path.join(os.path.dirname(module_file), "__pycache__")
+    base = os.path.splitext(os.path.basename(module_file))[0]
+    marker = os.path.join(cache_dir, f"{base}.control-kernels-stamp")
+    try:
+        with open(marker, encoding="ascii") as f:
+            if f.read() == stamp:
+                return
+    except OSError:
+        pass
+    try:
+        for path in glob.glob(os.path.join(cache_dir, f"{base}.*.nb[ic]")):
+            os.remove(path)
+        os.makedirs(cache_dir, exist_ok=True)
+        with open(marker, "w", encoding="ascii") as f:
+            f.write(stamp)
+    except OSError:  # read-only install: its sources do not change either
+        pass
 
 
 def njit(fn: Callable[..., Any]) -> Any:

@@ -10,7 +10,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..control._kernels import fma, njit
+from ..control._kernels import clear_stale_caches, fma, njit
+
+clear_stale_caches(__file__)  # they inline helpers of wbcomp.control._kernels
 
 __all__ = ["offset_sole_poses"]
 

@@ -9,7 +9,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..control._kernels import fmax, fmin, njit
+from ..control._kernels import clear_stale_caches, fmax, fmin, njit
+
+clear_stale_caches(__file__)  # they inline helpers of wbcomp.control._kernels
 
 __all__ = ["limit_command"]
 

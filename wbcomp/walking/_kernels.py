@@ -11,7 +11,19 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..control._kernels import fma, fmax, fmin, gemm, gemv_c, gemv_f, inline, njit
+from ..control._kernels import (
+    clear_stale_caches,
+    fma,
+    fmax,
+    fmin,
+    gemm,
+    gemv_c,
+    gemv_f,
+    inline,
+    njit,
+)
+
+clear_stale_caches(__file__)  # they inline helpers of wbcomp.control._kernels
 
 __all__ = ["ankle_damping", "estimate", "rate_error", "stabilizer_step", "walking_metrics"]
 
