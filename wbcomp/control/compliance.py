@@ -389,6 +389,47 @@ class ComplianceController:
             else:
                 held[3] = rates[n:]
 
+    def _compiled_step(
+        self,
+        f: np.ndarray,
+        f_des: np.ndarray,
+        f_dot: np.ndarray,
+        f_dot_des: np.ndarray,
+        out: NDArray[np.float64] | None,
+    ) -> NDArray[np.float64] | None:
+        """The compiled Eq. (16)-(17) step on float64 (N,) inputs; ``None``: not finite.
+
+        The numpy fast path's operations (``None`` when an input is not finite: the
+        caller then takes the numpy path, which handles it).
+        """
+        if _step_kernel is None:  # (the callers checked it)
+            return None
+        faults = _step_kernel(
+            f,
+            f_des,
+            f_dot,
+            f_dot_des,
+            self._held,
+            self._ops,
+            self._gain_rows,
+            self._dp_ddot,
+            self.dt,
+            self._dp_dot_low,
+            self.dp_dot_limit,
+            self._lower,
+            self._upper,
+            self._bad,
+            self._fault_count,
+        )
+        if faults < 0:
+            return None
+        self._bad_set = faults > 0
+        dp = self._dp
+        if out is None:
+            return dp.copy()
+        out[...] = dp
+        return out
+
     def step(
         self,
         f: ArrayLike,
@@ -426,30 +467,9 @@ class ComplianceController:
         ):
             # compiled fast path (all four inputs given as float64 (N,) arrays): the
             # numpy fast path's operations below; -1 = an input is not finite, go there
-            faults = _step_kernel(
-                f,
-                f_des,
-                f_dot,
-                f_dot_des,
-                self._held,
-                self._ops,
-                self._gain_rows,
-                self._dp_ddot,
-                self.dt,
-                self._dp_dot_low,
-                self.dp_dot_limit,
-                self._lower,
-                self._upper,
-                bad,
-                self._fault_count,
-            )
-            if faults >= 0:
-                self._bad_set = faults > 0
-                dp = self._dp
-                if out is None:
-                    return dp.copy()
-                out[...] = dp
-                return out
+            done = self._compiled_step(f, f_des, f_dot, f_dot_des, out)
+            if done is not None:
+                return done
         if (
             _step_kernel is not None
             and f_dot is None
@@ -470,30 +490,9 @@ class ComplianceController:
             rates = self._rate_filter._update_compiled(self._held_forces)
             if rates is not None:
                 self._held_rates[...] = rates.reshape(2, self.n)
-                faults = _step_kernel(
-                    held[0],
-                    held[1],
-                    held[2],
-                    held[3],
-                    held,
-                    self._ops,
-                    self._gain_rows,
-                    self._dp_ddot,
-                    self.dt,
-                    self._dp_dot_low,
-                    self.dp_dot_limit,
-                    self._lower,
-                    self._upper,
-                    bad,
-                    self._fault_count,
-                )
-                if faults >= 0:
-                    self._bad_set = faults > 0
-                    dp = self._dp
-                    if out is None:
-                        return dp.copy()
-                    out[...] = dp
-                    return out
+                done = self._compiled_step(held[0], held[1], held[2], held[3], out)
+                if done is not None:
+                    return done
         with np.errstate(over="ignore", invalid="ignore"):
             if self._staged(f, f_des, f_dot, f_dot_des):
                 # Fast path: all inputs finite, staged in one buffer, taken as they are.

@@ -1396,8 +1396,8 @@ class ContactSimulator(Backend):
         """The true state at the time of the last observation."""
         if self._use_numba:
             return self._ground_truth_numba()
-        q, v, nq, nv = self._q, self._v, self.nq, self.nv
-        rot = self._kbase_rot if self._use_numba else self._jstack[:, 0:3]
+        q, v = self._q, self._v
+        rot = self._jstack[:, 0:3]
         f = self._f
         fz = f[2] if self._normal is None else np.add.reduce(f * self._normal, axis=0)
         fz = np.maximum(fz, ZERO)
@@ -1408,7 +1408,6 @@ class ContactSimulator(Backend):
         cop.flags.writeable = False
         forces = frozen_array(self._body_force.T)
         depth_body = np.maximum(np.maximum.reduceat(self._depth, self._body_starts), ZERO).tolist()
-        names = self._body_names
         positions = frozen_array(self._role_pos.T)
         # One read-only buffer, viewed by the vector fields.
         momentum = self._momentum
@@ -1428,46 +1427,20 @@ class ContactSimulator(Backend):
                 )
             )
         )
-        o = nq + nv
-        nj = self.nj
-        return GroundTruth(
-            t=self.t,
-            q=buf[:nq],
-            v=buf[nq:o],
-            base_position=buf[:3],
-            base_orientation=buf[o + 18 + nj : o + 27 + nj].reshape(3, 3),
-            base_linear_velocity=buf[o : o + 3],
-            base_angular_velocity=buf[o + 3 : o + 6],
-            com=buf[o + 6 : o + 9],
-            com_velocity=buf[o + 9 : o + 12],
-            momentum=buf[o + 12 : o + 18],
-            torso_orientation=buf[o + 27 + nj : o + 36 + nj].reshape(3, 3),
-            contact_forces=dict(zip(names, forces, strict=True)),
-            contact_cops=dict(zip(names, cop, strict=True)),
-            penetration=max(depth_body),
-            penetration_by_body=dict(zip(names, depth_body, strict=True)),
-            joint_torques=buf[o + 18 : o + 18 + nj],
-            frames=dict(zip(self._roles, positions, strict=True)),
-            action_forces={k: frozen_array(f) for k, f in self._action_force.items()},
-        )
+        return self._ground_truth_from(buf, forces, cop, depth_body, positions)
 
-    def _ground_truth_numba(self) -> GroundTruth:
-        """:meth:`ground_truth` from one buffer filled by the compiled kernel."""
-        nq, nv, nj, n_b = self.nq, self.nv, self.nj, self._n_b
-        buf = np.empty(self._kgt_size)
-        _k.ground_truth(
-            self._kP, self._f, self._kstarts, self._flat, self._body_force, self._kST,
-            self._kbase_rot, self._krole_rot[self._ktorso], self._role_pos, self._q, self._v,
-            self._tau, buf,
-        )  # fmt: skip
-        buf.flags.writeable = False
+    def _ground_truth_from(
+        self,
+        buf: np.ndarray,
+        forces: np.ndarray,
+        cops: np.ndarray,
+        depth_body: list[float],
+        frames: np.ndarray,
+    ) -> GroundTruth:
+        """The :class:`GroundTruth` viewing ``buf`` (both kernels' layout) and the per-body rows."""
+        nq, nv, nj = self.nq, self.nv, self.nj
         o = nq + nv
-        b = o + 36 + nj  # per-body blocks
         names = self._body_names
-        forces = buf[b : b + 3 * n_b].reshape(n_b, 3)
-        cops = buf[b + 3 * n_b : b + 6 * n_b].reshape(n_b, 3)
-        depth_body = buf[b + 6 * n_b : b + 7 * n_b].tolist()
-        frames = buf[b + 7 * n_b :].reshape(-1, 3)
         return GroundTruth(
             t=self.t,
             q=buf[:nq],
@@ -1488,3 +1461,20 @@ class ContactSimulator(Backend):
             frames=dict(zip(self._roles, frames, strict=True)),
             action_forces={k: frozen_array(f) for k, f in self._action_force.items()},
         )
+
+    def _ground_truth_numba(self) -> GroundTruth:
+        """:meth:`ground_truth` from one buffer filled by the compiled kernel."""
+        nq, nv, nj, n_b = self.nq, self.nv, self.nj, self._n_b
+        buf = np.empty(self._kgt_size)
+        _k.ground_truth(
+            self._kP, self._f, self._kstarts, self._flat, self._body_force, self._kST,
+            self._kbase_rot, self._krole_rot[self._ktorso], self._role_pos, self._q, self._v,
+            self._tau, buf,
+        )  # fmt: skip
+        buf.flags.writeable = False
+        b = nq + nv + 36 + nj  # per-body blocks
+        forces = buf[b : b + 3 * n_b].reshape(n_b, 3)
+        cops = buf[b + 3 * n_b : b + 6 * n_b].reshape(n_b, 3)
+        depth_body = buf[b + 6 * n_b : b + 7 * n_b].tolist()
+        frames = buf[b + 7 * n_b :].reshape(-1, 3)
+        return self._ground_truth_from(buf, forces, cops, depth_body, frames)
