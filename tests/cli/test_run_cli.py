@@ -82,3 +82,17 @@ def test_malformed_task_files_exit_2(capsys, tmp_path):
         assert err.count("\n") == 1 and expected[name] in err and str(path) in err
     code, _, err = run_cli(capsys, "run", "no_such_task")
     assert code == 2 and "unknown task 'no_such_task'" in err and "stand_flat" in err
+
+
+def test_run_announces_the_first_kernel_compilation(capsys, monkeypatch):
+    from wbcomp.cli import run as run_module
+
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    monkeypatch.setattr(run_module, "_kernels_cached", lambda: False)
+    code, out, err = run_cli(capsys, "run", "stand_flat", "--set", "duration=0.05")
+    assert code == 0 and "compiling the numba kernels" in err and "compiling" not in out
+    code, out, err = run_cli(capsys, "run", "stand_flat", "--set", "duration=0.05", "--quiet")
+    assert code == 0 and err == "" and out == ""
+    monkeypatch.undo()
+    pytest.importorskip("numba")
+    assert run_module._kernels_cached()  # the stand_flat runs above compiled and cached them

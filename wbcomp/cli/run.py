@@ -209,6 +209,21 @@ def _is_terminal(stream: Any) -> bool:
         return False
 
 
+def _kernels_cached() -> bool:
+    """Whether the simulator's numba kernels have an on-disk cache (or none is needed)."""
+    import os
+
+    if os.environ.get("NUMBA_CACHE_DIR") or os.environ.get("NUMBA_DISABLE_JIT") == "1":
+        return True  # a cache elsewhere, or no compilation: nothing to announce
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return True  # the numpy fallback compiles nothing
+    from .. import sim
+
+    return any((Path(sim.__file__).parent / "__pycache__").glob("_kernels.*.nbi"))
+
+
 @click.command()
 @click.argument("task")
 @click.option(
@@ -261,6 +276,11 @@ def run(
 
         progress = ProgressObserver(sys.stderr)
         observers.append(progress)
+    if not quiet and not _kernels_cached():
+        click.echo(
+            "compiling the numba kernels (first run on this machine, 10-20 s; cached after)",
+            err=True,
+        )
     try:
         result = run_task(task, out_dir=out, overrides=overrides, seed=seed, observers=observers)
         if progress is not None:
