@@ -367,6 +367,34 @@ def _forces_general(P: np.ndarray, anchor: bool, v_eps: float) -> None:  # pragm
 
 
 @_njit
+def _cone_parts(
+    P: np.ndarray, i: int, flat: bool
+) -> tuple[float, float, float, float, float, float, float]:  # pragma: no cover
+    """Normal force, tangential force (3) and normal (3) of point ``i`` (flat ground: +z)."""
+    f0 = P[FORCE, i]
+    f1 = P[FORCE + 1, i]
+    f2 = P[FORCE + 2, i]
+    if flat:
+        return f2, f0, f1, 0.0, 0.0, 0.0, 1.0
+    n0 = P[NORMAL, i]
+    n1 = P[NORMAL + 1, i]
+    n2 = P[NORMAL + 2, i]
+    fn = f0 * n0 + f1 * n1 + f2 * n2
+    return fn, f0 - fn * n0, f1 - fn * n1, f2 - fn * n2, n0, n1, n2
+
+
+@_njit
+def _cone_check(
+    P: np.ndarray, i: int, fn: float, t0: float, t1: float, t2: float
+) -> tuple[float, float, float, bool]:  # pragma: no cover
+    """``(|f_t|, max(f_n, 0), μ max(f_n, 0), outside the cone or pulling)`` of point ``i``."""
+    mag = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+    fp = fn if fn > 0.0 or fn != fn else 0.0
+    limit = P[MU, i] * fp
+    return mag, fp, limit, mag > limit * (1.0 + 1e-9) + 1e-9 or fn < 0.0
+
+
+@_njit
 def _project(
     P: np.ndarray, G3: np.ndarray, flat: bool, h: float, mom: np.ndarray
 ) -> None:  # pragma: no cover
@@ -374,26 +402,8 @@ def _project(
     n = P.shape[1]
     any_bad = False
     for i in range(n):
-        f0 = P[FORCE, i]
-        f1 = P[FORCE + 1, i]
-        f2 = P[FORCE + 2, i]
-        if flat:
-            fn = f2
-            t0 = f0
-            t1 = f1
-            t2 = 0.0
-        else:
-            n0 = P[NORMAL, i]
-            n1 = P[NORMAL + 1, i]
-            n2 = P[NORMAL + 2, i]
-            fn = f0 * n0 + f1 * n1 + f2 * n2
-            t0 = f0 - fn * n0
-            t1 = f1 - fn * n1
-            t2 = f2 - fn * n2
-        mag = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
-        fp = fn if fn > 0.0 or fn != fn else 0.0
-        limit = P[MU, i] * fp
-        if mag > limit * (1.0 + 1e-9) + 1e-9 or fn < 0.0:
+        fn, t0, t1, t2, _, _, _ = _cone_parts(P, i, flat)
+        if _cone_check(P, i, fn, t0, t1, t2)[3]:
             any_bad = True
             break
     if not any_bad:
@@ -403,26 +413,8 @@ def _project(
         f0 = P[FORCE, i]
         f1 = P[FORCE + 1, i]
         f2 = P[FORCE + 2, i]
-        n0 = 0.0
-        n1 = 0.0
-        n2 = 1.0
-        if flat:
-            fn = f2
-            t0 = f0
-            t1 = f1
-            t2 = 0.0
-        else:
-            n0 = P[NORMAL, i]
-            n1 = P[NORMAL + 1, i]
-            n2 = P[NORMAL + 2, i]
-            fn = f0 * n0 + f1 * n1 + f2 * n2
-            t0 = f0 - fn * n0
-            t1 = f1 - fn * n1
-            t2 = f2 - fn * n2
-        mag = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
-        fp = fn if fn > 0.0 or fn != fn else 0.0
-        limit = P[MU, i] * fp
-        bad = mag > limit * (1.0 + 1e-9) + 1e-9 or fn < 0.0
+        fn, t0, t1, t2, n0, n1, n2 = _cone_parts(P, i, flat)
+        mag, fp, limit, bad = _cone_check(P, i, fn, t0, t1, t2)
         scale = limit / (mag + 1e-300) if bad else 1.0
         t0 *= scale
         t1 *= scale

@@ -1085,8 +1085,12 @@ class ContactSimulator(Backend):
         self._q, self._v = q_new, v_new
         self._placements_at_q = True
 
-    def _step_numba(self, q_cmd: np.ndarray) -> Observation:
-        """:meth:`step` with the compiled kernels (same checks and errors)."""
+    def _take_command(self, q_cmd: np.ndarray) -> np.ndarray:
+        """The validated command of this period (after the configured command delay).
+
+        Raises:
+            SimulationError: Wrong shape or a non-finite entry (named by joint).
+        """
         cmd = np.array(q_cmd, dtype=float)
         if cmd.shape != (self.nj,):
             raise SimulationError(f"q_cmd must have shape ({self.nj},), got {cmd.shape}")
@@ -1096,6 +1100,11 @@ class ContactSimulator(Backend):
         if self.config.command_delay:
             self._cmd_queue.append(cmd)
             cmd = self._cmd_queue.popleft()
+        return cmd
+
+    def _step_numba(self, q_cmd: np.ndarray) -> Observation:
+        """:meth:`step` with the compiled kernels (same checks and errors)."""
+        cmd = self._take_command(q_cmd)
         prev = self._cmd
         JA = self._kJA
         servo = self.servo
@@ -1247,15 +1256,7 @@ class ContactSimulator(Backend):
             self.reset()
         if self._use_numba:
             return self._step_numba(q_cmd)
-        cmd = np.array(q_cmd, dtype=float)
-        if cmd.shape != (self.nj,):
-            raise SimulationError(f"q_cmd must have shape ({self.nj},), got {cmd.shape}")
-        if not all_true(np.isfinite(cmd)):
-            bad = [self.robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(cmd))]
-            raise SimulationError(f"q_cmd is not finite at t={self.t:.4f} s for {bad}")
-        if self.config.command_delay:
-            self._cmd_queue.append(cmd)
-            cmd = self._cmd_queue.popleft()
+        cmd = self._take_command(q_cmd)
         prev = self._cmd
         slope = (cmd - prev) / self._dt0
         h = self._h
