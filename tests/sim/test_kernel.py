@@ -25,7 +25,9 @@ from wbcomp.sim import (
     _kernels,
 )
 
-pytestmark = pytest.mark.skipif(not _kernels.AVAILABLE, reason="numba is not installed")
+pytestmark = pytest.mark.skipif(
+    not _kernels.AVAILABLE, reason="numba is not installed (or NUMBA_DISABLE_JIT is set)"
+)
 
 
 def _pair(robot, config=None, **kwargs):

@@ -37,8 +37,8 @@ numba: Any
 try:
     import numba
 
-    AVAILABLE = True
-    IMPORT_ERROR = ""
+    AVAILABLE = not numba.config.DISABLE_JIT  # (interpreted kernels: slower than numpy)
+    IMPORT_ERROR = "" if AVAILABLE else "NUMBA_DISABLE_JIT is set"
 except ImportError as _exc:  # pragma: no cover - numba is a dependency
     numba = None
     AVAILABLE = False

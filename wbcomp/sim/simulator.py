@@ -180,7 +180,9 @@ class SimConfig(ConfigBase):
             :mod:`wbcomp.sim._kernels`, several times faster) or ``"numpy"`` (the
             reference implementation). Both integrate the same equations; they differ by
             rounding (summation order), about 1e-12 relative after one period. Without
-            numba installed, ``"numba"`` falls back to ``"numpy"`` with one warning.
+            numba installed (or with ``NUMBA_DISABLE_JIT=1``, which would interpret the
+            kernels, slower than numpy), ``"numba"`` falls back to ``"numpy"`` with one
+            warning.
     """
 
     dt: Annotated[float, Positive] = 0.004
