@@ -201,6 +201,22 @@ def test_fall_with_saturated_torques(bhr6p):
     _check(worst, scale=100.0)
 
 
+def test_unwatched_command_jump_in_free_flight(bhr6p):
+    """The first-substep torque check saturates an arm jump the same way in both kernels."""
+    q0 = bhr6p.q_stand.copy()
+    q0[2] += 5.0
+    cmd = np.asarray(bhr6p.q_stand[7:], dtype=float).copy()
+    jump = cmd.copy()
+    names = list(bhr6p.joint_names)
+    for name in ("l_shoulder_pitch", "r_shoulder_pitch", "l_elbow_pitch", "r_elbow_pitch"):
+        jump[names.index(name)] -= 0.6
+    sims = _pair(bhr6p)
+    worst = _run(bhr6p, sims, [cmd] * 5 + [jump] * 20, q0=q0)
+    assert sims[0].saturated.any()
+    assert np.array_equal(sims[0].saturated, sims[1].saturated)
+    _check(worst, scale=100.0)
+
+
 def test_numpy_fallback_without_numba(bhr6p, monkeypatch):
     import wbcomp.sim.simulator as simulator
 

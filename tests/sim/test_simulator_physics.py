@@ -105,6 +105,35 @@ def test_free_flight_momentum_while_joints_move(bhr6p, servo):
     assert acc == pytest.approx([0.0, 0.0, -G], abs=0.03)
 
 
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
+def test_unwatched_command_jump_is_torque_limited(bhr6p, kernel):
+    """An arm command jump in free flight (no impact, nothing near its limit before)."""
+    names = list(bhr6p.joint_names)
+    arms = [names.index(n) for n in ("l_shoulder_pitch", "r_shoulder_pitch")]
+    q = bhr6p.q_stand.copy()
+    q[2] += 5.0  # far above the ground: no contact force can switch the torque check on
+    rates = []
+    for limits in (True, False):
+        servo = ServoConfig(model="second_order", torque_limits=limits)
+        sim = ContactSimulator(bhr6p, SimConfig(servo=servo, kernel=kernel))
+        sim.reset(q)
+        cmd = np.asarray(bhr6p.q_stand[7:], dtype=float).copy()
+        settle(sim, cmd, 5)
+        assert not sim._watch  # the period of the jump starts unwatched
+        cmd[arms] -= 0.6
+        sim.step(cmd)
+        rates.append(np.abs(sim.v[6:][arms]))
+        for _ in range(5):
+            tau = np.abs(np.asarray(sim.ground_truth().joint_torques))
+            assert (tau <= bhr6p.tau_max * (1.0 + 1e-9)).all()
+            sim.step(cmd)
+        if limits:
+            assert sim.saturated[arms].all()
+    limited, free = rates
+    # the 40 N·m shoulders cannot give the arms the servo's unlimited acceleration
+    assert (limited < 0.8 * free).all(), (limited, free)
+
+
 def test_ft_readings_equal_contact_wrench_below_sensor(bhr6p):
     push = PushConfig(start=0.1, duration=0.3, force=(40.0, 25.0, 0.0))
     sim = ContactSimulator(bhr6p, SimConfig(), actions=[push])

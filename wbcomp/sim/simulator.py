@@ -23,7 +23,8 @@ Physics (one substep of length ``h = config.substep`` <= 1 ms):
   that would accelerate past the servo's demand leave), so an overloaded joint yields;
   the momentum is still integrated by Newton–Euler. Torques are checked every substep
   while some joint is above ``TORQUE_WATCH`` (80 %) of its limit at the end of a period
-  or the contact force exceeds 1.5 m·g (an impact), otherwise once per period.
+  or at the first substep of a period (where a new command line can jump the servo's
+  demand), or while the contact force exceeds 1.5 m·g (an impact).
 * **Contacts**: penalty springs and dampers on all contact points at once
   (:mod:`wbcomp.sim.contact`) against the terrain (:mod:`wbcomp.sim.terrain`), plus the
   scripted pushes and hoists (:mod:`wbcomp.sim.actions`, evaluated mid-substep).
@@ -602,6 +603,16 @@ class ContactSimulator(Backend):
         tau = pin.rnea(self.model, self.data, self._q, self._v, vdot)
         return np.asarray(tau[6:] - self._gen_force[6:])
 
+    def _demand_near_limit(self, tau: np.ndarray) -> bool:
+        """Whether a period is watched after its first substep's torques ``tau`` [N·m].
+
+        The servo's demand can jump at a period boundary (a new command line) without
+        any contact impact: the torques of the first substep of an unwatched period are
+        computed and the period is watched if any joint is above ``TORQUE_WATCH`` of its
+        limit, so a demand beyond the actuators is saturated from this substep on.
+        """
+        return bool(_count_nonzero(np.abs(tau) > self._tau_watch))
+
     def _saturated_setup(
         self,
         f: np.ndarray,
@@ -743,16 +754,22 @@ class ContactSimulator(Backend):
         # base velocity follows from it and the joint rates.
         momentum = wrench - gf @ f_star.ravel() + gf @ self._f.ravel()
         momentum = self._momentum + self._h0 * momentum
-        v_new[:6] = _solve(self._agb, momentum - self._agj @ v_new[6:])
         vj = v_new[6:]
         qj = q[7:] + self._h0 * vj
-        if servo.limit_position:
+        if servo.limit_position:  # the stops first: the base moves with the joints' final rates
             qj, vj = servo.stop(qj, vj)
             v_new[6:] = vj
+        v_new[:6] = _solve(self._agb, momentum - self._agj @ v_new[6:])
         return v_new, qj, momentum, sat, any_sat
 
     def _substep(
-        self, r: np.ndarray, r_dot: np.ndarray, r_next: np.ndarray, t: float, last: bool
+        self,
+        r: np.ndarray,
+        r_dot: np.ndarray,
+        r_next: np.ndarray,
+        t: float,
+        last: bool,
+        first: bool = False,
     ) -> None:
         h = self._h
         model = self.model
@@ -841,8 +858,12 @@ class ContactSimulator(Backend):
             v_new = v_star
             v_new[:6] = _solve(self._agb, momentum - self._agj @ vj)
             self._f = f
-            if watch:
+            if first and not watch and servo.limit_torque:
                 tau = self._joint_torques(v_new)
+                watch = self._watch = self._demand_near_limit(tau)
+            if watch:
+                if tau is None:
+                    tau = self._joint_torques(v_new)
                 over = np.abs(tau) > servo.tau_max
                 if _count_nonzero(over):
                     sat = over
@@ -1058,8 +1079,12 @@ class ContactSimulator(Backend):
         if not any_sat:
             if phase == 1:
                 _k.substep(*self._kargs, *args, 2, *flags)
-            if watch:
+            if ih == 0.0 and not watch and servo.limit_torque:
                 tau = self._joint_torques(v_new)
+                watch = self._watch = self._demand_near_limit(tau)
+            if watch:
+                if tau is None:
+                    tau = self._joint_torques(v_new)
                 over = np.abs(tau) > servo.tau_max
                 if _count_nonzero(over):
                     sat = over
@@ -1277,7 +1302,7 @@ class ContactSimulator(Backend):
                 r = cmd if last else prev + ih[i + 1] * slope
             else:  # at its start
                 r = prev + ih[i] * slope
-            self._substep(r, slope, r, t0 + i * h, last)
+            self._substep(r, slope, r, t0 + i * h, last, i == 0)
         self._cmd = cmd
         self._k += 1
         if self.servo.limit_torque:
