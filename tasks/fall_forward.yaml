@@ -18,11 +18,15 @@ controller:
     inner: {name: hold, config: {posture: initial}}   # normal control: stand
     detection: on                   # off: never leave normal control (no protection)
     protective_motion: on           # off: freeze the last command after the detection
-    # Compliant arms: the paper's Eq. (32) values (K 2e5 N/m, B 1e5 N s/m, h0 0.06 m; implicit
-    # stepping) with a 5.5 rad/s offset rate instead of Table I's 5 (just under the 6 rad/s
-    # arm joint limit, so the runner's velocity clamp never acts).
-    # false (or {preset: rigid}): rigid arms, same motion.
-    arm_compliance: {preset: paper, axis: {dp_dot_limit: 5.5}}
+    # Compliant arms: the paper's Eq. (32) K 2e5 N/m, B 1e5 N s/m (implicit stepping) with a
+    # 5.5 rad/s offset rate instead of Table I's 5 (just under the 6 rad/s arm joint limit, so
+    # the runner's velocity clamp never acts) and a rest height h0 of 0.14 m instead of 0.06:
+    # the 40 N m shoulders (arm inertia 0.34 kg m2, ~8 N m of gravity) need
+    # 5.5 * 0.34 / (40 - 8) = 58 ms to reach that rate, while the hands cover 0.06 m in ~30 ms
+    # at their ~2 m/s approach; the arms must start yielding >= 0.12 m above the ground
+    # (0.14: the middle of the 0.12-0.15 m band where the task push passes; docs/falling.md,
+    # "Session 4 (2)"). false (or {preset: rigid}): rigid arms, same motion.
+    arm_compliance: {preset: paper, axis: {dp_dot_limit: 5.5}, impact: {rest_height: 0.14}}
     # Cushion, then support: each arm yields at most 0.38 rad in shoulder pitch and elbow and
     # 0.1 rad in roll (a bound of the compliance core itself, limit_mode: core), a yield once
     # made is kept (latch), its offsets are frozen 0.05 s after its hand touches down and then
