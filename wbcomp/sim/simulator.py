@@ -603,15 +603,35 @@ class ContactSimulator(Backend):
         tau = pin.rnea(self.model, self.data, self._q, self._v, vdot)
         return np.asarray(tau[6:] - self._gen_force[6:])
 
-    def _demand_near_limit(self, tau: np.ndarray) -> bool:
-        """Whether a period is watched after its first substep's torques ``tau`` [N·m].
+    def _check_torques(
+        self, v_new: np.ndarray, first: bool, watch: bool
+    ) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """Joint torques of the substep to ``v_new`` when checked, and the joints over limit.
 
-        The servo's demand can jump at a period boundary (a new command line) without
-        any contact impact: the torques of the first substep of an unwatched period are
-        computed and the period is watched if any joint is above ``TORQUE_WATCH`` of its
-        limit, so a demand beyond the actuators is saturated from this substep on.
+        Torques are checked while the period is watched and at the first substep of every
+        period: the servo's demand can jump at a period boundary (a new command line)
+        without any contact impact, so an unwatched period whose first-substep torques are
+        above ``TORQUE_WATCH`` of a limit is watched from this substep on, and a demand
+        beyond the actuators is saturated.
+
+        Returns:
+            ``(tau, over)``: ``tau`` (n_joints,) [N·m] or ``None`` (not checked); ``over``
+            the joints above their limit (their sign in ``_tau_sign``), or ``None``.
         """
-        return bool(_count_nonzero(np.abs(tau) > self._tau_watch))
+        servo = self.servo
+        tau = None
+        if first and not watch and servo.limit_torque:
+            tau = self._joint_torques(v_new)
+            watch = self._watch = bool(_count_nonzero(np.abs(tau) > self._tau_watch))
+        if not watch:
+            return tau, None
+        if tau is None:
+            tau = self._joint_torques(v_new)
+        over = np.abs(tau) > servo.tau_max
+        if not _count_nonzero(over):
+            return tau, None
+        self._tau_sign = np.where(tau > ZERO, ONE, MINUS_ONE)
+        return tau, over
 
     def _saturated_setup(
         self,
@@ -858,17 +878,9 @@ class ContactSimulator(Backend):
             v_new = v_star
             v_new[:6] = _solve(self._agb, momentum - self._agj @ vj)
             self._f = f
-            if first and not watch and servo.limit_torque:
-                tau = self._joint_torques(v_new)
-                watch = self._watch = self._demand_near_limit(tau)
-            if watch:
-                if tau is None:
-                    tau = self._joint_torques(v_new)
-                over = np.abs(tau) > servo.tau_max
-                if _count_nonzero(over):
-                    sat = over
-                    any_sat = True
-                    self._tau_sign = np.where(tau > ZERO, ONE, MINUS_ONE)
+            tau, over = self._check_torques(v_new, first, watch)
+            if over is not None:
+                sat, any_sat = over, True
         if any_sat and acc is not None:
             # 3'. Torque-limited joints solved with the base (active set on S).
             v_new, qj, momentum, sat, any_sat = self._saturated_solve(
@@ -1079,17 +1091,9 @@ class ContactSimulator(Backend):
         if not any_sat:
             if phase == 1:
                 _k.substep(*self._kargs, *args, 2, *flags)
-            if ih == 0.0 and not watch and servo.limit_torque:
-                tau = self._joint_torques(v_new)
-                watch = self._watch = self._demand_near_limit(tau)
-            if watch:
-                if tau is None:
-                    tau = self._joint_torques(v_new)
-                over = np.abs(tau) > servo.tau_max
-                if _count_nonzero(over):
-                    sat = over
-                    any_sat = True
-                    self._tau_sign = np.where(tau > ZERO, ONE, MINUS_ONE)
+            tau, over = self._check_torques(v_new, ih == 0.0, watch)
+            if over is not None:
+                sat, any_sat = over, True
         if any_sat and not servo.ideal:
             normal = None if self._flat else P[_k.NORMAL : _k.NORMAL + 3]
             v_new, qj, momentum, sat, any_sat = self._saturated_solve(
