@@ -106,15 +106,7 @@ class PostureFeedback:
                 last = self._last
                 last[0] = tilt_error
                 last[1] = rate_error
-                kp_roll, kp_pitch, kd_roll, kd_pitch = self._gains
-                tau_roll = -(kp_roll * t_roll + kd_roll * r_roll)
-                tau_pitch = -(kp_pitch * t_pitch + kd_pitch * r_pitch)
-                lim = self._limit
-                saturated = abs(tau_roll) > lim or abs(tau_pitch) > lim
-                tau = np.array((tau_roll, tau_pitch))
-                if saturated:
-                    np.clip(tau, -lim, lim, out=tau)
-                return PostureOutput(tau, saturated, False)
+                return self._law(t_roll, t_pitch, r_roll, r_pitch, False)
         e = np.array((tilt_error, rate_error), dtype=float)
         if e.shape != (2, 2):
             raise ParameterError("tilt_error/rate_error", e.shape, "must both have shape (2,)")
@@ -127,6 +119,12 @@ class PostureFeedback:
         # Two axes: scalar arithmetic (a numpy call on a 2-vector costs more than its maths),
         # the same IEEE operations as the vector form -(kp * e[0] + kd * e[1]).
         (t_roll, t_pitch), (r_roll, r_pitch) = e.tolist()
+        return self._law(t_roll, t_pitch, r_roll, r_pitch, fault)
+
+    def _law(
+        self, t_roll: float, t_pitch: float, r_roll: float, r_pitch: float, fault: bool
+    ) -> PostureOutput:
+        """Δτ^d = -(kp e + kd ė) per axis on floats [N·m], clamped to the limit."""
         kp_roll, kp_pitch, kd_roll, kd_pitch = self._gains
         tau_roll = -(kp_roll * t_roll + kd_roll * r_roll)
         tau_pitch = -(kp_pitch * t_pitch + kd_pitch * r_pitch)
