@@ -18,13 +18,16 @@ Physics (one substep of length ``h = config.substep`` <= 1 ms):
   simulated motion, reported for the last substep of each period). With the
   second-order servo, a joint whose torque would exceed ``robot.tau_max`` becomes
   torque-driven at its limit: the base and the saturated joints are solved together
-  (joint-space rows, contacts implicit, an active set re-checked up to
-  ``ACTIVE_SET_ITERATIONS`` times: joints whose torque exceeds the limit enter, joints
-  that would accelerate past the servo's demand leave), so an overloaded joint yields;
-  the momentum is still integrated by Newton–Euler. Torques are checked every substep
-  while some joint is above ``TORQUE_WATCH`` (80 %) of its limit at the end of a period
-  or at the first substep of a period (where a new command line can jump the servo's
-  demand), or while the contact force exceeds 1.5 m·g (an impact).
+  (joint rows of the equations of motion, base rows in the Newton–Euler form the
+  momentum integrates, contacts implicit; an active set: joints whose torque exceeds the
+  limit enter, joints that would accelerate past the servo's demand leave, until
+  consistent, with a documented grow-only fallback after ``ACTIVE_SET_ITERATIONS``), so
+  an overloaded joint yields; the momentum is still integrated by Newton–Euler and the
+  torques of the solve are the ones applied and reported, within the limits. Torques are
+  checked every substep while some joint is above ``TORQUE_WATCH`` (80 %) of its limit
+  at the end of a period, at the first substep of a period (where a new command line can
+  jump the servo's demand) and at the last one (the reported torques), and while the
+  contact force exceeds 1.5 m·g (an impact).
 * **Contacts**: penalty springs and dampers on all contact points at once
   (:mod:`wbcomp.sim.contact`) against the terrain (:mod:`wbcomp.sim.terrain`), plus the
   scripted pushes and hoists (:mod:`wbcomp.sim.actions`, evaluated mid-substep).
@@ -243,6 +246,9 @@ class ContactSimulator(Backend):
         actions: The external actions.
         sensors: The sensor model.
         saturated: (n_joints,) bool, joints whose torque limit was hit since reset.
+        active_set_fallbacks: Substeps since reset whose torque-limit active set did not
+            settle within ``ACTIVE_SET_ITERATIONS`` and was finished by only adding joints
+            (all torques within their limits; see :meth:`_saturated_solve`).
     """
 
     #: Torques above this fraction of the limit switch on the per-substep torque check.
@@ -291,6 +297,7 @@ class ContactSimulator(Backend):
         self._tau_watch = self.TORQUE_WATCH * self.servo.tau_max
         self._tau_limit_tol = self.servo.tau_max * (1.0 + 1e-9)
         self._base_dofs = np.arange(6)
+        self._zero_nv = np.zeros(self.nv)
         self._upper = np.triu(np.ones((self.nv, self.nv), dtype=bool))
         self._strict_lower = ~self._upper
 
@@ -442,6 +449,7 @@ class ContactSimulator(Backend):
         self._cmd: np.ndarray = np.zeros(self.nj)
         self._any_sat = False
         self._saturated: np.ndarray = np.zeros(self.nj, dtype=bool)
+        self.active_set_fallbacks = 0
         self._reset_done = False
         self._kinematics_done = False
         self._use_numba = cfg.kernel == "numba" and self._init_kernels()
@@ -604,15 +612,17 @@ class ContactSimulator(Backend):
         return np.asarray(tau[6:] - self._gen_force[6:])
 
     def _check_torques(
-        self, v_new: np.ndarray, first: bool, watch: bool
+        self, v_new: np.ndarray, check: bool, watch: bool
     ) -> tuple[np.ndarray | None, np.ndarray | None]:
         """Joint torques of the substep to ``v_new`` when checked, and the joints over limit.
 
-        Torques are checked while the period is watched and at the first substep of every
-        period: the servo's demand can jump at a period boundary (a new command line)
-        without any contact impact, so an unwatched period whose first-substep torques are
-        above ``TORQUE_WATCH`` of a limit is watched from this substep on, and a demand
-        beyond the actuators is saturated.
+        Torques are checked while the period is watched and at the first and the last
+        substep of every period (``check``): the servo's demand can jump at a period
+        boundary (a new command line) without any contact impact, so an unwatched period
+        whose first-substep torques are above ``TORQUE_WATCH`` of a limit is watched from
+        this substep on, and a demand beyond the actuators is saturated; the last
+        substep's torques are the logged ones (computed anyway), so they are never above
+        the limits either.
 
         Returns:
             ``(tau, over)``: ``tau`` (n_joints,) [N·m] or ``None`` (not checked); ``over``
@@ -620,7 +630,7 @@ class ContactSimulator(Backend):
         """
         servo = self.servo
         tau = None
-        if first and not watch and servo.limit_torque:
+        if check and not watch and servo.limit_torque:
             tau = self._joint_torques(v_new)
             watch = self._watch = bool(_count_nonzero(np.abs(tau) > self._tau_watch))
         if not watch:
@@ -643,11 +653,15 @@ class ContactSimulator(Backend):
         """What :meth:`_saturated_step` needs that does not depend on the saturated set.
 
         Computed once per substep (the active-set iterations only change the set): the
-        symmetrised mass matrix at ``q``, the contact gains per body and the wrenches of
-        the uncorrected point forces ``f`` per loaded body.
+        symmetrised mass matrix at ``q``, the contact gains per body, the wrenches of
+        the uncorrected point forces ``f`` per loaded body, and the velocity-product
+        (Coriolis/centrifugal) terms of the base rows, ``(n(q, v) − g(q))_b``, which the
+        momentum form of the base rows leaves out (see :meth:`_saturated_step`).
         """
-        data = self.data
-        pin.crba(self.model, data, self._q)  # fills the upper triangle
+        model, data, q = self.model, self.data, self._q
+        coriolis = pin.rnea(model, data, q, self._v, self._zero_nv)[:6]
+        coriolis = coriolis - pin.computeGeneralizedGravity(model, data, q)[:6]
+        pin.crba(model, data, q)  # fills the upper triangle
         # np.triu(M) + np.triu(M, 1).T (the same where()s, with masks made once)
         m_full = data.M
         mass = np.where(self._upper, m_full, ZERO)
@@ -664,13 +678,13 @@ class ContactSimulator(Backend):
         kbody = np.ascontiguousarray(kbody.T).reshape(-1, 6, 6)  # (n_b, 6, 6), per body
         loaded = np.flatnonzero(body_force.any(axis=0)).tolist()  # NaN counts as loaded
         wrenches = [np.concatenate((body_force[:, b], body_moment[:, b])) for b in loaded]
-        return mass, wn, kbody, loaded, wrenches
+        return mass, wn, kbody, loaded, wrenches, coriolis
 
     def _saturated_step(
         self,
         sat: np.ndarray,
         v_star: np.ndarray,
-        acc: np.ndarray,
+        a0: np.ndarray,
         jc: np.ndarray,
         f: np.ndarray,
         gain_t: np.ndarray,
@@ -682,25 +696,40 @@ class ContactSimulator(Backend):
         With ``x`` the base and the saturated joints ``S`` (the other joints keep the
         servo's accelerations ``a_U``) and ``K_x = J_xᵀ C J_x`` the contact gains seen by
         ``x``, solves the rows ``x`` of the equations of motion linearised about ``v*``:
-        ``(M_xx + h K_x) ẍ = [0; τ_S,lim] + J_xᵀ f* + K_x (v*_x − v_x) − (M_xU a_U + h(q, v))_x``.
+        ``(M_xx + h K_x) ẍ = [0; τ_S,lim] + J_xᵀ f* + K_x (v*_x − v_x) − (M_xU a_U + b)_x``.
+        The joint rows take the full bias ``b = n(q, v)``; the base rows take it without
+        its velocity-product terms, ``b_b = g_b(q)``: they are then the discrete
+        Newton–Euler law ``A_G(q) ẍ = Σ W_ext + m g`` that the simulator integrates (the
+        base rows of ``M`` are ``A_G`` in the base frame, those of ``n − g`` are
+        ``Ȧ_G v``), so the base velocity of this solve is the one the momentum gives at
+        ``q`` and the joint torques of the solve (inverse dynamics of ``v_new``) are the
+        ones the substep applies. ``v*`` is the linearisation point of the trial forces
+        ``f`` (the old base velocity and the servo's joint rates), ``a0`` (nv,) the
+        servo's accelerations after its velocity limits and stops (zero on the base).
+        A saturated joint whose solved rate passes its velocity limit is stopped at it:
+        its row is replaced by that prescribed acceleration and the rest re-solved
+        (joints only added, at most once each); the stop's reaction is not an actuator
+        torque (the servo's velocity limit holds like the hard stops hold the range, as
+        before; without it, torque-driven arms under hand impacts were back-driven at
+        over 100 rad/s and the fall simulation blew up).
         ``setup`` is :meth:`_saturated_setup` of this substep.
 
         Returns:
             ``(v_new (nv,), corrected point forces (3, n))``.
         """
-        mass, wn, kbody, loaded, wrenches = setup
+        mass, wn, kbody, loaded, wrenches, coriolis = setup
         q, v = self._q, self._v
         idx_s = np.flatnonzero(sat)
         x = np.concatenate((self._base_dofs, 6 + idx_s))
-        a0 = (v_star - v) / self._h0  # the servo's accelerations after its velocity limits
-        a0[:6] = 0.0
-        a0[6 + idx_s] = 0.0
-        bias = pin.rnea(self.model, self.data, q, v, a0)
+        a_u = a0.copy()
+        a_u[6 + idx_s] = 0.0
+        bias = pin.rnea(self.model, self.data, q, v, a_u)
         g3 = self._g3
         jx = jc[:, x]
         mask_x = self._mask[x]  # (x, n_frames)
         kx = np.zeros((x.size, x.size))
         rhs = -bias[x]
+        rhs[:6] += coriolis  # the base rows in momentum form (see above)
         rhs[6:] += self._tau_sign[idx_s] * self.servo.tau_max[idx_s]
         for b, wrench in zip(loaded, wrenches, strict=True):
             jb = jx * mask_x[:, b]
@@ -710,12 +739,29 @@ class ContactSimulator(Backend):
             rhs += (jx * mask_x[:, self._n_b + a]).T @ self._action_wrench_com[:, a]
         v_x = v[x]
         rhs += kx @ (v_star[x] - v_x)
-        xdd = _solve(mass.take(x, 0).take(x, 1) + self._h0 * kx, rhs)
+        mat = mass.take(x, 0).take(x, 1) + self._h0 * kx
+        xdd = _solve(mat, rhs)
         v_new = v_star.copy()
         v_new[x] = v_x + self._h0 * xdd
-        if self.servo.limit_velocity:
+        if self.servo.limit_velocity and idx_s.size:
+            # A saturated joint driven past its velocity limit stops at the limit (like a
+            # hard stop, on the rate): its row becomes that prescribed acceleration and
+            # the base and the other saturated joints are solved again with it.
             vmax = self.servo.v_max[idx_s]
-            v_new[6 + idx_s] = np.minimum(np.maximum(v_new[6 + idx_s], -vmax), vmax)
+            v_s = v_new[6 + idx_s]
+            fast = np.abs(v_s) > vmax
+            clamped = np.zeros(idx_s.size, dtype=bool)
+            while _count_nonzero(fast):
+                rows = 6 + np.flatnonzero(fast)
+                clamped |= fast
+                target = np.where(v_s[fast] > ZERO, vmax[fast], -vmax[fast])
+                mat[rows] = 0.0
+                mat[rows, rows] = 1.0
+                rhs[rows] = (target - v_x[rows]) / self._h0
+                xdd = _solve(mat, rhs)
+                v_new[x] = v_x + self._h0 * xdd
+                v_s = v_new[6 + idx_s]
+                fast = (np.abs(v_s) > vmax * (1.0 + 1e-12)) & ~clamped
         dtw = (jx * (v_new[x] - v_star[x])) @ mask_x  # twist change of every frame at the CoM
         dv = np.add.reduce(g3 * (dtw @ self._select)[:, None, :], axis=0)
         f = f - gain_t * dv
@@ -729,7 +775,6 @@ class ContactSimulator(Backend):
         self,
         sat: np.ndarray,
         v_star: np.ndarray,
-        acc: np.ndarray,
         jc: np.ndarray,
         f_star: np.ndarray,
         gain_n: np.ndarray,
@@ -739,32 +784,70 @@ class ContactSimulator(Backend):
         fn: np.ndarray,
         wrench: np.ndarray,
         gf: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]:
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool, np.ndarray]:
         """The torque-saturated substep (numpy, both kernels): active set on ``sat``.
+
+        The torque limits are a complementarity problem on the linearised substep
+        (:meth:`_saturated_step`): a free joint follows the servo's demand ``a0`` with
+        ``|τ| ≤ τ_max``; a saturated one gets ``τ = ±τ_max`` and falls short of its demand
+        in the direction of that torque. Its matrix (the joint block of
+        ``(M + h JᵀCJ)⁻¹``'s Schur complement) is positive definite, and the torques
+        checked (inverse dynamics of the solve) are exactly the solve's, so the active
+        set is consistent: every iteration adds the free joints above their limit and
+        drops the saturated ones that would overshoot their demand, until neither is
+        left. The demand is the servo's acceleration *after* its velocity limits and
+        hard stops. A saturated joint that the solve would drive past its velocity limit
+        is held at the limit rate (:meth:`_saturated_step`: a stop on the rate, solved
+        with the base and the other joints); its actuator torque stays at the limit.
+
+        Block pivoting of several joints at once can cycle: after
+        ``ACTIVE_SET_ITERATIONS`` iterations the set only grows (joints above their
+        limit enter, none leaves), which ends within ``n_joints`` more iterations with
+        every torque within its limit; a saturated joint may then overshoot its demand
+        for that substep. Such substeps are counted in ``active_set_fallbacks``.
+
+        After the solve the momentum is integrated by Newton–Euler with the corrected
+        forces, the hard stops act on the joint rates, and the base velocity follows
+        from the momentum: without a stop or a cone projection it is the solve's base
+        velocity (the base rows are that law). The torques returned are the actuators'
+        of the solve (the limit on the saturated joints, inverse dynamics on the free
+        ones), never above the limits; the impulse of a hard stop or of the rate stop
+        is not an actuator torque.
 
         Sets ``self._f`` (the corrected forces), ``self._tau_sign`` and ``self._saturated``.
 
         Returns:
-            ``(v_new, q_joints_new, momentum, sat, any_sat)``.
+            ``(v_new, q_joints_new, momentum, sat, any_sat, tau)``.
         """
         q, v, servo = self._q, self._v, self.servo
-        any_sat = True
+        v_star = v_star.copy()
+        v_star[:6] = v[:6]  # the trial forces' linearisation point (not a base re-solve)
+        a0 = (v_star - v) / self._h0  # the servo's demand after its velocity limits, stops
+        a0[:6] = 0.0
+        a0_j = a0[6:]
+        tol = self._tau_limit_tol
         setup = self._saturated_setup(f_star, gain_n, gain_t, normal)
-        for _ in range(self.ACTIVE_SET_ITERATIONS):
-            v_new, f = self._saturated_step(sat, v_star, acc, jc, f_star, gain_t, normal, setup)
+        pivots = self.ACTIVE_SET_ITERATIONS
+        no_release = np.zeros(self.nj, dtype=bool)
+        for it in range(pivots + self.nj + 1):  # pragma: no branch (ends by break)
+            if it == pivots:
+                self.active_set_fallbacks += 1  # from now on the set only grows
+            v_new, f = self._saturated_step(sat, v_star, a0, jc, f_star, gain_t, normal, setup)
             self._f = f
             tau = self._joint_torques(v_new)
-            a_sat = (v_new[6:] - v[6:]) / self._h0
-            over = (np.abs(tau) > self._tau_limit_tol) & ~sat
-            release = sat & (self._tau_sign * (a_sat - acc) > ZERO)
+            over = (np.abs(tau) > tol) & ~sat
+            if it < pivots:
+                a_sat = (v_new[6:] - v[6:]) / self._h0
+                release = sat & (self._tau_sign * (a_sat - a0_j) > ZERO)
+            else:
+                release = no_release
             if not (_count_nonzero(over) or _count_nonzero(release)):
                 break
             sign = np.where(tau > ZERO, ONE, MINUS_ONE)
             self._tau_sign = np.where(over, sign, self._tau_sign)
             sat = (sat | over) & ~release
-            any_sat = bool(_count_nonzero(sat))
-            if not any_sat:
-                break
+        any_sat = bool(_count_nonzero(sat))
+        tau[sat] = self._tau_sign[sat] * servo.tau_max[sat]  # (the solve's, exactly)
         self._saturated |= sat
         if self._project_cone and _count_nonzero(fn):
             projected = self.contact.project_cone(self._f, points, normal)
@@ -780,7 +863,7 @@ class ContactSimulator(Backend):
             qj, vj = servo.stop(qj, vj)
             v_new[6:] = vj
         v_new[:6] = _solve(self._agb, momentum - self._agj @ v_new[6:])
-        return v_new, qj, momentum, sat, any_sat
+        return v_new, qj, momentum, sat, any_sat, tau
 
     def _substep(
         self,
@@ -878,22 +961,19 @@ class ContactSimulator(Backend):
             v_new = v_star
             v_new[:6] = _solve(self._agb, momentum - self._agj @ vj)
             self._f = f
-            tau, over = self._check_torques(v_new, first, watch)
+            tau, over = self._check_torques(v_new, first or last, watch)
             if over is not None:
                 sat, any_sat = over, True
         if any_sat and acc is not None:
             # 3'. Torque-limited joints solved with the base (active set on S).
-            v_new, qj, momentum, sat, any_sat = self._saturated_solve(
-                sat, v_star, acc, jc, f_star, gain_n, gain_t, normal, points, fn, wrench, gf
+            v_new, qj, momentum, sat, any_sat, tau = self._saturated_solve(
+                sat, v_star, jc, f_star, gain_n, gain_t, normal, points, fn, wrench, gf
             )
-            tau = None
         self._sat = sat
         self._any_sat = any_sat
         self._momentum = momentum
         if last:
             self._tau = self._joint_torques(v_new) if tau is None else tau
-            if any_sat:  # torque-driven at their limit by construction
-                self._tau[sat] = self._tau_sign[sat] * servo.tau_max[sat]
         # 4. Positions with the new velocities; centroidal quantities at the new q.
         q_new = pin.integrate(model, q, self._h0 * v_new)
         q_new[7:] = qj
@@ -1065,7 +1145,7 @@ class ContactSimulator(Backend):
         q, v = self._q, self._v
         servo = self.servo
         watch = self._watch
-        P, ST, JA = self._kP, self._kST, self._kJA
+        P, ST = self._kP, self._kST
         bufs = self._kvbufs
         v_new = bufs[0] if bufs[0] is not v else bufs[1]
         if self._kinematics_done:  # step() just computed them at this q
@@ -1091,26 +1171,22 @@ class ContactSimulator(Backend):
         if not any_sat:
             if phase == 1:
                 _k.substep(*self._kargs, *args, 2, *flags)
-            tau, over = self._check_torques(v_new, ih == 0.0, watch)
+            tau, over = self._check_torques(v_new, ih == 0.0 or last, watch)
             if over is not None:
                 sat, any_sat = over, True
         if any_sat and not servo.ideal:
             normal = None if self._flat else P[_k.NORMAL : _k.NORMAL + 3]
-            v_new, qj, momentum, sat, any_sat = self._saturated_solve(
-                sat, v_new, JA[_k.ACC], self._kJC, P[_k.FSTAR : _k.FSTAR + 3],
-                P[_k.GAINS + 2], P[_k.GAINS], normal, P[_k.PTS : _k.PTS + 3], P[_k.FN],
-                wrench, self._kgf,
+            v_new, qj, momentum, sat, any_sat, tau = self._saturated_solve(
+                sat, v_new, self._kJC, P[_k.FSTAR : _k.FSTAR + 3], P[_k.GAINS + 2],
+                P[_k.GAINS], normal, P[_k.PTS : _k.PTS + 3], P[_k.FN], wrench, self._kgf,
             )  # fmt: skip
             ST[_k.S_MOMNEW : _k.S_MOMNEW + 6] = momentum
-            tau = None
             q_new = pin.integrate(model, q, self._h0 * v_new)
             q_new[7:] = qj
         self._sat = sat
         self._any_sat = any_sat
         if last:
             self._tau = self._joint_torques(v_new) if tau is None else tau
-            if any_sat:  # torque-driven at their limit by construction
-                self._tau[sat] = self._tau_sign[sat] * servo.tau_max[sat]
         pin.ccrba(model, data, q_new, v_new)
         _k.finish(self._ig.inertia, self._com_view, self._mats, ST, self._ag, v_new)
         self._q, self._v = q_new, v_new
@@ -1238,6 +1314,7 @@ class ContactSimulator(Backend):
         self._kinematics_done = False
         self._action_force: dict[str, np.ndarray] = {a.name: np.zeros(3) for a in self.actions}
         self._saturated = np.zeros(self.nj, dtype=bool)
+        self.active_set_fallbacks = 0
         self._tau = np.zeros(self.nj)
         self._gen_force = np.zeros(self.nv)
         self._any_sat = False
