@@ -13,6 +13,8 @@ work *between* the Pinocchio calls into a few compiled calls on preallocated arr
 * :func:`finish`: the centroidal quantities after ``ccrba`` (Λ, CoM, X_c) and the base
   velocity consistent with the momentum at the new configuration;
 * :func:`aggregate`: per-body wrenches and the generalized contact forces ``Jᵀ w``;
+* :func:`base_coupling`: the joint torques of a base-acceleration correction (the
+  velocity-product terms the momentum form of the base rows leaves out);
 * :func:`update_active`: all contact points, and the bodies near the terrain;
 * :func:`begin_period`, :func:`end_period`: the commanded line and the servo's position
   limit check; the torque watch and the divergence checks;
@@ -48,6 +50,7 @@ __all__ = [
     "AVAILABLE",
     "IMPORT_ERROR",
     "aggregate",
+    "base_coupling",
     "begin_period",
     "end_period",
     "finish",
@@ -159,6 +162,55 @@ def _base_velocity(
     _solve6(work, rhs, x)
     for r in range(6):
         vnew[r] = x[r]
+
+
+@_njit
+def base_coupling(
+    omi: np.ndarray,
+    com: np.ndarray,
+    ag: np.ndarray,
+    r_b: np.ndarray,
+    work: np.ndarray,
+    out: np.ndarray,
+) -> None:  # pragma: no cover
+    """``out = M_jb M_bb⁻¹ r_b`` from the centroidal map (ContactSimulator._base_coupling).
+
+    ``u = X* r_b`` (the base-frame wrench ``r_b`` at the CoM, world axes), ``δ = A_Gb⁻¹ u``,
+    the twist ``δ`` carried to the CoM in world axes, then ``A_Gjᵀ`` of it. ``omi[1]`` is
+    the base placement (rotation column-major, translation).
+    """
+    rot = np.empty((3, 3))
+    for r in range(3):
+        for c in range(3):
+            rot[r, c] = omi[1, r + 3 * c]
+    a0 = omi[1, 9] - com[0]
+    a1 = omi[1, 10] - com[1]
+    a2 = omi[1, 11] - com[2]
+    u = np.empty(6)
+    for r in range(3):
+        u[r] = rot[r, 0] * r_b[0] + rot[r, 1] * r_b[1] + rot[r, 2] * r_b[2]
+        u[3 + r] = rot[r, 0] * r_b[3] + rot[r, 1] * r_b[4] + rot[r, 2] * r_b[5]
+    u[3] += a1 * u[2] - a2 * u[1]
+    u[4] += a2 * u[0] - a0 * u[2]
+    u[5] += a0 * u[1] - a1 * u[0]
+    for r in range(6):
+        for c in range(6):
+            work[r, c] = ag[r, c]
+    delta = np.empty(6)
+    _solve6(work, u, delta)
+    tw = np.empty(6)
+    for r in range(3):
+        tw[r] = rot[r, 0] * delta[0] + rot[r, 1] * delta[1] + rot[r, 2] * delta[2]
+        tw[3 + r] = rot[r, 0] * delta[3] + rot[r, 1] * delta[4] + rot[r, 2] * delta[5]
+    tw[0] += a1 * tw[5] - a2 * tw[4]
+    tw[1] += a2 * tw[3] - a0 * tw[5]
+    tw[2] += a0 * tw[4] - a1 * tw[3]
+    nv = ag.shape[1]
+    for k in range(6, nv):
+        s = 0.0
+        for r in range(6):
+            s += ag[r, k] * tw[r]
+        out[k - 6] = s
 
 
 @_njit

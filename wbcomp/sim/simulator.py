@@ -297,7 +297,6 @@ class ContactSimulator(Backend):
         self._tau_watch = self.TORQUE_WATCH * self.servo.tau_max
         self._tau_limit_tol = self.servo.tau_max * (1.0 + 1e-9)
         self._base_dofs = np.arange(6)
-        self._zero_nv = np.zeros(self.nv)
         self._upper = np.triu(np.ones((self.nv, self.nv), dtype=bool))
         self._strict_lower = ~self._upper
 
@@ -604,12 +603,51 @@ class ContactSimulator(Backend):
             w[3:, :n_b] = body_moment - self._xc[:3, 3:] @ body_force  # + c x F: about origin
             self._gen_force = np.add.reduce((self._jac.T @ w) * self._mask, axis=1)
 
-    def _joint_torques(self, v_new: np.ndarray) -> np.ndarray:
-        """Joint rows of inverse dynamics of the substep from ``self._v`` to ``v_new``."""
+    def _joint_torques(self, v_new: np.ndarray, momentum_base: bool = True) -> np.ndarray:
+        """Joint torques [N·m] of the substep from ``self._v`` to ``v_new``: inverse dynamics.
+
+        With ``momentum_base`` (the unsaturated substep), the base velocity of ``v_new``
+        is the one the momentum gives at ``q``: ``A_G(q) (v_new − v) = h (Σ W_ext + m g)``,
+        the base rows of ``M v̇ + g = Sᵀτ + Jᵀf`` *without* the velocity-product terms
+        ``c_b = (n(q, v) − g(q))_b`` (the centroidal ``Ȧ_G v``). Those come back through
+        ``A_G`` at the next configuration, where the base velocity is solved again: the
+        base accelerates as the full equations of motion say, by ``M_bb⁻¹ c_b`` less
+        than the base rows at ``q``. The joint torques of that motion are the joint rows
+        at the full base acceleration: the rows of ``rnea`` at ``v̇ = (v_new − v) / h``
+        minus the coupling ``M_jb M_bb⁻¹ c_b``, where ``c_b`` is the base-row residual of
+        that same ``rnea`` call (:meth:`_base_coupling`). Without it the torques are off
+        by up to half an actuator limit in walk_uneven and a third in fall_forward.
+        ``momentum_base=False``: ``v_new`` already satisfies the full base rows (the
+        saturated solve).
+        """
         self._aggregate(generalized=True)
         vdot = (v_new - self._v) / self._h0
         tau = pin.rnea(self.model, self.data, self._q, self._v, vdot)
-        return np.asarray(tau[6:] - self._gen_force[6:])
+        gen = self._gen_force
+        if momentum_base:
+            return np.asarray(tau[6:] - gen[6:] - self._base_coupling(tau[:6] - gen[:6]))
+        return np.asarray(tau[6:] - gen[6:])
+
+    def _base_coupling(self, r_b: np.ndarray) -> np.ndarray:
+        """``M_jb M_bb⁻¹ r_b`` (n_joints,) for a base-row residual ``r_b`` (base frame) at ``q``.
+
+        From the centroidal map at ``q`` (``A_G = X* M_b·`` with ``X*`` the wrench
+        transform from the base frame to the CoM, world axes): ``δ = A_Gb⁻¹ X* r_b`` is
+        ``M_bb⁻¹ r_b`` and ``M_jb δ = A_Gjᵀ X*⁻ᵀ δ`` (``X*⁻ᵀ`` the twist transform).
+        """
+        if self._use_numba:
+            out = np.empty(self.nj)
+            _k.base_coupling(self._omi, self._com, self._ag, r_b, self._mats[_k.M_WORK], out)
+            return out
+        oMb = self.data.oMi[1]  # the base placement at q (the substep's kinematics)
+        rot = oMb.rotation
+        arm = oMb.translation - self._com  # base origin - CoM
+        f = rot @ r_b[:3]
+        u = np.concatenate((f, rot @ r_b[3:] + _cross3(arm, f)))
+        delta = _solve(self._agb, u)
+        omega = rot @ delta[3:]
+        twist = np.concatenate((rot @ delta[:3] + _cross3(arm, omega), omega))
+        return np.asarray(twist @ self._agj)
 
     def _check_torques(
         self, v_new: np.ndarray, check: bool, watch: bool
@@ -653,15 +691,11 @@ class ContactSimulator(Backend):
         """What :meth:`_saturated_step` needs that does not depend on the saturated set.
 
         Computed once per substep (the active-set iterations only change the set): the
-        symmetrised mass matrix at ``q``, the contact gains per body, the wrenches of
-        the uncorrected point forces ``f`` per loaded body, and the velocity-product
-        (Coriolis/centrifugal) terms of the base rows, ``(n(q, v) − g(q))_b``, which the
-        momentum form of the base rows leaves out (see :meth:`_saturated_step`).
+        symmetrised mass matrix at ``q``, the contact gains per body and the wrenches of
+        the uncorrected point forces ``f`` per loaded body.
         """
-        model, data, q = self.model, self.data, self._q
-        coriolis = pin.rnea(model, data, q, self._v, self._zero_nv)[:6]
-        coriolis = coriolis - pin.computeGeneralizedGravity(model, data, q)[:6]
-        pin.crba(model, data, q)  # fills the upper triangle
+        data = self.data
+        pin.crba(self.model, data, self._q)  # fills the upper triangle
         # np.triu(M) + np.triu(M, 1).T (the same where()s, with masks made once)
         m_full = data.M
         mass = np.where(self._upper, m_full, ZERO)
@@ -678,7 +712,7 @@ class ContactSimulator(Backend):
         kbody = np.ascontiguousarray(kbody.T).reshape(-1, 6, 6)  # (n_b, 6, 6), per body
         loaded = np.flatnonzero(body_force.any(axis=0)).tolist()  # NaN counts as loaded
         wrenches = [np.concatenate((body_force[:, b], body_moment[:, b])) for b in loaded]
-        return mass, wn, kbody, loaded, wrenches, coriolis
+        return mass, wn, kbody, loaded, wrenches
 
     def _saturated_step(
         self,
@@ -696,14 +730,12 @@ class ContactSimulator(Backend):
         With ``x`` the base and the saturated joints ``S`` (the other joints keep the
         servo's accelerations ``a_U``) and ``K_x = J_xᵀ C J_x`` the contact gains seen by
         ``x``, solves the rows ``x`` of the equations of motion linearised about ``v*``:
-        ``(M_xx + h K_x) ẍ = [0; τ_S,lim] + J_xᵀ f* + K_x (v*_x − v_x) − (M_xU a_U + b)_x``.
-        The joint rows take the full bias ``b = n(q, v)``; the base rows take it without
-        its velocity-product terms, ``b_b = g_b(q)``: they are then the discrete
-        Newton–Euler law ``A_G(q) ẍ = Σ W_ext + m g`` that the simulator integrates (the
-        base rows of ``M`` are ``A_G`` in the base frame, those of ``n − g`` are
-        ``Ȧ_G v``), so the base velocity of this solve is the one the momentum gives at
-        ``q`` and the joint torques of the solve (inverse dynamics of ``v_new``) are the
-        ones the substep applies. ``v*`` is the linearisation point of the trial forces
+        ``(M_xx + h K_x) ẍ = [0; τ_S,lim] + J_xᵀ f* + K_x (v*_x − v_x) − (M_xU a_U + n(q, v))_x``.
+        The base rows are those of the equations of motion, with their velocity-product
+        terms: the base acceleration of the simulated motion (the base velocity the
+        momentum gives at the *next* configuration; see :meth:`_joint_torques`), so the
+        joint torques of the solve (inverse dynamics of ``v_new``) are the ones of the
+        motion the substep makes. ``v*`` is the linearisation point of the trial forces
         ``f`` (the old base velocity and the servo's joint rates), ``a0`` (nv,) the
         servo's accelerations after its velocity limits and stops (zero on the base).
         A saturated joint whose solved rate passes its velocity limit is stopped at it:
@@ -717,7 +749,7 @@ class ContactSimulator(Backend):
         Returns:
             ``(v_new (nv,), corrected point forces (3, n))``.
         """
-        mass, wn, kbody, loaded, wrenches, coriolis = setup
+        mass, wn, kbody, loaded, wrenches = setup
         q, v = self._q, self._v
         idx_s = np.flatnonzero(sat)
         x = np.concatenate((self._base_dofs, 6 + idx_s))
@@ -729,7 +761,6 @@ class ContactSimulator(Backend):
         mask_x = self._mask[x]  # (x, n_frames)
         kx = np.zeros((x.size, x.size))
         rhs = -bias[x]
-        rhs[:6] += coriolis  # the base rows in momentum form (see above)
         rhs[6:] += self._tau_sign[idx_s] * self.servo.tau_max[idx_s]
         for b, wrench in zip(loaded, wrenches, strict=True):
             jb = jx * mask_x[:, b]
@@ -808,11 +839,11 @@ class ContactSimulator(Backend):
 
         After the solve the momentum is integrated by Newton–Euler with the corrected
         forces, the hard stops act on the joint rates, and the base velocity follows
-        from the momentum: without a stop or a cone projection it is the solve's base
-        velocity (the base rows are that law). The torques returned are the actuators'
-        of the solve (the limit on the saturated joints, inverse dynamics on the free
-        ones), never above the limits; the impulse of a hard stop or of the rate stop
-        is not an actuator torque.
+        from the momentum (at ``q``: it differs from the solve's by the ``h Ȧ_G v`` that
+        the next configuration's ``A_G`` brings back, see :meth:`_joint_torques`). The
+        torques returned are the actuators' of the solve (the limit on the saturated
+        joints, inverse dynamics on the free ones), never above the limits; the impulse
+        of a hard stop or of the rate stop is not an actuator torque.
 
         Sets ``self._f`` (the corrected forces), ``self._tau_sign`` and ``self._saturated``.
 
@@ -834,7 +865,7 @@ class ContactSimulator(Backend):
                 self.active_set_fallbacks += 1  # from now on the set only grows
             v_new, f = self._saturated_step(sat, v_star, a0, jc, f_star, gain_t, normal, setup)
             self._f = f
-            tau = self._joint_torques(v_new)
+            tau = self._joint_torques(v_new, momentum_base=False)
             over = (np.abs(tau) > tol) & ~sat
             if it < pivots:
                 a_sat = (v_new[6:] - v[6:]) / self._h0
