@@ -9,6 +9,7 @@ landings, hand impacts of a fall, an active set that does not settle.
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from wbcomp.falling.experiments import MODES
@@ -81,3 +82,42 @@ def test_fall_forward_torques_stay_within_the_limits(bhr6p, mode):
     ratio = np.abs(tau) / bhr6p.tau_max
     assert result.metrics["fallen"]
     assert ratio.max() <= 1.0 + TOL, (ratio.max(), result.log["t"][ratio.max(axis=1).argmax()])
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
+def test_torques_are_those_of_the_full_equations_of_motion(bhr6p, kernel):
+    """In free flight, with the base velocity from the momentum at ``q`` (the unsaturated
+    substep), the torques include the base's velocity-product terms (the centroidal
+    ``Ȧ_G v`` that the next configuration's ``A_G`` brings back): they are the joint rows of
+    ``M v̇ + n = Sᵀτ`` with the base rows satisfied, not the rows at the momentum's base."""
+    sim = ContactSimulator(bhr6p, SimConfig(kernel=kernel))
+    rng = np.random.default_rng(3)
+    q = bhr6p.q_stand.copy()
+    q[2] += 5.0  # no contact
+    v = np.zeros(bhr6p.nv)
+    v[3:6] = [1.0, -2.0, 1.5]
+    v[6:] = rng.uniform(-3.0, 3.0, bhr6p.nv - 6)  # fast joints: large Coriolis terms
+    sim.reset(q, v)
+    sim.step(bhr6p.q_stand[7:])
+    sim._joint_jacobians()  # the substep's kinematics at the current q
+    q, v = sim.q, sim.v
+    h = sim.config.substep
+    a_j = rng.normal(0.0, 50.0, bhr6p.nv - 6)
+    v_new = v.copy()
+    v_new[6:] += h * a_j
+    v_new[:6] = np.linalg.solve(sim._agb, sim._momentum - sim._agj @ v_new[6:])  # momentum at q
+    tau = sim._joint_torques(v_new)
+    # reference: M, n from Pinocchio; the base acceleration from the full base rows
+    model = sim.model
+    data = model.createData()
+    mass = pin.crba(model, data, q)
+    mass = np.triu(mass) + np.triu(mass, 1).T
+    nle = pin.nonLinearEffects(model, data, q, v)
+    a_b = np.linalg.solve(mass[:6, :6], -(mass[:6, 6:] @ a_j + nle[:6]))
+    expected = mass[6:, :6] @ a_b + mass[6:, 6:] @ a_j + nle[6:]
+    scale = np.abs(expected).max()
+    np.testing.assert_allclose(tau, expected, rtol=0.0, atol=1e-9 * scale)
+    # (the rows at the momentum's base differ by much more: what main reported)
+    a_m = (v_new - v) / h
+    plain = (mass @ a_m + nle)[6:]
+    assert np.abs(plain - expected).max() > 1e-3 * scale
