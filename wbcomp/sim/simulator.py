@@ -860,7 +860,7 @@ class ContactSimulator(Backend):
         setup = self._saturated_setup(f_star, gain_n, gain_t, normal)
         pivots = self.ACTIVE_SET_ITERATIONS
         no_release = np.zeros(self.nj, dtype=bool)
-        for it in range(pivots + self.nj + 1):  # pragma: no branch (ends by break)
+        for it in range(pivots + self.nj + 1):
             if it == pivots:
                 self.active_set_fallbacks += 1  # from now on the set only grows
             v_new, f = self._saturated_step(sat, v_star, a0, jc, f_star, gain_t, normal, setup)
@@ -877,6 +877,8 @@ class ContactSimulator(Backend):
             sign = np.where(tau > ZERO, ONE, MINUS_ONE)
             self._tau_sign = np.where(over, sign, self._tau_sign)
             sat = (sat | over) & ~release
+        else:  # pragma: no cover - the grow-only phase ends by n_joints additions
+            raise SimulationError(f"torque-limit active set did not end at t={self.t:.4f} s")
         any_sat = bool(_count_nonzero(sat))
         tau[sat] = self._tau_sign[sat] * servo.tau_max[sat]  # (the solve's, exactly)
         self._saturated |= sat
