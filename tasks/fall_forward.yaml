@@ -26,15 +26,17 @@ controller:
     # at their ~2 m/s approach; the arms must start yielding >= 0.12 m above the ground
     # (0.14: the middle of the 0.12-0.15 m band where the task push passes; docs/falling.md,
     # "Session 4 (2)"). false (or {preset: rigid}): rigid arms, same motion.
-    arm_compliance: {preset: paper, axis: {dp_dot_limit: 5.5}, impact: {rest_height: 0.14}}
+    arm_compliance: {preset: paper, axis: {dp_dot_limit: 5.5}, impact: {rest_height: 0.10}}
     # Cushion, then support: each arm yields at most 0.38 rad in shoulder pitch and elbow and
     # 0.1 rad in roll (a bound of the compliance core itself, limit_mode: core), a yield once
     # made is kept (latch), its offsets are frozen 0.05 s after its hand touches down and then
     # re-extended to 80 % of the frozen yield over 0.5 s, so that the straighter arms carry
     # the torso (off: the compliance acts until the end, as in the paper).
     arm_hold:
-      offset_limit: [0.38, 0.1, 0.38]
+      offset_limit: [0.38, 0.0, 0.38]
       delay: 0.05
       latch: true
       support_fraction: 0.8
       support_time: 0.5
+sim:
+  contact: {project_cone: true}
