@@ -20,23 +20,30 @@ controller:
     protective_motion: on           # off: freeze the last command after the detection
     # Compliant arms: the paper's Eq. (32) K 2e5 N/m, B 1e5 N s/m (implicit stepping) with a
     # 5.5 rad/s offset rate instead of Table I's 5 (just under the 6 rad/s arm joint limit, so
-    # the runner's velocity clamp never acts) and a rest height h0 of 0.14 m instead of 0.06:
-    # the 40 N m shoulders (arm inertia 0.34 kg m2, ~8 N m of gravity) need
-    # 5.5 * 0.34 / (40 - 8) = 58 ms to reach that rate, while the hands cover 0.06 m in ~30 ms
-    # at their ~2 m/s approach; the arms must start yielding >= 0.12 m above the ground
-    # (0.14: the middle of the 0.12-0.15 m band where the task push passes; docs/falling.md,
-    # "Session 4 (2)"). false (or {preset: rigid}): rigid arms, same motion.
+    # the runner's velocity clamp never acts) and a rest height h0 of 0.10 m instead of 0.06.
+    # With K and B this large the offsets move at the rate limit as soon as the hand is below
+    # h0, so the stroke (0.38 rad, arm_hold) lasts 0.38 / 5.5 = 69 ms: the hand must touch
+    # down within that time of the start, or the elbow stops and the hand re-accelerates to
+    # the body's ~4 m/s (h0 0.14: start 88 ms before the touchdown, 2.3 m/s at the contact).
+    # From 0.10 m at ~3.2 m/s the touchdown comes 52 ms after the start, the elbow (which
+    # reaches 6 rad/s in ~12 ms and does the vertical work) still yielding: 0.8-1.2 m/s.
+    # docs/falling.md, "Session 5 (2)". false (or {preset: rigid}): rigid arms, same motion.
     arm_compliance: {preset: paper, axis: {dp_dot_limit: 5.5}, impact: {rest_height: 0.10}}
     # Cushion, then support: each arm yields at most 0.38 rad in shoulder pitch and elbow and
-    # 0.1 rad in roll (a bound of the compliance core itself, limit_mode: core), a yield once
-    # made is kept (latch), its offsets are frozen 0.05 s after its hand touches down and then
-    # re-extended to 80 % of the frozen yield over 0.5 s, so that the straighter arms carry
-    # the torso (off: the compliance acts until the end, as in the paper).
+    # not in roll (a bound of the compliance core itself, limit_mode: core): the roll moves the
+    # hand sideways (2.3 m/s at its 5.5 rad/s) for almost no height (dz/dq 0.03 m/rad), and
+    # the sliding glove's lateral friction then loads the arm (docs/falling.md, Session 5 (2)).
+    # A yield once made is kept (latch), its offsets are frozen 0.05 s after its hand touches
+    # down and then re-extended to 80 % of the frozen yield over 0.5 s, so that the straighter
+    # arms carry the torso (off: the compliance acts until the end, as in the paper).
     arm_hold:
       offset_limit: [0.38, 0.0, 0.38]
       delay: 0.05
       latch: true
       support_fraction: 0.8
       support_time: 0.5
+# The hands slide forwards at 3-4 m/s while the arms yield (the shoulder pitch moves the
+# hand more forwards than up); without the projection the linearly implicit contact step
+# leaves the Coulomb cone at the touchdown (|f_t| = 1.1 f_n > 0.8 f_n measured).
 sim:
   contact: {project_cone: true}
