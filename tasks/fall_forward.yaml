@@ -18,16 +18,18 @@ controller:
     inner: {name: hold, config: {posture: initial}}   # normal control: stand
     detection: on                   # off: never leave normal control (no protection)
     protective_motion: on           # off: freeze the last command after the detection
-    # Compliant arms: the paper's preset (Eq. (32) K 2e5 N/m, B 1e5 N s/m, implicit stepping;
-    # Table I's axis with its 5 rad/s offset rate) with a rest height h0 of 0.10 m instead of
-    # 0.06. With K and B this large the offsets move at the rate limit as soon as the hand is
-    # below h0, so the 0.38 rad stroke (arm_hold) lasts 0.38 / 5 = 76 ms: the hand must touch
-    # down within that time of the start, or the elbow stops and the hand re-accelerates to
-    # the body's ~4 m/s (h0 0.14: start 88 ms before the touchdown, 2.3 m/s at the contact).
-    # From 0.10 m at ~3.2 m/s the touchdown comes ~50 ms after the start, the elbow (which
-    # reaches its 6 rad/s limit in ~12 ms and does the vertical work) still yielding.
+    # Compliant arms: the paper's Eq. (32) K 2e5 N/m, B 1e5 N s/m (implicit stepping) with a
+    # 5.5 rad/s offset rate instead of Table I's 5 (just under the 6 rad/s arm joint limit;
+    # with 5: the same chest and a 44 % instead of 50 % median hand cut, within the scatter
+    # of single pushes) and a rest height h0 of 0.10 m instead of 0.06. With K and B this
+    # large the offsets move at the rate limit as soon as the hand is below h0, so the
+    # 0.38 rad stroke (arm_hold) lasts 0.38 / 5.5 = 69 ms: the hand must touch down within
+    # that time of the start, or the elbow stops and the hand re-accelerates to the body's
+    # ~4 m/s (h0 0.14: start 88 ms before the touchdown, 2.3 m/s at the contact). From
+    # 0.10 m at ~3.2 m/s the touchdown comes ~52 ms after the start, the elbow (which reaches
+    # its 6 rad/s limit in ~12 ms and does the vertical work) still yielding: ~1 m/s.
     # docs/falling.md, "Session 5 (2)". false (or {preset: rigid}): rigid arms, same motion.
-    arm_compliance: {preset: paper, impact: {rest_height: 0.10}}
+    arm_compliance: {preset: paper, axis: {dp_dot_limit: 5.5}, impact: {rest_height: 0.10}}
     # Cushion, then support: each arm yields at most 0.38 rad in shoulder pitch and elbow and
     # not in roll (a bound of the compliance core itself, limit_mode: core): the roll moves the
     # hand sideways (2.3 m/s at its 5.5 rad/s) for almost no height (dz/dq 0.03 m/rad), and

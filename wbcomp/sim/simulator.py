@@ -886,6 +886,9 @@ class ContactSimulator(Backend):
             projected = self.contact.project_cone(self._f, points, normal)
             if projected is not None:  # (the joint rates keep the unprojected solve)
                 self._f = projected
+                # The body wrenches (ground truth, F/T sensors) of the forces that act: the
+                # last aggregation (in _joint_torques) was of the unprojected ones.
+                self._aggregate(generalized=False)
         # Momentum by Newton-Euler with the corrected forces (exact, as above); the
         # base velocity follows from it and the joint rates.
         momentum = wrench - gf @ f_star.ravel() + gf @ self._f.ravel()
