@@ -23,11 +23,12 @@ controller:
     # with 5: the same chest and a 44 % instead of 50 % median hand cut, within the scatter
     # of single pushes) and a rest height h0 of 0.10 m instead of 0.06. With K and B this
     # large the offsets move at the rate limit as soon as the hand is below h0, so the
-    # 0.38 rad stroke (arm_hold) lasts 0.38 / 5.5 = 69 ms: the hand must touch down within
-    # that time of the start, or the elbow stops and the hand re-accelerates to the body's
+    # 0.38 rad stroke (arm_hold) lasts 0.38 / 5.5 = 69 ms: it must not end more than ~10 ms
+    # before the touchdown, or the elbow stops and the hand re-accelerates to the body's
     # ~4 m/s (h0 0.14: start 88 ms before the touchdown, 2.3 m/s at the contact). From
-    # 0.10 m at ~3.2 m/s the touchdown comes ~52 ms after the start, the elbow (which reaches
-    # its 6 rad/s limit in ~12 ms and does the vertical work) still yielding: ~1 m/s.
+    # 0.10 m the touchdown comes 52-80 ms after the start, the elbow (which reaches its
+    # 6 rad/s limit in ~12 ms and does the vertical work) yielding until ~then: ~1 m/s.
+    # The window is narrow: 0.09-0.10 m (0.11: 6/21 pushes cut >= 40 %; chest 0 throughout).
     # docs/falling.md, "Session 5 (2)". false (or {preset: rigid}): rigid arms, same motion.
     arm_compliance: {preset: paper, axis: {dp_dot_limit: 5.5}, impact: {rest_height: 0.10}}
     # Cushion, then support: each arm yields at most 0.38 rad in shoulder pitch and elbow and
