@@ -74,6 +74,7 @@ from .metrics import WalkingMetrics, WalkingMetricsConfig
 from .pattern import WalkingPattern, generate_pattern
 from .posture import PostureFeedback
 from .stabilizer import CoMStabilizer
+from .conformation import SoleConformation, SoleConformationConfig, sole_tilt
 from .step_adjustment import StepAdjuster, StepAdjustmentConfig, plan_sensitivities
 from .swing import LandingAdapter, LandingConfig, LevelingConfig, SoleLeveler, foot_trajectories
 
@@ -152,6 +153,10 @@ class WalkingControllerConfig:
             the height it touched.
         leveling: Swing-foot leveling by the measured torso tilt
             (:class:`~wbcomp.walking.swing.SoleLeveler`; not in the paper, off by default).
+        conformation: Sole conformation (:mod:`~wbcomp.walking.conformation`; not in the
+            paper, ``off`` disables it): a loaded sole the compliance turns beyond a
+            fraction of its clamp is followed by the IK's sole target up to its real
+            orientation, so that the body does not turn with a sole resting on an edge.
         step_adjustment: DCM step adjustment of the swing foot's landing
             (:mod:`~wbcomp.walking.step_adjustment`; not in the paper, ``off`` disables it).
         dynamics_filter: Multi-body correction of the CoM reference
@@ -175,6 +180,7 @@ class WalkingControllerConfig:
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
     landing: LandingConfig = field(default_factory=LandingConfig)
     leveling: LevelingConfig = field(default_factory=LevelingConfig)
+    conformation: SoleConformationConfig = field(default_factory=SoleConformationConfig)
     step_adjustment: StepAdjustmentConfig = field(default_factory=StepAdjustmentConfig)
     dynamics_filter: DynamicsFilterConfig = field(default_factory=DynamicsFilterConfig)
     ik: IKConfig = field(default_factory=lambda: IKConfig(on_failure="best_effort"))
@@ -194,6 +200,7 @@ class WalkingControllerConfig:
         "estimator",
         "landing",
         "leveling",
+        "conformation",
         "step_adjustment",
         "dynamics_filter",
         "ik",
@@ -270,6 +277,9 @@ class WalkingControllerConfig:
         kw["estimator"] = EstimatorConfig.from_dict(d.get("estimator"), f"{path}.estimator")
         kw["landing"] = LandingConfig.from_dict(_enabled(d.get("landing")), f"{path}.landing")
         kw["leveling"] = LevelingConfig.from_dict(_enabled(d.get("leveling")), f"{path}.leveling")
+        kw["conformation"] = SoleConformationConfig.from_dict(
+            _enabled(d.get("conformation")), f"{path}.conformation"
+        )
         kw["step_adjustment"] = StepAdjustmentConfig.from_dict(
             _enabled(d.get("step_adjustment")), f"{path}.step_adjustment"
         )
@@ -465,6 +475,9 @@ class WalkingController:
         self.ankle = AnkleCompliance(cfg.ankle_compliance, self.dt)
         self.landing = LandingAdapter(cfg.landing, self.dt)
         self.leveler = SoleLeveler(cfg.leveling, self.dt)
+        self.conformation = SoleConformation(cfg.conformation, self.dt)
+        self._R_soles = np.zeros((2, 3, 3))
+        self._sole_tilt = np.zeros((2, 2))
         self._standing = np.zeros(2, dtype=bool)
         self._off_ik = np.zeros((2, 3))
         self._lev_yaw = np.zeros(2)
@@ -566,6 +579,7 @@ class WalkingController:
         self.ankle.reset()
         self.landing.reset()
         self.leveler.reset()
+        self.conformation.reset()
         if self.step_adjuster is not None:
             self.step_adjuster.reset()
         self._shift_foot.fill(0.0)
@@ -723,6 +737,21 @@ class WalkingController:
             )
         else:
             off_ik = off
+        if cfg.conformation.enabled:  # after the clamp: the IK's soles follow real ones
+            if off_ik is off:
+                off_ik = self._off_ik
+                off_ik[:] = off
+            standing = self._standing
+            np.logical_or(self.landing.touched, self._contact[k], out=standing)
+            tilt = sole_tilt(
+                self._sole_T[k][:, :3, :3],
+                self.estimator.sole_rotations(out=self._R_soles),
+                out=self._sole_tilt,
+            )
+            corr = self.conformation.update(
+                tilt, off_ik[:, 1:], self._tilt_limits, est.fz, standing
+            )
+            off_ik[:, 1:] += corr
         Tt = offset_sole_poses(T, off_ik, out=self._T_target)  # Eq. (21), both soles
         T_l, T_r = Tt[0], Tt[1]
         targets = IKTargets.trusted(T_l, T_r, com_ik, R_torso, self.q_arms)
@@ -763,6 +792,8 @@ class WalkingController:
         info["landing_offset"] = buf[_LANDING_OFFSET]
         if cfg.leveling.enabled:
             info["leveling"] = self.leveler.offset.copy()
+        if cfg.conformation.enabled:
+            info["conformation"] = self.conformation.correction.copy()
         info["phase"] = float(self._phase[k])
         info["supported"] = float(supported)
         info["ik_ok"] = float(ik_ok)

@@ -299,6 +299,23 @@ class StateEstimator:
         """Forget the filter state (the next update starts the velocity filter afresh)."""
         self._started = False
 
+    def sole_rotations(self, out: np.ndarray | None = None) -> np.ndarray:
+        """Real orientations of the soles, ``R_world_sole`` (2, 3, 3), of the last update.
+
+        Kinematics from the encoders with the base orientation estimated from the IMU
+        (:attr:`StateEstimate.R_world_base`). Before the first update: the placements of
+        the robot's standing configuration under an identity base orientation.
+
+        Args:
+            out: Optional (2, 3, 3) array for the result.
+        """
+        res = np.empty((2, 3, 3)) if out is None else out
+        R = self.estimate.R_world_base
+        oMf = self._data.oMf
+        np.matmul(R, oMf[self._sole_ids[0]].rotation, out=res[0])
+        np.matmul(R, oMf[self._sole_ids[1]].rotation, out=res[1])
+        return res
+
     def update(
         self,
         q_joints: np.ndarray,
