@@ -103,14 +103,31 @@ def test_walk_uneven_walks_over_the_box(robot):
     # the stance sole stepping down from the box yaws by ~10 deg on the box edge and the
     # rest of the walk is turned by as much: the end lies ~0.16 m to the side
     assert np.linalg.norm(com[-1, :2] - com_des[-1, :2]) < 0.25
-    assert m["max_torso_tilt_deg"] < 5.0  # the issue's target (4.2 deg reached)
+    assert m["max_torso_tilt_deg"] < 5.0  # the issue's target (4.7 deg reached)
     assert m["max_compliance_offset"]["pitch_rad"] > 0.02  # the feet did conform
-    # the right sole, landed with its toes on the box edge and then down on its heel
-    # (3.9-4.2 s, the CoP at the heel catching the lagging DCM), keeps its toe-up offset:
-    # with the pattern's torque reference alone (dcm_cop_gain [0, 0]) it went back to 0
+    # the right sole lands with its toes on the box edge and comes down on its heel
+    # (3.9-4.2 s): the compliance turns it toe-up and the sole conformation takes the IK's
+    # sole target the rest of the way (-4.7 deg in all; the compliance alone: -1.5 deg)
     t = log["t"]
     heel = (t > 3.9) & (t < 4.2)
-    assert log["ctrl/offset"][heel, 1, 2].max() < math.radians(-1.0)
+    total = log["ctrl/offset"][heel, 1, 2] + log["ctrl/conformation"][heel, 1, 1]
+    assert total.max() < math.radians(-3.0)
+    assert log["ctrl/conformation"][heel, 1, 1].max() < math.radians(-2.0)
+
+
+def test_walk_uneven_dcm_cop_term_keeps_the_toe_up_offset(robot):
+    """Without the sole conformation: the CoP at the heel that catches the lagging DCM is
+    the desired one (``dcm_cop_gain`` [1, 0]), so the compliance keeps its toe-up offset on
+    the heel (3.9-4.2 s); with the pattern's torque reference alone (gain [0, 0]) it went
+    back to 0 (-0.1 deg) and the robot leaned back 5.8 deg."""
+    r = run_task(
+        "walk_uneven",
+        overrides={"duration": 4.5, "controller.config.conformation": False},
+        robot=robot,
+    )
+    t = r.log["t"]
+    heel = (t > 3.9) & (t < 4.2)
+    assert r.log["ctrl/offset"][heel, 1, 2].max() < math.radians(-1.0)
 
 
 def test_walk_uneven_relative_touch_height_holds_the_box_under_the_left_foot(robot):
@@ -127,3 +144,28 @@ def test_walk_uneven_relative_touch_height_holds_the_box_under_the_left_foot(rob
     assert np.abs(h[t < 4.1]).max() < 0.002  # nothing held before the left foot lands
     assert h[t > 4.8].min() > 0.018  # held near the box height after the ramp
     assert not r.metrics["fallen"]
+
+
+def _box(height, dx=0.0):
+    box = load_task("walk_uneven").config.terrain.boxes[0]
+    center = [box.center[0] + dx, box.center[1]]
+    return {"terrain.boxes": [{"center": center, "size": list(box.size), "height": height}]}
+
+
+def test_walk_uneven_over_a_4cm_box_needs_the_sole_conformation(robot):
+    """The issue's 4 cm target, on the hardest placement of the sweep (the right sole lands
+    with its front 8.5 cm on the box: bridging edge and ground takes 12 deg of toe-up pitch,
+    the compliance's clamp 5): with the sole conformation the IK's sole follows the sole
+    down and the robot walks on; without it the body turns back with the sole and falls."""
+    r = run_task("walk_uneven", overrides=_box(0.04), robot=robot)
+    m, log = r.metrics, r.log
+    assert not m["fallen"]
+    assert m["max_torso_tilt_deg"] < 8.0
+    pitch = log["ctrl/offset"][:, 1, 2] + log["ctrl/conformation"][:, 1, 1]
+    assert pitch.min() < math.radians(-8.0)  # beyond the compliance's own 5 deg
+    off = run_task(
+        "walk_uneven",
+        overrides={**_box(0.04), "controller.config.conformation": False, "duration": 7.0},
+        robot=robot,
+    )
+    assert off.metrics["fallen"]

@@ -14,14 +14,18 @@ or from Python::
 
 **Ablation** (:func:`ablation`): each task of :data:`ABLATION_TASKS` with the full
 controller, with the ankle compliance off (``ankle_compliance: off``), with the CoM
-stabilizer off (``stabilizer: off``) and with both off. ``walk_flat_push`` is
+stabilizer off (``stabilizer: off``), with both off, and with the sole conformation off
+(``conformation: off``; an addition, not in the paper, which acts only through the
+compliance's offsets). ``walk_flat_push`` is
 ``walk_flat`` with a lateral shove (:data:`PUSH`) during the third step.
 
 **Robustness sweep** (:func:`sweep`): ``walk_uneven`` with the box height from 0 to 4 cm
 (0.5 cm steps) and the box moved along the path by :data:`SWEEP_POSITIONS` (0: the right
 sole lands with its toes on the box and the left sole fully on it; +0.10 m: the left sole
 lands fully on it and the next right sole with its heel; +0.20 m: the left sole with its
-front 18.5 cm and the right sole with its heel), with and without ankle compliance.
+front 18.5 cm and the right sole with its heel), with the ankle compliance on, off, and on
+without the sole conformation (:data:`SWEEP_SETTINGS`); :func:`sweep_summary` counts the
+upright and walked cases.
 
 Every run goes through :func:`wbcomp.runner.run_task`; a row records ``fallen`` and the
 fall time (ground truth), the peak vertical sole force before any fall (ground truth, max
@@ -43,6 +47,8 @@ from typing import Any
 
 import numpy as np
 
+from ..exceptions import NameLookupError
+
 __all__ = [
     "ABLATION_COLUMNS",
     "ABLATION_TASKS",
@@ -50,11 +56,13 @@ __all__ = [
     "PUSH",
     "SWEEP_HEIGHTS",
     "SWEEP_POSITIONS",
+    "SWEEP_SETTINGS",
     "ablation",
     "main",
     "markdown_table",
     "run_case",
     "sweep",
+    "sweep_summary",
     "sweep_table",
 ]
 
@@ -84,6 +92,19 @@ ABLATION_VARIANTS: dict[str, dict[str, Any]] = {
     "both off": {
         "controller.config.ankle_compliance": False,
         "controller.config.stabilizer": False,
+    },
+    "conformation off": {"controller.config.conformation": False},
+}
+
+#: Setting name -> overrides of the sweep's runs: the ankle compliance on (with every
+#: default, the sole conformation included), off, and on without the sole conformation
+#: (:mod:`wbcomp.walking.conformation`, not in the paper).
+SWEEP_SETTINGS: dict[str, dict[str, Any]] = {
+    "on": {"controller.config.ankle_compliance": True},
+    "off": {"controller.config.ankle_compliance": False},
+    "on, no conformation": {
+        "controller.config.ankle_compliance": True,
+        "controller.config.conformation": False,
     },
 }
 
@@ -193,7 +214,7 @@ def ablation(
 def sweep(
     heights: Sequence[float] = SWEEP_HEIGHTS,
     positions: Sequence[float] = SWEEP_POSITIONS,
-    compliance: Sequence[bool] = (True, False),
+    settings: Sequence[str] = tuple(SWEEP_SETTINGS),
     overrides: Mapping[str, Any] | None = None,
     progress: bool = False,
 ) -> list[dict[str, Any]]:
@@ -202,17 +223,23 @@ def sweep(
     Args:
         heights: Box heights [m] (0: no box).
         positions: Displacements of the box along the path [m].
-        compliance: Ankle-compliance settings to run.
+        settings: Names of :data:`SWEEP_SETTINGS` to run.
         overrides: Extra overrides applied to every run.
         progress: Print one line per run to stderr.
 
     Returns:
         One row per run (:func:`run_case` plus ``height_m``, ``position_m``,
-        ``compliance``).
+        ``setting`` and ``compliance``, the ankle compliance's switch).
+
+    Raises:
+        NameLookupError: An unknown setting.
     """
     from ..robot import load_robot
     from ..runner.task import load_task
 
+    for name in settings:
+        if name not in SWEEP_SETTINGS:
+            raise NameLookupError("sweep setting", name, tuple(SWEEP_SETTINGS))
     robot = load_robot("bhr6p")
     base = load_task("walk_uneven").config
     box = base.terrain.boxes[0]
@@ -225,14 +252,17 @@ def sweep(
             else:
                 center = [box.center[0] + dx, box.center[1]]
                 terrain = {"boxes": [{"center": center, "size": list(box.size), "height": h}]}
-            for on in compliance:
-                ov = {"terrain": terrain, "controller.config.ankle_compliance": on}
+            for name in settings:
+                ov = {"terrain": terrain, **SWEEP_SETTINGS[name]}
+                on = bool(ov.get("controller.config.ankle_compliance", True))
                 row = run_case("walk_uneven", {**ov, **(overrides or {})}, robot)
-                row.update(height_m=float(h), position_m=float(dx), compliance=bool(on))
+                row.update(
+                    height_m=float(h), position_m=float(dx), setting=name, compliance=on
+                )
                 rows.append(row)
                 if progress:
                     print(
-                        f"h={h:.3f} dx={dx:.2f} compliance={on} fallen={row['fallen']}",
+                        f"h={h:.3f} dx={dx:.2f} compliance {name}: fallen={row['fallen']}",
                         file=sys.stderr,
                     )
     return rows
@@ -268,11 +298,13 @@ def sweep_table(rows: Sequence[Mapping[str, Any]]) -> str:
     """
     heights = sorted({r["height_m"] for r in rows})
     positions = sorted({r["position_m"] for r in rows})
-    settings = sorted({r["compliance"] for r in rows}, reverse=True)
-    cols = [(p, c) for p in positions for c in settings]
-    head = ["box height"] + [f"+{p:.2f} m, compliance {'on' if c else 'off'}" for p, c in cols]
+    names = list(dict.fromkeys(_setting(r) for r in rows))
+    order = list(SWEEP_SETTINGS)
+    names.sort(key=lambda n: order.index(n) if n in order else len(order))
+    cols = [(p, c) for p in positions for c in names]
+    head = ["box height"] + [f"+{p:.2f} m, compliance {c}" for p, c in cols]
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
-    index = {(r["height_m"], r["position_m"], r["compliance"]): r for r in rows}
+    index = {(r["height_m"], r["position_m"], _setting(r)): r for r in rows}
     for h in heights:
         cells = [f"{100 * h:.1f} cm"]
         for p, c in cols:
@@ -283,6 +315,34 @@ def sweep_table(rows: Sequence[Mapping[str, Any]]) -> str:
             state = f"FALL {r['fall_time_s']:.1f} s" if r["fallen"] else "ok"
             cells.append(f"{state}; {r['peak_fz_N']:.0f} N; {r['max_torso_tilt_deg']:.1f}°")
         lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _setting(row: Mapping[str, Any]) -> str:
+    """A sweep row's setting name (rows of older files: from ``compliance``)."""
+    name = row.get("setting")
+    if isinstance(name, str):
+        return name
+    return "on" if row.get("compliance", True) else "off"
+
+
+def sweep_summary(rows: Sequence[Mapping[str, Any]], walked_within: float = 0.15) -> str:
+    """One line per setting: box cases (height > 0) upright, and walked to the plan's end.
+
+    Args:
+        rows: Rows of :func:`sweep`.
+        walked_within: [m] largest final CoM error of a "walked" case.
+    """
+    lines = []
+    names = list(dict.fromkeys(_setting(r) for r in rows))
+    for name in names:
+        box = [r for r in rows if _setting(r) == name and r["height_m"] > 0.0]
+        up = [r for r in box if not r["fallen"]]
+        walked = [r for r in up if r["final_com_error_m"] <= walked_within]
+        lines.append(
+            f"compliance {name}: {len(up)}/{len(box)} box cases upright, {len(walked)} "
+            f"within {walked_within:.2f} m of the plan's end"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -301,6 +361,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--tasks", nargs="*", default=list(ABLATION_TASKS))
     parser.add_argument("--heights", nargs="*", type=float, default=list(SWEEP_HEIGHTS))
     parser.add_argument("--positions", nargs="*", type=float, default=list(SWEEP_POSITIONS))
+    parser.add_argument(
+        "--settings", nargs="*", default=list(SWEEP_SETTINGS), help="sweep settings to run"
+    )
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
     start = time.perf_counter()
@@ -308,8 +371,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         rows = ablation(args.tasks, progress=not args.quiet)
         _write(args.out, "ablation", rows, markdown_table(rows, ABLATION_COLUMNS))
     else:
-        rows = sweep(args.heights, args.positions, progress=not args.quiet)
-        _write(args.out, "sweep", rows, sweep_table(rows))
+        rows = sweep(args.heights, args.positions, args.settings, progress=not args.quiet)
+        _write(args.out, "sweep", rows, sweep_table(rows) + "\n" + sweep_summary(rows))
+        if not args.quiet:
+            print(sweep_summary(rows), end="")
     if not args.quiet:
         print(f"{len(rows)} runs in {time.perf_counter() - start:.0f} s -> {args.out}")
     return 0

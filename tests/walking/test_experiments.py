@@ -1,0 +1,70 @@
+"""The walking experiments (ablation, robustness sweep) on short runs."""
+
+import json
+
+import pytest
+
+from wbcomp.exceptions import NameLookupError
+from wbcomp.walking import experiments as ex
+
+SHORT = {"duration": 2.0}
+
+
+def test_sweep_runs_each_setting_and_tabulates_them():
+    rows = ex.sweep(heights=(0.01,), positions=(0.0,), overrides=SHORT)
+    assert [r["setting"] for r in rows] == list(ex.SWEEP_SETTINGS)
+    assert [r["compliance"] for r in rows] == [True, False, True]
+    table = ex.sweep_table(rows)
+    header = table.splitlines()[0]
+    for name in ex.SWEEP_SETTINGS:
+        assert f"+0.00 m, compliance {name} |" in header + " |"
+    assert table.splitlines()[2].startswith("| 1.0 cm |")
+    summary = ex.sweep_summary(rows)
+    assert summary.count("box cases upright") == 3
+    # the robot stands for these 2 s in every setting (the box comes later)
+    assert "compliance on: 1/1 box cases upright" in summary
+
+
+def test_sweep_rejects_an_unknown_setting_before_running():
+    with pytest.raises(NameLookupError, match="conformation only"):
+        ex.sweep(heights=(0.01,), positions=(0.0,), settings=("conformation only",))
+
+
+def test_sweep_table_reads_rows_without_a_setting_name():
+    """Rows of session-4 files carry only ``compliance``."""
+    row = {
+        "height_m": 0.01,
+        "position_m": 0.0,
+        "fallen": False,
+        "fall_time_s": None,
+        "peak_fz_N": 500.0,
+        "max_torso_tilt_deg": 1.0,
+        "final_com_error_m": 0.01,
+    }
+    table = ex.sweep_table([{**row, "compliance": True}, {**row, "compliance": False}])
+    assert "compliance on" in table and "compliance off" in table
+
+
+def test_ablation_and_command_line_write_their_files(tmp_path):
+    rows = ex.ablation(
+        tasks=("walk_flat",), variants={"conformation off": {}}, overrides=SHORT
+    )
+    assert rows[0]["variant"] == "conformation off" and not rows[0]["fallen"]
+    assert "conformation off" in ex.ABLATION_VARIANTS
+    ex.main(
+        [
+            "sweep",
+            "--out",
+            str(tmp_path),
+            "--heights",
+            "0.01",
+            "--positions",
+            "0.0",
+            "--settings",
+            "off",
+            "--quiet",
+        ]
+    )
+    data = json.loads((tmp_path / "sweep.json").read_text())
+    assert [r["setting"] for r in data] == ["off"]
+    assert "compliance off: " in (tmp_path / "sweep.md").read_text()
