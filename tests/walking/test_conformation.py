@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from wbcomp.exceptions import ConfigError, ParameterError
-from wbcomp.walking.conformation import SoleConformation, SoleConformationConfig, sole_tilt
+from wbcomp.walking import _kernels
+from wbcomp.walking.conformation import SoleConformation, SoleConformationConfig
 
 DT = 0.004
 CLAMP = np.radians([5.0, 5.0])
@@ -29,9 +30,29 @@ def rot_z(a):
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+PLAN = np.stack([np.eye(4), np.eye(4)])
+
+
+def soles(tilt):
+    """Base-frame sole rotations R_x(roll) R_y(pitch) for tilts (2, 2) (base = world)."""
+    return tuple(rot_x(float(r)) @ rot_y(float(p)) for r, p in np.asarray(tilt))
+
+
+def ik_offset(offset):
+    """The IK's (2, 3) offsets with roll/pitch ``offset`` (2, 2) and a z column."""
+    off = np.full((2, 3), 0.005)
+    off[:, 1:] = offset
+    return off
+
+
 def run(conf, n, tilt, offset, fz=LOADED, standing=STAND):
+    R = soles(tilt)
+    none = np.zeros(2, dtype=bool)
     for _ in range(n):
-        out = conf.update(np.asarray(tilt), np.asarray(offset), CLAMP, np.asarray(fz), standing)
+        off = ik_offset(offset)
+        out = conf.step(PLAN, np.eye(3), R, off, CLAMP, np.asarray(fz, float), standing, none)
+        # the corrections are added to the IK's roll/pitch, the height is left alone
+        np.testing.assert_array_equal(off, ik_offset(np.asarray(offset) + out))
     return out.copy()
 
 
@@ -111,12 +132,63 @@ def test_config_and_dt_validated():
 @pytest.mark.parametrize("yaw", [0.0, 0.7, -2.5])
 def test_sole_tilt_inverts_the_offset_rotation_whatever_the_yaw(yaw):
     """The real sole is the plan turned by R_x(roll) R_y(pitch) (the compliance offsets'
-    rotation) and then yawed about its own normal: the tilt is (roll, pitch)."""
+    rotation) and then yawed about its own normal, the base anywhere: the tilt is
+    (roll, pitch)."""
     roll, pitch = 0.12, -0.2
-    R_plan = np.stack([rot_z(yaw), rot_z(yaw + 0.3)])
-    R_real = np.stack(
-        [R_plan[0] @ rot_x(roll) @ rot_y(pitch) @ rot_z(0.4), R_plan[1] @ rot_y(pitch)]
+    plan = np.stack([np.eye(4), np.eye(4)])
+    plan[0, :3, :3], plan[1, :3, :3] = rot_z(yaw), rot_z(yaw + 0.3)
+    R_world = (
+        plan[0, :3, :3] @ rot_x(roll) @ rot_y(pitch) @ rot_z(0.4),
+        plan[1, :3, :3] @ rot_y(pitch),
     )
-    t = sole_tilt(R_plan, R_real)
-    np.testing.assert_allclose(t[0], [roll, pitch], atol=1e-12)
-    np.testing.assert_allclose(t[1], [0.0, pitch], atol=1e-12)
+    R_wb = rot_z(1.1) @ rot_x(0.3)
+    R_bs = tuple(R_wb.T @ R for R in R_world)
+    conf = SoleConformation(SoleConformationConfig(), DT)
+    conf.step(plan, R_wb, R_bs, np.zeros((2, 3)), CLAMP, LOADED, STAND, ~STAND)
+    np.testing.assert_allclose(conf.tilt[0], [roll, pitch], atol=1e-12)
+    np.testing.assert_allclose(conf.tilt[1], [0.0, pitch], atol=1e-12)
+
+
+@pytest.mark.skipif(_kernels.conformation_step is None, reason="needs numba")
+def test_compiled_step_is_the_reference_bit_for_bit():
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        plan = np.stack([np.eye(4), np.eye(4)])
+        plan[:, :3, :3] = [rot_z(a) for a in rng.uniform(-3, 3, 2)]
+        R_wb = rot_z(rng.uniform(-3, 3)) @ rot_x(rng.uniform(-0.3, 0.3))
+        R_bl, R_br = (rot_x(a) @ rot_y(b) for a, b in rng.uniform(-0.3, 0.3, (2, 2)))
+        offset = rng.uniform(-0.09, 0.09, (2, 3))
+        fz = rng.choice([0.0, 30.0, 400.0, math.nan], 2)
+        contact, touched = rng.random(2) < 0.6, rng.random(2) < 0.3
+        c0 = rng.uniform(-0.2, 0.2, (2, 2))
+        outs = []
+        for fn in (_kernels.conformation_step, _kernels.conformation_step_reference):
+            corr, tilt, off = c0.copy(), np.zeros((2, 2)), offset.copy()
+            fn(
+                plan,
+                R_wb,
+                R_bl,
+                R_br,
+                off,
+                CLAMP,
+                fz,
+                contact,
+                touched,
+                corr,
+                tilt,
+                0.3,
+                0.003,
+                0.2,
+                50.0,
+            )
+            outs.append((corr, tilt, off))
+        for a, b in zip(*outs, strict=True):
+            assert a.tobytes() == b.tobytes()
+
+
+def test_offset_must_be_the_iks_three_columns():
+    conf = SoleConformation(SoleConformationConfig(), DT)
+    with pytest.raises(ParameterError, match="offset"):
+        conf.step(
+            PLAN, np.eye(3), soles(np.zeros((2, 2))), np.zeros((2, 2)), CLAMP, LOADED, STAND, STAND
+        )

@@ -215,9 +215,7 @@ def test_estimator_follows_a_tilted_moving_robot_on_its_stance_foot(robot):
     # the soles' real orientations (the sole conformation reads them)
     R_soles = est.sole_rotations()
     for i, f in enumerate((robot.frames.l_sole, robot.frames.r_sole)):
-        np.testing.assert_allclose(
-            R_soles[i], robot.frame_placement(q0, f).rotation, atol=1e-12
-        )
+        np.testing.assert_allclose(R_soles[i], robot.frame_placement(q0, f).rotation, atol=1e-12)
 
 
 def test_estimator_without_load_uses_the_planned_contacts(robot):

@@ -46,9 +46,7 @@ def test_sweep_table_reads_rows_without_a_setting_name():
 
 
 def test_ablation_and_command_line_write_their_files(tmp_path):
-    rows = ex.ablation(
-        tasks=("walk_flat",), variants={"conformation off": {}}, overrides=SHORT
-    )
+    rows = ex.ablation(tasks=("walk_flat",), variants={"conformation off": {}}, overrides=SHORT)
     assert rows[0]["variant"] == "conformation off" and not rows[0]["fallen"]
     assert "conformation off" in ex.ABLATION_VARIANTS
     ex.main(

@@ -25,7 +25,15 @@ from ..control._kernels import (
 
 clear_stale_caches(__file__)  # they inline helpers of wbcomp.control._kernels
 
-__all__ = ["ankle_damping", "estimate", "rate_error", "stabilizer_step", "walking_metrics"]
+__all__ = [
+    "ankle_damping",
+    "conformation_step",
+    "conformation_step_reference",
+    "estimate",
+    "rate_error",
+    "stabilizer_step",
+    "walking_metrics",
+]
 
 
 def _rate_error(rates: Any, deadband: Any, limit: Any, err: Any, a: Any, f_dot: Any) -> None:
@@ -435,9 +443,74 @@ def _walking_metrics(
     return max_dcm, max_tilt
 
 
+def _conformation_step(
+    T_plan: Any,
+    R_wb: Any,
+    R_bl: Any,
+    R_br: Any,
+    offset: Any,
+    clamp: Any,
+    fz: Any,
+    contact: Any,
+    touched: Any,
+    corr: Any,
+    tilt: Any,
+    activation: float,
+    step: float,
+    limit: float,
+    min_force: float,
+) -> None:
+    """One period of :class:`wbcomp.walking.conformation.SoleConformation` (in place).
+
+    Run as plain Python (the reference) or compiled: scalar operations only, so both run
+    the same IEEE operations. ``T_plan`` (2, >=3, >=3): planned sole orientations in its
+    upper-left blocks; ``R_wb`` the base orientation, ``R_bl``/``R_br`` the soles' in the
+    base frame; ``offset`` (2, 3) the IK's ``[Δp_z, Δθ_r, Δθ_p]`` per sole; a foot stands
+    if ``contact`` or ``touched``. Writes the real sole tilts to ``tilt``, updates ``corr``
+    and adds it to the roll/pitch columns of ``offset``.
+    """
+    for i in range(2):
+        R_bs = R_bl if i == 0 else R_br
+        # sole normal in the world: R_wb (R_bs e_z)
+        b0, b1, b2 = R_bs[0, 2], R_bs[1, 2], R_bs[2, 2]
+        w0 = R_wb[0, 0] * b0 + R_wb[0, 1] * b1 + R_wb[0, 2] * b2
+        w1 = R_wb[1, 0] * b0 + R_wb[1, 1] * b1 + R_wb[1, 2] * b2
+        w2 = R_wb[2, 0] * b0 + R_wb[2, 1] * b1 + R_wb[2, 2] * b2
+        # ... in the planned sole frame: R_planᵀ n_w
+        n0 = T_plan[i, 0, 0] * w0 + T_plan[i, 1, 0] * w1 + T_plan[i, 2, 0] * w2
+        n1 = T_plan[i, 0, 1] * w0 + T_plan[i, 1, 1] * w1 + T_plan[i, 2, 1] * w2
+        n2 = T_plan[i, 0, 2] * w0 + T_plan[i, 1, 2] * w1 + T_plan[i, 2, 2] * w2
+        tilt[i, 0] = math.atan2(-n1, n2)
+        tilt[i, 1] = math.atan2(n0, math.sqrt(n1 * n1 + n2 * n2))
+        f = fz[i]
+        hold = not f == f  # NaN: hold
+        loaded = (contact[i] or touched[i]) and f >= min_force
+        for a in range(2):
+            c = corr[i, a]
+            o = offset[i, 1 + a]
+            move = not hold
+            t = 0.0  # not loaded: back to zero at the rate
+            if move and loaded:
+                al = tilt[i, a]
+                t = al - o
+                t = t if t > -limit else -limit
+                t = t if t < limit else limit
+                # only where the compliance pushes, beyond its activation
+                move = abs(o) >= activation * clamp[a] and al == al and (t - c) * o > 0.0
+            if move:
+                lo, hi = c - step, c + step
+                t = t if t > lo else lo
+                c = t if t < hi else hi
+                corr[i, a] = c
+            offset[i, 1 + a] = o + c
+
+
 #: Compiled kernels (``None`` without numba).
 rate_error = njit(_rate_error)
 ankle_damping = njit(_ankle_damping)
 estimate = njit(_estimate)
 stabilizer_step = njit(_stabilizer_step)
 walking_metrics = njit(_walking_metrics)
+conformation_step = njit(_conformation_step)
+#: The plain-Python reference of :data:`conformation_step` (always available).
+conformation_step_reference = _conformation_step

@@ -31,24 +31,31 @@ Eqs. (17)-(21) are unchanged: the correction is added to the IK's sole targets a
 like the landing heights of :class:`~wbcomp.walking.swing.LandingAdapter`.
 
 The sole angle α is read as the sole's normal in its planned frame (its IK target before
-any offset): n = R_plan^T R_world_sole e_z = [sin θ_p, -sin θ_r cos θ_p, cos θ_r cos θ_p]
-for the offset rotation R_x(θ_r) R_y(θ_p) of :func:`~wbcomp.ik.targets.offset_sole_poses`,
-so θ_p = atan2(n_x, √(n_y² + n_z²)) and θ_r = atan2(-n_y, n_z). (A normal does not depend on
-the sole's yaw about itself.)
+any offset): n = R_planᵀ R_world_base R_base_sole e_z = [sin θ_p, -sin θ_r cos θ_p,
+cos θ_r cos θ_p] for the offset rotation R_x(θ_r) R_y(θ_p) of
+:func:`~wbcomp.ik.targets.offset_sole_poses`, so θ_p = atan2(n_x, √(n_y² + n_z²)) and
+θ_r = atan2(-n_y, n_z) (a normal does not depend on the sole's yaw about itself).
+R_world_base is the estimator's (IMU), R_base_sole the encoders' kinematics.
+
+The period's arithmetic is one scalar function (:func:`wbcomp.walking._kernels.
+conformation_step`), compiled with numba when available, else run as plain Python: the
+same IEEE operations either way.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Annotated
+from typing import Annotated, Any
 
 import numpy as np
 
 from ..exceptions import ParameterError
 from ..runner.schema import ConfigBase, NonNegative, Positive, Range
+from ._kernels import conformation_step as _compiled
+from ._kernels import conformation_step_reference as _reference
 
-__all__ = ["SoleConformation", "SoleConformationConfig", "sole_tilt"]
+__all__ = ["SoleConformation", "SoleConformationConfig"]
 
 
 @dataclass(frozen=True)
@@ -72,27 +79,6 @@ class SoleConformationConfig(ConfigBase):
     min_force: Annotated[float, NonNegative] = 50.0
 
 
-def sole_tilt(
-    R_plan_soles: np.ndarray, R_world_soles: np.ndarray, out: np.ndarray | None = None
-) -> np.ndarray:
-    """Real roll and pitch of each sole relative to its planned frame (module docstring).
-
-    Args:
-        R_plan_soles: Planned sole orientations (n, 3, 3) (the IK targets before offsets).
-        R_world_soles: Real sole orientations (n, 3, 3) (kinematics with the IMU).
-        out: Optional (n, 2) array for the result.
-
-    Returns:
-        ``[θ_r, θ_p]`` per sole (n, 2) [rad], in the convention of the compliance offsets.
-    """
-    # n = R_planᵀ (R_world_sole e_z): the third column of each real rotation, into the plan
-    n = np.einsum("kji,kj->ki", R_plan_soles, R_world_soles[:, :, 2])
-    res = np.empty((n.shape[0], 2)) if out is None else out
-    res[:, 0] = np.arctan2(-n[:, 1], n[:, 2])
-    res[:, 1] = np.arctan2(n[:, 0], np.hypot(n[:, 1], n[:, 2]))
-    return res
-
-
 class SoleConformation:
     """Roll/pitch corrections of the soles' IK targets that follow conforming soles.
 
@@ -108,60 +94,87 @@ class SoleConformation:
         self.dt = float(dt)
         #: Current ``[c_r, c_p]`` per foot (2, 2) [rad], in each sole's axes.
         self.correction = np.zeros((2, 2))
+        #: Real ``[θ_r, θ_p]`` of each sole relative to its plan at the last step (2, 2) [rad].
+        self.tilt = np.zeros((2, 2))
 
     def reset(self) -> None:
         """Zero both corrections."""
         self.correction.fill(0.0)
+        self.tilt.fill(0.0)
 
-    def update(
+    def step(
         self,
-        tilt: np.ndarray,
+        T_plan: np.ndarray,
+        R_world_base: np.ndarray,
+        R_base_soles: tuple[np.ndarray, np.ndarray],
         offset: np.ndarray,
         clamp: np.ndarray,
         fz: np.ndarray,
-        standing: np.ndarray,
+        contact: np.ndarray,
+        touched: np.ndarray,
     ) -> np.ndarray:
-        """One period: the corrections (2, 2) [rad] to add to the soles' roll/pitch targets.
+        """One period: update the corrections and add them to the IK's sole offsets.
 
         Args:
-            tilt: Real ``[θ_r, θ_p]`` of each sole relative to its plan (2, 2) [rad]
-                (:func:`sole_tilt`).
-            offset: The roll/pitch offsets the IK gets from the compliance (and the
-                swing leveling), after their clamp (2, 2) [rad].
+            T_plan: Planned sole poses (2, 4, 4) or orientations (2, 3, 3) (the IK targets
+                before any offset).
+            R_world_base: Estimated base orientation (3, 3) (from the IMU).
+            R_base_soles: The (left, right) sole orientations in the base frame (3, 3)
+                (encoder kinematics).
+            offset: The IK's ``[Δp_z, Δθ_r, Δθ_p]`` per sole (2, 3) [m, rad, rad]: the
+                compliance's offsets (and the swing leveling) after their clamp. Its
+                roll/pitch columns get the corrections added, in place.
             clamp: The roll/pitch clamp of those offsets (2,) [rad].
             fz: Measured vertical force per foot (2,) [N].
-            standing: Feet (2,) bool that stand (planned contact or an early touch).
+            contact: Planned contacts (2,) bool.
+            touched: Early touches of swinging feet (2,) bool (a foot stands if either).
 
         Returns:
-            :attr:`correction` (updated in place). Non-finite inputs of a foot hold its
-            corrections.
+            :attr:`correction` (2, 2) [rad], updated in place (:attr:`tilt` holds the real
+            sole tilts). A non-finite force holds that foot's corrections, a non-finite tilt
+            its push.
+
+        Raises:
+            ParameterError: ``offset`` is not a (2, 3) float array.
         """
         cfg = self.config
-        c = self.correction
         if not cfg.enabled:
-            return c
-        step = cfg.rate * self.dt
-        lim = cfg.limit
-        (t0, t1), (t2, t3) = tilt.tolist()
-        (o0, o1), (o2, o3) = offset.tolist()
-        ang = ((t0, t1), (t2, t3))
-        off = ((o0, o1), (o2, o3))
-        th = (cfg.activation * float(clamp[0]), cfg.activation * float(clamp[1]))
-        f = fz.tolist()
-        for i in (0, 1):
-            fi = f[i]
-            if not math.isfinite(fi):
-                continue
-            loaded = bool(standing[i]) and fi >= cfg.min_force
-            for a in (0, 1):
-                ci = float(c[i, a])
-                if not loaded:  # back to zero
-                    c[i, a] = min(max(0.0, ci - step), ci + step)
-                    continue
-                o, al = off[i][a], ang[i][a]
-                if not (abs(o) >= th[a] and math.isfinite(al)):
-                    continue
-                target = min(max(al - o, -lim), lim)
-                if (target - ci) * o > 0.0:  # only where the compliance pushes
-                    c[i, a] = min(max(target, ci - step), ci + step)
-        return c
+            return self.correction
+        if not (
+            type(offset) is np.ndarray and offset.shape == (2, 3) and offset.dtype == np.float64
+        ):
+            raise ParameterError("offset", offset, "must be a (2, 3) float64 array")
+        args = (
+            T_plan,
+            R_world_base,
+            R_base_soles[0],
+            R_base_soles[1],
+            offset,
+            clamp,
+            fz,
+            contact,
+            touched,
+            self.correction,
+            self.tilt,
+            cfg.activation,
+            cfg.rate * self.dt,
+            cfg.limit,
+            cfg.min_force,
+        )
+        kernel = _reference
+        if _compiled is not None and _plain(args[:9]):
+            kernel = _compiled
+        kernel(*args)
+        return self.correction
+
+
+def _plain(arrays: tuple[Any, ...]) -> bool:
+    """Every input an ndarray of the kernel's dtype (else the plain-Python reference)."""
+    for a in arrays:
+        if type(a) is not np.ndarray or a.dtype not in (_F64, _BOOL):
+            return False
+    return True
+
+
+_F64 = np.dtype(np.float64)
+_BOOL = np.dtype(np.bool_)

@@ -67,6 +67,7 @@ from ..ik.targets import offset_sole_poses
 from ..runner.controller import Command, ControllerContext
 from .ankle import AnkleCompliance, AnkleComplianceConfig
 from .config import PostureConfig, StabilizerConfig, WalkingConfig
+from .conformation import SoleConformation, SoleConformationConfig
 from .dynamics_filter import CoMCorrection, DynamicsFilterConfig, multibody_correction
 from .estimator import EstimatorConfig, StateEstimator
 from .footsteps import Footstep, FootstepPlan, turning_walk
@@ -74,7 +75,6 @@ from .metrics import WalkingMetrics, WalkingMetricsConfig
 from .pattern import WalkingPattern, generate_pattern
 from .posture import PostureFeedback
 from .stabilizer import CoMStabilizer
-from .conformation import SoleConformation, SoleConformationConfig, sole_tilt
 from .step_adjustment import StepAdjuster, StepAdjustmentConfig, plan_sensitivities
 from .swing import LandingAdapter, LandingConfig, LevelingConfig, SoleLeveler, foot_trajectories
 
@@ -476,8 +476,6 @@ class WalkingController:
         self.landing = LandingAdapter(cfg.landing, self.dt)
         self.leveler = SoleLeveler(cfg.leveling, self.dt)
         self.conformation = SoleConformation(cfg.conformation, self.dt)
-        self._R_soles = np.zeros((2, 3, 3))
-        self._sole_tilt = np.zeros((2, 2))
         self._standing = np.zeros(2, dtype=bool)
         self._off_ik = np.zeros((2, 3))
         self._lev_yaw = np.zeros(2)
@@ -741,17 +739,16 @@ class WalkingController:
             if off_ik is off:
                 off_ik = self._off_ik
                 off_ik[:] = off
-            standing = self._standing
-            np.logical_or(self.landing.touched, self._contact[k], out=standing)
-            tilt = sole_tilt(
-                self._sole_T[k][:, :3, :3],
-                self.estimator.sole_rotations(out=self._R_soles),
-                out=self._sole_tilt,
+            self.conformation.step(  # adds its corrections to off_ik
+                self._sole_T[k],
+                est.R_world_base,
+                self.estimator.R_base_soles,
+                off_ik,
+                self._tilt_limits,
+                est.fz,
+                self._contact[k],
+                self.landing.touched,
             )
-            corr = self.conformation.update(
-                tilt, off_ik[:, 1:], self._tilt_limits, est.fz, standing
-            )
-            off_ik[:, 1:] += corr
         Tt = offset_sole_poses(T, off_ik, out=self._T_target)  # Eq. (21), both soles
         T_l, T_r = Tt[0], Tt[1]
         targets = IKTargets.trusted(T_l, T_r, com_ik, R_torso, self.q_arms)

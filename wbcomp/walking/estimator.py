@@ -278,6 +278,12 @@ class StateEstimator:
         self._force = np.zeros((2, 3))
         self._torque = np.zeros((2, 3))
         self._started = False
+        #: The (left, right) sole orientations in the base frame by the encoders' kinematics
+        #: at the last update, (3, 3) each (the standing configuration's before the first).
+        self.R_base_soles = (
+            self._data.oMf[self._sole_ids[0]].rotation.copy(),
+            self._data.oMf[self._sole_ids[1]].rotation.copy(),
+        )
         # compiled update (wbcomp.walking._kernels.estimate): F/T axes along the soles'
         # and numpy's 3x3 BLAS products reproduced on this machine
         self._compiled = (
@@ -302,18 +308,16 @@ class StateEstimator:
     def sole_rotations(self, out: np.ndarray | None = None) -> np.ndarray:
         """Real orientations of the soles, ``R_world_sole`` (2, 3, 3), of the last update.
 
-        Kinematics from the encoders with the base orientation estimated from the IMU
-        (:attr:`StateEstimate.R_world_base`). Before the first update: the placements of
-        the robot's standing configuration under an identity base orientation.
+        Kinematics from the encoders (:attr:`R_base_soles`) with the base orientation
+        estimated from the IMU (:attr:`StateEstimate.R_world_base`).
 
         Args:
             out: Optional (2, 3, 3) array for the result.
         """
         res = np.empty((2, 3, 3)) if out is None else out
         R = self.estimate.R_world_base
-        oMf = self._data.oMf
-        np.matmul(R, oMf[self._sole_ids[0]].rotation, out=res[0])
-        np.matmul(R, oMf[self._sole_ids[1]].rotation, out=res[1])
+        np.matmul(R, self.R_base_soles[0], out=res[0])
+        np.matmul(R, self.R_base_soles[1], out=res[1])
         return res
 
     def update(
@@ -358,6 +362,8 @@ class StateEstimator:
         ft_r = oMf(model, data, self._ft_ids[1])
         R_b_imu = oMf(model, data, self._imu_id).rotation
         R_b_torso = oMf(model, data, self._torso_id).rotation
+        R_bl, R_br = sole_l.rotation, sole_r.rotation
+        self.R_base_soles = (R_bl, R_br)
         if self._compiled and _plain_inputs(R_world_imu, gyro, ft_force, ft_torque, foot_position):
             # compiled: everything below in one call, the same operations (BLAS products
             # as numpy's BLAS rounds them, checked at construction)
@@ -373,9 +379,9 @@ class StateEstimator:
                 gyro,
                 R_b_imu,
                 R_b_torso,
-                sole_l.rotation,
+                R_bl,
                 sole_l.translation,
-                sole_r.rotation,
+                R_br,
                 sole_r.translation,
                 ft_l.translation,
                 ft_r.translation,
@@ -482,8 +488,8 @@ class StateEstimator:
         np.matmul(R, t_l, out=sp[0])
         np.matmul(R, t_r, out=sp[1])
         sp += base
-        xl0, xl1, _ = (R @ sole_l.rotation[:, 0]).tolist()
-        xr0, xr1, _ = (R @ sole_r.rotation[:, 0]).tolist()
+        xl0, xl1, _ = (R @ R_bl[:, 0]).tolist()
+        xr0, xr1, _ = (R @ R_br[:, 0]).tolist()
         est.sole_yaw[0] = math.atan2(xl1, xl0)
         est.sole_yaw[1] = math.atan2(xr1, xr0)
         r0, r1, r2 = (R @ (c_b - pbar)).tolist()  # CoM relative to the weighted sole, world

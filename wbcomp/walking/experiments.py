@@ -256,9 +256,7 @@ def sweep(
                 ov = {"terrain": terrain, **SWEEP_SETTINGS[name]}
                 on = bool(ov.get("controller.config.ankle_compliance", True))
                 row = run_case("walk_uneven", {**ov, **(overrides or {})}, robot)
-                row.update(
-                    height_m=float(h), position_m=float(dx), setting=name, compliance=on
-                )
+                row.update(height_m=float(h), position_m=float(dx), setting=name, compliance=on)
                 rows.append(row)
                 if progress:
                     print(
