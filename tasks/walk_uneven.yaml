@@ -20,3 +20,6 @@ controller:
     stabilizer: on
     posture: on
     ankle_compliance: on
+    # not in the paper (the default): a loaded sole the compliance turns beyond 30 % of its
+    # +-5 deg clamp is followed by the IK's sole target up to its real orientation (docs/walking.md)
+    conformation: on

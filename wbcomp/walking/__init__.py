@@ -9,9 +9,12 @@
 * :mod:`~wbcomp.walking.stabilizer`: CoM stabilizer, Eqs. (27)-(29).
 * :mod:`~wbcomp.walking.posture`: torso posture feedback and Eq. (19).
 * :mod:`~wbcomp.walking.step_adjustment`: optional DCM step adjustment (not in the paper).
+* :mod:`~wbcomp.walking.conformation`: the IK's sole targets follow soles the ankle
+  compliance turns beyond its clamp's reach (not in the paper; on by default).
 """
 
 from .config import PostureConfig, StabilizerConfig, WalkingConfig
+from .conformation import SoleConformation, SoleConformationConfig
 from .dcm import DcmSamples, DcmTrajectory, hermite_coefficients, plan_dcm
 from .footsteps import (
     SIDES,
@@ -62,6 +65,8 @@ __all__ = [
     "PostureConfig",
     "PostureFeedback",
     "PostureOutput",
+    "SoleConformation",
+    "SoleConformationConfig",
     "StabilizerConfig",
     "StabilizerGains",
     "StabilizerOutput",
