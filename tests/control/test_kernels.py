@@ -19,6 +19,23 @@ def test_blas_products_match_numpy_on_this_machine() -> None:
     assert _kernels.blas_products_match()
 
 
+def test_a_failed_blas_check_warns_once_and_falls_back(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A machine whose BLAS rounds differently: one warning, the numpy paths are taken."""
+
+    def wrong(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+        out.fill(1.0)
+
+    monkeypatch.setattr(_kernels, "_products_kernel", wrong)
+    monkeypatch.setattr(_kernels, "_blas_ok", None)
+    with pytest.warns(RuntimeWarning, match="numpy paths"):
+        assert not _kernels.blas_products_match()
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert not _kernels.blas_products_match()  # cached: no second warning
+
+
 def _counting(monkeypatch: pytest.MonkeyPatch, module: object, name: str) -> list[int]:
     """Wrap ``module.name`` (a kernel) to count its calls: the compiled run must use it."""
     kernel, calls = getattr(module, name), [0]

@@ -346,4 +346,14 @@ def blas_products_match(samples: int = 300) -> bool:
             if not ok:
                 break
         _blas_ok = bool(ok)
+        if not ok:
+            import warnings
+
+            warnings.warn(
+                "the compiled control-tick kernels do not reproduce numpy's 3x3 BLAS "
+                "products on this machine (another BLAS or CPU): the controllers run their "
+                "numpy paths (the same results, a slower tick)",
+                RuntimeWarning,
+                stacklevel=2,
+            )
     return _blas_ok
