@@ -1,0 +1,194 @@
+"""Sole conformation (not in the paper): the law of its corrections and the sole tilt."""
+
+import math
+
+import numpy as np
+import pytest
+
+from wbcomp.exceptions import ConfigError, ParameterError
+from wbcomp.walking import _kernels
+from wbcomp.walking.conformation import SoleConformation, SoleConformationConfig
+
+DT = 0.004
+CLAMP = np.radians([5.0, 5.0])
+STAND = np.array([True, True])
+LOADED = np.array([400.0, 400.0])
+
+
+def rot_x(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rot_y(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def rot_z(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+PLAN = np.stack([np.eye(4), np.eye(4)])
+
+
+def soles(tilt):
+    """Base-frame sole rotations R_x(roll) R_y(pitch) for tilts (2, 2) (base = world)."""
+    return tuple(rot_x(float(r)) @ rot_y(float(p)) for r, p in np.asarray(tilt))
+
+
+def ik_offset(offset):
+    """The IK's (2, 3) offsets with roll/pitch ``offset`` (2, 2) and a z column."""
+    off = np.full((2, 3), 0.005)
+    off[:, 1:] = offset
+    return off
+
+
+def run(conf, n, tilt, offset, fz=LOADED, standing=STAND):
+    R = soles(tilt)
+    none = np.zeros(2, dtype=bool)
+    for _ in range(n):
+        off = ik_offset(offset)
+        out = conf.step(PLAN, np.eye(3), R, off, CLAMP, np.asarray(fz, float), standing, none)
+        # the corrections are added to the IK's roll/pitch, the height is left alone
+        np.testing.assert_array_equal(off, ik_offset(np.asarray(offset) + out))
+    return out.copy()
+
+
+def test_follows_a_conforming_sole_up_to_where_it_rests_at_the_rate():
+    """Toes on a box edge, heel down: the sole is 10 deg toe-up, the compliance's offset
+    saturated at -5 deg (pushing toe-up): the correction goes to alpha - offset = -5 deg at
+    ``rate`` and stops there (the IK's sole then matches the real one)."""
+    conf = SoleConformation(SoleConformationConfig(rate=0.5), DT)
+    tilt = np.radians([[0.0, 0.0], [0.0, -10.0]])
+    off = np.radians([[0.0, 0.0], [0.0, -5.0]])
+    c = run(conf, 10, tilt, off)
+    assert c[1, 1] == pytest.approx(-10 * 0.5 * DT)  # rate-limited
+    assert c[0].tolist() == [0.0, 0.0]  # the other foot: no push, no correction
+    c = run(conf, 200, tilt, off)
+    assert c[1, 1] == pytest.approx(math.radians(-5.0))  # the real sole, not beyond
+    assert c[1, 0] == 0.0
+
+
+def test_never_follows_a_sole_tipping_against_the_compliance():
+    """The robot rolls forward over a sole's toes (sole toe-down) while the compliance turns
+    it toe-up: the correction stays zero."""
+    conf = SoleConformation(SoleConformationConfig(), DT)
+    c = run(conf, 300, np.radians([[0.0, 8.0], [6.0, 0.0]]), np.radians([[0.0, -3.0], [-3.0, 0.0]]))
+    assert np.array_equal(c, np.zeros((2, 2)))
+
+
+def test_activation_threshold_and_limit():
+    conf = SoleConformation(SoleConformationConfig(activation=0.3, limit=math.radians(8.0)), DT)
+    # below 30 % of the clamp (1.5 deg): held
+    c = run(conf, 300, np.radians([[0.0, 20.0], [0.0, 0.0]]), np.radians([[0.0, 1.4], [0.0, 0.0]]))
+    assert c[0, 1] == 0.0
+    # above it: follows, clamped to the limit
+    c = run(conf, 1000, np.radians([[0.0, 20.0], [0.0, 0.0]]), np.radians([[0.0, 1.6], [0.0, 0.0]]))
+    assert c[0, 1] == pytest.approx(math.radians(8.0))
+
+
+def test_returns_to_zero_when_unloaded_and_holds_when_the_push_stops():
+    conf = SoleConformation(SoleConformationConfig(rate=1.0), DT)
+    tilt = np.radians([[-9.0, 0.0], [0.0, 0.0]])
+    c = run(conf, 400, tilt, np.radians([[-5.0, 0.0], [0.0, 0.0]]))
+    assert c[0, 0] == pytest.approx(math.radians(-4.0))
+    # loaded, the compliance no longer pushes: held
+    c = run(conf, 100, tilt, np.zeros((2, 2)))
+    assert c[0, 0] == pytest.approx(math.radians(-4.0))
+    # swinging (not standing) or unloaded: back to zero at the rate
+    held = c[0, 0]
+    c = run(conf, 5, tilt, np.zeros((2, 2)), standing=np.array([False, True]))
+    assert c[0, 0] == pytest.approx(held + 5 * 1.0 * DT)
+    c = run(conf, 200, tilt, np.zeros((2, 2)), fz=np.array([10.0, 400.0]))
+    assert c[0, 0] == 0.0
+
+
+def test_non_finite_inputs_hold_and_disabled_stays_zero():
+    conf = SoleConformation(SoleConformationConfig(), DT)
+    tilt = np.radians([[0.0, -9.0], [0.0, -9.0]])
+    off = np.radians([[0.0, -5.0], [0.0, -5.0]])
+    c = run(conf, 50, tilt, off).copy()
+    nan_tilt = tilt.copy()
+    nan_tilt[0, 1] = math.nan
+    c2 = run(conf, 10, nan_tilt, off, fz=np.array([400.0, math.nan]))
+    assert c2[0, 1] == c[0, 1] and c2[1, 1] == c[1, 1]
+    off_conf = SoleConformation(SoleConformationConfig(enabled=False), DT)
+    assert np.array_equal(run(off_conf, 50, tilt, off), np.zeros((2, 2)))
+
+
+def test_config_and_dt_validated():
+    with pytest.raises(ConfigError, match="activation"):
+        SoleConformationConfig.from_dict({"activation": 1.5}, "conformation")
+    with pytest.raises(ConfigError, match="rate"):
+        SoleConformationConfig.from_dict({"rate": 0.0}, "conformation")
+    with pytest.raises(ConfigError, match="unknown"):
+        SoleConformationConfig.from_dict({"gain": 1.0}, "conformation")
+    with pytest.raises(ParameterError, match="dt"):
+        SoleConformation(dt=0.0)
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.7, -2.5])
+def test_sole_tilt_inverts_the_offset_rotation_whatever_the_yaw(yaw):
+    """The real sole is the plan turned by R_x(roll) R_y(pitch) (the compliance offsets'
+    rotation) and then yawed about its own normal, the base anywhere: the tilt is
+    (roll, pitch)."""
+    roll, pitch = 0.12, -0.2
+    plan = np.stack([np.eye(4), np.eye(4)])
+    plan[0, :3, :3], plan[1, :3, :3] = rot_z(yaw), rot_z(yaw + 0.3)
+    R_world = (
+        plan[0, :3, :3] @ rot_x(roll) @ rot_y(pitch) @ rot_z(0.4),
+        plan[1, :3, :3] @ rot_y(pitch),
+    )
+    R_wb = rot_z(1.1) @ rot_x(0.3)
+    R_bs = tuple(R_wb.T @ R for R in R_world)
+    conf = SoleConformation(SoleConformationConfig(), DT)
+    conf.step(plan, R_wb, R_bs, np.zeros((2, 3)), CLAMP, LOADED, STAND, ~STAND)
+    np.testing.assert_allclose(conf.tilt[0], [roll, pitch], atol=1e-12)
+    np.testing.assert_allclose(conf.tilt[1], [0.0, pitch], atol=1e-12)
+
+
+@pytest.mark.skipif(_kernels.conformation_step is None, reason="needs numba")
+def test_compiled_step_is_the_reference_bit_for_bit():
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        plan = np.stack([np.eye(4), np.eye(4)])
+        plan[:, :3, :3] = [rot_z(a) for a in rng.uniform(-3, 3, 2)]
+        R_wb = rot_z(rng.uniform(-3, 3)) @ rot_x(rng.uniform(-0.3, 0.3))
+        R_bl, R_br = (rot_x(a) @ rot_y(b) for a, b in rng.uniform(-0.3, 0.3, (2, 2)))
+        offset = rng.uniform(-0.09, 0.09, (2, 3))
+        fz = rng.choice([0.0, 30.0, 400.0, math.nan], 2)
+        contact, touched = rng.random(2) < 0.6, rng.random(2) < 0.3
+        c0 = rng.uniform(-0.2, 0.2, (2, 2))
+        outs = []
+        for fn in (_kernels.conformation_step, _kernels.conformation_step_reference):
+            corr, tilt, off = c0.copy(), np.zeros((2, 2)), offset.copy()
+            fn(
+                plan,
+                R_wb,
+                R_bl,
+                R_br,
+                off,
+                CLAMP,
+                fz,
+                contact,
+                touched,
+                corr,
+                tilt,
+                0.3,
+                0.003,
+                0.2,
+                50.0,
+            )
+            outs.append((corr, tilt, off))
+        for a, b in zip(*outs, strict=True):
+            assert a.tobytes() == b.tobytes()
+
+
+def test_offset_must_be_the_iks_three_columns():
+    conf = SoleConformation(SoleConformationConfig(), DT)
+    with pytest.raises(ParameterError, match="offset"):
+        conf.step(
+            PLAN, np.eye(3), soles(np.zeros((2, 2))), np.zeros((2, 2)), CLAMP, LOADED, STAND, STAND
+        )

@@ -1,0 +1,180 @@
+"""Sole conformation: the IK's sole orientation follows a sole the ankle compliance turns.
+
+*Not in the paper* (an addition of wbcomp, switchable: ``conformation: off``). The ankle
+compliance (Eqs. (17)-(21)) turns a loaded sole by at most its clamp (±5° roll/pitch by
+default). The IK places the soles in its own world, in which the torso is upright, so when a
+sole has to turn further to rest on the terrain — a sole landing with its toes on a box edge
+and its heel over the ground (atan(H / 0.185 m) = 12° for a 4 cm box), or with its heel on a
+far edge and its toes reaching down — the rest of the rotation turns the whole robot: with
+stiff joints the torso tilts by θ = α - (Δθ + c), α the real sole angle, Δθ the compliance's
+offset, c this module's correction (session-4 diagnosis in ``docs/walking.md``). A blind
+walker cannot know the terrain in advance, but it can read the sole's real orientation by
+kinematics from the IMU and the encoders once the sole bears weight.
+
+**Law**, per foot and axis (roll about the sole's x axis, pitch about its y axis, the
+compliance's axes), each control period:
+
+* *loaded* (measured f_z ≥ ``min_force`` and the foot stands: planned contact or an early
+  touch) **and** the compliance pushes: |Δθ| ≥ ``activation`` × its clamp. Then the correction
+  moves at ``rate`` towards the value that makes the IK's sole match the real one,
+  c* = α - Δθ (clamped to ±``limit``), **only if that move is in the direction Δθ pushes**
+  ((c* - c) Δθ > 0). Otherwise it is held.
+* *not loaded* (swinging, unloaded, hoisted): the correction returns to zero at ``rate``.
+
+Why the direction rule: a sole that tips over an edge because the robot rolls over it turns
+*against* the compliance (which turns the sole to unload the loaded edge), so the
+correction never follows a tipping sole, while a sole that conforms to terrain (the
+compliance turning it to unload its first contact line) is followed up to where it really
+rests. ``activation`` keeps the correction out of normal flat-ground walking, where the
+offsets stay within a fraction of a degree. The compliance's own offsets, its clamps and
+Eqs. (17)-(21) are unchanged: the correction is added to the IK's sole targets after them,
+like the landing heights of :class:`~wbcomp.walking.swing.LandingAdapter`.
+
+The sole angle α is read as the sole's normal in its planned frame (its IK target before
+any offset): n = R_planᵀ R_world_base R_base_sole e_z = [sin θ_p, -sin θ_r cos θ_p,
+cos θ_r cos θ_p] for the offset rotation R_x(θ_r) R_y(θ_p) of
+:func:`~wbcomp.ik.targets.offset_sole_poses`, so θ_p = atan2(n_x, √(n_y² + n_z²)) and
+θ_r = atan2(-n_y, n_z) (a normal does not depend on the sole's yaw about itself).
+R_world_base is the estimator's (IMU), R_base_sole the encoders' kinematics.
+
+The period's arithmetic is one scalar function (:func:`wbcomp.walking._kernels.
+conformation_step`), compiled with numba when available, else run as plain Python: the
+same IEEE operations either way.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Annotated, Any
+
+import numpy as np
+
+from ..exceptions import ParameterError
+from ..runner.schema import ConfigBase, NonNegative, Positive, Range
+from ._kernels import conformation_step as _compiled
+from ._kernels import conformation_step_reference as _reference
+
+__all__ = ["SoleConformation", "SoleConformationConfig"]
+
+
+@dataclass(frozen=True)
+class SoleConformationConfig(ConfigBase):
+    """Sole conformation (module docstring); an addition, not in the paper.
+
+    Attributes:
+        enabled: Run it (``False``: the corrections stay zero).
+        activation: [-] fraction of the compliance's roll/pitch clamp the offset of an
+            axis must reach before the correction of that axis may move.
+        rate: [rad/s] largest rate of change of a correction (towards the real sole when
+            loaded, back to zero when not).
+        limit: [rad] clamp of each correction (on top of the compliance's own clamp).
+        min_force: [N] measured vertical force above which a standing foot is loaded.
+    """
+
+    enabled: bool = True
+    activation: Annotated[float, Range(0.0, 1.0)] = 0.3
+    rate: Annotated[float, Positive] = 0.75
+    limit: Annotated[float, NonNegative] = math.radians(12.0)
+    min_force: Annotated[float, NonNegative] = 50.0
+
+
+class SoleConformation:
+    """Roll/pitch corrections of the soles' IK targets that follow conforming soles.
+
+    Args:
+        config: Activation, rate, clamp and load threshold.
+        dt: [s] control period (> 0).
+    """
+
+    def __init__(self, config: SoleConformationConfig | None = None, dt: float = 0.004) -> None:
+        if isinstance(dt, bool) or not isinstance(dt, int | float) or not 0.0 < dt < math.inf:
+            raise ParameterError("dt", dt, "must be finite and > 0 [s]")
+        self.config = config if config is not None else SoleConformationConfig()
+        self.dt = float(dt)
+        #: Current ``[c_r, c_p]`` per foot (2, 2) [rad], in each sole's axes.
+        self.correction = np.zeros((2, 2))
+        #: Real ``[θ_r, θ_p]`` of each sole relative to its plan at the last step (2, 2) [rad].
+        self.tilt = np.zeros((2, 2))
+
+    def reset(self) -> None:
+        """Zero both corrections."""
+        self.correction.fill(0.0)
+        self.tilt.fill(0.0)
+
+    def step(
+        self,
+        T_plan: np.ndarray,
+        R_world_base: np.ndarray,
+        R_base_soles: tuple[np.ndarray, np.ndarray],
+        offset: np.ndarray,
+        clamp: np.ndarray,
+        fz: np.ndarray,
+        contact: np.ndarray,
+        touched: np.ndarray,
+    ) -> np.ndarray:
+        """One period: update the corrections and add them to the IK's sole offsets.
+
+        Args:
+            T_plan: Planned sole poses (2, 4, 4) or orientations (2, 3, 3) (the IK targets
+                before any offset).
+            R_world_base: Estimated base orientation (3, 3) (from the IMU).
+            R_base_soles: The (left, right) sole orientations in the base frame (3, 3)
+                (encoder kinematics).
+            offset: The IK's ``[Δp_z, Δθ_r, Δθ_p]`` per sole (2, 3) [m, rad, rad]: the
+                compliance's offsets (and the swing leveling) after their clamp. Its
+                roll/pitch columns get the corrections added, in place.
+            clamp: The roll/pitch clamp of those offsets (2,) [rad].
+            fz: Measured vertical force per foot (2,) [N].
+            contact: Planned contacts (2,) bool.
+            touched: Early touches of swinging feet (2,) bool (a foot stands if either).
+
+        Returns:
+            :attr:`correction` (2, 2) [rad], updated in place (:attr:`tilt` holds the real
+            sole tilts). A non-finite force holds that foot's corrections, a non-finite tilt
+            its push.
+
+        Raises:
+            ParameterError: ``offset`` is not a (2, 3) float array.
+        """
+        cfg = self.config
+        if not cfg.enabled:
+            return self.correction
+        if not (
+            type(offset) is np.ndarray and offset.shape == (2, 3) and offset.dtype == np.float64
+        ):
+            raise ParameterError("offset", offset, "must be a (2, 3) float64 array")
+        args = (
+            T_plan,
+            R_world_base,
+            R_base_soles[0],
+            R_base_soles[1],
+            offset,
+            clamp,
+            fz,
+            contact,
+            touched,
+            self.correction,
+            self.tilt,
+            cfg.activation,
+            cfg.rate * self.dt,
+            cfg.limit,
+            cfg.min_force,
+        )
+        kernel = _reference
+        if _compiled is not None and _plain(args[:9]):
+            kernel = _compiled
+        kernel(*args)
+        return self.correction
+
+
+def _plain(arrays: tuple[Any, ...]) -> bool:
+    """Every input an ndarray of the kernel's dtype (else the plain-Python reference)."""
+    for a in arrays:
+        if type(a) is not np.ndarray or a.dtype not in (_F64, _BOOL):
+            return False
+    return True
+
+
+_F64 = np.dtype(np.float64)
+_BOOL = np.dtype(np.bool_)
