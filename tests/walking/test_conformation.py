@@ -30,29 +30,31 @@ def rot_z(a):
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-PLAN = np.stack([np.eye(4), np.eye(4)])
-
-
-def soles(tilt):
-    """Base-frame sole rotations R_x(roll) R_y(pitch) for tilts (2, 2) (base = world)."""
-    return tuple(rot_x(float(r)) @ rot_y(float(p)) for r, p in np.asarray(tilt))
+def soles(tilt, yaw=0.0):
+    """Base-frame sole rotations R_z(yaw) R_x(roll) R_y(pitch) for tilts (2, 2) (base = world)."""
+    return tuple(rot_z(yaw) @ rot_x(float(r)) @ rot_y(float(p)) for r, p in np.asarray(tilt))
 
 
 def ik_offset(offset):
-    """The IK's (2, 3) offsets with roll/pitch ``offset`` (2, 2) and a z column."""
+    """The (2, 3) offsets with roll/pitch ``offset`` (2, 2) and a z column."""
     off = np.full((2, 3), 0.005)
     off[:, 1:] = offset
     return off
 
 
-def run(conf, n, tilt, offset, fz=LOADED, standing=STAND):
+def run(conf, n, tilt, offset, fz=LOADED, standing=STAND, leveling=None):
+    """``n`` periods with the compliance's offsets ``offset`` (the IK's: plus ``leveling``)."""
     R = soles(tilt)
     none = np.zeros(2, dtype=bool)
+    lev = np.zeros((2, 2)) if leveling is None else np.asarray(leveling)
     for _ in range(n):
-        off = ik_offset(offset)
-        out = conf.step(PLAN, np.eye(3), R, off, CLAMP, np.asarray(fz, float), standing, none)
-        # the corrections are added to the IK's roll/pitch, the height is left alone
-        np.testing.assert_array_equal(off, ik_offset(np.asarray(offset) + out))
+        push = ik_offset(offset)
+        off = ik_offset(np.asarray(offset) + lev)
+        out = conf.step(np.eye(3), R, push, off, CLAMP, np.asarray(fz, float), standing, none)
+        # the corrections are added to the IK's roll/pitch, the height is left alone, the
+        # compliance's own offsets are not touched
+        np.testing.assert_array_equal(off, ik_offset(np.asarray(offset) + lev + out))
+        np.testing.assert_array_equal(push, ik_offset(offset))
     return out.copy()
 
 
@@ -130,34 +132,54 @@ def test_config_and_dt_validated():
 
 
 @pytest.mark.parametrize("yaw", [0.0, 0.7, -2.5])
-def test_sole_tilt_inverts_the_offset_rotation_whatever_the_yaw(yaw):
-    """The real sole is the plan turned by R_x(roll) R_y(pitch) (the compliance offsets'
-    rotation) and then yawed about its own normal, the base anywhere: the tilt is
-    (roll, pitch)."""
+def test_sole_tilt_is_about_the_soles_own_axes_whatever_the_heading(yaw):
+    """The real sole is R_z(yaw) R_x(roll) R_y(pitch) (the compliance offsets' rotation on a
+    yawed level sole), the base anywhere: the tilt is (roll, pitch), whatever the yaw (a
+    drift of the robot's heading does not mix roll into pitch)."""
     roll, pitch = 0.12, -0.2
-    plan = np.stack([np.eye(4), np.eye(4)])
-    plan[0, :3, :3], plan[1, :3, :3] = rot_z(yaw), rot_z(yaw + 0.3)
-    R_world = (
-        plan[0, :3, :3] @ rot_x(roll) @ rot_y(pitch) @ rot_z(0.4),
-        plan[1, :3, :3] @ rot_y(pitch),
-    )
+    R_world = (rot_z(yaw) @ rot_x(roll) @ rot_y(pitch), rot_z(yaw + 0.3) @ rot_y(pitch))
     R_wb = rot_z(1.1) @ rot_x(0.3)
     R_bs = tuple(R_wb.T @ R for R in R_world)
     conf = SoleConformation(SoleConformationConfig(), DT)
-    conf.step(plan, R_wb, R_bs, np.zeros((2, 3)), CLAMP, LOADED, STAND, ~STAND)
+    conf.step(R_wb, R_bs, np.zeros((2, 3)), np.zeros((2, 3)), CLAMP, LOADED, STAND, ~STAND)
     np.testing.assert_allclose(conf.tilt[0], [roll, pitch], atol=1e-12)
     np.testing.assert_allclose(conf.tilt[1], [0.0, pitch], atol=1e-12)
+
+
+def test_the_rule_reads_the_compliance_not_the_leveling():
+    """A landing foot's swing leveling (-3 deg, decaying) is in the IK's offset but is no
+    push of the compliance (0.5 deg here, under its 1.5 deg activation): no correction. The
+    target counts the leveling: with the compliance pushing, the IK's sole ends at the real
+    one."""
+    conf = SoleConformation(SoleConformationConfig(), DT)
+    tilt = np.radians([[0.0, -9.0], [0.0, 0.0]])
+    lev = np.radians([[0.0, -3.0], [0.0, 0.0]])
+    c = run(conf, 300, tilt, np.radians([[0.0, -0.5], [0.0, 0.0]]), leveling=lev)
+    assert c[0, 1] == 0.0
+    c = run(conf, 600, tilt, np.radians([[0.0, -2.0], [0.0, 0.0]]), leveling=lev)
+    assert c[0, 1] == pytest.approx(math.radians(-9.0 + 2.0 + 3.0))
+
+
+def test_an_early_touch_counts_as_standing():
+    conf = SoleConformation(SoleConformationConfig(), DT)
+    R = soles(np.radians([[0.0, -9.0], [0.0, -9.0]]))
+    push = ik_offset(np.radians([[0.0, -5.0], [0.0, -5.0]]))
+    for _ in range(20):
+        off = push.copy()
+        conf.step(np.eye(3), R, push, off, CLAMP, LOADED, np.array([False, False]), STAND)
+    assert (conf.correction[:, 1] < 0.0).all()
+    conf.reset()
+    assert not conf.correction.any() and not conf.tilt.any()
 
 
 @pytest.mark.skipif(_kernels.conformation_step is None, reason="needs numba")
 def test_compiled_step_is_the_reference_bit_for_bit():
     rng = np.random.default_rng(7)
     for _ in range(200):
-        plan = np.stack([np.eye(4), np.eye(4)])
-        plan[:, :3, :3] = [rot_z(a) for a in rng.uniform(-3, 3, 2)]
         R_wb = rot_z(rng.uniform(-3, 3)) @ rot_x(rng.uniform(-0.3, 0.3))
         R_bl, R_br = (rot_x(a) @ rot_y(b) for a, b in rng.uniform(-0.3, 0.3, (2, 2)))
-        offset = rng.uniform(-0.09, 0.09, (2, 3))
+        push = rng.uniform(-0.09, 0.09, (2, 3))
+        offset = push + rng.uniform(-0.03, 0.03, (2, 3))
         fz = rng.choice([0.0, 30.0, 400.0, math.nan], 2)
         contact, touched = rng.random(2) < 0.6, rng.random(2) < 0.3
         c0 = rng.uniform(-0.2, 0.2, (2, 2))
@@ -165,10 +187,10 @@ def test_compiled_step_is_the_reference_bit_for_bit():
         for fn in (_kernels.conformation_step, _kernels.conformation_step_reference):
             corr, tilt, off = c0.copy(), np.zeros((2, 2)), offset.copy()
             fn(
-                plan,
                 R_wb,
                 R_bl,
                 R_br,
+                push,
                 off,
                 CLAMP,
                 fz,
@@ -186,9 +208,13 @@ def test_compiled_step_is_the_reference_bit_for_bit():
             assert a.tobytes() == b.tobytes()
 
 
-def test_offset_must_be_the_iks_three_columns():
+def test_push_and_offset_must_be_three_columns():
     conf = SoleConformation(SoleConformationConfig(), DT)
     with pytest.raises(ParameterError, match="offset"):
         conf.step(
-            PLAN, np.eye(3), soles(np.zeros((2, 2))), np.zeros((2, 2)), CLAMP, LOADED, STAND, STAND
-        )
+            np.eye(3), soles(np.zeros((2, 2))), np.zeros((2, 3)), np.zeros((2, 2)), CLAMP, LOADED,
+            STAND, STAND,
+        )  # fmt: skip
+    with pytest.raises(ParameterError, match="push"):
+        conf.step(np.eye(3), soles(np.zeros((2, 2))), [0.0], np.zeros((2, 3)), CLAMP, LOADED,
+                  STAND, STAND)  # fmt: skip

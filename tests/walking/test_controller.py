@@ -419,3 +419,11 @@ def test_the_dcm_error_reaches_the_ankle_in_the_heading_frame(robot, standing):
             assert seen[-1].any()
         else:
             assert seen[-1] is None
+
+
+def test_reset_zeroes_the_sole_conformation(standing):
+    ctrl, obs = standing
+    ctrl.conformation.correction[:] = 0.1
+    ctrl.conformation.tilt[:] = 0.1
+    ctrl.reset(obs)
+    assert not ctrl.conformation.correction.any() and not ctrl.conformation.tilt.any()

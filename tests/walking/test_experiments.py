@@ -20,9 +20,9 @@ def test_sweep_runs_each_setting_and_tabulates_them():
         assert f"+0.00 m, compliance {name} |" in header + " |"
     assert table.splitlines()[2].startswith("| 1.0 cm |")
     summary = ex.sweep_summary(rows)
-    assert summary.count("box cases upright") == 3
+    assert summary.count("box runs upright") == 3
     # the robot stands for these 2 s in every setting (the box comes later)
-    assert "compliance on: 1/1 box cases upright" in summary
+    assert "compliance on: 1/1 box runs upright" in summary
 
 
 def test_sweep_rejects_an_unknown_setting_before_running():

@@ -38,6 +38,7 @@ def test_walk_flat_short(robot):
     assert m["max_zmp_margin_violation_m"] < 0.02
     com = r.log["gt/com"]
     assert com[-1, 0] - com[0, 0] > 0.5  # the plan covers 0.6 m
+    assert not r.log["ctrl/conformation"].any()  # flat ground: the conformation stays out
     assert r.log["ctrl/offset"].shape == (len(r.log["t"]), 2, 3)
 
 
@@ -57,6 +58,7 @@ def test_stand_on_obstacle_adapts_stands_and_recovers(robot):
     assert m["liftoff_time_s"] is not None
     assert m["recovery_time_s"] is not None and m["recovery_time_s"] < 2.0
     assert np.abs(log["ctrl/offset"][-1, :, 0]).max() <= 0.001
+    assert not log["ctrl/conformation"].any()  # flat box top: the conformation stays out
 
 
 def test_stand_on_obstacle_tips_over_without_compliance(robot):
@@ -169,3 +171,27 @@ def test_walk_uneven_over_a_4cm_box_needs_the_sole_conformation(robot):
         robot=robot,
     )
     assert off.metrics["fallen"]
+
+
+def test_conformation_leaves_the_compliance_output_alone(robot):
+    """With the swing leveling off the IK's offsets start as the compliance's own array: the
+    correction goes into a copy (the logged compliance offset stays within its 5 deg clamp
+    while the correction turns the IK's sole further)."""
+    r = run_task(
+        "walk_uneven",
+        overrides={**_box(0.04), "duration": 4.4, "controller.config.leveling": False},
+        robot=robot,
+    )
+    log = r.log
+    assert np.abs(log["ctrl/offset"][:, :, 1:]).max() <= math.radians(5.0) + 1e-12
+    assert log["ctrl/conformation"][:, 1, 1].min() < math.radians(-4.0)
+
+
+def test_sweep_setting_without_conformation_switches_it_off():
+    from wbcomp.walking.controller import WalkingControllerConfig
+    from wbcomp.walking.experiments import SWEEP_SETTINGS
+
+    assert SWEEP_SETTINGS["on, no conformation"]["controller.config.conformation"] is False
+    cfg = WalkingControllerConfig.from_dict({"conformation": False})
+    assert not cfg.conformation.enabled
+    assert WalkingControllerConfig.from_dict({}).conformation.enabled

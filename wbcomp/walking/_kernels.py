@@ -444,10 +444,10 @@ def _walking_metrics(
 
 
 def _conformation_step(
-    T_plan: Any,
     R_wb: Any,
     R_bl: Any,
     R_br: Any,
+    push: Any,
     offset: Any,
     clamp: Any,
     fz: Any,
@@ -463,25 +463,31 @@ def _conformation_step(
     """One period of :class:`wbcomp.walking.conformation.SoleConformation` (in place).
 
     Run as plain Python (the reference) or compiled: scalar operations only, so both run
-    the same IEEE operations. ``T_plan`` (2, >=3, >=3): planned sole orientations in its
-    upper-left blocks; ``R_wb`` the base orientation, ``R_bl``/``R_br`` the soles' in the
-    base frame; ``offset`` (2, 3) the IK's ``[Δp_z, Δθ_r, Δθ_p]`` per sole; a foot stands
-    if ``contact`` or ``touched``. Writes the real sole tilts to ``tilt``, updates ``corr``
-    and adds it to the roll/pitch columns of ``offset``.
+    the same IEEE operations. ``R_wb`` the base orientation, ``R_bl``/``R_br`` the soles'
+    in the base frame; ``push`` (2, 3) the compliance's ``[Δp_z, Δθ_r, Δθ_p]`` per sole (the
+    activation and direction rule), ``offset`` (2, 3) the IK's (the compliance's plus the
+    swing leveling, clamped); a foot stands if ``contact`` or ``touched``. Writes the real
+    sole tilts to ``tilt``, updates ``corr`` and adds it to the roll/pitch columns of
+    ``offset``.
     """
     for i in range(2):
         R_bs = R_bl if i == 0 else R_br
-        # sole normal in the world: R_wb (R_bs e_z)
+        # the sole's y axis and normal in the world: R_wb (R_bs e_y), R_wb (R_bs e_z)
+        b0, b1, b2 = R_bs[0, 1], R_bs[1, 1], R_bs[2, 1]
+        y0 = R_wb[0, 0] * b0 + R_wb[0, 1] * b1 + R_wb[0, 2] * b2
+        y1 = R_wb[1, 0] * b0 + R_wb[1, 1] * b1 + R_wb[1, 2] * b2
         b0, b1, b2 = R_bs[0, 2], R_bs[1, 2], R_bs[2, 2]
         w0 = R_wb[0, 0] * b0 + R_wb[0, 1] * b1 + R_wb[0, 2] * b2
         w1 = R_wb[1, 0] * b0 + R_wb[1, 1] * b1 + R_wb[1, 2] * b2
         w2 = R_wb[2, 0] * b0 + R_wb[2, 1] * b1 + R_wb[2, 2] * b2
-        # ... in the planned sole frame: R_planᵀ n_w
-        n0 = T_plan[i, 0, 0] * w0 + T_plan[i, 1, 0] * w1 + T_plan[i, 2, 0] * w2
-        n1 = T_plan[i, 0, 1] * w0 + T_plan[i, 1, 1] * w1 + T_plan[i, 2, 1] * w2
-        n2 = T_plan[i, 0, 2] * w0 + T_plan[i, 1, 2] * w1 + T_plan[i, 2, 2] * w2
-        tilt[i, 0] = math.atan2(-n1, n2)
-        tilt[i, 1] = math.atan2(n0, math.sqrt(n1 * n1 + n2 * n2))
+        # ... the normal in the sole's own heading frame (heading of its y axis, exact
+        # for R_z(ψ) R_x(θ_r) R_y(θ_p))
+        h = math.sqrt(y0 * y0 + y1 * y1)
+        cy, sy = (y1 / h, -y0 / h) if h > 0.0 else (1.0, 0.0)
+        n0 = cy * w0 + sy * w1
+        n1 = cy * w1 - sy * w0
+        tilt[i, 0] = math.atan2(-n1, w2)
+        tilt[i, 1] = math.atan2(n0, math.sqrt(n1 * n1 + w2 * w2))
         f = fz[i]
         hold = not f == f  # NaN: hold
         loaded = (contact[i] or touched[i]) and f >= min_force
@@ -492,11 +498,12 @@ def _conformation_step(
             t = 0.0  # not loaded: back to zero at the rate
             if move and loaded:
                 al = tilt[i, a]
+                u = push[i, 1 + a]
                 t = al - o
                 t = t if t > -limit else -limit
                 t = t if t < limit else limit
                 # only where the compliance pushes, beyond its activation
-                move = abs(o) >= activation * clamp[a] and al == al and (t - c) * o > 0.0
+                move = abs(u) >= activation * clamp[a] and al == al and (t - c) * u > 0.0
             if move:
                 lo, hi = c - step, c + step
                 t = t if t > lo else lo

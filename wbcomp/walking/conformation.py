@@ -12,30 +12,38 @@ walker cannot know the terrain in advance, but it can read the sole's real orien
 kinematics from the IMU and the encoders once the sole bears weight.
 
 **Law**, per foot and axis (roll about the sole's x axis, pitch about its y axis, the
-compliance's axes), each control period:
+compliance's axes), each control period, with Δθ the compliance's own offset (its clamped
+output) and θ_IK the IK's (Δθ plus the swing leveling, clamped):
 
 * *loaded* (measured f_z ≥ ``min_force`` and the foot stands: planned contact or an early
-  touch) **and** the compliance pushes: |Δθ| ≥ ``activation`` × its clamp. Then the correction
-  moves at ``rate`` towards the value that makes the IK's sole match the real one,
-  c* = α - Δθ (clamped to ±``limit``), **only if that move is in the direction Δθ pushes**
-  ((c* - c) Δθ > 0). Otherwise it is held.
+  touch) **and** the compliance pushes: |Δθ| ≥ ``activation`` × its clamp. Then the
+  correction moves at ``rate`` towards the value that makes the IK's sole match the real
+  one, c* = α - θ_IK (clamped to ±``limit``), **only if that move is in the direction Δθ
+  pushes** ((c* - c) Δθ > 0). Otherwise it is held.
 * *not loaded* (swinging, unloaded, hoisted): the correction returns to zero at ``rate``.
 
-Why the direction rule: a sole that tips over an edge because the robot rolls over it turns
-*against* the compliance (which turns the sole to unload the loaded edge), so the
-correction never follows a tipping sole, while a sole that conforms to terrain (the
-compliance turning it to unload its first contact line) is followed up to where it really
-rests. ``activation`` keeps the correction out of normal flat-ground walking, where the
-offsets stay within a fraction of a degree. The compliance's own offsets, its clamps and
-Eqs. (17)-(21) are unchanged: the correction is added to the IK's sole targets after them,
-like the landing heights of :class:`~wbcomp.walking.swing.LandingAdapter`.
+Why the direction rule: a sole that conforms to terrain is turned by the compliance towards
+its unloaded side (toes on an edge: toe-up until the heel is down), and a flat sole that
+starts to tip onto an edge (the heel lifting as the robot rolls over its toes) turns
+against it, so the correction does not follow that. It cannot tell a conforming sole from
+one resting on a line contact in its middle (a sole overhanging a box edge, which the
+compliance turns towards the drop): that one is followed up to ``limit``. ``activation``
+keeps the correction out of normal flat-ground walking, where the offsets stay within a
+fraction of a degree. Limitation: a correction is held, not decayed, while its foot stays
+loaded (a sole that conformed and then flattens again keeps it until it lifts off). The
+compliance's own offsets, its clamps and Eqs. (17)-(21) are unchanged: the correction is
+added to the IK's sole targets after them, like the landing heights of
+:class:`~wbcomp.walking.swing.LandingAdapter`.
 
-The sole angle α is read as the sole's normal in its planned frame (its IK target before
-any offset): n = R_planᵀ R_world_base R_base_sole e_z = [sin θ_p, -sin θ_r cos θ_p,
-cos θ_r cos θ_p] for the offset rotation R_x(θ_r) R_y(θ_p) of
-:func:`~wbcomp.ik.targets.offset_sole_poses`, so θ_p = atan2(n_x, √(n_y² + n_z²)) and
-θ_r = atan2(-n_y, n_z) (a normal does not depend on the sole's yaw about itself).
-R_world_base is the estimator's (IMU), R_base_sole the encoders' kinematics.
+The sole angle α is the real sole's roll and pitch about its own axes: for
+R_world_sole = R_z(ψ) R_x(θ_r) R_y(θ_p) (the offset rotation of
+:func:`~wbcomp.ik.targets.offset_sole_poses` on a level, yawed plan sole), ψ is the
+heading of the sole's y axis and the normal in that heading frame is n = [sin θ_p,
+-sin θ_r cos θ_p, cos θ_r cos θ_p], so θ_p = atan2(n_x, √(n_y² + n_z²)) and
+θ_r = atan2(-n_y, n_z). Read about the sole's own heading, a drift of the robot's heading
+against the plan does not mix roll and pitch. R_world_sole = R_world_base R_base_sole:
+the estimator's base orientation (IMU) and the encoders' kinematics. (The walking plan's
+soles are level; a plan with tilted soles would need α relative to them.)
 
 The period's arithmetic is one scalar function (:func:`wbcomp.walking._kernels.
 conformation_step`), compiled with numba when available, else run as plain Python: the
@@ -68,14 +76,15 @@ class SoleConformationConfig(ConfigBase):
             axis must reach before the correction of that axis may move.
         rate: [rad/s] largest rate of change of a correction (towards the real sole when
             loaded, back to zero when not).
-        limit: [rad] clamp of each correction (on top of the compliance's own clamp).
+        limit: [rad] clamp of each correction, at most π/4 (on top of the compliance's own
+            clamp; 12°: a sole bridging a 4 cm step over its length).
         min_force: [N] measured vertical force above which a standing foot is loaded.
     """
 
     enabled: bool = True
     activation: Annotated[float, Range(0.0, 1.0)] = 0.3
     rate: Annotated[float, Positive] = 0.75
-    limit: Annotated[float, NonNegative] = math.radians(12.0)
+    limit: Annotated[float, Range(0.0, math.pi / 4)] = math.radians(12.0)
     min_force: Annotated[float, NonNegative] = 50.0
 
 
@@ -104,9 +113,9 @@ class SoleConformation:
 
     def step(
         self,
-        T_plan: np.ndarray,
         R_world_base: np.ndarray,
         R_base_soles: tuple[np.ndarray, np.ndarray],
+        push: np.ndarray,
         offset: np.ndarray,
         clamp: np.ndarray,
         fz: np.ndarray,
@@ -116,15 +125,16 @@ class SoleConformation:
         """One period: update the corrections and add them to the IK's sole offsets.
 
         Args:
-            T_plan: Planned sole poses (2, 4, 4) or orientations (2, 3, 3) (the IK targets
-                before any offset).
             R_world_base: Estimated base orientation (3, 3) (from the IMU).
             R_base_soles: The (left, right) sole orientations in the base frame (3, 3)
                 (encoder kinematics).
+            push: The ankle compliance's ``[Δp_z, Δθ_r, Δθ_p]`` per sole (2, 3) [m, rad,
+                rad] (its clamped output): the activation and direction rule.
             offset: The IK's ``[Δp_z, Δθ_r, Δθ_p]`` per sole (2, 3) [m, rad, rad]: the
-                compliance's offsets (and the swing leveling) after their clamp. Its
-                roll/pitch columns get the corrections added, in place.
-            clamp: The roll/pitch clamp of those offsets (2,) [rad].
+                compliance's offsets and the swing leveling after their clamp. Its
+                roll/pitch columns get the corrections added, in place (may be ``push``
+                itself only if the compliance's own output may be changed).
+            clamp: The roll/pitch clamp of the offsets (2,) [rad].
             fz: Measured vertical force per foot (2,) [N].
             contact: Planned contacts (2,) bool.
             touched: Early touches of swinging feet (2,) bool (a foot stands if either).
@@ -135,20 +145,19 @@ class SoleConformation:
             its push.
 
         Raises:
-            ParameterError: ``offset`` is not a (2, 3) float array.
+            ParameterError: ``push`` or ``offset`` is not a (2, 3) float array.
         """
         cfg = self.config
         if not cfg.enabled:
             return self.correction
-        if not (
-            type(offset) is np.ndarray and offset.shape == (2, 3) and offset.dtype == np.float64
-        ):
-            raise ParameterError("offset", offset, "must be a (2, 3) float64 array")
+        for name, a in (("push", push), ("offset", offset)):
+            if not (type(a) is np.ndarray and a.shape == (2, 3) and a.dtype == np.float64):
+                raise ParameterError(name, a, "must be a (2, 3) float64 array")
         args = (
-            T_plan,
             R_world_base,
             R_base_soles[0],
             R_base_soles[1],
+            push,
             offset,
             clamp,
             fz,

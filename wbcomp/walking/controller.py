@@ -152,7 +152,7 @@ class WalkingControllerConfig:
             LandingAdapter`): a swing foot that touches unknown terrain early is held at
             the height it touched.
         leveling: Swing-foot leveling by the measured torso tilt
-            (:class:`~wbcomp.walking.swing.SoleLeveler`; not in the paper, off by default).
+            (:class:`~wbcomp.walking.swing.SoleLeveler`; not in the paper, on by default).
         conformation: Sole conformation (:mod:`~wbcomp.walking.conformation`; not in the
             paper, ``off`` disables it): a loaded sole the compliance turns beyond a
             fraction of its clamp is followed by the IK's sole target up to its real
@@ -740,9 +740,9 @@ class WalkingController:
                 off_ik = self._off_ik
                 off_ik[:] = off
             self.conformation.step(  # adds its corrections to off_ik
-                self._sole_T[k],
                 est.R_world_base,
                 self.estimator.R_base_soles,
+                off,
                 off_ik,
                 self._tilt_limits,
                 est.fz,

@@ -313,6 +313,9 @@ class StateEstimator:
 
         Args:
             out: Optional (2, 3, 3) array for the result.
+
+        Returns:
+            ``out``, or a new (2, 3, 3) array: the (left, right) ``R_world_sole``.
         """
         res = np.empty((2, 3, 3)) if out is None else out
         R = self.estimate.R_world_base

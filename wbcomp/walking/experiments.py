@@ -183,7 +183,7 @@ def ablation(
     overrides: Mapping[str, Any] | None = None,
     progress: bool = False,
 ) -> list[dict[str, Any]]:
-    """Each task with the full controller, compliance off and stabilizer off.
+    """Each task with the full controller and the variants of :data:`ABLATION_VARIANTS`.
 
     Args:
         tasks: Names of :data:`ABLATION_TASKS`.
@@ -217,6 +217,7 @@ def sweep(
     settings: Sequence[str] = tuple(SWEEP_SETTINGS),
     overrides: Mapping[str, Any] | None = None,
     progress: bool = False,
+    shifts: Sequence[float] = (0.0,),
 ) -> list[dict[str, Any]]:
     """``walk_uneven`` over box heights x box positions, with and without compliance.
 
@@ -226,9 +227,12 @@ def sweep(
         settings: Names of :data:`SWEEP_SETTINGS` to run.
         overrides: Extra overrides applied to every run.
         progress: Print one line per run to stderr.
+        shifts: Extra displacements of the box [m] each cell is also run with (an
+            outcome that hinges on one landing shows as a cell that stands at some shifts
+            only; ``(0.0,)``: one run per cell).
 
     Returns:
-        One row per run (:func:`run_case` plus ``height_m``, ``position_m``,
+        One row per run (:func:`run_case` plus ``height_m``, ``position_m``, ``shift_m``,
         ``setting`` and ``compliance``, the ankle compliance's switch).
 
     Raises:
@@ -246,23 +250,29 @@ def sweep(
     rows = []
     for h in heights:
         for dx in positions:
-            terrain: dict[str, Any]
-            if h <= 0.0:
-                terrain = {"boxes": []}
-            else:
-                center = [box.center[0] + dx, box.center[1]]
-                terrain = {"boxes": [{"center": center, "size": list(box.size), "height": h}]}
-            for name in settings:
-                ov = {"terrain": terrain, **SWEEP_SETTINGS[name]}
-                on = bool(ov.get("controller.config.ankle_compliance", True))
-                row = run_case("walk_uneven", {**ov, **(overrides or {})}, robot)
-                row.update(height_m=float(h), position_m=float(dx), setting=name, compliance=on)
-                rows.append(row)
-                if progress:
-                    print(
-                        f"h={h:.3f} dx={dx:.2f} compliance {name}: fallen={row['fallen']}",
-                        file=sys.stderr,
+            for shift in shifts if h > 0.0 else (0.0,):
+                terrain: dict[str, Any] = {"boxes": []}
+                if h > 0.0:
+                    center = [box.center[0] + dx + shift, box.center[1]]
+                    terrain["boxes"] = [{"center": center, "size": list(box.size), "height": h}]
+                for name in settings:
+                    ov = {"terrain": terrain, **SWEEP_SETTINGS[name]}
+                    on = bool(ov.get("controller.config.ankle_compliance", True))
+                    row = run_case("walk_uneven", {**ov, **(overrides or {})}, robot)
+                    row.update(
+                        height_m=float(h),
+                        position_m=float(dx),
+                        shift_m=float(shift),
+                        setting=name,
+                        compliance=on,
                     )
+                    rows.append(row)
+                    if progress:
+                        print(
+                            f"h={h:.3f} dx={dx:.2f}{shift:+.3f} compliance {name}: "
+                            f"fallen={row['fallen']}",
+                            file=sys.stderr,
+                        )
     return rows
 
 
@@ -292,7 +302,8 @@ def markdown_table(
 def sweep_table(rows: Sequence[Mapping[str, Any]]) -> str:
     """Markdown grid of the sweep: one row per height, one column per position and setting.
 
-    A cell is ``ok`` or ``FALL t``, then the peak sole force [N] and torso tilt [deg].
+    A cell is ``ok`` or ``FALL t``, then the peak sole force [N] and torso tilt [deg]; with
+    several box shifts per cell, ``k/n up`` and the largest tilt of the upright runs.
     """
     heights = sorted({r["height_m"] for r in rows})
     positions = sorted({r["position_m"] for r in rows})
@@ -302,14 +313,22 @@ def sweep_table(rows: Sequence[Mapping[str, Any]]) -> str:
     cols = [(p, c) for p in positions for c in names]
     head = ["box height"] + [f"+{p:.2f} m, compliance {c}" for p, c in cols]
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
-    index = {(r["height_m"], r["position_m"], _setting(r)): r for r in rows}
+    index: dict[tuple[float, float, str], list[Mapping[str, Any]]] = {}
+    for r in rows:
+        index.setdefault((r["height_m"], r["position_m"], _setting(r)), []).append(r)
     for h in heights:
         cells = [f"{100 * h:.1f} cm"]
         for p, c in cols:
-            r = index.get((h, p, c))
-            if r is None:
+            runs = index.get((h, p, c))
+            if not runs:
                 cells.append("")
                 continue
+            if len(runs) > 1:  # box shifts: how many stood, their largest tilt
+                up = [r for r in runs if not r["fallen"]]
+                tilt = f"; {max(r['max_torso_tilt_deg'] for r in up):.1f}°" if up else ""
+                cells.append(f"{len(up)}/{len(runs)} up{tilt}")
+                continue
+            r = runs[0]
             state = f"FALL {r['fall_time_s']:.1f} s" if r["fallen"] else "ok"
             cells.append(f"{state}; {r['peak_fz_N']:.0f} N; {r['max_torso_tilt_deg']:.1f}°")
         lines.append("| " + " | ".join(cells) + " |")
@@ -338,8 +357,8 @@ def sweep_summary(rows: Sequence[Mapping[str, Any]], walked_within: float = 0.15
         up = [r for r in box if not r["fallen"]]
         walked = [r for r in up if r["final_com_error_m"] <= walked_within]
         lines.append(
-            f"compliance {name}: {len(up)}/{len(box)} box cases upright, {len(walked)} "
-            f"within {walked_within:.2f} m of the plan's end"
+            f"compliance {name}: {len(up)}/{len(box)} box runs upright, {len(walked)} "
+            f"within {walked_within:.2f} m of the plan's end (ground truth)"
         )
     return "\n".join(lines) + "\n"
 
@@ -362,6 +381,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument(
         "--settings", nargs="*", default=list(SWEEP_SETTINGS), help="sweep settings to run"
     )
+    parser.add_argument(
+        "--shifts",
+        nargs="*",
+        type=float,
+        default=[0.0],
+        help="box shifts [m] each cell is run with (e.g. -0.006 -0.003 0 0.003 0.006)",
+    )
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
     start = time.perf_counter()
@@ -369,7 +395,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         rows = ablation(args.tasks, progress=not args.quiet)
         _write(args.out, "ablation", rows, markdown_table(rows, ABLATION_COLUMNS))
     else:
-        rows = sweep(args.heights, args.positions, args.settings, progress=not args.quiet)
+        rows = sweep(
+            args.heights,
+            args.positions,
+            args.settings,
+            progress=not args.quiet,
+            shifts=args.shifts,
+        )
         _write(args.out, "sweep", rows, sweep_table(rows) + "\n" + sweep_summary(rows))
         if not args.quiet:
             print(sweep_summary(rows), end="")
