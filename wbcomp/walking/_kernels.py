@@ -288,22 +288,16 @@ def _estimate(
     dcm[0], dcm[1], dcm[2] = c0 + b * vx, c1 + b * vy, c2 + b * vz
     # per-foot CoP and the ZMP
     zsum = zx = zy = zz = 0.0
-    if loaded[0]:
-        p0, p1, p2 = _cop(fa, ta, height[0], R_l, ft_l, R, base0, base1, base2)
-        cop[0, 0], cop[0, 1], cop[0, 2] = p0, p1, p2
-        fzi = fa[2]
-        zsum += fzi
-        zx += fzi * p0
-        zy += fzi * p1
-        zz += fzi * p2
-    if loaded[1]:
-        p0, p1, p2 = _cop(fb, tb, height[1], R_r, ft_r, R, base0, base1, base2)
-        cop[1, 0], cop[1, 1], cop[1, 2] = p0, p1, p2
-        fzi = fb[2]
-        zsum += fzi
-        zx += fzi * p0
-        zy += fzi * p1
-        zz += fzi * p2
+    for i in range(2):
+        if loaded[i]:
+            f_i, t_i, R_i, ft_i = (fa, ta, R_l, ft_l) if i == 0 else (fb, tb, R_r, ft_r)
+            p0, p1, p2 = _cop(f_i, t_i, height[i], R_i, ft_i, R, base0, base1, base2)
+            cop[i, 0], cop[i, 1], cop[i, 2] = p0, p1, p2
+            fzi = f_i[2]
+            zsum += fzi
+            zx += fzi * p0
+            zy += fzi * p1
+            zz += fzi * p2
     if zsum > 0.0:
         inv = 1.0 / zsum
         zmp[0], zmp[1], zmp[2] = zx * inv, zy * inv, zz * inv
