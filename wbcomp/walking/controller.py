@@ -45,7 +45,9 @@ soles (0.786 m for BHR-6P's ``q_stand``) and the robot mass, unless the task set
 ``tau_des``, ``tau_meas`` (2, 2) [[τ_r, τ_p] per foot], ``offset`` (2, 3) [Δz, Δθ_r, Δθ_p
 per foot], ``com_des``, ``com_cmd``, ``com_meas``, ``dcm_des``, ``dcm_meas``, ``vrp_des``,
 ``vrp_meas``, ``zmp_meas`` (3,), ``com_offset`` (2,), ``delta_tau`` (2,), ``torso_tilt``
-(2,), ``phase``, ``supported``, ``ik_ok``. :meth:`WalkingController.metrics` gives
+(2,), ``phase``, ``supported``, ``ik_ok``, and with their options on ``leveling`` and
+``conformation`` (2, 2) [the IK's extra roll/pitch per foot, rad; the compliance's own
+offsets stay in ``offset``], ``foot_shift`` (2, 2). :meth:`WalkingController.metrics` gives
 ``max_torso_tilt_deg`` (IMU estimate), ``max_dcm_error_m``, ``max_zmp_margin_violation_m``,
 ``final_position_error_m``, ``peak_fz_N``, ``max_compliance_offset``, ``recovery_time_s``
 (see :class:`WalkingMetricsConfig`).
