@@ -66,3 +66,19 @@ def test_ablation_and_command_line_write_their_files(tmp_path):
     data = json.loads((tmp_path / "sweep.json").read_text())
     assert [r["setting"] for r in data] == ["off"]
     assert "compliance off: " in (tmp_path / "sweep.md").read_text()
+
+
+def test_sweep_with_box_shifts_counts_the_runs_per_cell():
+    rows = ex.sweep(
+        heights=(0.0, 0.01), positions=(0.0,), settings=("on",), overrides=SHORT,
+        shifts=(-0.003, 0.003),
+    )  # fmt: skip
+    assert [(r["height_m"], r["shift_m"]) for r in rows] == [
+        (0.0, 0.0),  # no box: one run
+        (0.01, -0.003),
+        (0.01, 0.003),
+    ]
+    table = ex.sweep_table(rows)
+    assert "| 1.0 cm | 2/2 up; " in table
+    assert "| 0.0 cm | ok; " in table
+    assert "compliance on: 2/2 box runs upright" in ex.sweep_summary(rows)
