@@ -177,21 +177,31 @@ class ForwardDifference:
         raw[...] = xs
         if self._dt_src != self.dt:
             self._dt_src, self._dt0 = self.dt, np.array(self.dt)
-        if _fd_kernel(
-            raw,
-            self._ok,
-            self._x,
-            self._y,
-            self._amp_low,
-            self.amplitude_limit,
-            self._max_step,
-            self.dt,
-            self.alpha,
-            self._y_low,
-            self._y_limit,
-        ):
+        if self._compiled_step():
             return self._y
         return None
+
+    def _compiled_step(self) -> bool:
+        """One compiled step on the sample in ``self._raw`` (numba present).
+
+        True: the state and ``self._y`` are updated; False (an axis not initialised, a
+        non-finite sample): the state is untouched.
+        """
+        return bool(
+            _fd_kernel(
+                self._raw,
+                self._ok,
+                self._x,
+                self._y,
+                self._amp_low,
+                self.amplitude_limit,
+                self._max_step,
+                self.dt,
+                self.alpha,
+                self._y_low,
+                self._y_limit,
+            )
+        )
 
     def _update(self, xs: ArrayLike, *, finite: bool) -> NDArray[np.float64]:
         """:meth:`update` without the shape check and the ``np.errstate`` context.
@@ -207,23 +217,7 @@ class ForwardDifference:
         dt = self._dt0
         x_prev, y, lo, hi = self._x, self._y, self._lo, self._hi
         raw[...] = xs
-        if (
-            self._all_init
-            and _fd_kernel is not None
-            and _fd_kernel(
-                raw,
-                ok,
-                x_prev,
-                y,
-                self._amp_low,
-                self.amplitude_limit,
-                self._max_step,
-                self.dt,
-                self.alpha,
-                self._y_low,
-                self._y_limit,
-            )
-        ):
+        if self._all_init and _fd_kernel is not None and self._compiled_step():
             # compiled fast path: the operations of the numpy one below, clamp included
             return y
         # (count_nonzero: the cheap all-test on small arrays)
