@@ -1,3 +1,4 @@
+import itertools
 import math
 
 import numpy as np
@@ -340,3 +341,118 @@ def test_late_touch_gives_a_foot_that_met_nothing_early_a_held_height(late):
     h = land.update(np.array([480.0, 0.0]), swing, np.array([0.0, 0.5]), np.zeros(2), z_rel)
     assert h[1] == pytest.approx(0.01 if late else 0.0)
     assert not land.touched[1]
+
+
+def _leaning_leveler(pitch, gain=0.5):
+    """A leveler whose right (swinging) sole carries the correction of a forward lean."""
+    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+
+    lev = SoleLeveler(LevelingConfig(rate_limit=1e3, cutoff=None, position_gain=gain), 0.004)
+    lev.update(np.array([0.0, pitch]), np.array([True, False]))
+    return lev
+
+
+def _sole_targets(yaw=0.0):
+    """Left sole standing at (0, 0.1, 0), right swinging 0.3 m ahead, 5 cm up; yawed."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    T = np.tile(np.eye(4), (2, 1, 1))
+    for i, p in enumerate(([0.0, 0.1, 0.0], [0.3, -0.1, 0.05])):
+        T[i, :3, :3] = Rz
+        T[i, :3, 3] = Rz @ np.array(p)
+    return T
+
+
+def test_level_positions_raise_a_foot_ahead_of_a_forward_leaning_stance():
+    """A 4 deg forward lean lowers a foot 0.3 m ahead by ~2 cm: half of it is given back."""
+    theta = math.radians(4.0)
+    lev = _leaning_leveler(theta)
+    np.testing.assert_allclose(lev.offset[1], [0.0, -theta])
+    T = _sole_targets()
+    before = T.copy()
+    lev.level_positions(before, T, np.array([True, False]))
+    np.testing.assert_array_equal(T[0], before[0])  # the standing sole stays
+    np.testing.assert_array_equal(T[1, :3, :3], before[1, :3, :3])  # orientation untouched
+    d0, d1 = before[1, :3, 3] - before[0, :3, 3], T[1, :3, 3] - T[0, :3, 3]
+    assert np.linalg.norm(d1) == pytest.approx(np.linalg.norm(d0), abs=1e-15)  # a rotation
+    phi = 0.5 * theta  # position_gain 0.5: R_y(-phi) about the standing sole
+    expected = [
+        math.cos(phi) * 0.3 - math.sin(phi) * 0.05,
+        -0.2,
+        math.sin(phi) * 0.3 + math.cos(phi) * 0.05,
+    ]
+    np.testing.assert_allclose(d1, expected, atol=1e-15)
+    assert T[1, 2, 3] - before[1, 2, 3] == pytest.approx(0.3 * math.sin(phi), rel=0.05)
+    # a backward lean lowers it instead
+    lev = _leaning_leveler(-theta)
+    T = _sole_targets()
+    lev.level_positions(before, T, np.array([True, False]))
+    assert T[1, 2, 3] < before[1, 2, 3]
+
+
+def test_level_positions_turn_with_the_soles_heading():
+    """The same scene yawed by 60 deg (the correction is in the sole's axes) is the yawed
+    result: the foot is raised by the same height, its horizontal move turns with it."""
+    theta = math.radians(3.0)
+    out = []
+    for yaw in (0.0, math.radians(60.0)):
+        lev = _leaning_leveler(theta)
+        T = _sole_targets(yaw)
+        before = T.copy()
+        lev.level_positions(before, T, np.array([True, False]))
+        out.append(T[1, :3, 3] - before[1, :3, 3])
+    c, s = math.cos(math.radians(60.0)), math.sin(math.radians(60.0))
+    (x, y, z) = out[0]
+    np.testing.assert_allclose(out[1], [c * x - s * y, s * x + c * y, z], atol=1e-15)
+
+
+def test_level_positions_do_nothing_without_a_standing_sole_a_correction_or_a_gain():
+    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+
+    theta = math.radians(4.0)
+    for lev, standing in (
+        (_leaning_leveler(theta), np.array([False, False])),  # nothing to rotate about
+        (_leaning_leveler(theta, gain=0.0), np.array([True, False])),  # orientation only
+        (_leaning_leveler(0.0), np.array([True, False])),  # no lean
+    ):
+        T = _sole_targets()
+        before = T.copy()
+        lev.level_positions(before, T, standing)
+        np.testing.assert_array_equal(T, before)
+    off = SoleLeveler(LevelingConfig(enabled=False), 0.004)
+    off.offset[1] = [0.0, -theta]  # even with a correction set by hand
+    T = _sole_targets()
+    before = T.copy()
+    off.level_positions(before, T, np.array([True, False]))
+    np.testing.assert_array_equal(T, before)
+
+
+def test_level_positions_decay_with_the_leveling_after_the_touch_down():
+    """At the touch-down the position correction does not jump: it follows the sole's
+    leveling, which decays while both feet stand."""
+    theta = math.radians(4.0)
+    lev = _leaning_leveler(theta)
+    both = np.array([True, True])
+    T_swing = _sole_targets()
+    plan = T_swing.copy()
+    lev.level_positions(plan, T_swing, np.array([True, False]))
+    raised = T_swing[1, 2, 3] - plan[1, 2, 3]
+    rises = []
+    for _ in range(100):
+        lev.update(np.zeros(2), both)
+        T = _sole_targets()
+        lev.level_positions(plan, T, both)
+        rises.append(T[1, 2, 3] - plan[1, 2, 3])
+    decay = math.exp(-0.004 / 0.3)
+    assert rises[0] == pytest.approx(raised * decay, rel=1e-3)  # one tick of decay
+    assert rises[-1] == pytest.approx(raised * decay**100, rel=1e-2)  # (sin, not linear)
+    assert all(a > b > 0.0 for a, b in itertools.pairwise(rises))
+
+
+def test_leveling_position_gain_is_validated():
+    from wbcomp.exceptions import ConfigError
+    from wbcomp.walking.swing import LevelingConfig
+
+    for bad in (-0.1, 1.5):
+        with pytest.raises(ConfigError, match="position_gain"):
+            LevelingConfig.from_dict({"position_gain": bad}, "leveling")

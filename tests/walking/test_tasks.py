@@ -134,7 +134,7 @@ def test_walk_uneven_dcm_cop_term_keeps_the_toe_up_offset(robot):
 
 def test_walk_uneven_relative_touch_height_holds_the_box_under_the_left_foot(robot):
     """``landing.touch_height: relative``: the left sole lands fully on the 2.5 cm box at
-    4.18 s while the robot leans back ~4 deg, so it meets the box only ~2 mm above its
+    ~4.09 s while the robot leans back ~4 deg, so it meets the box only ~2 mm above its
     commanded height; the commanded mode holds those ~2 mm (the rest of the box stays in
     the IK's world), the relative one moves the held height to the box."""
     r = run_task(
@@ -143,7 +143,7 @@ def test_walk_uneven_relative_touch_height_holds_the_box_under_the_left_foot(rob
         robot=robot,
     )
     t, h = r.log["t"], r.log["ctrl/landing_offset"][:, 0]
-    assert np.abs(h[t < 4.1]).max() < 0.002  # nothing held before the left foot lands
+    assert np.abs(h[t < 4.05]).max() < 0.002  # nothing held before the left foot lands
     assert h[t > 4.8].min() > 0.018  # held near the box height after the ramp
     assert not r.metrics["fallen"]
 

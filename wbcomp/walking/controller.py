@@ -154,7 +154,9 @@ class WalkingControllerConfig:
             LandingAdapter`): a swing foot that touches unknown terrain early is held at
             the height it touched.
         leveling: Swing-foot leveling by the measured torso tilt
-            (:class:`~wbcomp.walking.swing.SoleLeveler`; not in the paper, on by default).
+            (:class:`~wbcomp.walking.swing.SoleLeveler`; not in the paper, on by default):
+            the swing sole's orientation and, by ``position_gain``, its position about
+            the standing sole.
         conformation: Sole conformation (:mod:`~wbcomp.walking.conformation`; not in the
             paper, ``off`` disables it): a loaded sole the compliance turns beyond a
             fraction of its clamp is followed by the IK's sole target up to its real
@@ -752,6 +754,8 @@ class WalkingController:
                 self.landing.touched,
             )
         Tt = offset_sole_poses(T, off_ik, out=self._T_target)  # Eq. (21), both soles
+        if cfg.leveling.enabled:  # a levelled swing foot's path kept in the real world too
+            self.leveler.level_positions(T, Tt, self._standing)
         T_l, T_r = Tt[0], Tt[1]
         targets = IKTargets.trusted(T_l, T_r, com_ik, R_torso, self.q_arms)
         q_cmd = self.ik.solve(targets)

@@ -485,6 +485,12 @@ class LevelingConfig(ConfigBase):
         cutoff: [Hz] first-order low-pass on the measured tilt before it is used (the
             IMU's sample noise would otherwise reach the swing-sole targets); ``None``:
             unfiltered.
+        position_gain: [-] fraction of a sole's leveling rotation also applied to its
+            *position*, about the other sole while that one stands
+            (:meth:`SoleLeveler.level_positions`): a robot leaning forward by θ lowers a
+            foot d ahead of its stance foot by about d·sin θ in the real world, so the
+            levelled swing foot would still scuff the ground mid-swing. ``0``: orientation
+            only (sessions 1-5). Not in the paper.
     """
 
     enabled: bool = True
@@ -493,6 +499,7 @@ class LevelingConfig(ConfigBase):
     decay_time: Annotated[float, Positive] = 0.3
     rate_limit: Annotated[float, Positive] = 0.5
     cutoff: Annotated[float, Positive] | None = 2.0
+    position_gain: Annotated[float, Range(0.0, 1.0)] = 0.5
 
 
 class SoleLeveler:
@@ -573,3 +580,64 @@ class SoleLeveler:
             off[i, 0] = min(max(tr, r0 - step), r0 + step)
             off[i, 1] = min(max(tp, p0 - step), p0 + step)
         return off
+
+    def level_positions(
+        self, R_world_soles: np.ndarray, T_world_targets: np.ndarray, standing: np.ndarray
+    ) -> None:
+        """Rotate each sole target's position about the other, standing sole (in place).
+
+        The rotation is ``position_gain`` times the sole's current leveling correction
+        (:attr:`offset`, in the sole's axes), turned into the world frame by the sole's
+        planned orientation: ``R_d = R_plan R_x(g·Δθ_r) R_y(g·Δθ_p) R_planᵀ`` and
+        ``p_i ← p_j + R_d (p_i - p_j)``, with ``p_j`` the other sole's target before this
+        call. It is applied to a foot whenever the other one stands, so the correction a
+        foot carries at its touch-down decays with its leveling (:attr:`offset`) instead of
+        jumping away. Does nothing with leveling disabled or ``position_gain = 0``.
+
+        Args:
+            R_world_soles: Planned sole orientations (2, >=3, >=3) (only the 3×3 block
+                is read; e.g. the planned sole poses).
+            T_world_targets: Sole target poses (2, 4, 4), after the offsets of Eq. (21);
+                their positions are modified.
+            standing: Feet (2,) bool that stand (planned contact or touched early).
+        """
+        cfg = self.config
+        g = cfg.position_gain
+        if not cfg.enabled or g == 0.0:
+            return
+        (r0, p0), (r1, p1) = self.offset.tolist()
+        st0, st1 = bool(standing[0]), bool(standing[1])
+        move0 = st1 and (r0 != 0.0 or p0 != 0.0)
+        move1 = st0 and (r1 != 0.0 or p1 != 0.0)
+        if not (move0 or move1):
+            return
+        T = T_world_targets
+        q0 = T[0, :3, 3].tolist()
+        q1 = T[1, :3, 3].tolist()
+        if move0:
+            T[0, :3, 3] = _rotated_about(R_world_soles[0], g * r0, g * p0, q0, q1)
+        if move1:
+            T[1, :3, 3] = _rotated_about(R_world_soles[1], g * r1, g * p1, q1, q0)
+
+
+def _rotated_about(
+    R: np.ndarray, roll: float, pitch: float, p: list[float], c: list[float]
+) -> tuple[float, float, float]:
+    """``c + R R_x(roll) R_y(pitch) Rᵀ (p - c)`` on Python floats (R: the 3×3 block)."""
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = (row[:3] for row in R[:3].tolist())
+    v0, v1, v2 = p[0] - c[0], p[1] - c[1], p[2] - c[2]
+    # w = Rᵀ v
+    w0 = a00 * v0 + a10 * v1 + a20 * v2
+    w1 = a01 * v0 + a11 * v1 + a21 * v2
+    w2 = a02 * v0 + a12 * v1 + a22 * v2
+    # u = R_x(roll) R_y(pitch) w (the rotation of offset_sole_pose)
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    u0 = cp * w0 + sp * w2
+    u1 = sr * sp * w0 + cr * w1 - sr * cp * w2
+    u2 = -cr * sp * w0 + sr * w1 + cr * cp * w2
+    return (
+        c[0] + a00 * u0 + a01 * u1 + a02 * u2,
+        c[1] + a10 * u0 + a11 * u1 + a12 * u2,
+        c[2] + a20 * u0 + a21 * u1 + a22 * u2,
+    )
