@@ -13,14 +13,14 @@ SHORT = {"duration": 2.0}
 def test_sweep_runs_each_setting_and_tabulates_them():
     rows = ex.sweep(heights=(0.01,), positions=(0.0,), overrides=SHORT)
     assert [r["setting"] for r in rows] == list(ex.SWEEP_SETTINGS)
-    assert [r["compliance"] for r in rows] == [True, False, True]
+    assert [r["compliance"] for r in rows] == [True, False, True, True]
     table = ex.sweep_table(rows)
     header = table.splitlines()[0]
     for name in ex.SWEEP_SETTINGS:
         assert f"+0.00 m, compliance {name} |" in header + " |"
     assert table.splitlines()[2].startswith("| 1.0 cm |")
     summary = ex.sweep_summary(rows)
-    assert summary.count("box runs upright") == 3
+    assert summary.count("box runs upright") == 4
     # the robot stands for these 2 s in every setting (the box comes later)
     assert "compliance on: 1/1 box runs upright" in summary
 
@@ -49,6 +49,9 @@ def test_ablation_and_command_line_write_their_files(tmp_path):
     rows = ex.ablation(tasks=("walk_flat",), variants={"conformation off": {}}, overrides=SHORT)
     assert rows[0]["variant"] == "conformation off" and not rows[0]["fallen"]
     assert "conformation off" in ex.ABLATION_VARIANTS
+    assert ex.ABLATION_VARIANTS["position leveling off"] == {
+        "controller.config.leveling.position_gain": 0.0
+    }
     ex.main(
         [
             "sweep",

@@ -1,4 +1,3 @@
-import itertools
 import math
 
 import numpy as np
@@ -343,11 +342,12 @@ def test_late_touch_gives_a_foot_that_met_nothing_early_a_held_height(late):
     assert not land.touched[1]
 
 
-def _leaning_leveler(pitch, gain=0.5):
+def _leaning_leveler(pitch, gain=1.0, **kw):
     """A leveler whose right (swinging) sole carries the correction of a forward lean."""
     from wbcomp.walking.swing import LevelingConfig, SoleLeveler
 
-    lev = SoleLeveler(LevelingConfig(rate_limit=1e3, cutoff=None, position_gain=gain), 0.004)
+    cfg = LevelingConfig(rate_limit=1e3, cutoff=None, position_gain=gain, **kw)
+    lev = SoleLeveler(cfg, 0.004)
     lev.update(np.array([0.0, pitch]), np.array([True, False]))
     return lev
 
@@ -363,30 +363,36 @@ def _sole_targets(yaw=0.0):
     return T
 
 
+SWING = np.array([True, False])  # the left foot stands, the right one swings
+
+
 def test_level_positions_raise_a_foot_ahead_of_a_forward_leaning_stance():
-    """A 4 deg forward lean lowers a foot 0.3 m ahead by ~2 cm: half of it is given back."""
+    """A 4 deg forward lean lowers a foot 0.3 m ahead by ~2 cm; the swing target is turned
+    back about the stance sole by the lean times ``position_gain``."""
     theta = math.radians(4.0)
-    lev = _leaning_leveler(theta)
-    np.testing.assert_allclose(lev.offset[1], [0.0, -theta])
-    T = _sole_targets()
-    before = T.copy()
-    lev.level_positions(before, T, np.array([True, False]))
-    np.testing.assert_array_equal(T[0], before[0])  # the standing sole stays
-    np.testing.assert_array_equal(T[1, :3, :3], before[1, :3, :3])  # orientation untouched
-    d0, d1 = before[1, :3, 3] - before[0, :3, 3], T[1, :3, 3] - T[0, :3, 3]
-    assert np.linalg.norm(d1) == pytest.approx(np.linalg.norm(d0), abs=1e-15)  # a rotation
-    phi = 0.5 * theta  # position_gain 0.5: R_y(-phi) about the standing sole
-    expected = [
-        math.cos(phi) * 0.3 - math.sin(phi) * 0.05,
-        -0.2,
-        math.sin(phi) * 0.3 + math.cos(phi) * 0.05,
-    ]
-    np.testing.assert_allclose(d1, expected, atol=1e-15)
-    assert T[1, 2, 3] - before[1, 2, 3] == pytest.approx(0.3 * math.sin(phi), rel=0.05)
+    for gain in (1.0, 0.5):
+        lev = _leaning_leveler(theta, gain)
+        np.testing.assert_allclose(lev.offset[1], [0.0, -theta])
+        T = _sole_targets()
+        before = T.copy()
+        lev.level_positions(before, T, SWING)
+        np.testing.assert_array_equal(T[0], before[0])  # the standing sole stays
+        np.testing.assert_array_equal(T[1, :3, :3], before[1, :3, :3])  # orientation kept
+        d0, d1 = before[1, :3, 3] - before[0, :3, 3], T[1, :3, 3] - T[0, :3, 3]
+        assert np.linalg.norm(d1) == pytest.approx(np.linalg.norm(d0), abs=1e-15)
+        phi = gain * theta  # R_y(-phi) about the standing sole
+        expected = [
+            math.cos(phi) * 0.3 - math.sin(phi) * 0.05,
+            -0.2,
+            math.sin(phi) * 0.3 + math.cos(phi) * 0.05,
+        ]
+        np.testing.assert_allclose(d1, expected, atol=1e-15)
+        np.testing.assert_allclose(lev.shift[1], T[1, :3, 3] - before[1, :3, 3], atol=0)
+    assert T[1, 2, 3] - before[1, 2, 3] == pytest.approx(0.3 * math.sin(0.5 * theta), rel=0.05)
     # a backward lean lowers it instead
     lev = _leaning_leveler(-theta)
     T = _sole_targets()
-    lev.level_positions(before, T, np.array([True, False]))
+    lev.level_positions(before, T, SWING)
     assert T[1, 2, 3] < before[1, 2, 3]
 
 
@@ -399,21 +405,21 @@ def test_level_positions_turn_with_the_soles_heading():
         lev = _leaning_leveler(theta)
         T = _sole_targets(yaw)
         before = T.copy()
-        lev.level_positions(before, T, np.array([True, False]))
+        lev.level_positions(before, T, SWING)
         out.append(T[1, :3, 3] - before[1, :3, 3])
     c, s = math.cos(math.radians(60.0)), math.sin(math.radians(60.0))
     (x, y, z) = out[0]
     np.testing.assert_allclose(out[1], [c * x - s * y, s * x + c * y, z], atol=1e-15)
 
 
-def test_level_positions_do_nothing_without_a_standing_sole_a_correction_or_a_gain():
+def test_level_positions_do_nothing_without_a_stance_sole_a_correction_or_a_gain():
     from wbcomp.walking.swing import LevelingConfig, SoleLeveler
 
     theta = math.radians(4.0)
     for lev, standing in (
-        (_leaning_leveler(theta), np.array([False, False])),  # nothing to rotate about
-        (_leaning_leveler(theta, gain=0.0), np.array([True, False])),  # orientation only
-        (_leaning_leveler(0.0), np.array([True, False])),  # no lean
+        (_leaning_leveler(theta), np.array([False, False])),  # nothing to turn about
+        (_leaning_leveler(theta, gain=0.0), SWING),  # orientation only
+        (_leaning_leveler(0.0), SWING),  # no lean
     ):
         T = _sole_targets()
         before = T.copy()
@@ -423,36 +429,64 @@ def test_level_positions_do_nothing_without_a_standing_sole_a_correction_or_a_ga
     off.offset[1] = [0.0, -theta]  # even with a correction set by hand
     T = _sole_targets()
     before = T.copy()
-    off.level_positions(before, T, np.array([True, False]))
+    off.level_positions(before, T, SWING)
     np.testing.assert_array_equal(T, before)
-
-
-def test_level_positions_decay_with_the_leveling_after_the_touch_down():
-    """At the touch-down the position correction does not jump: it follows the sole's
-    leveling, which decays while both feet stand."""
-    theta = math.radians(4.0)
     lev = _leaning_leveler(theta)
-    both = np.array([True, True])
-    T_swing = _sole_targets()
-    plan = T_swing.copy()
-    lev.level_positions(plan, T_swing, np.array([True, False]))
-    raised = T_swing[1, 2, 3] - plan[1, 2, 3]
+    lev.reset()
+    assert not lev.shift.any() and not lev.offset.any()
+
+
+def test_level_positions_decay_smoothly_after_the_touch_down_and_hold_in_flight():
+    """At the touch-down the correction does not jump: it decays with
+    ``position_decay_time``, also while the other foot lifts off and swings (the standing
+    foot's target is never turned about a swinging one); with no foot down it is held."""
+    theta = math.radians(4.0)
+    lev = _leaning_leveler(theta, position_decay_time=0.04)
+    plan = _sole_targets()
+    T = plan.copy()
+    lev.level_positions(plan, T, SWING)
+    raised = float(lev.shift[1, 2])
+    assert raised > 0.02
+    decay = math.exp(-0.004 / 0.04)
     rises = []
-    for _ in range(100):
-        lev.update(np.zeros(2), both)
-        T = _sole_targets()
-        lev.level_positions(plan, T, both)
+    for k in range(60):  # lands; 40 ms later the left foot lifts off
+        standing = np.array([k < 10, True])
+        T = plan.copy()
+        lev.level_positions(plan, T, standing)
         rises.append(T[1, 2, 3] - plan[1, 2, 3])
-    decay = math.exp(-0.004 / 0.3)
-    assert rises[0] == pytest.approx(raised * decay, rel=1e-3)  # one tick of decay
-    assert rises[-1] == pytest.approx(raised * decay**100, rel=1e-2)  # (sin, not linear)
-    assert all(a > b > 0.0 for a, b in itertools.pairwise(rises))
+    np.testing.assert_allclose(rises, raised * decay ** np.arange(1, 61), rtol=1e-12)
+    held = lev.shift.copy()
+    lev.level_positions(plan, plan.copy(), np.array([False, False]))
+    np.testing.assert_array_equal(lev.shift, held)
 
 
-def test_leveling_position_gain_is_validated():
+def test_leveling_position_options_are_validated():
     from wbcomp.exceptions import ConfigError
     from wbcomp.walking.swing import LevelingConfig
 
     for bad in (-0.1, 1.5):
         with pytest.raises(ConfigError, match="position_gain"):
             LevelingConfig.from_dict({"position_gain": bad}, "leveling")
+    with pytest.raises(ConfigError, match="position_decay_time"):
+        LevelingConfig.from_dict({"position_decay_time": 0.0}, "leveling")
+
+
+def test_level_positions_kernel_is_the_reference_bit_for_bit():
+    from wbcomp.walking import _kernels
+
+    if _kernels.level_positions_step is None:
+        pytest.skip("needs numba")
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        T0 = _sole_targets(rng.uniform(-3, 3))
+        T0[:, :3, 3] += rng.uniform(-0.2, 0.2, (2, 3))
+        offset = rng.uniform(-0.09, 0.09, (2, 2))
+        shift0 = rng.uniform(-0.01, 0.01, (2, 3))
+        standing = rng.random(2) < 0.5
+        outs = []
+        for fn in (_kernels.level_positions_step, _kernels.level_positions_step_reference):
+            T, shift = T0.copy(), shift0.copy()
+            fn(T0.copy(), T, offset, shift, standing, 0.5, 0.9)
+            outs.append((T, shift))
+        np.testing.assert_array_equal(outs[0][0], outs[1][0])
+        np.testing.assert_array_equal(outs[0][1], outs[1][1])

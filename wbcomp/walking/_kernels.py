@@ -30,6 +30,8 @@ __all__ = [
     "conformation_step",
     "conformation_step_reference",
     "estimate",
+    "level_positions_step",
+    "level_positions_step_reference",
     "rate_error",
     "stabilizer_step",
     "walking_metrics",
@@ -506,6 +508,58 @@ def _conformation_step(
             offset[i, 1 + a] = o + c
 
 
+def _level_positions_step(
+    R_plan: Any,
+    T: Any,
+    offset: Any,
+    shift: Any,
+    standing: Any,
+    gain: float,
+    decay: float,
+) -> None:
+    """One period of :meth:`wbcomp.walking.swing.SoleLeveler.level_positions` (in place).
+
+    Run as plain Python (the reference) or compiled: scalar operations only, so both run
+    the same IEEE operations. ``R_plan`` (2, >=3, >=3) the planned sole orientations,
+    ``T`` (2, 4, 4) the sole targets (positions moved), ``offset`` (2, 2) the leveling's
+    ``[Δθ_r, Δθ_p]`` per sole, ``shift`` (2, 3) the displacement per sole (updated),
+    ``standing`` (2,) bool.
+    """
+    q00, q01, q02 = T[0, 0, 3], T[0, 1, 3], T[0, 2, 3]
+    q10, q11, q12 = T[1, 0, 3], T[1, 1, 3], T[1, 2, 3]
+    for i in range(2):
+        if standing[i]:  # held, decaying
+            shift[i, 0] *= decay
+            shift[i, 1] *= decay
+            shift[i, 2] *= decay
+        elif standing[1 - i]:  # swinging: turned about the stance sole
+            if i == 0:
+                p0, p1, p2, c0, c1, c2 = q00, q01, q02, q10, q11, q12
+            else:
+                p0, p1, p2, c0, c1, c2 = q10, q11, q12, q00, q01, q02
+            R = R_plan[i]
+            v0, v1, v2 = p0 - c0, p1 - c1, p2 - c2
+            # w = R^T v
+            w0 = R[0, 0] * v0 + R[1, 0] * v1 + R[2, 0] * v2
+            w1 = R[0, 1] * v0 + R[1, 1] * v1 + R[2, 1] * v2
+            w2 = R[0, 2] * v0 + R[1, 2] * v1 + R[2, 2] * v2
+            # u = R_x(roll) R_y(pitch) w (the rotation of the sole offsets, Eq. (21))
+            roll, pitch = gain * offset[i, 0], gain * offset[i, 1]
+            cr, sr = math.cos(roll), math.sin(roll)
+            cp, sp = math.cos(pitch), math.sin(pitch)
+            u0 = cp * w0 + sp * w2
+            u1 = sr * sp * w0 + cr * w1 - sr * cp * w2
+            u2 = -cr * sp * w0 + sr * w1 + cr * cp * w2
+            # the new position c + R u, as a displacement
+            shift[i, 0] = c0 + (R[0, 0] * u0 + R[0, 1] * u1 + R[0, 2] * u2) - p0
+            shift[i, 1] = c1 + (R[1, 0] * u0 + R[1, 1] * u1 + R[1, 2] * u2) - p1
+            shift[i, 2] = c2 + (R[2, 0] * u0 + R[2, 1] * u1 + R[2, 2] * u2) - p2
+    for i in range(2):
+        T[i, 0, 3] += shift[i, 0]
+        T[i, 1, 3] += shift[i, 1]
+        T[i, 2, 3] += shift[i, 2]
+
+
 #: Compiled kernels (``None`` without numba).
 rate_error = njit(_rate_error)
 ankle_damping = njit(_ankle_damping)
@@ -513,5 +567,8 @@ estimate = njit(_estimate)
 stabilizer_step = njit(_stabilizer_step)
 walking_metrics = njit(_walking_metrics)
 conformation_step = njit(_conformation_step)
+level_positions_step = njit(_level_positions_step)
 #: The plain-Python reference of :data:`conformation_step` (always available).
 conformation_step_reference = _conformation_step
+#: The plain-Python reference of :data:`level_positions_step` (always available).
+level_positions_step_reference = _level_positions_step

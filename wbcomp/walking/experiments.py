@@ -14,9 +14,10 @@ or from Python::
 
 **Ablation** (:func:`ablation`): each task of :data:`ABLATION_TASKS` with the full
 controller, with the ankle compliance off (``ankle_compliance: off``), with the CoM
-stabilizer off (``stabilizer: off``), with both off, and with the sole conformation off
+stabilizer off (``stabilizer: off``), with both off, with the sole conformation off
 (``conformation: off``; an addition, not in the paper, which acts only through the
-compliance's offsets). ``walk_flat_push`` is
+compliance's offsets) and with the swing position leveling off (``leveling.position_gain:
+0``; an addition, not in the paper). ``walk_flat_push`` is
 ``walk_flat`` with a lateral shove (:data:`PUSH`) during the third step.
 
 **Robustness sweep** (:func:`sweep`): ``walk_uneven`` with the box height from 0 to 4 cm
@@ -24,8 +25,8 @@ compliance's offsets). ``walk_flat_push`` is
 sole lands with its toes on the box and the left sole fully on it; +0.10 m: the left sole
 lands fully on it and the next right sole with its heel; +0.20 m: the left sole with its
 front 18.5 cm and the right sole with its heel), with the ankle compliance on, off, and on
-without the sole conformation (:data:`SWEEP_SETTINGS`); :func:`sweep_summary` counts the
-upright and walked cases.
+without the sole conformation or the swing position leveling (:data:`SWEEP_SETTINGS`);
+:func:`sweep_summary` counts the upright and walked cases.
 
 Every run goes through :func:`wbcomp.runner.run_task`; a row records ``fallen`` and the
 fall time (ground truth), the peak vertical sole force before any fall (ground truth, max
@@ -94,17 +95,23 @@ ABLATION_VARIANTS: dict[str, dict[str, Any]] = {
         "controller.config.stabilizer": False,
     },
     "conformation off": {"controller.config.conformation": False},
+    "position leveling off": {"controller.config.leveling.position_gain": 0.0},
 }
 
 #: Setting name -> overrides of the sweep's runs: the ankle compliance on (with every
-#: default, the sole conformation included), off, and on without the sole conformation
-#: (:mod:`wbcomp.walking.conformation`, not in the paper).
+#: default, the sole conformation and the swing position leveling included), off, on
+#: without the sole conformation (:mod:`wbcomp.walking.conformation`) and on without the
+#: swing position leveling (``leveling.position_gain: 0``; both not in the paper).
 SWEEP_SETTINGS: dict[str, dict[str, Any]] = {
     "on": {"controller.config.ankle_compliance": True},
     "off": {"controller.config.ankle_compliance": False},
     "on, no conformation": {
         "controller.config.ankle_compliance": True,
         "controller.config.conformation": False,
+    },
+    "on, no position leveling": {
+        "controller.config.ankle_compliance": True,
+        "controller.config.leveling.position_gain": 0.0,
     },
 }
 

@@ -28,6 +28,8 @@ import numpy as np
 
 from ..exceptions import ParameterError
 from ..runner.schema import ConfigBase, NonNegative, Positive, Range
+from ._kernels import level_positions_step as _level_compiled
+from ._kernels import level_positions_step_reference as _level_reference
 from .footsteps import SIDES
 from .schedule import GaitSchedule, PhaseKind
 
@@ -486,11 +488,17 @@ class LevelingConfig(ConfigBase):
             IMU's sample noise would otherwise reach the swing-sole targets); ``None``:
             unfiltered.
         position_gain: [-] fraction of a sole's leveling rotation also applied to its
-            *position*, about the other sole while that one stands
+            *position*, about the stance sole while it swings
             (:meth:`SoleLeveler.level_positions`): a robot leaning forward by θ lowers a
             foot d ahead of its stance foot by about d·sin θ in the real world, so the
-            levelled swing foot would still scuff the ground mid-swing. ``0``: orientation
-            only (sessions 1-5). Not in the paper.
+            levelled swing foot would still scuff the ground mid-swing. ``1``: the whole
+            lean (the rigid-body value); ``0``: orientation only (sessions 1-5). Not in
+            the paper.
+        position_decay_time: [s] time constant with which the position correction of a
+            foot that stands returns to zero: fast, so that the two loaded feet are not
+            held in a bent geometry (0.3 s, the orientation's, lost 12 of 180 sweep
+            runs; ``docs/walking.md``, *Session 6*), yet smooth (removing it at once at the
+            touch-down steps a loaded foot's target).
     """
 
     enabled: bool = True
@@ -500,6 +508,7 @@ class LevelingConfig(ConfigBase):
     rate_limit: Annotated[float, Positive] = 0.5
     cutoff: Annotated[float, Positive] | None = 2.0
     position_gain: Annotated[float, Range(0.0, 1.0)] = 0.5
+    position_decay_time: Annotated[float, Positive] = 0.04
 
 
 class SoleLeveler:
@@ -524,6 +533,7 @@ class SoleLeveler:
             raise ParameterError("dt", dt, "must be finite and > 0 [s]")
         self.config = config if config is not None else LevelingConfig()
         self._decay = math.exp(-dt / self.config.decay_time)
+        self._shift_decay = math.exp(-dt / self.config.position_decay_time)
         self._step = self.config.rate_limit * dt
         cut = self.config.cutoff
         self._alpha = 1.0 if cut is None else -math.expm1(-2.0 * math.pi * cut * dt)
@@ -531,10 +541,13 @@ class SoleLeveler:
         self._started = False
         #: Current ``[Δθ_r, Δθ_p]`` per foot (2, 2) [rad], in each sole's axes.
         self.offset = np.zeros((2, 2))
+        #: World displacement of each sole target by :meth:`level_positions` (2, 3) [m].
+        self.shift = np.zeros((2, 3))
 
     def reset(self) -> None:
         """Zero both corrections and restart the tilt filter."""
         self.offset.fill(0.0)
+        self.shift.fill(0.0)
         self._started = False
 
     def update(
@@ -584,60 +597,38 @@ class SoleLeveler:
     def level_positions(
         self, R_world_soles: np.ndarray, T_world_targets: np.ndarray, standing: np.ndarray
     ) -> None:
-        """Rotate each sole target's position about the other, standing sole (in place).
+        """Move a swinging sole's target as if its path were turned about the stance sole.
 
-        The rotation is ``position_gain`` times the sole's current leveling correction
-        (:attr:`offset`, in the sole's axes), turned into the world frame by the sole's
-        planned orientation: ``R_d = R_plan R_x(g·Δθ_r) R_y(g·Δθ_p) R_planᵀ`` and
-        ``p_i ← p_j + R_d (p_i - p_j)``, with ``p_j`` the other sole's target before this
-        call. It is applied to a foot whenever the other one stands, so the correction a
-        foot carries at its touch-down decays with its leveling (:attr:`offset`) instead of
-        jumping away. Does nothing with leveling disabled or ``position_gain = 0``.
+        While foot i swings and the other foot j stands, its target position is turned
+        about j's by ``position_gain`` times its current leveling correction
+        (:attr:`offset`, in the sole's axes, turned into the world frame by the sole's
+        planned orientation): ``p_i ← p_j + R_d (p_i - p_j)`` with ``R_d = R_plan
+        R_x(g·Δθ_r) R_y(g·Δθ_p) R_planᵀ``. The displacement this gives (:attr:`shift`)
+        decays from the touch-down on with ``position_decay_time`` (fast: the two
+        loaded feet are not held in a bent geometry; smooth: no step of a loaded foot's
+        target, an impact on a stiff contact); it is held while no foot stands. Does
+        nothing with leveling disabled or ``position_gain = 0``.
 
         Args:
             R_world_soles: Planned sole orientations (2, >=3, >=3) (only the 3×3 block
                 is read; e.g. the planned sole poses).
             T_world_targets: Sole target poses (2, 4, 4), after the offsets of Eq. (21);
                 their positions are modified.
-            standing: Feet (2,) bool that stand (planned contact or touched early).
+            standing: Feet (2,) bool that stand (planned contact or touched early), as
+                given to :meth:`update`.
         """
         cfg = self.config
         g = cfg.position_gain
         if not cfg.enabled or g == 0.0:
             return
-        (r0, p0), (r1, p1) = self.offset.tolist()
-        st0, st1 = bool(standing[0]), bool(standing[1])
-        move0 = st1 and (r0 != 0.0 or p0 != 0.0)
-        move1 = st0 and (r1 != 0.0 or p1 != 0.0)
-        if not (move0 or move1):
-            return
-        T = T_world_targets
-        q0 = T[0, :3, 3].tolist()
-        q1 = T[1, :3, 3].tolist()
-        if move0:
-            T[0, :3, 3] = _rotated_about(R_world_soles[0], g * r0, g * p0, q0, q1)
-        if move1:
-            T[1, :3, 3] = _rotated_about(R_world_soles[1], g * r1, g * p1, q1, q0)
+        args = (R_world_soles, T_world_targets, self.offset, self.shift, standing)
+        kernel = _level_reference
+        if _level_compiled is not None and all(
+            type(a) is np.ndarray and a.dtype in (_F64, _BOOL) for a in args
+        ):
+            kernel = _level_compiled
+        kernel(*args, g, self._shift_decay)
 
 
-def _rotated_about(
-    R: np.ndarray, roll: float, pitch: float, p: list[float], c: list[float]
-) -> tuple[float, float, float]:
-    """``c + R R_x(roll) R_y(pitch) Rᵀ (p - c)`` on Python floats (R: the 3×3 block)."""
-    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = (row[:3] for row in R[:3].tolist())
-    v0, v1, v2 = p[0] - c[0], p[1] - c[1], p[2] - c[2]
-    # w = Rᵀ v
-    w0 = a00 * v0 + a10 * v1 + a20 * v2
-    w1 = a01 * v0 + a11 * v1 + a21 * v2
-    w2 = a02 * v0 + a12 * v1 + a22 * v2
-    # u = R_x(roll) R_y(pitch) w (the rotation of offset_sole_pose)
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    u0 = cp * w0 + sp * w2
-    u1 = sr * sp * w0 + cr * w1 - sr * cp * w2
-    u2 = -cr * sp * w0 + sr * w1 + cr * cp * w2
-    return (
-        c[0] + a00 * u0 + a01 * u1 + a02 * u2,
-        c[1] + a10 * u0 + a11 * u1 + a12 * u2,
-        c[2] + a20 * u0 + a21 * u1 + a22 * u2,
-    )
+_F64 = np.dtype(np.float64)
+_BOOL = np.dtype(np.bool_)
