@@ -158,7 +158,8 @@ def test_walk_uneven_over_a_4cm_box_needs_the_sole_conformation(robot):
     """The issue's 4 cm target, on the hardest placement of the sweep (the right sole lands
     with its front 8.5 cm on the box: bridging edge and ground takes 12 deg of toe-up pitch,
     the compliance's clamp 5): with the sole conformation the IK's sole follows the sole
-    down and the robot walks on; without it the body turns back with the sole and falls."""
+    down and the robot walks on; without it the body turns back with the sole and falls
+    (at 6.2 s; 7.3 s with the session-6 swing position leveling)."""
     r = run_task("walk_uneven", overrides=_box(0.04), robot=robot)
     m, log = r.metrics, r.log
     assert not m["fallen"]
@@ -167,7 +168,7 @@ def test_walk_uneven_over_a_4cm_box_needs_the_sole_conformation(robot):
     assert pitch.min() < math.radians(-8.0)  # beyond the compliance's own 5 deg
     off = run_task(
         "walk_uneven",
-        overrides={**_box(0.04), "controller.config.conformation": False, "duration": 7.0},
+        overrides={**_box(0.04), "controller.config.conformation": False, "duration": 8.0},
         robot=robot,
     )
     assert off.metrics["fallen"]
