@@ -456,8 +456,54 @@ def test_level_positions_decay_smoothly_after_the_touch_down_and_hold_in_flight(
         rises.append(T[1, 2, 3] - plan[1, 2, 3])
     np.testing.assert_allclose(rises, raised * decay ** np.arange(1, 61), rtol=1e-12)
     held = lev.shift.copy()
-    lev.level_positions(plan, plan.copy(), np.array([False, False]))
+    T = plan.copy()
+    lev.level_positions(plan, T, np.array([False, False]))  # flight: held and applied
     np.testing.assert_array_equal(lev.shift, held)
+    np.testing.assert_array_equal(T[:, :3, 3], plan[:, :3, 3] + held)
+
+
+def _rot_x(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def test_level_positions_undo_a_roll_lean_whatever_the_swing_soles_heading():
+    """With both gains 1 the swing target is turned back about the stance sole by exactly
+    the inverse of the lean, R_x(-phi), also for a swing sole yawed by 90 deg from the
+    stance sole and the heading (the correction is read in that sole's own axes)."""
+    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+
+    phi = math.radians(3.0)
+    for yaw in (0.0, math.pi / 2):
+        cfg = LevelingConfig(rate_limit=1e3, cutoff=None, position_gain=1.0)
+        lev = SoleLeveler(cfg, 0.004)
+        lev.update(np.array([phi, 0.0]), SWING, np.array([0.0, yaw]))
+        T = _sole_targets()
+        c, s = math.cos(yaw), math.sin(yaw)
+        T[1, :3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        before = T.copy()
+        lev.level_positions(before, T, SWING)
+        p0, p1 = before[0, :3, 3], before[1, :3, 3]
+        np.testing.assert_allclose(T[1, :3, 3], p0 + _rot_x(-phi) @ (p1 - p0), atol=1e-15)
+        assert T[1, 2, 3] > before[1, 2, 3]  # a right foot under a lean to the right: up
+
+
+def test_level_positions_rebuild_the_shift_at_a_lift_off():
+    """A foot that lifts off with some leveling left gets its shift from that correction at
+    once (the documented step, small: the correction has decayed over a whole stance)."""
+    theta = math.radians(4.0)
+    lev = _leaning_leveler(theta, gain=0.5)  # the defaults
+    plan = _sole_targets()
+    for _ in range(240):  # the right foot stands 0.96 s: its correction decays
+        lev.update(np.zeros(2), np.array([True, True]))
+        lev.level_positions(plan, plan.copy(), np.array([True, True]))
+    assert np.abs(lev.shift).max() < 1e-9
+    left = -lev.offset[1, 1]
+    assert 0.0 < left < 0.05 * theta
+    T = plan.copy()
+    lev.level_positions(plan, T, SWING)  # lifts off (its correction not yet updated)
+    assert lev.shift[1, 2] == pytest.approx(0.3 * math.sin(0.5 * left), rel=0.05)
+    assert lev.shift[1, 2] < 5e-4
 
 
 def test_leveling_position_options_are_validated():

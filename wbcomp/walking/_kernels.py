@@ -522,8 +522,9 @@ def _level_positions_step(
     Run as plain Python (the reference) or compiled: scalar operations only, so both run
     the same IEEE operations. ``R_plan`` (2, >=3, >=3) the planned sole orientations,
     ``T`` (2, 4, 4) the sole targets (positions moved), ``offset`` (2, 2) the leveling's
-    ``[Δθ_r, Δθ_p]`` per sole, ``shift`` (2, 3) the displacement per sole (updated),
-    ``standing`` (2,) bool.
+    ``[Δθ_r, Δθ_p]`` per sole [rad], ``shift`` (2, 3) the displacement per sole [m]
+    (updated), ``standing`` (2,) bool, ``gain`` the ``position_gain`` [-], ``decay`` the
+    per-period decay factor ``e^(-dt/position_decay_time)`` [-].
     """
     q00, q01, q02 = T[0, 0, 3], T[0, 1, 3], T[0, 2, 3]
     q10, q11, q12 = T[1, 0, 3], T[1, 1, 3], T[1, 2, 3]

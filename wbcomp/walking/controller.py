@@ -19,9 +19,11 @@ One control tick (paper Sec. III, Figs. 3-4), from sensor readings only:
    shifts the CoM/DCM/VRP references towards the CoP it measured
    (``landing.support_shift_gain``).
 6. **Targets** Eq. (21): planned sole poses with the offsets
-   (:func:`~wbcomp.ik.offset_sole_pose`), the stabilized CoM, an upright torso along the
-   path heading, the arms at their initial posture; **IK** (:class:`~wbcomp.ik.WholeBodyIK`)
-   -> joint command.
+   (:func:`~wbcomp.ik.offset_sole_pose`; with the options on, plus the swing leveling and
+   the sole conformation, and a swing sole's position turned about the stance sole by the
+   leveling, :meth:`~wbcomp.walking.swing.SoleLeveler.level_positions`), the stabilized
+   CoM, an upright torso along the path heading, the arms at their initial posture; **IK**
+   (:class:`~wbcomp.ik.WholeBodyIK`) -> joint command.
 
 The stabilizer and the posture feedback are paused while the robot is not standing on its
 feet (total vertical force below ``estimator.support_force``: hoisted). Every stage can be
@@ -47,7 +49,8 @@ per foot], ``com_des``, ``com_cmd``, ``com_meas``, ``dcm_des``, ``dcm_meas``, ``
 ``vrp_meas``, ``zmp_meas`` (3,), ``com_offset`` (2,), ``delta_tau`` (2,), ``torso_tilt``
 (2,), ``phase``, ``supported``, ``ik_ok``, and with their options on ``leveling`` and
 ``conformation`` (2, 2) [the IK's extra roll/pitch per foot, rad; the compliance's own
-offsets stay in ``offset``], ``foot_shift`` (2, 2). :meth:`WalkingController.metrics` gives
+offsets stay in ``offset``], ``leveling_shift`` (2, 3) [the leveling's move of each sole
+target, m], ``foot_shift`` (2, 2). :meth:`WalkingController.metrics` gives
 ``max_torso_tilt_deg`` (IMU estimate), ``max_dcm_error_m``, ``max_zmp_margin_violation_m``,
 ``final_position_error_m``, ``peak_fz_N``, ``max_compliance_offset``, ``recovery_time_s``
 (see :class:`WalkingMetricsConfig`).
@@ -795,6 +798,7 @@ class WalkingController:
         info["landing_offset"] = buf[_LANDING_OFFSET]
         if cfg.leveling.enabled:
             info["leveling"] = self.leveler.offset.copy()
+            info["leveling_shift"] = self.leveler.shift.copy()
         if cfg.conformation.enabled:
             info["conformation"] = self.conformation.correction.copy()
         info["phase"] = float(self._phase[k])

@@ -491,14 +491,16 @@ class LevelingConfig(ConfigBase):
             *position*, about the stance sole while it swings
             (:meth:`SoleLeveler.level_positions`): a robot leaning forward by θ lowers a
             foot d ahead of its stance foot by about d·sin θ in the real world, so the
-            levelled swing foot would still scuff the ground mid-swing. ``1``: the whole
-            lean (the rigid-body value); ``0``: orientation only (sessions 1-5). Not in
-            the paper.
+            levelled swing foot would still scuff the ground mid-swing. ``1``: the
+            position turned by the whole orientation correction (``gain`` times the
+            tilt, clamped to ``limit``, rate-limited); ``0``: orientation only (sessions
+            1-5). Not in the paper. 0.5: the best of 0.3, 0.5 and 1.0 over 300 sweep
+            runs (``docs/walking.md``, *Session 6*).
         position_decay_time: [s] time constant with which the position correction of a
             foot that stands returns to zero: fast, so that the two loaded feet are not
-            held in a bent geometry (0.3 s, the orientation's, lost 12 of 180 sweep
-            runs; ``docs/walking.md``, *Session 6*), yet smooth (removing it at once at the
-            touch-down steps a loaded foot's target).
+            held in a bent geometry (0.3 s, the orientation's, gave 162 of 180 sweep runs
+            against 174 at 0.04 s; ``docs/walking.md``, *Session 6*), but continuous
+            (removing it at once at the touch-down steps a loaded foot's target).
     """
 
     enabled: bool = True
@@ -521,7 +523,9 @@ class SoleLeveler:
     to ``limit``, approached at ``rate_limit``, turned from the heading frame into the
     sole's own axes); once it stands (planned contact or an early touch) the correction is
     held and decays to zero with ``decay_time``, so the foot stays flat while the body is
-    brought back over it. A non-finite tilt holds the corrections.
+    brought back over it. A non-finite tilt holds the corrections. The swinging sole's
+    position is turned about the stance sole in the same way (``position_gain``,
+    :meth:`level_positions`).
 
     Args:
         config: Gain, clamp and decay.
@@ -603,11 +607,17 @@ class SoleLeveler:
         about j's by ``position_gain`` times its current leveling correction
         (:attr:`offset`, in the sole's axes, turned into the world frame by the sole's
         planned orientation): ``p_i ← p_j + R_d (p_i - p_j)`` with ``R_d = R_plan
-        R_x(g·Δθ_r) R_y(g·Δθ_p) R_planᵀ``. The displacement this gives (:attr:`shift`)
-        decays from the touch-down on with ``position_decay_time`` (fast: the two
-        loaded feet are not held in a bent geometry; smooth: no step of a loaded foot's
-        target, an impact on a stiff contact); it is held while no foot stands. Does
-        nothing with leveling disabled or ``position_gain = 0``.
+        R_x(g·Δθ_r) R_y(g·Δθ_p) R_planᵀ`` (``p_j`` without j's own decaying shift). The
+        displacement this gives (:attr:`shift`) decays from the touch-down on with
+        ``position_decay_time`` (an exponential: continuous, though its first period moves
+        a just-landed foot by ``1 - e^(-dt/τ)`` ≈ 10 % of it at 0.04 s); it is held while
+        no foot stands. After an early touch the decay also lowers the foot relative to
+        the stance foot by the shift it touched with (the :class:`LandingAdapter`'s held
+        height does not count it): as for the orientation, the body is turned back over
+        the foot. At a lift-off the shift is rebuilt from the foot's remaining leveling
+        correction (by then decayed for a whole stance; a step of ≲ 0.5 mm with the
+        defaults, on a foot that just unloaded). Does nothing with leveling disabled or
+        ``position_gain = 0``.
 
         Args:
             R_world_soles: Planned sole orientations (2, >=3, >=3) (only the 3×3 block
@@ -621,13 +631,25 @@ class SoleLeveler:
         g = cfg.position_gain
         if not cfg.enabled or g == 0.0:
             return
-        args = (R_world_soles, T_world_targets, self.offset, self.shift, standing)
+        R, T = R_world_soles, T_world_targets
         kernel = _level_reference
-        if _level_compiled is not None and all(
-            type(a) is np.ndarray and a.dtype in (_F64, _BOOL) for a in args
+        if (  # the compiled kernel reads without bounds checks: exact types and shapes
+            _level_compiled is not None
+            and type(R) is np.ndarray
+            and R.dtype == _F64
+            and R.ndim == 3
+            and R.shape[0] == 2
+            and R.shape[1] >= 3
+            and R.shape[2] >= 3
+            and type(T) is np.ndarray
+            and T.dtype == _F64
+            and T.shape == (2, 4, 4)
+            and type(standing) is np.ndarray
+            and standing.dtype == _BOOL
+            and standing.shape == (2,)
         ):
             kernel = _level_compiled
-        kernel(*args, g, self._shift_decay)
+        kernel(R, T, self.offset, self.shift, standing, g, self._shift_decay)
 
 
 _F64 = np.dtype(np.float64)
