@@ -23,3 +23,6 @@ controller:
     # not in the paper (the default): a loaded sole the compliance turns beyond 30 % of its
     # +-5 deg clamp is followed by the IK's sole target up to its real orientation (docs/walking.md)
     conformation: on
+    # not in the paper (the default): a swinging sole's position is turned about the stance
+    # sole with half its leveling rotation (a leaning robot otherwise lowers it into the
+    # ground mid-swing); "leveling: {position_gain: 0}" gives session 5's controller
