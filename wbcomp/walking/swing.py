@@ -343,9 +343,11 @@ class LandingAdapter:
     commanded lower than the height it touched at, ``z_cmd = max(z_plan, z_touch)``, i.e.
     a height offset ``h = max(z_touch - z_plan, 0)`` that stays while the foot stands
     (the foot is *treated as landed*; the ankle compliance, Eqs. (18)-(20), handles the
-    remaining force error about that height). During the foot's next swing the offset
-    decays to zero with the swing's quintic, ``h = h_0 (1 - q(s))``, so that the next
-    touch-down aims at the planned (flat) ground again.
+    remaining force error about that height). The swing position leveling's displacement
+    (:meth:`SoleLeveler.level_positions`) is not part of that height: it decays after the
+    touch, so the sole target moves by the few millimetres it carried. During the foot's
+    next swing the offset decays to zero with the swing's quintic, ``h = h_0 (1 - q(s))``,
+    so that the next touch-down aims at the planned (flat) ground again.
 
     Args:
         config: Threshold and phase gate.
