@@ -613,8 +613,8 @@ class SoleLeveler:
         displacement this gives (:attr:`shift`) decays from the touch-down on with
         ``position_decay_time`` (an exponential: continuous, though its first period moves
         a just-landed foot by ``1 - e^(-dt/τ)`` ≈ 10 % of it at 0.04 s); it is held while
-        no foot stands. After an early touch the decay also lowers the foot relative to
-        the stance foot by the shift it touched with (the :class:`LandingAdapter`'s held
+        no foot stands. After an early touch the decay also moves the foot relative to the
+        stance foot by the shift it touched with (the :class:`LandingAdapter`'s held
         height does not count it): as for the orientation, the body is turned back over
         the foot. At a lift-off the shift is rebuilt from the foot's remaining leveling
         correction (by then decayed for a whole stance; a step of ≲ 0.5 mm with the
