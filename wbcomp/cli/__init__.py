@@ -21,6 +21,7 @@ COMMANDS: dict[str, str] = {
     "bench": "wbcomp.cli.bench:bench",
     "faults": "wbcomp.cli.faults:faults",
     "gains": "wbcomp.cli.gains:gains",
+    "identify": "wbcomp.cli.identify:identify",
     "list": "wbcomp.cli.run:list_tasks",
     "plot": "wbcomp.cli.plot:plot",
     "robot": "wbcomp.cli.robot:robot",

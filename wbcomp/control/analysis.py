@@ -242,3 +242,38 @@ def max_stable_stiffness_scale(
         mid = float(np.sqrt(lo * hi))
         lo, hi = (mid, hi) if stable(mid) else (lo, mid)
     return lo
+
+
+def discrete_loop_matrix_filtered(
+    environment: ViscoelasticModel, kappa: ArrayLike, dt: float, cutoff: float = np.inf
+) -> NDArray[np.float64]:
+    """Transition matrix of the sampled loop with ``ḟ`` estimated from the samples.
+
+    As :func:`discrete_loop_matrix`, but the controller's ``ḟ`` is the forward difference
+    of the sampled force, low-passed at ``cutoff`` [Hz] (the linear part of
+    :class:`~wbcomp.control.filters.ForwardDifference`, limits not reached):
+    ``y_k = y_{k-1} + α ((f_k - f_{k-1})/T - y_{k-1})``, ``α = 1 - e^{-2π·cutoff·T}``.
+    State ``z_k = [f_k, Δṗ_k, Δp_k, f_{k-1}, y_{k-1}]``, ``z_{k+1} = M z_k``.
+
+    Args:
+        environment: The model the robot actually touches.
+        kappa: Gains.
+        dt: Control period T [s].
+        cutoff: Low-pass cutoff [Hz] of the derivative (``inf``: the bare difference).
+
+    Returns:
+        ``M``, shape (5, 5).
+    """
+    k1, k2, k3, k4 = _kappa(kappa)
+    a = environment.relaxation_rate
+    c = environment.k1 * environment.k2 / environment.b
+    ke = environment.k2
+    E = scipy.linalg.expm(np.array([[-a, -c, -ke], [0.0, 0.0, 1.0], [0.0, 0.0, 0.0]]) * dt)
+    alpha = 1.0 if np.isinf(cutoff) else float(-np.expm1(-2.0 * np.pi * cutoff * dt))
+    e = np.eye(5)
+    y = (1.0 - alpha) * e[4] + alpha / dt * (e[0] - e[3])
+    u = -k1 * e[0] - k2 * y - k4 * e[1] - k3 * e[2]
+    v_next = e[1] + dt * u
+    p_next = e[2] + dt * v_next
+    f_next = E[0, 0] * e[0] + E[0, 1] * e[2] + E[0, 2] * v_next
+    return np.vstack([f_next, v_next, p_next, e[0], y])
