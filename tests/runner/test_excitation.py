@@ -1,0 +1,64 @@
+"""Excitation experiments on a plant, and the identification of its contact models."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wbcomp.control import PRESETS, lqr_gains
+from wbcomp.control.analysis import discrete_loop_matrix
+from wbcomp.control.identification import fit_viscoelastic
+from wbcomp.exceptions import ConfigError
+from wbcomp.runner.excitation import ExcitationConfig, excitation_offset, run_excitation
+from wbcomp.sim.simulator import ContactSimulator
+
+
+def test_signals_stay_in_their_window_and_amplitude() -> None:
+    for signal in ("chirp", "steps"):
+        cfg = ExcitationConfig(signal=signal, amplitude=1e-3, settle=1.0, duration=4.0)
+        t = np.arange(0.0, 6.0, 0.004)
+        x = np.array([excitation_offset(cfg, s) for s in t])
+        assert np.all(x[(t < 1.0) | (t > 5.0)] == 0.0)
+        inside = x[(t > 1.0) & (t < 5.0)]
+        assert np.max(np.abs(inside)) == pytest.approx(1e-3, rel=1e-3)
+    steps = ExcitationConfig(signal="steps", amplitude=1e-3, settle=1.0, f_start=0.5)
+    assert {excitation_offset(steps, 1.5), excitation_offset(steps, 2.5)} == {1e-3, -1e-3}
+
+
+def test_bad_settings_name_their_field() -> None:
+    with pytest.raises(ConfigError, match=r"^f_end: must exceed f_start"):
+        ExcitationConfig.from_dict({"f_start": 5.0, "f_end": 2.0})
+    with pytest.raises(ConfigError, match=r"^axis"):
+        ExcitationConfig.from_dict({"axis": "yaw"})
+
+
+@pytest.mark.slow
+def test_z_on_the_builtin_plant_identifies_the_sole_contact(bhr6p) -> None:
+    """The sole's 9 points of 1.1e5 N/m (robot.yaml) in series with the fixture, through
+    any backend factory; and the sampled loop of Eq. (18) with the identified gains."""
+    built = []
+
+    def factory(*args):
+        built.append(ContactSimulator(*args))
+        return built[-1]
+
+    cfg = ExcitationConfig(axis="z", duration=4.0, f_end=10.0)
+    record = run_excitation(bhr6p, cfg, make_backend=factory)
+    assert len(built) == 1 and record.period == pytest.approx(built[0].dt)
+    fit = fit_viscoelastic(record)
+    sole = sum(b.stiffness * len(b.points) for b in bhr6p.contact_bodies if b.name == "l_sole")
+    expected = 1.0 / (1.0 / sole + 1.0 / cfg.fixture.stiffness)
+    assert fit.model.static_stiffness == pytest.approx(expected, rel=0.1)
+    assert fit.nrmse < 0.02
+    axis = PRESETS["ankle_z"]
+    kappa = lqr_gains(fit.model, axis.Q, axis.R).kappa
+    radius = np.max(np.abs(np.linalg.eigvals(discrete_loop_matrix(fit.model, kappa, cfg.sim.dt))))
+    assert radius > 1.0  # Eq. (18) with its ḟ term: unstable at T = 4 ms on this contact
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("axis", ["roll", "arm"])
+def test_angular_axes_fit_well(bhr6p, axis: str) -> None:
+    fit = fit_viscoelastic(run_excitation(bhr6p, ExcitationConfig(axis=axis, duration=4.0)))
+    assert fit.nrmse < 0.05
+    assert fit.model.static_stiffness > 10 * PRESETS["ankle_roll"].model().static_stiffness
