@@ -20,6 +20,7 @@ import click
 import numpy as np
 
 from ..control.analysis import discrete_loop_matrix, discrete_loop_matrix_filtered
+from ..control.compliance import free_space_stable
 from ..control.config import PRESETS, ComplianceAxisConfig
 from ..control.identification import FitResult, Record, fit_viscoelastic, load_record, save_record
 from ..control.viscoelastic import ViscoelasticModel
@@ -31,6 +32,13 @@ AXES = {
     "roll": ("ankle_roll", "sole roll", "rad", "N·m"),
     "pitch": ("ankle_pitch", "sole pitch", "rad", "N·m"),
     "arm": ("arm_joint", "shoulder pitch", "rad", "N·m"),
+}
+#: Where a task's controller configuration takes each axis' model.
+TASK_KEY = {
+    "ankle_z": "ankle_compliance.z",
+    "ankle_roll": "ankle_compliance.roll",
+    "ankle_pitch": "ankle_compliance.pitch",
+    "arm_joint": "arm_compliance.axis",
 }
 #: Source of the model each preset uses today.
 TODAY_SOURCE = {
@@ -121,6 +129,13 @@ def _block(axis: str, fit: FitResult, entry: IdentifiedAxis, dt: float) -> tuple
     for label, r in rows.items():
         text = label.replace("_", " ")
         lines.append(f"    {text:<34}{r.exact:>10.4g}{r.difference:>24.4g}{r.no_rate:>12.4g}")
+    alone = bool(free_space_stable(kappa, dt))
+    lines += [
+        "  controller alone (free space, Eq. (16)) with the identified gains: "
+        + ("stable" if alone else "UNSTABLE (ComplianceController refuses these gains)"),
+        f"  in a task   controller.config.{TASK_KEY[name]}:"
+        f" {{k1: {m.k1:.6g}, k2: {m.k2:.6g}, b: {m.b:.6g}}}",
+    ]
     stability = {k: dict(r._asdict()) for k, r in rows.items()}
     return "\n".join(lines), stability
 
@@ -258,4 +273,4 @@ def identify(
     click.echo(f"\nwrote {out_dir / 'gains.yaml'} and the records and plots in {out_dir}")
 
 
-__all__ = ["AXES", "TODAY_SOURCE", "LoopRadii", "identify", "loop_radii"]
+__all__ = ["AXES", "TASK_KEY", "TODAY_SOURCE", "LoopRadii", "identify", "loop_radii"]
