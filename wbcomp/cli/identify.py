@@ -175,7 +175,7 @@ def _experiment(
     from ..runner.task import apply_overrides
 
     base = ExcitationConfig(axis=axis, side=side)  # type: ignore[arg-type]
-    cfg = ExcitationConfig.from_dict(apply_overrides(base.to_dict(), list(overrides)), "--set")
+    cfg = ExcitationConfig.from_dict(apply_overrides(base.to_dict(), list(overrides)), "", "--set")
     record = run_excitation(robot, cfg)
     f0, f1 = cfg.f_start, cfg.f_end
     signal = f"chirp {f0:g}-{f1:g} Hz" if cfg.signal == "chirp" else f"steps at {f0:g} Hz"

@@ -44,6 +44,7 @@ from ..exceptions import ConfigError
 from ..sim.actions import HoistConfig
 from ..sim.backend import Backend
 from ..sim.observation import Observation
+from ..sim.sensors import SensorsConfig
 from ..sim.simulator import SimConfig
 from ..sim.terrain import BoxConfig, TerrainConfig
 from .schema import ConfigBase, NonNegative, Positive
@@ -112,6 +113,7 @@ class ExcitationConfig(ConfigBase):
         lift: [m] the other foot is lifted clear of the ground.
         fixture: The hoist holding the torso.
         sim: Plant settings (control period, servos, contact).
+        sensors: Sensor faults of the plant (noise, bias, delay; default: perfect).
         seed: Seed of the plant's sensor noise.
     """
 
@@ -129,6 +131,7 @@ class ExcitationConfig(ConfigBase):
     lift: Annotated[float, NonNegative] = 0.03
     fixture: HoistConfig = field(default_factory=_fixture)
     sim: SimConfig = field(default_factory=SimConfig)
+    sensors: SensorsConfig = field(default_factory=SensorsConfig)
     seed: int = 0
 
     def _validate(self, path: str) -> None:
@@ -302,7 +305,7 @@ def run_excitation(
     q0 = _initial_q(robot, cfg)
     drive = _Drive(robot, q0, cfg)
     terrain = _terrain(robot, cfg, q0)
-    backend = build(robot, cfg.sim, terrain, [cfg.fixture], None, cfg.seed)
+    backend = build(robot, cfg.sim, terrain, [cfg.fixture], cfg.sensors, cfg.seed)
     obs = backend.reset(q0)
     n_steps = round((cfg.settle + cfg.duration + cfg.tail) / backend.dt)
     start = math.ceil(0.5 * cfg.settle / backend.dt)
