@@ -49,3 +49,9 @@ def test_a_bad_log_gets_a_one_line_error(tmp_path) -> None:
     result = CliRunner().invoke(cli, ["identify", "--from-log", str(log), "--axis", "z"])
     assert result.exit_code != 0
     assert "t=" in str(result.exception) and "increase strictly" in str(result.exception)
+
+
+def test_an_unknown_setting_is_named() -> None:
+    result = CliRunner().invoke(cli, ["identify", "--axis", "z", "--set", "bogus=1"])
+    assert result.exit_code != 0
+    assert str(result.exception).startswith("--set: bogus: unknown key")

@@ -55,7 +55,7 @@ __all__ = [
     "simulate_force",
 ]
 
-#: Fewest samples a record may have (4 fitted parameters, 2 projected ones, and margin).
+#: Fewest samples a record may have (3 fitted parameters, 2 projected ones, and margin).
 MIN_SAMPLES = 20
 #: Relative spread of the sampling period above which a record is resampled uniformly.
 _UNIFORM_RTOL = 1e-6
