@@ -1,6 +1,6 @@
 """Excitation experiments: record (t, p, f) of one compliance axis on a plant.
 
-The robot hangs in a stiff fixture (a :class:`~wbcomp.sim.actions.Hoist` on the torso
+The robot hangs in a stiff fixture (a :class:`~wbcomp.sim.actions.Hoist` on the pelvis
 with lateral and angular hold) with its soles just above the ground. One foot is pressed
 down onto the ground (the other is lifted clear) and a chirp or steps of the commanded
 sole position are added to that posture:
@@ -71,6 +71,8 @@ DEFAULT_PRELOAD = {"z": 5e-4, "roll": 5e-4, "pitch": 5e-4, "arm": 5e-4}
 BackendFactory = Callable[..., Backend]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+#: Component of the sole's [Δx; Δθ] (world axes) each ankle axis excites.
+_SOLE_COMPONENT = {"z": 2, "roll": 3, "pitch": 4}
 #: [rad] shoulder pitch of the ``arm`` experiment: the arm reaches forward (the
 #: protective posture's shoulder angle), so the shoulder pitch moves the hand vertically.
 ARM_SHOULDER_PITCH = -1.3729
@@ -260,12 +262,12 @@ class _Drive:
             return q, p
         dx = np.zeros(6)
         dx[2] = -press * cfg.press_depth
-        dx[{"z": 2, "roll": 3, "pitch": 4}[cfg.axis]] += signal
+        dx[_SOLE_COMPONENT[cfg.axis]] += signal
         q[self.leg] += self.leg_inv @ dx
         lift = np.zeros(6)
         lift[2] = press * cfg.lift
         q[self.other] += self.other_inv @ lift
-        return q, float(dx[{"z": 2, "roll": 3, "pitch": 4}[cfg.axis]])
+        return q, float(dx[_SOLE_COMPONENT[cfg.axis]])
 
 
 def _measure(robot: Any, cfg: ExcitationConfig, obs: Observation, backend: Backend) -> float:
