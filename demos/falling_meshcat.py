@@ -25,6 +25,8 @@ import numpy as np
 
 from wbcomp.runner import run_task
 from wbcomp.runner.task import available_tasks
+from wbcomp.viz.plots import write_run_plots
+from wbcomp.viz.run_hooks import write_run_replay
 
 PREFERRED = ("fall_forward", "arm_lowering")
 
@@ -94,7 +96,10 @@ def main(argv: list[str] | None = None) -> int:
 
         observers.append(LiveViewObserver(announce=print, realtime=not args.fast))
     try:
-        result = run_task(task, out_dir=args.out, overrides=overrides, observers=observers)
+        writers = [write_run_replay, write_run_plots]
+        result = run_task(
+            task, out_dir=args.out, overrides=overrides, observers=observers, writers=writers
+        )
         m = result.metrics
         print(f"{task}: {m['duration_s']:.1f} s simulated ({m['realtime_factor']:.1f}x real time)")
         detected = m.get("detection_time_s")

@@ -20,6 +20,8 @@ from pathlib import Path
 
 from wbcomp.runner import run_task
 from wbcomp.runner.task import available_tasks
+from wbcomp.viz.plots import write_run_plots
+from wbcomp.viz.run_hooks import write_run_replay
 
 PREFERRED = ("walk_uneven", "walk_flat")
 
@@ -53,7 +55,10 @@ def main(argv: list[str] | None = None) -> int:
 
         observers.append(LiveViewObserver(announce=print, realtime=not args.fast))
     try:
-        result = run_task(task, out_dir=args.out, overrides=overrides, observers=observers)
+        writers = [write_run_replay, write_run_plots]
+        result = run_task(
+            task, out_dir=args.out, overrides=overrides, observers=observers, writers=writers
+        )
         m = result.metrics
         x0 = float(result.log["gt/com"][0, 0])
         x1 = float(result.log["gt/com"][-1, 0])

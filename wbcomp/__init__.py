@@ -70,16 +70,16 @@ _LAZY: dict[str, str] = {
     "VirtualImpactModel": "falling",
     "load_protective_motion": "falling",
     # simulator backend
-    "Backend": "sim",
+    "Backend": "interfaces",
     "ContactSimulator": "sim",
-    "GroundTruth": "sim",
-    "ImuReading": "sim",
-    "Observation": "sim",
+    "GroundTruth": "interfaces",
+    "ImuReading": "interfaces",
+    "Observation": "interfaces",
     "SimConfig": "sim",
-    "Wrench": "sim",
+    "Wrench": "interfaces",
     # scenario runner
-    "Command": "runner",
-    "Controller": "runner",
+    "Command": "interfaces",
+    "Controller": "interfaces",
     "ControllerContext": "runner",
     "RunResult": "runner",
     "TaskConfig": "runner",
@@ -258,6 +258,15 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     )
     from .ik import IKConfig, IKTargets, WholeBodyIK, offset_sole_pose
     from .ik import TaskConfig as IKTaskConfig
+    from .interfaces import (
+        Backend,
+        Command,
+        Controller,
+        GroundTruth,
+        ImuReading,
+        Observation,
+        Wrench,
+    )
     from .robot import (
         ContactBody,
         HandHeight,
@@ -269,8 +278,6 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     )
     from .runner import (
         FAULT_KINDS,
-        Command,
-        Controller,
         ControllerContext,
         FaultCampaign,
         RunResult,
@@ -281,15 +288,7 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
         run_fault_campaign,
         run_task,
     )
-    from .sim import (
-        Backend,
-        ContactSimulator,
-        GroundTruth,
-        ImuReading,
-        Observation,
-        SimConfig,
-        Wrench,
-    )
+    from .sim import ContactSimulator, SimConfig
     from .viz import LiveViewer, write_replay_html
     from .walking import (
         CoMStabilizer,

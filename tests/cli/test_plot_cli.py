@@ -8,7 +8,7 @@ import pytest
 
 from wbcomp.cli import main
 from wbcomp.runner.run import run_task
-from wbcomp.viz.plots import PLOTS
+from wbcomp.viz.plots import PLOTS, write_run_plots
 
 
 def run_cli(capsys, *args):
@@ -22,7 +22,7 @@ def run_cli(capsys, *args):
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("runs") / "drop"
-    run_task("drop", out_dir=out, overrides=["duration=0.3"])
+    run_task("drop", out_dir=out, overrides=["duration=0.3"], writers=[write_run_plots])
     return out
 
 

@@ -11,6 +11,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from experiments.falling import run_falling_task
 from tests.utils import random_rotation
 from wbcomp.exceptions import ConfigError, ParameterError
 from wbcomp.falling.arm_compliance import (
@@ -19,7 +20,6 @@ from wbcomp.falling.arm_compliance import (
     ArmComplianceConfig,
     offset_return_time,
 )
-from wbcomp.falling.experiments import run_falling_task
 from wbcomp.falling.impact import HandHeightEstimator
 from wbcomp.falling.protective_motion import ProtectiveMotion, packaged_path
 

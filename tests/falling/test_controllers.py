@@ -13,8 +13,8 @@ from wbcomp.falling.controllers import (
     FallProtectionConfig,
     FallProtectionController,
 )
+from wbcomp.interfaces import ImuReading, Observation, Wrench
 from wbcomp.runner.controller import ControllerContext, available_controllers, make_controller
-from wbcomp.sim.observation import ImuReading, Observation, Wrench
 
 DT = 0.004
 

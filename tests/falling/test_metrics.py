@@ -38,7 +38,7 @@ def test_bad_window_is_rejected():
 
 
 def test_sweep_summary_counts_checks_and_takes_medians():
-    from wbcomp.falling.experiments import sweep_summary
+    from experiments.falling import sweep_summary
 
     def row(hand_c, hand_r, chest_c, ok):
         modes = {

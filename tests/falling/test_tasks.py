@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wbcomp.falling.experiments import MODES, run_falling_task
+from experiments.falling import MODES, run_falling_task
 from wbcomp.paths import tasks_dir
 from wbcomp.runner import load_task, run_task
 

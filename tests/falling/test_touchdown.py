@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wbcomp.falling.experiments import MODES, run_falling_task
+from experiments.falling import MODES, run_falling_task
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,8 @@ import pytest
 
 from wbcomp.cli import main
 from wbcomp.exceptions import ConfigError, NameLookupError
-from wbcomp.runner import Command, load_task, register_controller
+from wbcomp.interfaces import Command
+from wbcomp.runner import load_task, register_controller
 from wbcomp.runner.faults import (
     FT_FULL_SCALE_FORCE,
     FT_FULL_SCALE_TORQUE,

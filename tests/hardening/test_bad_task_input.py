@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from wbcomp.exceptions import ConfigError, NameLookupError, ParameterError, WbcompError
-from wbcomp.runner import Command, register_controller, run_task
+from wbcomp.interfaces import Command
+from wbcomp.runner import register_controller, run_task
 from wbcomp.runner.faults import run_fault_campaign
 
 from .conftest import run_cli

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from wbcomp.control import _kernels as control_kernels
+from wbcomp.interfaces import Command
 from wbcomp.robot import load_robot
 from wbcomp.runner import safety as safety_module
-from wbcomp.runner.controller import Command
 from wbcomp.runner.safety import SafetyConfig, SafetyLayer
 
 pytestmark = pytest.mark.skipif(not control_kernels.NUMBA, reason="numba not installed")

@@ -8,12 +8,13 @@ import numpy as np
 import pytest
 
 from wbcomp.exceptions import ConfigError, ControlError, NameLookupError
-from wbcomp.runner import Command, ControllerContext, RunObserver, register_controller, run_task
+from wbcomp.interfaces import Command
+from wbcomp.runner import ControllerContext, RunObserver, register_controller, run_task
 from wbcomp.runner.controller import available_controllers, make_controller
 
 SHORT = ["duration=0.2"]
-#: Files every run with an output folder writes.
-OUTPUTS = {"log.npz", "metrics.json", "replay.html", "task.yaml"}
+#: Files every run with an output folder writes (the viewer's writers are added by the CLI).
+OUTPUTS = {"log.npz", "metrics.json", "task.yaml"}
 
 
 class Lean:
@@ -82,7 +83,7 @@ def test_composite_controller_info_metrics_and_outputs(tmp_path, bhr6p):
         assert key in m
     assert set(m["peak_contact_force_N"]) == set(log["meta/body_names"])
     files = {p.name for p in out.iterdir()}
-    assert OUTPUTS <= files  # plus what other registered writers add (plots)
+    assert files == OUTPUTS
     saved = json.loads((out / "metrics.json").read_text())
     assert saved["steps"] == 100
     npz = np.load(out / "log.npz")

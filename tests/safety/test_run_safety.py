@@ -7,7 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from wbcomp.runner import Command, register_controller, run_task
+from wbcomp.interfaces import Command
+from wbcomp.runner import register_controller, run_task
 from wbcomp.runner.safety import FAULT_KINDS
 
 

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wbcomp.exceptions import ConfigError, ControlError
-from wbcomp.runner import Command
+from wbcomp.interfaces import Command
 from wbcomp.runner.safety import FAULT_KINDS, SafetyConfig, SafetyLayer
 
 DT = 0.004

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wbcomp.falling.experiments import MODES
+from experiments.falling import MODES
 from wbcomp.runner import run_task
 
 BODIES = ("l_sole", "r_sole", "l_knee", "r_knee", "l_hand", "r_hand", "chest")

@@ -12,7 +12,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from wbcomp.falling.experiments import MODES
+from experiments.falling import MODES
 from wbcomp.runner import run_task
 from wbcomp.sim import ContactSimulator, SimConfig
 

@@ -11,7 +11,14 @@ from wbcomp.exceptions import ParameterError
 from wbcomp.runner.run import run_task
 from wbcomp.runner.task import available_tasks
 from wbcomp.viz import plots
-from wbcomp.viz.plots import PLOTS, PlotStyle, RunLogView, plot_run, plot_run_dir
+from wbcomp.viz.plots import (
+    PLOTS,
+    PlotStyle,
+    RunLogView,
+    plot_run,
+    plot_run_dir,
+    write_run_plots,
+)
 
 ALWAYS = {"contact_forces", "torso_tilt"}
 WALKING = ALWAYS | {"feet", "com_dcm_vrp"}
@@ -165,7 +172,7 @@ def test_a_failing_figure_does_not_lose_the_run(tmp_path, monkeypatch):
     out = tmp_path / "run"
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        run_task("drop", out_dir=out, overrides=["duration=0.1"])
+        run_task("drop", out_dir=out, overrides=["duration=0.1"], writers=[write_run_plots])
     assert any("torso_tilt" in str(w.message) and "boom" in str(w.message) for w in caught)
     assert (out / "log.npz").is_file() and (out / "plots" / "contact_forces.png").is_file()
     assert not (out / "plots" / "torso_tilt.png").exists()
@@ -186,7 +193,13 @@ def test_plots_of_a_short_run(tmp_path, bhr6p, task, fallback, duration, expecte
     """Every plot of the task's figures written and non-empty (fallback task when missing)."""
     name, shipped = _task_or_fallback(task, fallback)
     out = tmp_path / name
-    result = run_task(name, out_dir=out, overrides=[f"duration={duration}"], robot=bhr6p)
+    result = run_task(
+        name,
+        out_dir=out,
+        overrides=[f"duration={duration}"],
+        robot=bhr6p,
+        writers=[write_run_plots],
+    )
     written = {p.stem for p in (out / "plots").glob("*.png")}
     if shipped:
         assert expected <= written, f"{task}: missing {expected - written}"

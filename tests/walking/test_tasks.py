@@ -189,8 +189,8 @@ def test_conformation_leaves_the_compliance_output_alone(robot):
 
 
 def test_sweep_setting_without_conformation_switches_it_off():
+    from experiments.walking import SWEEP_SETTINGS
     from wbcomp.walking.controller import WalkingControllerConfig
-    from wbcomp.walking.experiments import SWEEP_SETTINGS
 
     assert SWEEP_SETTINGS["on, no conformation"]["controller.config.conformation"] is False
     cfg = WalkingControllerConfig.from_dict({"conformation": False})

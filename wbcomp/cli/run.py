@@ -172,6 +172,18 @@ def format_table(rows: list[tuple[str, str, str]], indent: str = "  ") -> str:
     )
 
 
+def artefact_writers() -> tuple[Any, ...]:
+    """The writers of ``replay.html`` and ``plots/`` the command adds to every output folder.
+
+    Imported here, not by the runner, so that running a task from a library imports no
+    viewer and no matplotlib.
+    """
+    from ..viz.plots import write_run_plots
+    from ..viz.run_hooks import write_run_replay
+
+    return (write_run_replay, write_run_plots)
+
+
 def _written(out_dir: Path) -> str:
     """``metrics.json, log.npz, task.yaml, replay.html, plots/ (4 PNG)``: what the run wrote."""
     order = ["metrics.json", "log.npz", "task.yaml", "replay.html"]
@@ -282,7 +294,14 @@ def run(
             err=True,
         )
     try:
-        result = run_task(task, out_dir=out, overrides=overrides, seed=seed, observers=observers)
+        result = run_task(
+            task,
+            out_dir=out,
+            overrides=overrides,
+            seed=seed,
+            observers=observers,
+            writers=artefact_writers(),
+        )
         if progress is not None:
             progress.close()
         if not quiet:

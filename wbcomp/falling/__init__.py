@@ -12,10 +12,11 @@
 * :mod:`~wbcomp.falling.arm_compliance`: compliant arms from the virtual impact estimate
   (Eqs. (30)-(32)).
 * :mod:`~wbcomp.falling.controllers`: the ``arm_compliance`` and ``fall_protection`` runner
-  controllers (imported on demand: it pulls in the runner and the simulator).
+  controllers (imported on demand; they import no simulator).
 * :mod:`~wbcomp.falling.metrics`: ground-truth metrics of the falling tasks, from the log.
-* :mod:`~wbcomp.falling.experiments`: mode comparisons and the push sweep of
-  ``docs/falling.md``.
+
+The mode comparisons and the push sweep of ``docs/falling.md`` are a research script,
+``experiments/falling.py`` at the repository root.
 """
 
 from .arm_compliance import (

@@ -7,8 +7,8 @@ Three dataclasses, one per concept:
 * :class:`ProtectiveMotionConfig`: the reduced-model optimisation of the protective
   falling motion (after the paper's ref. [19]) and its whole-body mapping.
 
-Each is a :class:`~wbcomp.runner.schema.ConfigBase`: ``from_dict(d, path=..., source=None)``
-(the shared validator :mod:`wbcomp.runner.schema`) rejects unknown keys, wrong types and
+Each is a :class:`~wbcomp.config.ConfigBase`: ``from_dict(d, path=..., source=None)``
+(the shared validator :mod:`wbcomp.config`) rejects unknown keys, wrong types and
 out-of-range values with :class:`wbcomp.exceptions.ConfigError` naming the dotted path, and
 ``to_dict()`` gives back plain Python values (used to hash the optimisation settings). The
 same checks run in ``__post_init__`` and raise :class:`wbcomp.exceptions.ParameterError`
@@ -20,8 +20,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Annotated, Any, ClassVar
 
+from ..config import ConfigBase, NonNegative, Positive, Range, fail, validate
 from ..exceptions import ConfigError, ParameterError
-from ..runner.schema import ConfigBase, NonNegative, Positive, Range, fail, validate
 
 
 def _at(path: str, name: str) -> str:
@@ -29,7 +29,7 @@ def _at(path: str, name: str) -> str:
 
 
 def _check(obj: Any) -> None:
-    """Validate a directly built config (:func:`~wbcomp.runner.schema.validate`).
+    """Validate a directly built config (:func:`~wbcomp.config.validate`).
 
     Raises:
         ParameterError: Naming the first bad field.

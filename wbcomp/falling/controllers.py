@@ -58,9 +58,9 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..exceptions import ConfigError, ParameterError
-from ..runner.controller import Command, ControllerContext, register_controller
-from ..runner.run import register_metrics_hook
-from ..sim.observation import Observation
+from ..interfaces import Command, Observation
+from ..runner.controller import ControllerContext, register_controller
+from ..runner.hooks import register_metrics_hook
 from .arm_compliance import ArmCompliance, ArmComplianceConfig
 from .config import FallDetectorConfig, ProtectiveMotionConfig
 from .detection import FallDetector

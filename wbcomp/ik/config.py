@@ -16,7 +16,7 @@ Weights are the factors of the squared residuals in the QP cost (PlaCo conventio
 equality constraint of the QP; it is also checked after every solve against its residual
 tolerance (see :class:`TaskConfig`).
 
-Both dataclasses are :class:`~wbcomp.runner.schema.ConfigBase`: the shared validator
+Both dataclasses are :class:`~wbcomp.config.ConfigBase`: the shared validator
 checks every field against its annotation in ``from_dict`` and when built directly.
 """
 
@@ -25,7 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Annotated, ClassVar, Literal
 
-from ..runner.schema import ConfigBase, NonNegative, Positive, Range, validate
+from ..config import ConfigBase, NonNegative, Positive, Range, validate
 
 Priority = Literal["hard", "soft"]
 OnFailure = Literal["raise", "hold", "best_effort"]

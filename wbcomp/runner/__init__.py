@@ -4,7 +4,7 @@
 * controllers plug in by name: :func:`register_controller`, :class:`Controller`,
   :class:`Command`, :class:`ControllerContext` (see :mod:`wbcomp.runner.controller` for
   how to add and compose controllers);
-* :mod:`wbcomp.runner.schema` is the shared dict -> dataclass validator used by every
+* :mod:`wbcomp.config` is the shared dict -> dataclass validator used by every
   configuration of wbcomp;
 * :mod:`wbcomp.runner.task` holds the task file schema (:class:`TaskConfig`);
 * :mod:`wbcomp.runner.safety`: the safety layer every command passes through
@@ -12,7 +12,7 @@
 * :mod:`wbcomp.runner.faults`: the sensor-fault campaign (:func:`run_fault_campaign`,
   ``wbcomp faults``).
 
-The names are imported lazily, so that ``wbcomp.runner.schema`` can be imported by the
+The names are imported lazily, so that ``wbcomp.config`` can be imported by the
 simulator's configuration modules without pulling in the simulator itself.
 """
 
@@ -24,8 +24,6 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:  # pragma: no cover
     from .controller import (
         BUILTIN_CONTROLLERS,
-        Command,
-        Controller,
         ControllerContext,
         ControllerFactory,
         available_controllers,
@@ -34,12 +32,11 @@ if TYPE_CHECKING:  # pragma: no cover
     )
     from .faults import FaultCampaign, FaultCase, FaultResult, run_fault_campaign, standard_faults
     from .hold import HoldConfig, HoldController
+    from .hooks import register_metrics_hook, register_output_writer
     from .log import RunLog, save_npz
     from .run import (
         RunObserver,
         RunResult,
-        register_metrics_hook,
-        register_output_writer,
         run_task,
         write_outputs,
     )
@@ -56,8 +53,6 @@ if TYPE_CHECKING:  # pragma: no cover
 
 _EXPORTS = {
     "BUILTIN_CONTROLLERS": "controller",
-    "Command": "controller",
-    "Controller": "controller",
     "ControllerContext": "controller",
     "ControllerFactory": "controller",
     "available_controllers": "controller",
@@ -77,8 +72,8 @@ _EXPORTS = {
     "save_npz": "log",
     "RunObserver": "run",
     "RunResult": "run",
-    "register_metrics_hook": "run",
-    "register_output_writer": "run",
+    "register_metrics_hook": "hooks",
+    "register_output_writer": "hooks",
     "run_task": "run",
     "write_outputs": "run",
     "ControllerSpec": "task",
@@ -93,8 +88,6 @@ _EXPORTS = {
 __all__ = [
     "BUILTIN_CONTROLLERS",
     "FAULT_KINDS",
-    "Command",
-    "Controller",
     "ControllerContext",
     "ControllerFactory",
     "ControllerSpec",

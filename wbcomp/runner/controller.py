@@ -1,8 +1,9 @@
-"""Controllers for the runner: the protocol, the command value and the registry by name.
+"""Controllers for the runner: the context a factory gets and the registry by name.
 
-A controller turns each :class:`~wbcomp.sim.Observation` into a :class:`Command` (actuated
-joint positions, ``robot.joint_names`` order, plus optional info to log). It never sees
-ground truth. Task files name the controller and give it a configuration dict::
+A controller (:class:`~wbcomp.interfaces.Controller`) turns each
+:class:`~wbcomp.interfaces.Observation` into a :class:`~wbcomp.interfaces.Command`
+(actuated joint positions, ``robot.joint_names`` order, plus optional info to log). It
+never sees ground truth. Task files name the controller and give it a configuration dict::
 
     controller:
       name: hold
@@ -12,7 +13,7 @@ ground truth. Task files name the controller and give it a configuration dict::
 an object with ``reset(obs)``, ``step(obs) -> Command`` and ``metrics() -> dict`` (a class
 whose ``__init__`` has that signature is a factory). Validate ``config`` with your
 configuration dataclass (``MyConfig.from_dict(config, path=context.config_path)``, see
-:mod:`wbcomp.runner.schema`) so a bad field names its dotted path in the task file. Then
+:mod:`wbcomp.config`) so a bad field names its dotted path in the task file. Then
 make the name known, one of three ways:
 
 1. ``register_controller("walking", WalkingController)`` in code that runs before the
@@ -35,17 +36,15 @@ import importlib
 import typing
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any, Protocol, runtime_checkable
+from typing import Any
 
 import numpy as np
 
 from ..exceptions import ConfigError, NameLookupError
-from ..sim.observation import Observation
+from ..interfaces import Controller
 
 __all__ = [
     "BUILTIN_CONTROLLERS",
-    "Command",
-    "Controller",
     "ControllerContext",
     "ControllerFactory",
     "available_controllers",
@@ -53,34 +52,6 @@ __all__ = [
     "make_controller",
     "register_controller",
 ]
-
-
-@dataclass(frozen=True)
-class Command:
-    """What a controller sends to the robot for the next control period.
-
-    Attributes:
-        q: (n_joints,) [rad] actuated joint position command, ``robot.joint_names`` order.
-        info: Values to log each tick as ``ctrl/<key>`` (floats or fixed-shape arrays),
-            e.g. desired forces, compliance offsets, estimator states.
-    """
-
-    q: np.ndarray
-    info: Mapping[str, Any] = field(default_factory=dict)
-
-
-@runtime_checkable
-class Controller(Protocol):
-    """A controller the runner can drive."""
-
-    def reset(self, obs: Observation) -> None:
-        """Start from the first observation (t = 0)."""
-
-    def step(self, obs: Observation) -> Command:
-        """Command for the period starting at ``obs.t``."""
-
-    def metrics(self) -> dict[str, Any]:
-        """Controller metrics merged into ``metrics.json`` (may be empty)."""
 
 
 @dataclass(frozen=True)

@@ -20,10 +20,10 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 
+from ..config import ConfigBase, NonNegative, Positive
 from ..exceptions import ConfigError, NameLookupError
-from ..sim.observation import Observation
-from .controller import Command, ControllerContext
-from .schema import ConfigBase, NonNegative, Positive
+from ..interfaces import Command, Observation
+from .controller import ControllerContext
 
 __all__ = ["HoldConfig", "HoldController", "OscillationConfig"]
 

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import ControlError
-from ..sim.observation import GroundTruth, Observation
+from ..interfaces import GroundTruth, Observation
 
 __all__ = ["RunLog", "save_npz"]
 

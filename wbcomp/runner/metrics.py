@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from ..sim.observation import GroundTruth
+from ..interfaces import GroundTruth
 from .task import MetricsConfig
 
 __all__ = ["RUNNER_METRICS", "MetricsTracker"]

@@ -9,8 +9,9 @@ Library use::
 With ``out_dir`` the run writes ``metrics.json``, ``log.npz`` and ``task.yaml`` (the
 resolved task) into that folder atomically: everything is written into a temporary
 sibling folder which replaces ``out_dir`` only once complete, so a failed run leaves no
-partial output behind. Extra artefacts (plots, replays) join the same atomic write
-through :func:`register_output_writer` or the ``writers`` argument.
+partial output behind. Extra artefacts join the same atomic write through the ``writers``
+argument or :func:`register_output_writer` (the command line adds the replay and the
+plots of :mod:`wbcomp.viz` this way; the runner itself imports no viewer).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import os
 import shutil
 import tempfile
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,9 +31,10 @@ import numpy as np
 import yaml
 
 from ..exceptions import ConfigError, ParameterError
-from ..sim.observation import GroundTruth, Observation
+from ..interfaces import Command, GroundTruth, Observation
 from ..sim.simulator import ContactSimulator
-from .controller import Command, ControllerContext, make_controller
+from .controller import ControllerContext, make_controller
+from .hooks import METRICS_HOOKS, OUTPUT_WRITERS, OutputWriter
 from .log import RunLog, save_npz
 from .metrics import RUNNER_METRICS, MetricsTracker
 from .safety import SafetyLayer
@@ -41,9 +43,6 @@ from .task import LoadedTask, TaskConfig, initial_state, load_task
 __all__ = [
     "RunObserver",
     "RunResult",
-    "OutputWriter",
-    "register_metrics_hook",
-    "register_output_writer",
     "run_task",
     "write_outputs",
 ]
@@ -79,54 +78,6 @@ class RunObserver:
 
     def end(self, result: RunResult) -> None:
         """Called once with the result (before outputs are written)."""
-
-
-#: ``writer(folder, result)`` writes extra files into the (temporary) output folder.
-OutputWriter = Callable[[Path, RunResult], None]
-
-_WRITERS: dict[str, OutputWriter] = {}
-
-
-def register_output_writer(name: str, writer: OutputWriter) -> None:
-    """Have every run with an output folder also call ``writer(folder, result)``."""
-    _WRITERS[name] = writer
-
-
-#: ``hook(result) -> dict`` computes extra metrics after the run (it may read the ground
-#: truth in ``result.log``: metrics judge a run, controllers never see them).
-MetricsHook = Callable[["RunResult"], dict[str, Any]]
-
-_METRICS_HOOKS: dict[str, MetricsHook] = {}
-
-
-def register_metrics_hook(name: str, hook: MetricsHook) -> None:
-    """Have every run merge ``hook(result)`` into its metrics (before outputs are written).
-
-    A hook returns an empty dict for runs it does not apply to. Used by controller
-    families whose metrics need the ground truth, e.g. the falling metrics of
-    :mod:`wbcomp.falling.metrics`.
-    """
-    _METRICS_HOOKS[name] = hook
-
-
-def _write_replay(folder: Path, result: RunResult) -> None:
-    """Standalone Meshcat animation of the run (``replay.html``), see :mod:`wbcomp.viz`."""
-    from ..viz.run_hooks import write_run_replay  # lazy: the viewer imports the runner
-
-    write_run_replay(folder, result)
-
-
-register_output_writer("replay", _write_replay)
-
-
-def _write_plots(folder: Path, result: RunResult) -> None:
-    """Paper-style figures of the run (``plots/*.png``), see :mod:`wbcomp.viz.plots`."""
-    from ..viz.plots import write_run_plots  # lazy: matplotlib only when writing outputs
-
-    write_run_plots(folder, result)
-
-
-register_output_writer("plots", _write_plots)
 
 
 def _json_default(x: Any) -> Any:
@@ -172,7 +123,7 @@ def write_outputs(
         save_npz(tmp / "log.npz", result.log)
         (tmp / "task.yaml").write_text(yaml.safe_dump(result.task.to_dict(), sort_keys=False))
         final = RunResult(result.task, result.name, result.metrics, result.log, out)
-        for writer in (*_WRITERS.values(), *writers):
+        for writer in (*OUTPUT_WRITERS.values(), *writers):
             writer(tmp, final)
         if out.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=out.parent))
@@ -315,7 +266,7 @@ def run_task(
     for key, value in safety.controller_metrics(controller).items():
         metrics[f"controller/{key}" if key in RUNNER_METRICS else key] = value
     result = RunResult(task=cfg, name=loaded.name, metrics=metrics, log=log.as_dict())
-    for hook in _METRICS_HOOKS.values():
+    for hook in METRICS_HOOKS.values():
         metrics.update(hook(result))
     for observer in observers:
         observer.end(result)

@@ -45,7 +45,7 @@ the controller is no longer called and the robot holds the last safe command unt
 end of the run (``latch_after: 0`` latches at the first failure; a failing ``reset``
 always latches). With ``on_exception: raise`` the run stops: the exception propagates,
 a non-finite command raises :class:`~wbcomp.exceptions.ControlError`, and no output is
-written. A command that is not a :class:`~wbcomp.runner.Command` of shape
+written. A command that is not a :class:`~wbcomp.interfaces.Command` of shape
 ``(n_joints,)`` is a programming error and always raises
 :class:`~wbcomp.exceptions.ControlError`.
 
@@ -73,12 +73,11 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 
+from ..config import ConfigBase, NonNegative, Range
 from ..exceptions import ConfigError, ControlError
+from ..interfaces import Command, Controller, Observation
 from ..sim._fast import all_true, any_true
-from ..sim.observation import Observation
 from ._kernels import limit_command as _limit_kernel
-from .controller import Command, Controller
-from .schema import ConfigBase, NonNegative, Range
 
 __all__ = [
     "DEFAULT_OFFSET_LIMITS",

@@ -32,6 +32,7 @@ from typing import Annotated, Any
 import numpy as np
 import yaml
 
+from ..config import ConfigBase, NonNegative, Positive, Range
 from ..exceptions import ConfigError, NameLookupError, ParameterError
 from ..paths import tasks_dir
 from ..sim.actions import HoistConfig, PushConfig
@@ -39,7 +40,6 @@ from ..sim.sensors import SensorsConfig
 from ..sim.simulator import SimConfig
 from ..sim.terrain import TerrainConfig
 from .safety import SafetyConfig
-from .schema import ConfigBase, NonNegative, Positive, Range
 
 __all__ = [
     "ControllerSpec",

@@ -1,9 +1,7 @@
 """Built-in simulator: a position-controlled humanoid on penalty contacts (Pinocchio)."""
 
 from .actions import Action, ActionConfig, Hoist, HoistConfig, Push, PushConfig, make_action
-from .backend import Backend
 from .contact import BodyContactConfig, ContactConfig, ContactModel
-from .observation import GroundTruth, ImuReading, Observation, Wrench
 from .sensors import (
     ChannelFaults,
     DropoutWindow,
@@ -20,7 +18,6 @@ from .terrain import BoxConfig, Terrain, TerrainConfig
 __all__ = [
     "Action",
     "ActionConfig",
-    "Backend",
     "BodyContactConfig",
     "BoxConfig",
     "ChannelFaults",
@@ -30,12 +27,9 @@ __all__ = [
     "DropoutWindow",
     "EncoderFaults",
     "FtFaults",
-    "GroundTruth",
     "Hoist",
     "HoistConfig",
     "ImuFaults",
-    "ImuReading",
-    "Observation",
     "Push",
     "PushConfig",
     "SensorModel",
@@ -45,7 +39,6 @@ __all__ = [
     "SimConfig",
     "Terrain",
     "TerrainConfig",
-    "Wrench",
     "make_action",
     "resolve_frame",
 ]

@@ -24,8 +24,8 @@ from typing import Annotated, Literal
 
 import numpy as np
 
+from ..config import ConfigBase, NonNegative, Positive, fail
 from ..exceptions import ConfigError
-from ..runner.schema import ConfigBase, NonNegative, Positive, fail
 
 __all__ = [
     "Action",

@@ -27,8 +27,8 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 
+from ..config import ConfigBase, NonNegative, Positive
 from ..exceptions import ConfigError
-from ..runner.schema import ConfigBase, NonNegative, Positive
 from ._fast import ONE as _ONE
 from ._fast import TINY as _TINY
 from ._fast import ZERO as _ZERO

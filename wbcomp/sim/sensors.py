@@ -27,8 +27,8 @@ from typing import Annotated, Literal
 
 import numpy as np
 
+from ..config import ConfigBase, NonNegative, Positive
 from ..exceptions import ConfigError
-from ..runner.schema import ConfigBase, NonNegative, Positive
 
 __all__ = [
     "ChannelFaults",

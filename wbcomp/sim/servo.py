@@ -25,8 +25,8 @@ from typing import Annotated, Literal
 
 import numpy as np
 
+from ..config import ConfigBase, Positive
 from ..exceptions import ParameterError
-from ..runner.schema import ConfigBase, Positive
 from ._fast import count_nonzero as _count_nonzero
 
 __all__ = ["Servo", "ServoConfig"]

@@ -80,17 +80,16 @@ from typing import Annotated, Any, Literal
 import numpy as np
 import pinocchio as pin
 
+from ..config import ConfigBase, NonNegative, Positive, Range, fail
 from ..exceptions import FrameError, ParameterError, SimulationError
-from ..runner.schema import ConfigBase, NonNegative, Positive, Range, fail
+from ..interfaces import Backend, GroundTruth, ImuReading, Observation, Wrench, frozen_array
 from . import _kernels as _k
 from ._fast import MINUS_ONE, NAN, ONE, TINY, ZERO, all_true, any_true
 from ._fast import count_nonzero as _count_nonzero
 from ._fast import scalar as _scalar
 from ._fast import solve as _solve
 from .actions import Action, ActionConfig, make_action
-from .backend import Backend
 from .contact import ContactConfig, ContactModel
-from .observation import GroundTruth, ImuReading, Observation, Wrench, frozen_array
 from .sensors import SensorModel, SensorsConfig
 from .servo import Servo, ServoConfig
 from .terrain import Terrain, TerrainConfig

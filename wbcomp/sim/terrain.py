@@ -15,7 +15,7 @@ from typing import Annotated
 
 import numpy as np
 
-from ..runner.schema import ConfigBase, Positive
+from ..config import ConfigBase, Positive
 from ._fast import ZERO as _ZERO
 from ._fast import count_nonzero as _count_nonzero
 from ._fast import scalar as _scalar

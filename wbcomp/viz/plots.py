@@ -687,7 +687,7 @@ def plot_run_dir(
 def write_run_plots(folder: Path, result: Any) -> None:
     """Runner output writer: ``folder/plots/*.png`` of a finished run.
 
-    Registered as ``register_output_writer("plots", ...)``. A figure that fails to draw
+    Passed to ``run_task(writers=...)`` by ``wbcomp run --out``. A figure that fails to draw
     gives a warning, never a failed run (the log is worth more than a plot).
 
     Args:

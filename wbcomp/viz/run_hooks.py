@@ -1,8 +1,8 @@
 """Viewers plugged into the runner: a live-view observer and the ``replay.html`` writer.
 
 ``wbcomp run TASK --viz`` adds a :class:`LiveViewObserver` to the run (nothing is started
-without it); every run with an output folder gets ``replay.html`` from
-:func:`write_run_replay` (registered with ``wbcomp.runner.register_output_writer``). Both
+without it); every `wbcomp run --out` folder gets ``replay.html`` from
+:func:`write_run_replay` (the command line passes it to ``run_task(writers=...)``). Both
 draw the ground truth (configuration, CoM, one force arrow per contact body at its centre
 of pressure), the terrain of the task, and every 3-vector the controller reports under a
 marker-like name (``com_des``, ``dcm``, ``vrp_ref``, ...; see :func:`marker_key`).
@@ -144,7 +144,7 @@ def write_replay_from_log(
 def write_run_replay(folder: Path, result: Any) -> None:
     """Runner output writer: ``folder/replay.html`` of a finished run.
 
-    Register it once with ``register_output_writer("replay", write_run_replay)``.
+    Pass it to ``run_task(writers=...)`` (``wbcomp run --out`` does).
 
     Args:
         folder: The run's (temporary) output folder.

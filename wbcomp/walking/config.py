@@ -14,8 +14,8 @@ tune walking without touching code. Example (YAML)::
     posture:
       kp_pitch: 300.0
 
-Each dataclass is a :class:`~wbcomp.runner.schema.ConfigBase`: the shared validator
-:mod:`wbcomp.runner.schema` checks every field against its annotation, both in
+Each dataclass is a :class:`~wbcomp.config.ConfigBase`: the shared validator
+:mod:`wbcomp.config` checks every field against its annotation, both in
 ``from_dict(d, path)`` (unknown keys, wrong types and out-of-range values raise
 :class:`~wbcomp.exceptions.ConfigError` naming the dotted path, ``walking.step_time``) and
 when the dataclass is built directly in code (``__post_init__``, path = the field name).
@@ -27,7 +27,7 @@ import math
 from dataclasses import dataclass
 from typing import Annotated, ClassVar, Literal
 
-from ..runner.schema import ConfigBase, NonNegative, Positive, Range, fail, validate
+from ..config import ConfigBase, NonNegative, Positive, Range, fail, validate
 
 Side = Literal["left", "right"]
 DsPolynomial = Literal["cubic", "quintic"]

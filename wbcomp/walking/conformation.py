@@ -58,8 +58,8 @@ from typing import Annotated, Any
 
 import numpy as np
 
+from ..config import ConfigBase, NonNegative, Positive, Range
 from ..exceptions import ParameterError
-from ..runner.schema import ConfigBase, NonNegative, Positive, Range
 from ._kernels import conformation_step as _compiled
 from ._kernels import conformation_step_reference as _reference
 

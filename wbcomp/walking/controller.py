@@ -69,7 +69,8 @@ import numpy as np
 from ..exceptions import ConfigError
 from ..ik import IKConfig, IKTargets, WholeBodyIK
 from ..ik.targets import offset_sole_poses
-from ..runner.controller import Command, ControllerContext
+from ..interfaces import Command
+from ..runner.controller import ControllerContext
 from .ankle import AnkleCompliance, AnkleComplianceConfig
 from .config import PostureConfig, StabilizerConfig, WalkingConfig
 from .conformation import SoleConformation, SoleConformationConfig

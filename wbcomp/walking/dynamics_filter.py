@@ -35,9 +35,9 @@ from typing import Annotated, Any
 import numpy as np
 import pinocchio as pin
 
+from ..config import ConfigBase, NonNegative, Range
 from ..exceptions import ParameterError
 from ..ik import IKConfig, IKTargets, WholeBodyIK
-from ..runner.schema import ConfigBase, NonNegative, Range
 
 __all__ = ["CoMCorrection", "DynamicsFilterConfig", "multibody_correction"]
 

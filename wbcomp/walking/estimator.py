@@ -44,9 +44,9 @@ from typing import Annotated, Any
 import numpy as np
 import pinocchio as pin
 
+from ..config import ConfigBase, NonNegative, Positive
 from ..control._kernels import blas_products_match
 from ..exceptions import ParameterError
-from ..runner.schema import ConfigBase, NonNegative, Positive
 from ._kernels import estimate as _estimate_kernel
 
 __all__ = ["EstimatorConfig", "StateEstimate", "StateEstimator"]

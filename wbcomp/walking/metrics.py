@@ -39,7 +39,7 @@ from typing import Annotated, Any
 
 import numpy as np
 
-from ..runner.schema import ConfigBase, NonNegative, Positive
+from ..config import ConfigBase, NonNegative, Positive
 from ._kernels import walking_metrics as _metrics_kernel
 
 __all__ = ["WalkingMetrics", "WalkingMetricsConfig", "support_margin"]

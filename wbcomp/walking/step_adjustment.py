@@ -42,7 +42,7 @@ from typing import Annotated, Any, NamedTuple
 
 import numpy as np
 
-from ..runner.schema import ConfigBase, NonNegative, Positive, Range
+from ..config import ConfigBase, NonNegative, Positive, Range
 from .footsteps import Footstep, FootstepPlan
 
 __all__ = [

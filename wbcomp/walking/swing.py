@@ -26,8 +26,8 @@ from typing import Annotated, Literal
 
 import numpy as np
 
+from ..config import ConfigBase, NonNegative, Positive, Range
 from ..exceptions import ParameterError
-from ..runner.schema import ConfigBase, NonNegative, Positive, Range
 from ._kernels import level_positions_step as _level_compiled
 from ._kernels import level_positions_step_reference as _level_reference
 from .footsteps import SIDES

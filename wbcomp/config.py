@@ -1,4 +1,4 @@
-"""Typed configuration from plain dictionaries (the shared dict -> dataclass validator).
+"""The one configuration system: typed dataclasses from plain dictionaries (:class:`ConfigBase`).
 
 Task files are YAML; every configuration in wbcomp is a frozen dataclass. This module
 turns a nested dict (from YAML, or built in code) into those dataclasses, checking every
@@ -10,7 +10,7 @@ It is the shared helper other configuration dataclasses of wbcomp use. To write 
 
     from dataclasses import dataclass
     from typing import Annotated, Literal
-    from wbcomp.runner.schema import ConfigBase, NonNegative, Positive, Range
+    from wbcomp.config import ConfigBase, NonNegative, Positive, Range
 
     @dataclass(frozen=True)
     class StabilizerConfig(ConfigBase):
@@ -49,7 +49,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar, TypeVar, Union
 
-from ..exceptions import ConfigError, ParameterError
+from .exceptions import ConfigError, ParameterError
 
 T = TypeVar("T")
 

@@ -4,8 +4,8 @@ import json
 
 import pytest
 
+from experiments import walking as ex
 from wbcomp.exceptions import NameLookupError
-from wbcomp.walking import experiments as ex
 
 SHORT = {"duration": 2.0}
 

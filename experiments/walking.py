@@ -2,13 +2,13 @@
 
 Run from the shell (results go to ``DIR/ablation.md`` / ``DIR/sweep.md`` and ``.json``)::
 
-    python -m wbcomp.walking.experiments ablation --out results/walking
-    python -m wbcomp.walking.experiments sweep --out results/walking
-    python -m wbcomp.walking.experiments sweep --out /tmp/quick --heights 0 0.02 --positions 0
+    python -m experiments.walking ablation --out results/walking
+    python -m experiments.walking sweep --out results/walking
+    python -m experiments.walking sweep --out /tmp/quick --heights 0 0.02 --positions 0
 
 or from Python::
 
-    from wbcomp.walking.experiments import ablation, sweep, markdown_table
+    from experiments.walking import ablation, sweep, markdown_table
     rows = ablation(tasks=("walk_flat",))
     print(markdown_table(rows, ABLATION_COLUMNS))
 
@@ -48,7 +48,7 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import NameLookupError
+from wbcomp.exceptions import NameLookupError
 
 __all__ = [
     "ABLATION_COLUMNS",
@@ -152,7 +152,7 @@ def run_case(
         ``max_offset_z_mm``, ``recovery_time_s``, ``final_com_error_m`` (ground-truth CoM
         vs the plan's final CoM, horizontal), ``wall_time_s``.
     """
-    from ..runner import run_task
+    from wbcomp.runner import run_task
 
     result = run_task(task, overrides=dict(overrides), robot=robot)
     m = result.metrics
@@ -201,7 +201,7 @@ def ablation(
     Returns:
         One row per run (:func:`run_case` plus ``task`` and ``variant``).
     """
-    from ..robot import load_robot
+    from wbcomp.robot import load_robot
 
     robot = load_robot("bhr6p")
     rows = []
@@ -245,8 +245,8 @@ def sweep(
     Raises:
         NameLookupError: An unknown setting.
     """
-    from ..robot import load_robot
-    from ..runner.task import load_task
+    from wbcomp.robot import load_robot
+    from wbcomp.runner.task import load_task
 
     for name in settings:
         if name not in SWEEP_SETTINGS:
@@ -379,7 +379,7 @@ def _write(out: Path, name: str, rows: list[dict[str, Any]], table: str) -> None
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Command line: ``ablation`` or ``sweep`` with ``--out DIR`` (see the module docstring)."""
-    parser = argparse.ArgumentParser(prog="python -m wbcomp.walking.experiments")
+    parser = argparse.ArgumentParser(prog="python -m experiments.walking")
     parser.add_argument("experiment", choices=("ablation", "sweep"))
     parser.add_argument("--out", required=True, type=Path, help="output folder")
     parser.add_argument("--tasks", nargs="*", default=list(ABLATION_TASKS))

@@ -1,20 +1,42 @@
-"""What the robot's sensors report (:class:`Observation`) and what only the simulator knows.
+"""What a controller and a plant exchange: the interfaces a real robot can implement too.
 
-A controller receives an :class:`Observation` and nothing else: time, joint encoders, the
-two ankle force/torque sensors and the torso IMU. :class:`GroundTruth` (base pose and
-twist, centre of mass, contact forces by body, penetration, joint torques) is kept
-separate for metrics, logs and plots.
+This module imports numpy only (no simulator, no numba, no Pinocchio), so a controller
+written against it runs on hardware as well as in simulation.
 
-All arrays inside these values are read-only copies: holding on to an observation is
-safe, the simulator never changes it afterwards.
+* :class:`Observation` is everything the robot's sensors give at one control tick: time,
+  joint encoders, the two ankle force/torque sensors and the torso IMU. A controller
+  receives it and nothing else.
+* :class:`GroundTruth` (base pose and twist, centre of mass, contact forces by body,
+  penetration, joint torques) is what only a simulator knows, kept separate for metrics,
+  logs and plots.
+* :class:`Command` is what a controller sends back: actuated joint positions.
+* :class:`Controller` is the protocol a controller implements (``reset``, ``step``,
+  ``metrics``).
+* :class:`Backend` is the plant a runner steps: the built-in simulator, MuJoCo, a robot.
+
+All arrays inside observations and ground truth are read-only copies: holding on to an
+observation is safe, the plant never changes it afterwards.
 """
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
+
+__all__ = [
+    "Backend",
+    "Command",
+    "Controller",
+    "GroundTruth",
+    "ImuReading",
+    "Observation",
+    "Wrench",
+    "frozen_array",
+]
 
 
 def frozen_array(x: np.ndarray) -> np.ndarray:
@@ -120,3 +142,77 @@ class GroundTruth:
     joint_torques: np.ndarray
     frames: Mapping[str, np.ndarray]
     action_forces: Mapping[str, np.ndarray]
+
+
+@dataclass(frozen=True)
+class Command:
+    """What a controller sends to the robot for the next control period.
+
+    Attributes:
+        q: (n_joints,) [rad] actuated joint position command, ``robot.joint_names`` order.
+        info: Values to log each tick as ``ctrl/<key>`` (floats or fixed-shape arrays),
+            e.g. desired forces, compliance offsets, estimator states.
+    """
+
+    q: np.ndarray
+    info: Mapping[str, Any] = field(default_factory=dict)
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """A controller a runner can drive: one :class:`Command` per :class:`Observation`."""
+
+    def reset(self, obs: Observation) -> None:
+        """Start from the first observation (t = 0)."""
+
+    def step(self, obs: Observation) -> Command:
+        """Command for the period starting at ``obs.t``."""
+
+    def metrics(self) -> dict[str, Any]:
+        """Controller metrics merged into ``metrics.json`` (may be empty)."""
+
+
+class Backend(ABC):
+    """A position-controlled humanoid that can be reset and stepped (simulated or real).
+
+    Upkie-style: :meth:`reset` puts the robot in a configuration and returns the first
+    :class:`Observation`; :meth:`step` applies one joint position command for one control
+    period and returns the next observation. Ground truth is asked for separately with
+    :meth:`ground_truth`, so a controller handed only observations cannot cheat. The
+    built-in implementation is :class:`wbcomp.sim.ContactSimulator`; another physics
+    engine plugs in by subclassing.
+
+    Attributes:
+        dt: Control period [s]: simulated time advanced by one :meth:`step`.
+    """
+
+    dt: float
+
+    @abstractmethod
+    def reset(self, q: np.ndarray, v: np.ndarray | None = None) -> Observation:
+        """Put the robot in configuration ``q`` (velocity ``v``, default zero) at t = 0.
+
+        Args:
+            q: (nq,) configuration ``[xyz, quat(x, y, z, w), joints]``.
+            v: (nv,) velocity, or ``None`` for rest.
+
+        Returns:
+            The observation at t = 0.
+        """
+
+    @abstractmethod
+    def step(self, q_cmd: np.ndarray) -> Observation:
+        """Command actuated joint positions ``q_cmd`` (n_joints,) [rad] for one period.
+
+        Returns:
+            The observation at the end of the period.
+        """
+
+    @abstractmethod
+    def ground_truth(self) -> GroundTruth:
+        """The true state at the time of the last observation."""
+
+    @property
+    @abstractmethod
+    def t(self) -> float:
+        """Simulated time [s]."""

@@ -7,8 +7,8 @@ from typing import Annotated, Literal
 
 import pytest
 
+from wbcomp.config import ConfigBase, Positive, Range, fail, from_dict, validate
 from wbcomp.exceptions import ConfigError
-from wbcomp.runner.schema import ConfigBase, Positive, Range, fail, from_dict, validate
 
 
 @dataclass(frozen=True)

@@ -3,14 +3,14 @@
 Every run goes through :func:`wbcomp.runner.run_task` and :func:`add_falling_metrics`, so
 the numbers are the ones ``wbcomp run <task> -o out`` writes. Library use::
 
-    from wbcomp.falling.experiments import compare_modes, minimal_falling_push, push_sweep
+    from experiments.falling import compare_modes, minimal_falling_push, push_sweep
     rows = compare_modes("fall_forward")              # compliant / rigid / none
     f_min = minimal_falling_push()                    # [N] peak of the half-sine push
     sweep = push_sweep(f_min, factors=(1.0, 1.5, 2.0))
 
 Command line (prints the Markdown tables of ``docs/falling.md``)::
 
-    python -m wbcomp.falling.experiments [--quick]
+    python -m experiments.falling [--quick]
 
 Modes (overrides of the task's controller configuration):
 
@@ -45,8 +45,8 @@ from typing import Any
 
 import numpy as np
 
-from ..runner.run import RunResult, run_task
-from .metrics import add_falling_metrics
+from wbcomp.falling.metrics import add_falling_metrics
+from wbcomp.runner.run import RunResult, run_task
 
 __all__ = [
     "MODES",
@@ -90,7 +90,7 @@ COLUMNS: Mapping[str, str] = {
 
 def _robot(robot: Any) -> Any:
     if robot is None:
-        from ..robot import load_robot
+        from wbcomp.robot import load_robot
 
         return load_robot("bhr6p")
     return robot
