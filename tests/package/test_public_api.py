@@ -10,6 +10,11 @@ def test_all_is_sorted_and_resolves():
         assert getattr(wbcomp, name) is not None, name
 
 
+def test_the_top_level_is_about_two_dozen_names():
+    assert 20 <= len(wbcomp.__all__) <= 30, len(wbcomp.__all__)
+    assert wbcomp.COMPLIANCE_PRESETS is wbcomp.control.PRESETS
+
+
 def test_unknown_attribute_raises_attribute_error():
     try:
         wbcomp.does_not_exist  # noqa: B018
@@ -35,5 +40,5 @@ def test_version_is_a_string():
 
 def test_all_lists_exactly_the_eager_and_lazy_names():
     eager = {n for n in vars(wbcomp) if not n.startswith("_") and n[0].isupper()}
-    eager -= {"TYPE_CHECKING", "Any"}
-    assert set(wbcomp.__all__) == eager | set(wbcomp._LAZY) | {"__version__"}
+    eager -= {"Any"}
+    assert set(wbcomp.__all__) == eager | set(wbcomp._EXPORTS) | {"__version__"}
