@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from wbcomp.exceptions import ParameterError
-from wbcomp.falling.pendulum import FallModel, SagittalGeometry, ViaPointProfile, simulate
+from wbcomp.falling.fall_simulation import simulate
+from wbcomp.falling.pendulum import FallModel, SagittalGeometry
+from wbcomp.falling.profiles import ViaPointProfile
 
 MODEL = FallModel()
 

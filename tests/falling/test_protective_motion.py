@@ -8,7 +8,8 @@ import pytest
 from wbcomp.exceptions import ControlError, ParameterError
 from wbcomp.falling import protective_motion as pm
 from wbcomp.falling.config import ProtectiveMotionConfig
-from wbcomp.falling.pendulum import ViaPointProfile, simulate
+from wbcomp.falling.fall_simulation import simulate
+from wbcomp.falling.profiles import ViaPointProfile
 from wbcomp.falling.protective_motion import (
     ProtectiveMotion,
     fall_problem,

@@ -4,7 +4,9 @@
   kinematic hand-height estimate from the IMU and encoders.
 * :mod:`~wbcomp.falling.detection`: IMU fall detector (tilt, tilt rate, optional DCM).
 * :mod:`~wbcomp.falling.pendulum`: reduced fall models after ref. [19] (telescopic inverted
-  pendulum with flywheel until the knees touch, then fixed-length pendulum on the knees).
+  pendulum with flywheel until the knees touch, then fixed-length pendulum on the knees):
+  parameters, geometry, equations of motion and impact maps.
+* :mod:`~wbcomp.falling.fall_simulation`: their integration until the chest touches down.
 * :mod:`~wbcomp.falling.fall_optimization`: deterministic SLSQP optimisation of the fall,
   two-phase vs single model.
 * :mod:`~wbcomp.falling.wholebody`: robot ↔ reduced model (parameters, whole-body mapping).
@@ -40,16 +42,11 @@ from .fall_optimization import (
     compare_models,
     optimize_fall,
 )
+from .fall_simulation import FallEvents, FallSimulation, simulate
 from .impact import HandHeightEstimator, HandState, VirtualImpactModel
 from .metrics import FallingMetricsConfig, add_falling_metrics, falling_metrics
-from .pendulum import (
-    FallEvents,
-    FallModel,
-    FallSimulation,
-    SagittalGeometry,
-    ViaPointProfile,
-    simulate,
-)
+from .pendulum import FallModel, SagittalGeometry
+from .profiles import ViaPointProfile
 from .protective_motion import (
     ProtectiveMotion,
     generate,

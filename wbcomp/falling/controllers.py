@@ -65,6 +65,7 @@ from .arm_compliance import ArmCompliance, ArmComplianceConfig
 from .config import FallDetectorConfig, ProtectiveMotionConfig
 from .detection import FallDetector
 from .metrics import falling_metrics_hook
+from .profiles import smoothstep
 from .protective_motion import ProtectiveMotion, load_protective_motion
 
 __all__ = [
@@ -435,11 +436,6 @@ class FallProtectionConfig:
 
 
 # ------------------------------------------------------------------------------ helpers
-def _smoothstep(s: float) -> float:
-    s = min(max(s, 0.0), 1.0)
-    return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
-
-
 def _prefixed(name: str, info: Mapping[str, Any]) -> dict[str, Any]:
     prefix = name.rsplit(":", 1)[-1]
     return {f"{prefix}/{k}": v for k, v in info.items()}
@@ -620,7 +616,7 @@ class FallProtectionController:
         tau = t - self.motion_start
         q = self.motion.sample(tau + stage.time_offset)
         if stage.blend_time > 0.0:
-            q += (1.0 - _smoothstep(tau / stage.blend_time)) * self._blend_offset
+            q += (1.0 - smoothstep(tau / stage.blend_time)) * self._blend_offset
         return q
 
     def _hold_offsets(self, t: float, state: Any) -> np.ndarray:
@@ -655,7 +651,7 @@ class FallProtectionController:
             return self._held.copy()
         out = self._held.copy()
         for i in np.flatnonzero(self._frozen):
-            s = _smoothstep((t - self._freeze_time[i]) / hold.support_time)
+            s = smoothstep((t - self._freeze_time[i]) / hold.support_time)
             out[3 * i : 3 * i + 3] *= 1.0 - (1.0 - hold.support_fraction) * s
         return out
 

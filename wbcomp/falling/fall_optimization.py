@@ -43,7 +43,9 @@ from scipy.optimize import minimize
 
 from ..exceptions import ParameterError
 from .config import OptimizerConfig
-from .pendulum import FallModel, FallSimulation, ViaPointProfile, simulate
+from .fall_simulation import FallSimulation, simulate
+from .pendulum import FallModel
+from .profiles import ViaPointProfile
 
 
 @dataclass(frozen=True)

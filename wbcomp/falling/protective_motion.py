@@ -40,7 +40,8 @@ import pinocchio as pin
 from ..exceptions import ControlError, ParameterError
 from .config import ProtectiveMotionConfig
 from .fall_optimization import FallOptimizationResult, FallProblem, ModelComparison, compare_models
-from .pendulum import FallSimulation
+from .fall_simulation import FallSimulation
+from .profiles import smoothstep
 from .wholebody import WholeBodyFallMap
 
 MODEL_VERSION = 1
@@ -149,11 +150,6 @@ class ProtectiveMotion:
 
 
 # ---------------------------------------------------------------------------------- mapping
-def _smoothstep(s: np.ndarray) -> np.ndarray:
-    s = np.clip(s, 0.0, 1.0)
-    return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
-
-
 class _Mapper:
     """Samples the two-phase optimum on the output grid and builds whole-body postures."""
 
@@ -216,7 +212,7 @@ class _Mapper:
         """(n, n_joints) joint targets with the arm swing, and the arm duration."""
         targets = self.arm_targets(forward)
         duration = self.arm_duration(targets)
-        s = _smoothstep(self.times / duration)[:, None]
+        s = smoothstep(self.times / duration)[:, None]
         q = self.q_body.copy()
         for side, target in targets.items():
             idx = self.arm_idx[side]
