@@ -136,3 +136,42 @@ def test_validate_wants_nested_instances():
         Holder(leaf={"gain": 1.0})  # type: ignore[arg-type]
     assert info.value.path == "leaf"
     assert Holder.from_dict({"leaf": {"gain": 2}}).leaf == Leaf(gain=2.0)
+
+
+@dataclass(frozen=True)
+class Stage(ConfigBase):
+    enabled: bool = True
+    gain: Annotated[float, Positive] = 1.0
+    limits: Annotated[tuple[float, float], Positive] | None = None
+
+
+Stage.presets = {"soft": Stage(gain=0.1), "stiff": Stage(gain=10.0)}
+
+
+@dataclass(frozen=True)
+class Pipeline(ConfigBase):
+    stage: Stage = field(default_factory=lambda: Stage(gain=2.0))
+
+
+def test_a_stage_with_enabled_is_switched_by_a_bool():
+    assert not Pipeline.from_dict({"stage": False}).stage.enabled
+    on = Pipeline.from_dict({"stage": True}).stage
+    assert on.enabled and on.gain == 2.0  # the field's own default, not the class default
+    with pytest.raises(ConfigError, match="expected a mapping"):
+        Pipeline.from_dict({"stage": "sometimes"}, path="p")
+
+
+def test_a_preset_key_starts_from_the_named_instance():
+    stage = Pipeline.from_dict({"stage": {"preset": "stiff", "enabled": False}}).stage
+    assert stage.gain == 10.0 and not stage.enabled
+    with pytest.raises(ConfigError) as err:
+        Pipeline.from_dict({"stage": {"preset": "medium"}}, path="p")
+    assert err.value.path == "p.stage.preset" and "soft" in err.value.rule
+    with pytest.raises(ConfigError, match="valid keys: preset, enabled"):
+        Stage.from_dict({"gian": 1.0})
+
+
+def test_an_optional_value_reports_the_path_inside_it():
+    with pytest.raises(ConfigError) as err:
+        Stage.from_dict({"limits": [0.1, -0.1]}, path="s")
+    assert err.value.path == "s.limits.1"

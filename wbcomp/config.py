@@ -33,7 +33,14 @@ checks across fields; it is called after construction and should raise
 
 A nested dataclass field whose default is an instance (``field(default_factory=...)``)
 takes a partial mapping as changes to *that* instance, so the keys left out keep the
-field's own defaults. A dataclass that must also be checked when built directly in code
+field's own defaults. Two shorthands hold for every configuration:
+
+* **switches**: a dataclass with an ``enabled: bool`` field also accepts ``true``/``false``
+  (YAML ``on``/``off``) for ``{enabled: ...}``, so every feature is switched on or off the
+  same way (``stabilizer: off``, ``arm_hold: {enabled: false, ...}``);
+* **presets**: a dataclass with a class attribute ``presets`` (name -> instance) accepts a
+  ``preset`` key: the other keys are changes to that instance (``{preset: paper,
+  impact: {rest_height: 0.1}}``). A dataclass that must also be checked when built directly in code
 calls :func:`validate` from its ``__post_init__``; a :class:`ConfigError` (or
 :class:`~wbcomp.exceptions.ParameterError`) raised while constructing names a path relative
 to the dataclass, and :func:`from_dict` re-roots it under ``path``.
@@ -268,6 +275,8 @@ def _convert(
                 return None
             bad()
         options = [a for a in args if a is not type(None)]
+        if len(options) == 1:  # ``X | None``: the error of X, with its own path
+            return _convert(options[0], value, path, source, rng, base)
         classes = [a for a in options if dataclasses.is_dataclass(a)]
         if classes and len(classes) == len(options):
             return _convert_tagged([typing.cast(type, c) for c in classes], value, path, source)
@@ -305,8 +314,29 @@ def _convert(
     if isinstance(tp, type) and dataclasses.is_dataclass(tp):
         if isinstance(value, tp):
             return value
+        if isinstance(value, bool) and _has_switch(tp):
+            value = {"enabled": value}
         return from_dict(tp, value, path, source, base=base)
     raise TypeError(f"schema: unsupported annotation {tp!r} at {path}")  # programming error
+
+
+def _has_switch(cls: type) -> bool:
+    """Whether dataclass ``cls`` has an ``enabled: bool`` field (``on``/``off`` shorthand)."""
+    hints = typing.get_type_hints(cls)
+    return any(f.name == "enabled" and hints[f.name] is bool for f in dataclasses.fields(cls))
+
+
+def _preset(cls: type, data: Mapping[str, Any], path: str, source: str | None) -> Any:
+    """The instance named by ``data["preset"]`` in ``cls.presets`` (``None``: no preset)."""
+    presets = getattr(cls, "presets", None)
+    if presets is None or "preset" not in data:
+        return None
+    name = data["preset"]
+    if not isinstance(name, str) or name not in presets:
+        fail(
+            _join(path, "preset"), f"expected one of {sorted(presets)}, got {_short(name)}", source
+        )
+    return presets[name]
 
 
 def _convert_tagged(classes: list[type], value: Any, path: str, source: str | None) -> Any:
@@ -357,11 +387,15 @@ def from_dict(
         data = {}
     if not isinstance(data, Mapping):
         fail(path, f"expected {_describe(cls)}, got {_short(data)}", source)
+    preset = _preset(cls, data, path, source)
+    if preset is not None:
+        base = preset
+        data = {k: v for k, v in data.items() if k != "preset"}
     hints = typing.get_type_hints(cls, include_extras=True)
     fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
     for key in data:
         if key not in fields:
-            valid = ", ".join(fields)
+            valid = ", ".join(("preset", *fields) if hasattr(cls, "presets") else fields)
             fail(_join(path, str(key)), f"unknown key; valid keys: {valid}", source)
     kwargs: dict[str, Any] = {}
     for name, f in fields.items():

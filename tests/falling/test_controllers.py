@@ -8,11 +8,8 @@ import pytest
 
 from wbcomp.exceptions import ConfigError
 from wbcomp.falling.arm_compliance import ArmComplianceState
-from wbcomp.falling.controllers import (
-    ArmComplianceController,
-    FallProtectionConfig,
-    FallProtectionController,
-)
+from wbcomp.falling.controller_config import FallProtectionConfig
+from wbcomp.falling.controllers import ArmComplianceController, FallProtectionController
 from wbcomp.interfaces import ImuReading, Observation, Wrench
 from wbcomp.runner.controller import ControllerContext, available_controllers, make_controller
 

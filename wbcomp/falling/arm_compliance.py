@@ -42,18 +42,19 @@ only while it is compressed, as Eq. (32) does for its damping. See ``docs/fallin
 
 from __future__ import annotations
 
-import dataclasses
 import math
+import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any, NamedTuple
+from typing import Annotated, Any, ClassVar, Literal, NamedTuple
 
 import numpy as np
 
+from ..config import ConfigBase, NonNegative, fail
 from ..control import PRESETS, ComplianceAxisConfig, ComplianceController
-from ..exceptions import ConfigError, ParameterError
-from .config import ImpactConfig
+from ..exceptions import ParameterError
+from .config import ImpactConfig, check_built
 from .impact import SIDES, HandHeightEstimator, VirtualImpactModel
 
 __all__ = [
@@ -68,9 +69,11 @@ __all__ = [
 
 
 #: Sources of ``τ̇`` of Eq. (31) (:attr:`ArmComplianceConfig.torque_rate`).
-TORQUE_RATES: tuple[str, ...] = ("approach", "model", "filter")
+TorqueRate = Literal["approach", "model", "filter"]
+TORQUE_RATES: tuple[str, ...] = typing.get_args(TorqueRate)
 #: Steppings of Eqs. (16)-(17) (:attr:`ArmComplianceConfig.integration`).
-INTEGRATIONS: tuple[str, ...] = ("implicit", "explicit")
+Integration = Literal["implicit", "explicit"]
+INTEGRATIONS: tuple[str, ...] = typing.get_args(Integration)
 
 
 def _arm_axis_default() -> ComplianceAxisConfig:
@@ -78,8 +81,13 @@ def _arm_axis_default() -> ComplianceAxisConfig:
 
 
 @dataclass(frozen=True)
-class ArmComplianceConfig:
+class ArmComplianceConfig(ConfigBase):
     """Configuration of :class:`ArmCompliance`.
+
+    ``from_dict`` takes a ``preset`` (one of :data:`ARM_COMPLIANCE_PRESETS`, default
+    ``paper``: the field defaults) and changes to it; ``impact`` and ``axis`` are merged key
+    by key into the preset's, e.g.
+    ``{"preset": "paper", "impact": {"stiffness": 1e5}, "axis": {"R": 50}}``.
 
     Attributes:
         enabled: Whether the offsets are applied; when false :meth:`ArmCompliance.update`
@@ -117,124 +125,24 @@ class ArmComplianceConfig:
     enabled: bool = True
     impact: ImpactConfig = field(default_factory=ImpactConfig)
     axis: ComplianceAxisConfig = field(default_factory=_arm_axis_default)
-    joint_margin: float = 0.02
-    height_reference: str = "contact_points"
+    joint_margin: Annotated[float, NonNegative] = 0.02
+    height_reference: Literal["contact_points", "frames"] = "contact_points"
     ground_bodies: tuple[str, ...] = ("l_knee", "r_knee", "l_sole", "r_sole")
-    torque_rate: str = "approach"
-    integration: str = "implicit"
+    torque_rate: TorqueRate = "approach"
+    integration: Integration = "implicit"
+
+    #: Named starting points of ``from_dict``'s ``preset`` key (set below the class).
+    presets: ClassVar[Mapping[str, ArmComplianceConfig]] = MappingProxyType({})
 
     def __post_init__(self) -> None:
-        if not isinstance(self.enabled, bool):
-            raise ParameterError("enabled", self.enabled, "must be a bool")
-        if not isinstance(self.impact, ImpactConfig):
-            raise ParameterError("impact", self.impact, "must be an ImpactConfig")
-        if not isinstance(self.axis, ComplianceAxisConfig):
-            raise ParameterError("axis", self.axis, "must be a ComplianceAxisConfig")
-        m = self.joint_margin
-        if isinstance(m, bool) or not (isinstance(m, int | float) and math.isfinite(m) and m >= 0):
-            raise ParameterError("joint_margin", m, "must be finite and >= 0 [rad]")
-        if not (
-            isinstance(self.ground_bodies, tuple)
-            and self.ground_bodies
-            and all(isinstance(b, str) for b in self.ground_bodies)
-        ):
-            raise ParameterError("ground_bodies", self.ground_bodies, "must be body names")
-        if self.torque_rate not in TORQUE_RATES:
-            raise ParameterError(
-                "torque_rate", self.torque_rate, f"must be one of {', '.join(TORQUE_RATES)}"
-            )
-        if self.integration not in INTEGRATIONS:
-            raise ParameterError(
-                "integration", self.integration, f"must be one of {', '.join(INTEGRATIONS)}"
-            )
-        if self.height_reference not in HandHeightEstimator.REFERENCES:
-            raise ParameterError(
-                "height_reference",
-                self.height_reference,
-                f"must be one of {', '.join(HandHeightEstimator.REFERENCES)}",
-            )
+        check_built(self)
 
-    @classmethod
-    def from_dict(
-        cls, d: Mapping[str, Any] | None, path: str = "arm_compliance", source: str | None = None
-    ) -> ArmComplianceConfig:
-        """Build from a mapping (task-file section).
-
-        ``preset`` (one of :data:`ARM_COMPLIANCE_PRESETS`) starts from that preset, the
-        other keys override it; ``impact`` and ``axis`` are merged key by key into the
-        preset's (``axis`` accepts ``preset: arm_joint`` like
-        :meth:`ComplianceAxisConfig.from_dict`). Example::
-
-            {"preset": "paper", "impact": {"stiffness": 1e5}, "axis": {"R": 50}}
-
-        Raises:
-            ConfigError: Unknown key, wrong type or invalid value, naming the dotted path.
-        """
-        if d is None:
-            d = {}
-        if not isinstance(d, Mapping):
-            raise ConfigError(path, f"must be a mapping, got {type(d).__name__}", source)
-        names = [f.name for f in dataclasses.fields(cls)]
-        for key in d:
-            if key not in ("preset", *names):
-                valid = ", ".join(("preset", *names))
-                raise ConfigError(f"{path}.{key}", f"unknown key; valid keys: {valid}", source)
-        base = ARM_COMPLIANCE_PRESETS["paper"]
-        if "preset" in d:
-            name = d["preset"]
-            if not isinstance(name, str) or name not in ARM_COMPLIANCE_PRESETS:
-                valid = ", ".join(ARM_COMPLIANCE_PRESETS)
-                raise ConfigError(f"{path}.preset", f"must be one of {valid}, got {name!r}", source)
-            base = ARM_COMPLIANCE_PRESETS[name]
-        kwargs: dict[str, Any] = {}
-        if "enabled" in d:
-            if not isinstance(d["enabled"], bool):
-                raise ConfigError(f"{path}.enabled", "must be true or false", source)
-            kwargs["enabled"] = d["enabled"]
-        if "joint_margin" in d:
-            value = d["joint_margin"]
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ConfigError(f"{path}.joint_margin", "must be a number [rad]", source)
-            kwargs["joint_margin"] = float(value)
-        if "ground_bodies" in d:
-            value = d["ground_bodies"]
-            if not isinstance(value, list | tuple) or not all(isinstance(v, str) for v in value):
-                raise ConfigError(f"{path}.ground_bodies", "must be a list of body names", source)
-            kwargs["ground_bodies"] = tuple(value)
-        for key in ("height_reference", "torque_rate", "integration"):
-            if key in d:
-                if not isinstance(d[key], str):
-                    raise ConfigError(f"{path}.{key}", "must be a string", source)
-                kwargs[key] = d[key]
-        if "impact" in d:
-            sub = d["impact"]
-            if sub is not None and not isinstance(sub, Mapping):
-                raise ConfigError(f"{path}.impact", "must be a mapping", source)
-            merged = {**base.impact.to_dict(), **dict(sub or {})}
-            kwargs["impact"] = ImpactConfig.from_dict(merged, f"{path}.impact", source)
-        if "axis" in d:
-            sub = d["axis"]
-            if sub is not None and not isinstance(sub, Mapping):
-                raise ConfigError(f"{path}.axis", "must be a mapping", source)
-            sub = dict(sub or {})
-            if "preset" not in sub:
-                start = {
-                    f.name: getattr(base.axis, f.name)
-                    for f in dataclasses.fields(ComplianceAxisConfig)
-                    if f.name not in ("derivative", "Q")
-                }
-                start["Q"] = list(base.axis.Q)
-                start["derivative"] = dataclasses.asdict(base.axis.derivative)
-                start.update(sub)
-                sub = start
-            kwargs["axis"] = ComplianceAxisConfig.from_dict(sub, f"{path}.axis", source)
-        try:
-            return dataclasses.replace(base, **kwargs)
-        except ParameterError as exc:
-            raise ConfigError(f"{path}.{exc.name}", exc.rule, source) from exc
+    def _validate(self, path: str) -> None:
+        if not self.ground_bodies:
+            fail(f"{path}.ground_bodies" if path else "ground_bodies", "must name a body")
 
 
-#: Named starting points for :meth:`ArmComplianceConfig.from_dict`:
+#: Named starting points of :class:`ArmComplianceConfig` (``from_dict``'s ``preset`` key):
 #:
 #: * ``paper``: the paper's Eq. (32) values, K = 2e5 N/m, B = 1e5 N·s/m, h0 = 0.06 m, the
 #:   Table I arm axis (R = 100), ``τ̇`` on approach only and the implicit stepping (the
@@ -264,6 +172,7 @@ ARM_COMPLIANCE_PRESETS: Mapping[str, ArmComplianceConfig] = MappingProxyType(
         ),
     }
 )
+ArmComplianceConfig.presets = ARM_COMPLIANCE_PRESETS
 
 
 def offset_return_time(

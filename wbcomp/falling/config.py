@@ -28,7 +28,7 @@ def _at(path: str, name: str) -> str:
     return f"{path}.{name}" if path else name
 
 
-def _check(obj: Any) -> None:
+def check_built(obj: Any) -> None:
     """Validate a directly built config (:func:`~wbcomp.config.validate`).
 
     Raises:
@@ -58,7 +58,7 @@ class ImpactConfig(ConfigBase):
     rest_height: Annotated[float, Positive] = 0.06
 
     def __post_init__(self) -> None:
-        _check(self)
+        check_built(self)
 
     default_path: ClassVar[str] = "impact"
 
@@ -103,7 +103,7 @@ class FallDetectorConfig(ConfigBase):
     dcm_margin: Annotated[float, NonNegative] = 0.03
 
     def __post_init__(self) -> None:
-        _check(self)
+        check_built(self)
 
     def _validate(self, path: str) -> None:
         if self.min_tilt > self.tilt_threshold:
@@ -146,7 +146,7 @@ class OptimizerConfig(ConfigBase):
     starts: Annotated[int, Range(1)] = 3
 
     def __post_init__(self) -> None:
-        _check(self)
+        check_built(self)
 
 
 @dataclass(frozen=True)
@@ -231,7 +231,7 @@ class ProtectiveMotionConfig(ConfigBase):
     joints: FallJointsConfig = field(default_factory=FallJointsConfig)
 
     def __post_init__(self) -> None:
-        _check(self)
+        check_built(self)
 
     def _validate(self, path: str) -> None:
         if self.max_segment_duration <= self.min_segment_duration:
