@@ -60,11 +60,13 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 
+from ..config import ConfigBase, NonNegative, Positive
 from ..exceptions import ParameterError
+from .config import check_built
 
 __all__ = [
     "FallingMetricsConfig",
@@ -80,7 +82,7 @@ KNEES = ("l_knee", "r_knee")
 
 
 @dataclass(frozen=True)
-class FallingMetricsConfig:
+class FallingMetricsConfig(ConfigBase):
     """Thresholds of :func:`falling_metrics`.
 
     Attributes:
@@ -94,21 +96,15 @@ class FallingMetricsConfig:
             least one tick).
     """
 
-    contact_threshold: float | None = None
-    return_tolerance: float = 0.01
-    rest_speed: float = 0.05
-    rest_rate: float = 0.2
-    rest_window: float = 0.3
-    force_window: float = 0.02
+    contact_threshold: Annotated[float, NonNegative] | None = None
+    return_tolerance: Annotated[float, Positive] = 0.01
+    rest_speed: Annotated[float, Positive] = 0.05
+    rest_rate: Annotated[float, Positive] = 0.2
+    rest_window: Annotated[float, Positive] = 0.3
+    force_window: Annotated[float, Positive] = 0.02
 
     def __post_init__(self) -> None:
-        for name in ("return_tolerance", "rest_speed", "rest_rate", "rest_window", "force_window"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ParameterError(name, value, "must be finite and > 0")
-        c = self.contact_threshold
-        if c is not None and not (isinstance(c, int | float) and math.isfinite(c) and c >= 0):
-            raise ParameterError("contact_threshold", c, "must be finite and >= 0 [N]")
+        check_built(self)
 
 
 def true_hand_heights(robot: Any, q: np.ndarray, ground_height: float = 0.0) -> np.ndarray:
@@ -197,120 +193,142 @@ def falling_metrics(
         threshold = float(task.metrics.contact_threshold) if task is not None else 20.0
     t = np.asarray(log["t"], dtype=float)
     dt = float(t[1] - t[0]) if t.size > 1 else float(log.get("meta/dt", 0.004))
-    out: dict[str, Any] = {}
+    forces = {
+        "hand": _norms(log, HANDS),
+        "chest": np.linalg.norm(log["gt/contact/chest/force"], axis=1),
+        "knee": _norms(log, KNEES),
+        "foot": _norms(log, ("l_sole", "r_sole")),
+    }
+    out = _force_peaks(forces, max(1, round(cfg.force_window / dt)))
+    out["peak_arm_joint_torque_Nm"] = _arm_torque_peak(log, robot)
+    out.update(_arm_offset_metrics(log, t, task, cfg.return_tolerance))
+    out["hand_height_error_m"] = _hand_height_error(log, robot, forces["knee"], threshold, ground)
+    out.update(_contacts(log, t, dt, forces, threshold))
+    out["hand_impulse_Ns"] = float(forces["hand"].sum() * dt)
+    out["detection_delay_s"] = _detection_delay(task, controller_metrics)
+    out["came_to_rest"] = _came_to_rest(log, t, cfg)
+    return out
 
-    hands = _norms(log, HANDS)
-    knees = _norms(log, KNEES)
-    chest = np.linalg.norm(log["gt/contact/chest/force"], axis=1)
-    out["peak_hand_force_N"] = float(hands.max(initial=0.0))
-    out["peak_chest_force_N"] = float(chest.max(initial=0.0))
-    out["peak_knee_force_N"] = float(knees.max(initial=0.0))
-    feet = _norms(log, ("l_sole", "r_sole"))
-    out["peak_foot_force_N"] = float(feet.max(initial=0.0))
-    n_window = max(1, round(cfg.force_window / dt))
-    out["peak_hand_force_window_N"] = windowed_peak(hands, n_window)
-    out["peak_chest_force_window_N"] = windowed_peak(chest, n_window)
-    out["peak_knee_force_window_N"] = windowed_peak(knees, n_window)
 
+def _force_peaks(forces: Mapping[str, np.ndarray], n_window: int) -> dict[str, Any]:
+    """``peak_<body>_force_N`` of every body group, ``..._window_N`` but for the feet."""
+    out: dict[str, Any] = {
+        f"peak_{k}_force_N": float(f.max(initial=0.0)) for k, f in forces.items()
+    }
+    for key in ("hand", "chest", "knee"):
+        out[f"peak_{key}_force_window_N"] = windowed_peak(forces[key], n_window)
+    return out
+
+
+def _arm_torque_peak(log: Mapping[str, np.ndarray], robot: Any) -> float:
+    """[N·m] largest |actuator torque| of the arm joints."""
     names = list(robot.joint_names)
     arm = [names.index(j) for s in ("left", "right") for j in robot.arm_joints[s]]
     torques = np.asarray(log["gt/joint_torques"])[:, arm]
-    out["peak_arm_joint_torque_Nm"] = float(np.abs(torques).max(initial=0.0))
+    return float(np.abs(torques).max(initial=0.0))
 
+
+def _settle_time(t: np.ndarray, mag: np.ndarray, k: int, t_ref: float, tol: float) -> float:
+    """[s] from ``t_ref`` until ``mag`` stays below ``tol`` for good (from tick ``k`` on)."""
+    away = np.flatnonzero(mag[k:] >= tol)
+    if away.size == 0:
+        return 0.0
+    if k + int(away[-1]) >= t.size - 1:
+        return math.inf
+    return float(t[k + int(away[-1]) + 1] - t_ref)
+
+
+def _arm_offset_metrics(
+    log: Mapping[str, np.ndarray], t: np.ndarray, task: Any, tol: float
+) -> dict[str, Any]:
+    """``max_arm_offset_rad`` and the ``arm_return_*`` times (none without arm offsets)."""
     offsets = log.get("ctrl/arm/offsets")
-    if offsets is not None:
-        mag = np.nan_to_num(np.abs(np.asarray(offsets)), nan=0.0).max(axis=1)
-        out["max_arm_offset_rad"] = float(mag.max(initial=0.0))
+    if offsets is None:
+        return {}
+    arm_offsets = np.asarray(offsets, dtype=float)
+    mag = np.nan_to_num(np.abs(np.asarray(offsets)), nan=0.0).max(axis=1)
+    out: dict[str, Any] = {"max_arm_offset_rad": float(mag.max(initial=0.0))}
     force = log.get("ctrl/arm/force")
-    if offsets is not None and force is not None:
-        pushing = np.flatnonzero(np.nan_to_num(np.asarray(force), nan=0.0).max(axis=1) > 0.0)
-        if pushing.size == 0:
-            out["arm_return_time_s"] = None
-        else:
-            k0 = int(pushing[-1])
-            away = np.flatnonzero(mag[k0:] >= cfg.return_tolerance)
-            if away.size == 0:
-                out["arm_return_time_s"] = 0.0
-            elif k0 + int(away[-1]) >= t.size - 1:
-                out["arm_return_time_s"] = math.inf
-            else:
-                out["arm_return_time_s"] = float(t[k0 + int(away[-1]) + 1] - t[k0])
+    if force is None:
+        return out
+    pushing = np.flatnonzero(np.nan_to_num(np.asarray(force), nan=0.0).max(axis=1) > 0.0)
+    k0 = int(pushing[-1]) if pushing.size else 0
+    out["arm_return_time_s"] = _settle_time(t, mag, k0, float(t[k0]), tol) if pushing.size else None
+    hoists = [a for a in task.actions if getattr(a, "type", "") == "hoist"] if task else []
+    lift_end = max(h.keyframes[-1][0] for h in hoists) if hoists else None
+    out["arm_return_after_lift_s"] = (
+        None
+        if lift_end is None
+        else _settle_time(t, mag, int(np.searchsorted(t, lift_end)), lift_end, tol)
+    )
+    # the same with the relative definition: every offset within 1 % of its peak
+    from .arm_compliance import offset_return_time
 
-        lift_end = None
-        if task is not None:
-            hoists = [a for a in task.actions if getattr(a, "type", "") == "hoist"]
-            lift_end = max(h.keyframes[-1][0] for h in hoists) if hoists else None
-        if lift_end is None:
-            out["arm_return_after_lift_s"] = None
-        else:
-            k1 = int(np.searchsorted(t, lift_end))
-            away = np.flatnonzero(mag[k1:] >= cfg.return_tolerance)
-            if away.size == 0:
-                out["arm_return_after_lift_s"] = 0.0
-            elif k1 + int(away[-1]) >= t.size - 1:
-                out["arm_return_after_lift_s"] = math.inf
-            else:
-                out["arm_return_after_lift_s"] = float(t[k1 + int(away[-1]) + 1] - lift_end)
-        # the same with the relative definition: every offset within 1 % of its peak
-        from .arm_compliance import offset_return_time
+    out["arm_return_1pct_s"] = (
+        None if pushing.size == 0 else offset_return_time(t, arm_offsets, float(t[k0]))
+    )
+    keys = [h.keyframes for h in hoists if len(h.keyframes) >= 2]
+    lift_start = max(k[-2][0] for k in keys) if keys else None
+    after_start = None
+    if lift_end is not None and lift_start is not None:
+        after_start = offset_return_time(t, arm_offsets, lift_start)
+    out["arm_return_1pct_after_lift_s"] = (
+        None if lift_end is None else offset_return_time(t, arm_offsets, lift_end)
+    )
+    out["arm_return_1pct_after_lift_start_s"] = after_start
+    return out
 
-        arm_offsets = np.asarray(offsets, dtype=float)
-        out["arm_return_1pct_s"] = (
-            None if pushing.size == 0 else offset_return_time(t, arm_offsets, float(t[k0]))
-        )
-        if lift_end is None:
-            out["arm_return_1pct_after_lift_s"] = None
-            out["arm_return_1pct_after_lift_start_s"] = None
-        else:
-            out["arm_return_1pct_after_lift_s"] = offset_return_time(t, arm_offsets, lift_end)
-            keys = [h.keyframes for h in hoists if len(h.keyframes) >= 2]
-            lift_start = max(k[-2][0] for k in keys) if keys else None
-            out["arm_return_1pct_after_lift_start_s"] = (
-                None if lift_start is None else offset_return_time(t, arm_offsets, lift_start)
-            )
 
+def _hand_height_error(
+    log: Mapping[str, np.ndarray], robot: Any, knees: np.ndarray, threshold: float, ground: float
+) -> float | None:
+    """[m] largest |estimated − true| hand height while a knee is down (None: never)."""
     estimate = log.get("ctrl/arm/hand_height")
     kneeling = knees.max(axis=1) > threshold
-    if estimate is not None and kneeling.any():
-        idx = np.flatnonzero(kneeling & np.all(np.isfinite(estimate), axis=1))
-        true = true_hand_heights(robot, np.asarray(log["gt/q"])[idx], ground)
-        err = np.abs(np.asarray(estimate)[idx] - true)
-        out["hand_height_error_m"] = float(err.max(initial=0.0))
-    else:
-        out["hand_height_error_m"] = None
+    if estimate is None or not kneeling.any():
+        return None
+    idx = np.flatnonzero(kneeling & np.all(np.isfinite(estimate), axis=1))
+    true = true_hand_heights(robot, np.asarray(log["gt/q"])[idx], ground)
+    err = np.abs(np.asarray(estimate)[idx] - true)
+    return float(err.max(initial=0.0))
 
-    out["hand_contact_time_s"] = _first(t, hands.max(axis=1) > threshold)
-    out["knee_contact_time_s"] = _first(t, knees.max(axis=1) > threshold)
-    out["chest_contact_time_s"] = _first(t, chest > threshold)
+
+def _contacts(
+    log: Mapping[str, np.ndarray],
+    t: np.ndarray,
+    dt: float,
+    forces: Mapping[str, np.ndarray],
+    threshold: float,
+) -> dict[str, Any]:
+    """First contact times of hands, knees and chest; the torso speed at the first two."""
+    out: dict[str, Any] = {}
+    for name in ("hand", "knee", "chest"):
+        f = forces[name]
+        out[f"{name}_contact_time_s"] = _first(t, (f.max(axis=1) if f.ndim > 1 else f) > threshold)
     torso = np.asarray(log["gt/frames/imu"], dtype=float)
     speed = np.linalg.norm(np.gradient(torso, dt, axis=0), axis=1) if t.size > 1 else None
-    th = out["hand_contact_time_s"]
-    if th is not None and speed is not None:
-        out["torso_speed_at_hand_contact_mps"] = float(speed[int(np.searchsorted(t, th))])
-    else:
-        out["torso_speed_at_hand_contact_mps"] = None
-    tc = out["chest_contact_time_s"]
-    if tc is not None and speed is not None:
-        out["torso_speed_at_chest_contact_mps"] = float(speed[int(np.searchsorted(t, tc))])
-    else:
-        out["torso_speed_at_chest_contact_mps"] = None
-    out["hand_impulse_Ns"] = float(hands.sum() * dt)
+    for name in ("hand", "chest"):
+        tc = out[f"{name}_contact_time_s"]
+        at = None if tc is None or speed is None else float(speed[int(np.searchsorted(t, tc))])
+        out[f"torso_speed_at_{name}_contact_mps"] = at
+    return out
 
+
+def _detection_delay(task: Any, controller_metrics: Mapping[str, Any] | None) -> float | None:
+    """[s] ``detection_time_s`` minus the start of the first push (None: either missing)."""
     detection = (controller_metrics or {}).get("detection_time_s")
-    push_start = None
-    if task is not None:
-        starts = [a.start for a in task.actions if getattr(a, "type", "") == "push"]
-        push_start = min(starts) if starts else None
-    out["detection_delay_s"] = (
-        float(detection) - push_start if detection is not None and push_start is not None else None
-    )
+    starts = [a.start for a in task.actions if getattr(a, "type", "") == "push"] if task else []
+    if detection is None or not starts:
+        return None
+    return float(detection) - min(starts)
 
+
+def _came_to_rest(log: Mapping[str, np.ndarray], t: np.ndarray, cfg: FallingMetricsConfig) -> bool:
+    """Whether the base moved and turned slower than the rest limits over the last window."""
     window = t >= t[-1] - cfg.rest_window
     v = np.linalg.norm(np.asarray(log["gt/base_linear_velocity"])[window], axis=1)
     w = np.linalg.norm(np.asarray(log["gt/base_angular_velocity"])[window], axis=1)
-    resting = v.max(initial=0.0) < cfg.rest_speed and w.max(initial=0.0) < cfg.rest_rate
-    out["came_to_rest"] = bool(resting)
-    return out
+    return bool(v.max(initial=0.0) < cfg.rest_speed and w.max(initial=0.0) < cfg.rest_rate)
 
 
 def add_falling_metrics(
