@@ -9,34 +9,37 @@ import pytest
 from wbcomp.interfaces import Backend, Command, Controller, frozen_array
 
 
-def imported(module: str, prefixes: tuple[str, ...]) -> list[str]:
-    """Modules starting with one of ``prefixes`` that ``import module`` loads (fresh process)."""
-    code = (
-        f"import sys, {module}; "
-        f"print(' '.join(sorted(m for m in sys.modules if m.startswith({prefixes!r}))))"
+def imported_after_each(modules: list[str], prefixes: tuple[str, ...]) -> list[list[str]]:
+    """For each of ``modules`` imported in turn (one fresh process): the modules loaded so
+    far whose names start with one of ``prefixes``."""
+    code = "\n".join(
+        [
+            "import importlib, sys",
+            f"for name in {modules!r}:",
+            "    importlib.import_module(name)",
+            f"    print(' '.join(sorted(m for m in sys.modules if m.startswith({prefixes!r}))))",
+        ]
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
-    return result.stdout.split()
+    return [line.split() for line in result.stdout.splitlines()]
 
 
 SIMULATORS = ("wbcomp.sim", "mujoco")
 
 
-@pytest.mark.parametrize(
-    "module", ["wbcomp.interfaces", "wbcomp.config", "wbcomp.runner.controller"]
-)
-def test_interfaces_import_neither_simulator_nor_numba(module):
-    assert imported(module, (*SIMULATORS, "numba", "pinocchio")) == []
+def test_interfaces_import_neither_simulator_nor_numba():
+    modules = ["wbcomp.interfaces", "wbcomp.config", "wbcomp.runner.controller"]
+    loaded = imported_after_each(modules, (*SIMULATORS, "numba", "pinocchio"))
+    assert loaded == [[]] * len(modules)
 
 
-@pytest.mark.parametrize("module", ["wbcomp.walking.controller", "wbcomp.falling.controllers"])
-def test_controllers_import_no_simulator(module):
-    assert imported(module, SIMULATORS) == []
-
-
-def test_running_a_task_from_the_library_imports_no_viewer():
-    assert imported("wbcomp.runner.run", ("wbcomp.viz", "matplotlib", "meshcat")) == []
+def test_controllers_import_no_simulator_and_the_runner_no_viewer():
+    modules = ["wbcomp.walking.controller", "wbcomp.falling.controllers", "wbcomp.runner.run"]
+    loaded = imported_after_each(modules, (*SIMULATORS, "wbcomp.viz", "matplotlib", "meshcat"))
+    walking, falling, runner = loaded
+    assert walking == [] and falling == []
+    assert [m for m in runner if not m.startswith("wbcomp.sim")] == []  # the runner drives it
 
 
 def test_frozen_array_is_a_read_only_copy():

@@ -7,12 +7,14 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from click.testing import CliRunner
 
 from wbcomp.bench import list_cases
 from wbcomp.cli import cli
 
 
+@pytest.mark.slow
 def test_bench_repeat_3_writes_json_with_every_case(tmp_path):
     out = tmp_path / "bench.json"
     result = CliRunner().invoke(
@@ -46,6 +48,7 @@ def test_bench_repeat_3_writes_json_with_every_case(tmp_path):
         assert name in result.output
 
 
+@pytest.mark.slow
 def test_bench_only_selects_cases_and_rejects_unknown_names(tmp_path):
     out = tmp_path / "b.json"
     runner = CliRunner()

@@ -6,6 +6,7 @@ import re
 import subprocess
 import sys
 
+import pytest
 from click.testing import CliRunner
 
 from wbcomp.cli import cli
@@ -19,6 +20,7 @@ def _block(output: str, name: str) -> str:
     return output[start : end if end >= 0 else None]
 
 
+@pytest.mark.slow
 def test_gains_prints_every_table_i_controller() -> None:
     result = CliRunner().invoke(cli, ["gains"])
     assert result.exit_code == 0, result.output
@@ -39,6 +41,7 @@ def test_gains_prints_every_table_i_controller() -> None:
     assert "yes" in result.output and "NO" not in result.output
 
 
+@pytest.mark.slow
 def test_gains_single_preset_and_dt() -> None:
     result = CliRunner().invoke(cli, ["gains", "-p", "ankle_roll", "--dt", "0.001"])
     assert result.exit_code == 0, result.output
@@ -48,6 +51,7 @@ def test_gains_single_preset_and_dt() -> None:
     assert bad.exit_code != 0
 
 
+@pytest.mark.slow
 def test_gains_plot_writes_a_png(tmp_path) -> None:  # type: ignore[no-untyped-def]
     path = tmp_path / "gains.png"
     result = CliRunner().invoke(
@@ -59,6 +63,7 @@ def test_gains_plot_writes_a_png(tmp_path) -> None:  # type: ignore[no-untyped-d
     assert str(path) in result.output
 
 
+@pytest.mark.slow
 def test_importing_the_command_does_not_import_matplotlib() -> None:
     code = "import sys, wbcomp.cli.gains; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -26,6 +26,7 @@ def run_dir(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_plot_regenerates_the_run_plots(capsys, run_dir):
     before = sorted(p.name for p in (run_dir / "plots").glob("*.png"))
     shutil.rmtree(run_dir / "plots")
@@ -41,6 +42,7 @@ def test_plot_regenerates_the_run_plots(capsys, run_dir):
     assert any(line.startswith("skipped hand_height: no arm compliance") for line in skipped)
 
 
+@pytest.mark.slow
 def test_plot_only_and_out(capsys, run_dir, tmp_path):
     code, out, err = run_cli(
         capsys, "plot", str(run_dir / "log.npz"), "--only", "torso_tilt", "-o", str(tmp_path), "-q"
@@ -67,6 +69,7 @@ def test_plot_errors_exit_2(capsys, tmp_path, run_dir):
     assert code == 2 and "unreadable log" in err
 
 
+@pytest.mark.slow
 def test_failed_figure_exit_1(capsys, run_dir, tmp_path, monkeypatch):
     def broken(lg, style, title):
         raise RuntimeError("boom")

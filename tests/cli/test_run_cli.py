@@ -25,6 +25,7 @@ def test_list_shows_shipped_tasks(capsys):
     assert "10 s" in lines["stand_flat"]
 
 
+@pytest.mark.slow
 def test_run_writes_outputs_and_summary(capsys, tmp_path):
     out_dir = tmp_path / "stand"
     code, out, err = run_cli(

@@ -74,6 +74,7 @@ def fake_viewer(monkeypatch):
     return FakeViewer.instances
 
 
+@pytest.mark.slow
 def test_viz_is_off_by_default(capsys, tmp_path, no_server):
     code, out, err = run_cli(capsys, "run", "drop", "--set", "duration=0.2", "--out", str(tmp_path))
     assert code == 0, err
@@ -114,6 +115,7 @@ def test_no_progress_bar_when_not_a_terminal(capsys, monkeypatch):
     assert code == 0 and "\r" not in out + err
 
 
+@pytest.mark.slow
 def test_summary_table_and_written_files(capsys, tmp_path):
     out_dir = tmp_path / "drop"
     code, out, err = run_cli(capsys, "run", "drop", "--set", "duration=0.3", "--out", str(out_dir))

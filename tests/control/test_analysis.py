@@ -63,6 +63,7 @@ def test_admittance_step_settles_to_the_static_compliance() -> None:
     assert np.abs(y[i - 2] - y[-1]) > 0.02 * abs(y[-1])
 
 
+@pytest.mark.slow
 def test_closed_loop_step_includes_the_force_rate_impulse() -> None:
     model = AXIS.model()
     A_cl, B_w = closed_loop(model, K)
@@ -97,6 +98,7 @@ def test_discrete_loop_matrix_reproduces_the_controller() -> None:
         np.testing.assert_allclose(z, [f, v, p], rtol=1e-9, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_stiff_environments_destabilise_the_sampled_loop() -> None:
     model, dt = AXIS.model(), 0.004
     s = max_stable_stiffness_scale(model, K, dt)

@@ -60,6 +60,7 @@ def test_constant_force_error_with_estimated_derivatives() -> None:
 
 
 @pytest.mark.parametrize("R", [20.0, 50.0, 100.0, 500.0])
+@pytest.mark.slow
 def test_sampled_loop_on_eq7_plant_matches_continuous(R: float) -> None:
     """Controller + Eq. (7) plant (ZOH on Δp̈, its f and ḟ fed back) at T = 1 ms."""
     dt, F = 1e-3, 100.0
@@ -99,6 +100,7 @@ def _position_controlled_loop(ctrl, env, F, n, f0=0.0):  # type: ignore[no-untyp
     return out
 
 
+@pytest.mark.slow
 def test_position_controlled_loop_matches_continuous() -> None:
     dt, F = 1e-3, 50.0
     g = lqr_gains(MODEL, [1.0, 1.0, 4.0, 1.0], 50.0)
@@ -111,6 +113,7 @@ def test_position_controlled_loop_matches_continuous() -> None:
 
 
 @pytest.mark.parametrize("name, scale", [("ankle_z", 1.0), ("ankle_z", 10.0), ("arm_joint", 5.0)])
+@pytest.mark.slow
 def test_closed_loop_pulls_the_force_towards_the_desired_one(name: str, scale: float) -> None:
     """Environment = viscoelastic model (possibly stiffer than the design one), at T = 4 ms.
 
@@ -233,6 +236,7 @@ FUZZ_KAPPA = np.stack([a.gains().kappa for a in FUZZ_AXES])
         max_size=30,
     )
 )
+@pytest.mark.slow
 def test_arbitrary_inputs_never_leak_non_finite_values(steps) -> None:  # type: ignore[no-untyped-def]
     ctrl = ComplianceController(
         FUZZ_KAPPA,

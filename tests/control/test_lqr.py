@@ -123,6 +123,7 @@ weights = st.floats(min_value=-3.0, max_value=3.0).map(lambda e: 10.0**e)
 
 @settings(max_examples=150, deadline=None)
 @given(log_uniform, log_uniform, log_uniform, st.lists(weights, min_size=4, max_size=4), weights)
+@pytest.mark.slow
 def test_closed_loop_is_hurwitz_for_any_valid_design(k1, k2, b, q, r) -> None:  # type: ignore[no-untyped-def]
     model = ViscoelasticModel(k1, k2, b)
     g = lqr_gains(model, q, r)

@@ -41,6 +41,7 @@ def test_every_demo_has_a_main_guard():
         assert "def main(argv" in text, path.name
 
 
+@pytest.mark.slow
 def test_compliance_linear_script(tmp_path):
     proc = subprocess.run(
         [sys.executable, str(DEMOS / "compliance_linear.py"), "--duration", "0.5"],
@@ -54,6 +55,7 @@ def test_compliance_linear_script(tmp_path):
 
 
 @pytest.mark.parametrize("preset", ["ankle_z", "arm_joint"])
+@pytest.mark.slow
 def test_compliance_linear_response(tmp_path, preset):
     demo = load_demo("compliance_linear")
     res = demo.simulate(preset, duration=8.0)
@@ -69,6 +71,7 @@ def test_compliance_linear_response(tmp_path, preset):
     assert (tmp_path / "compliance_step.png").stat().st_size > 5_000
 
 
+@pytest.mark.slow
 def test_walking_demo_without_viewer(tmp_path, no_server, capsys):
     demo = load_demo("walking_meshcat")
     task = demo.pick_task(None)
@@ -81,6 +84,7 @@ def test_walking_demo_without_viewer(tmp_path, no_server, capsys):
     assert (out / "replay.html").is_file() and (out / "plots" / "feet.png").is_file()
 
 
+@pytest.mark.slow
 def test_falling_demo_without_viewer(tmp_path, no_server, capsys):
     demo = load_demo("falling_meshcat")
     task = demo.pick_task(None)

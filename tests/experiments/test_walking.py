@@ -10,6 +10,7 @@ from wbcomp.exceptions import NameLookupError
 SHORT = {"duration": 2.0}
 
 
+@pytest.mark.slow
 def test_sweep_runs_each_setting_and_tabulates_them():
     rows = ex.sweep(heights=(0.01,), positions=(0.0,), overrides=SHORT)
     assert [r["setting"] for r in rows] == list(ex.SWEEP_SETTINGS)
@@ -45,6 +46,7 @@ def test_sweep_table_reads_rows_without_a_setting_name():
     assert "compliance on" in table and "compliance off" in table
 
 
+@pytest.mark.slow
 def test_ablation_and_command_line_write_their_files(tmp_path):
     rows = ex.ablation(tasks=("walk_flat",), variants={"conformation off": {}}, overrides=SHORT)
     assert rows[0]["variant"] == "conformation off" and not rows[0]["fallen"]
@@ -71,6 +73,7 @@ def test_ablation_and_command_line_write_their_files(tmp_path):
     assert "compliance off: " in (tmp_path / "sweep.md").read_text()
 
 
+@pytest.mark.slow
 def test_sweep_with_box_shifts_counts_the_runs_per_cell():
     rows = ex.sweep(
         heights=(0.0, 0.01), positions=(0.0,), settings=("on",), overrides=SHORT,

@@ -347,6 +347,7 @@ def test_offset_return_time():
 
 
 # ---------------------------------------------------------------------------- arm_lowering
+@pytest.mark.slow
 def test_short_arm_lowering_returns_within_1s_of_the_lift(bhr6p):
     """Task arm_lowering (paper's K, B, h0), cut 1.1 s after the lift ends."""
     result = run_falling_task("arm_lowering", {"duration": 4.6}, robot=bhr6p)

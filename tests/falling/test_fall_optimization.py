@@ -20,6 +20,7 @@ TINY = OptimizerConfig(samples=6, starts=1, max_iterations=3, dt=2e-3)
 
 
 @pytest.mark.parametrize("two_phase", [True, False])
+@pytest.mark.slow
 def test_small_run_is_deterministic(two_phase):
     model = FallModel()
     problem = FallProblem(model, model.stand_angle + 0.2, 0.8, two_phase=two_phase, settings=TINY)

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from experiments.falling import MODES, run_falling_task
-from wbcomp.paths import tasks_dir
 from wbcomp.runner import load_task, run_task
 
 
@@ -28,6 +27,7 @@ def fall(bhr6p):
 
 
 # ---------------------------------------------------------------------------- arm_lowering
+@pytest.mark.slow
 def test_hand_height_estimate_matches_the_simulated_hand_within_5mm(lowering):
     result, _ = lowering
     log = result.log
@@ -38,6 +38,7 @@ def test_hand_height_estimate_matches_the_simulated_hand_within_5mm(lowering):
     assert result.metrics["hand_height_error_m"] < 0.005
 
 
+@pytest.mark.slow
 def test_arms_yield_when_lowered_and_return_when_lifted(lowering):
     result, _ = lowering
     m, log = result.metrics, result.log
@@ -52,6 +53,7 @@ def test_arms_yield_when_lowered_and_return_when_lifted(lowering):
     assert offsets[-1] < 0.01 and t[-1] > lifted_at
 
 
+@pytest.mark.slow
 def test_compliant_arms_press_less_than_rigid_arms(lowering):
     compliant, rigid = lowering
     assert rigid.metrics["peak_hand_force_N"] > 100.0  # rigid hands carry the robot
@@ -60,6 +62,7 @@ def test_compliant_arms_press_less_than_rigid_arms(lowering):
 
 
 # ---------------------------------------------------------------------------- fall_forward
+@pytest.mark.slow
 def test_fall_is_detected_soon_after_the_push_and_before_any_contact(fall):
     m = fall["compliant"].metrics
     assert m["fallen"]
@@ -69,6 +72,7 @@ def test_fall_is_detected_soon_after_the_push_and_before_any_contact(fall):
     assert m["detection_time_s"] < first_contact and m["detection_time_s"] < m["fall_time_s"]
 
 
+@pytest.mark.slow
 def test_knees_and_hands_land_before_the_chest(fall):
     m = fall["compliant"].metrics
     chest = m["chest_contact_time_s"]  # None: the chest never touches
@@ -77,6 +81,7 @@ def test_knees_and_hands_land_before_the_chest(fall):
         assert m["knee_contact_time_s"] < chest and m["hand_contact_time_s"] < chest
 
 
+@pytest.mark.slow
 def test_chest_never_hits_harder_than_the_hands(fall):
     m = fall["compliant"].metrics
     assert m["peak_hand_force_N"] > 100.0  # the hands do take the landing
@@ -87,6 +92,7 @@ def test_chest_never_hits_harder_than_the_hands(fall):
     assert m["peak_chest_force_window_N"] <= m["peak_hand_force_window_N"]
 
 
+@pytest.mark.slow
 def test_landed_arms_hold_their_offsets(fall):
     """After the touchdown (+ delay + the support move) the applied offsets stop changing."""
     result = fall["compliant"]
@@ -105,6 +111,7 @@ def test_landed_arms_hold_their_offsets(fall):
     assert np.all(np.diff(mag, axis=0) >= -1e-12)
 
 
+@pytest.mark.slow
 def test_compliant_arms_cut_the_hand_impact_and_protection_cuts_the_chest_impact(fall):
     c, r, n = (fall[k].metrics for k in ("compliant", "rigid", "none"))
     assert c["peak_hand_force_N"] <= 0.6 * r["peak_hand_force_N"]  # >= 40 % less
@@ -113,19 +120,26 @@ def test_compliant_arms_cut_the_hand_impact_and_protection_cuts_the_chest_impact
 
 
 # ---------------------------------------------------------------------------- detector
-DETECTOR_TASKS = {  # task -> shortened duration [s]
+#: Tasks the robot stands or walks through -> shortened duration [s] (None: the whole task,
+#: walk_uneven walks its whole plan over its box, docs/walking.md).
+DETECTOR_TASKS = {
     "stand_flat": 5.0,
     "stand_on_obstacle": 4.0,
     "walk_flat": 6.0,
-    "walk_uneven": None,  # the whole task: it walks over its box (docs/walking.md)
+    "walk_uneven": None,
 }
 
 
-@pytest.mark.parametrize("name", list(DETECTOR_TASKS))
+@pytest.mark.parametrize(
+    "name",
+    [
+        "stand_flat",
+        *(pytest.param(n, marks=pytest.mark.slow) for n in DETECTOR_TASKS if n != "stand_flat"),
+    ],
+)
 def test_detector_never_fires_unless_the_robot_falls(bhr6p, name):
-    """Monitor-only detection wrapped around each task's own controller."""
-    if not (tasks_dir() / f"{name}.yaml").is_file():
-        pytest.skip(f"task {name} not present")
+    """Monitor-only detection around each task's own controller: the robot stays up and the
+    detector fires on no tick."""
     spec = load_task(name).config.controller
     wrapped = {
         "name": "fall_protection",
@@ -137,16 +151,7 @@ def test_detector_never_fires_unless_the_robot_falls(bhr6p, name):
     overrides = {"controller": wrapped}
     if DETECTOR_TASKS[name] is not None:
         overrides["duration"] = DETECTOR_TASKS[name]
-    import wbcomp.falling.controllers  # noqa: F401  (registers fall_protection)
-
-    m = run_task(name, overrides=overrides, robot=bhr6p).metrics
-    if name == "walk_uneven":
-        assert not m["fallen"]  # the whole plan is walked: the detector must stay silent
-    if m["fallen"]:
-        # The task's own controller failed. The detector watches forward falls only, so
-        # it may miss a sideways one; but a detection must belong to the fall, not to the
-        # walking before it.
-        t_det = m["detection_time_s"]
-        assert t_det is None or t_det >= m["fall_time_s"] - 1.0
-    else:
-        assert m["detection_time_s"] is None
+    result = run_task(name, overrides=overrides, robot=bhr6p)
+    assert not result.metrics["fallen"]
+    assert result.metrics["detection_time_s"] is None
+    assert not np.any(result.log["ctrl/fall/detected"])

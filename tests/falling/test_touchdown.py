@@ -36,6 +36,7 @@ def _hand_descent_speed_before_touchdown(result) -> float:
     return float(-(z[:, i - 1] - z[:, i - 2]).min() / dt)
 
 
+@pytest.mark.slow
 def test_compliant_arms_still_yield_when_the_hands_touch_down(landing):
     result = landing["compliant"]
     i = _touchdown_index(result)

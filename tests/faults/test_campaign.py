@@ -92,6 +92,7 @@ class SensorWatch:
 register_controller("test_sensor_watch", SensorWatch, replace=True)
 
 
+@pytest.mark.slow
 def test_quick_campaign_injects_each_fault_and_writes_the_table(tmp_path, bhr6p):
     noise = {"force": {"noise_std": 0.1}}
     task = {
@@ -158,6 +159,7 @@ def run_cli(capsys, *args):
     return info.value.code, out.out, out.err
 
 
+@pytest.mark.slow
 def test_cli(capsys, tmp_path):
     out = tmp_path / "f"
     code, text, err = run_cli(

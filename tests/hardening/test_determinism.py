@@ -11,7 +11,7 @@ import json
 import numpy as np
 import pytest
 
-from wbcomp.runner import available_tasks, run_task, save_npz
+from wbcomp.runner import run_task, save_npz
 from wbcomp.runner.faults import run_fault_campaign
 
 NOISY = [
@@ -55,7 +55,7 @@ def test_noisy_stand_is_bit_identical(tmp_path, bhr6p):
     _same_metrics(ma, mb)
 
 
-@pytest.mark.skipif("walk_flat" not in available_tasks(), reason="walking task not shipped yet")
+@pytest.mark.slow
 def test_noisy_walk_is_bit_identical(tmp_path, bhr6p):
     (a, ma), (b, mb), (c, _) = _logs(
         tmp_path, "walk_flat", [*NOISY, "duration=1.2"], (5, 5, 6), bhr6p
@@ -67,6 +67,7 @@ def test_noisy_walk_is_bit_identical(tmp_path, bhr6p):
         assert np.isfinite(log["cmd/q"]).all()
 
 
+@pytest.mark.slow
 def test_fault_campaign_is_reproducible(tmp_path, bhr6p):
     runs = []
     for i in range(2):

@@ -9,6 +9,7 @@ fixed bounds and given rates, tests/safety the safety layer; these extend them.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -49,6 +50,7 @@ def vec(n):
     st.lists(st.floats(0.0, 0.05), min_size=4, max_size=4),
     st.lists(st.floats(0.0, 0.05), min_size=4, max_size=4),
 )
+@pytest.mark.slow
 def test_compliance_core_with_run_time_bounds(steps, given_rates, lo, hi):
     ctrl = fresh_core()
     for i, (f, f_des, f_dot, f_dot_des) in enumerate(steps):

@@ -36,6 +36,7 @@ def test_talos_cache_honours_env(tmp_path, monkeypatch):
     assert robot.description_dir.parent == tmp_path
 
 
+@pytest.mark.slow
 def test_placo_loads_both_descriptions(bhr6p, talos):
     placo = pytest.importorskip("placo")
     for robot in (bhr6p, talos):

@@ -165,6 +165,7 @@ def test_stand_metrics_and_observer(bhr6p):
     assert m["realtime_factor"] > 0
 
 
+@pytest.mark.slow
 def test_fall_detected(bhr6p):
     push = ["actions=[{type: push, start: 0.1, duration: 0.3, force: [250, 0, 0]}]", "duration=2.0"]
     m = run_task("stand_flat", overrides=push, robot=bhr6p).metrics

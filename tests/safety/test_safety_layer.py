@@ -284,6 +284,7 @@ command = st.one_of(
     st.floats(0.05, 1.0),
     st.floats(0.0, 0.4),
 )
+@pytest.mark.slow
 def test_output_is_always_finite_and_within_limits(script, latch_after, scale, margin):
     script = [RuntimeError("x") if s == "raise" else s for s in script]
     safety = layer(latch_after=latch_after, velocity_limit_scale=scale, position_margin=margin)

@@ -19,6 +19,7 @@ BODIES = ("l_sole", "r_sole", "l_knee", "r_knee", "l_hand", "r_hand", "chest")
 
 
 @pytest.mark.parametrize("kernel", ["numpy", "numba"])
+@pytest.mark.slow
 def test_reported_contact_forces_lie_in_the_friction_cone(bhr6p, kernel):
     overrides = {
         "duration": 1.7,

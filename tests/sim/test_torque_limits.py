@@ -75,6 +75,7 @@ def test_grow_only_fallback_respects_the_limits(bhr6p, kernel):
 
 
 @pytest.mark.parametrize("mode", ["compliant", "rigid"])
+@pytest.mark.slow
 def test_fall_forward_torques_stay_within_the_limits(bhr6p, mode):
     """Fig. 8b's fall: hand, knee and torso impacts (before: 10x / 33x the limits)."""
     result = run_task("fall_forward", overrides=dict(MODES[mode]), robot=bhr6p)

@@ -19,6 +19,7 @@ def viewer(bhr6p):
     v.close()
 
 
+@pytest.mark.slow
 def test_live_viewer_throttles_to_fps_of_sim_time(viewer, bhr6p):
     assert viewer.url.startswith("http://127.0.0.1:")
     t, qs, markers, forces = synthetic_motion(bhr6p, duration=2.0)
@@ -37,6 +38,7 @@ def test_live_viewer_throttles_to_fps_of_sim_time(viewer, bhr6p):
     assert viewer.update(0.0, qs[0])  # time went back: a new run starts drawing at once
 
 
+@pytest.mark.slow
 def test_live_viewer_shows_ground_truth(viewer, bhr6p, monkeypatch):
     from types import SimpleNamespace
 

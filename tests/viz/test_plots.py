@@ -93,6 +93,7 @@ def synthetic_log(n: int = 200, dt: float = 0.004, prefix: str = "") -> dict[str
     return log
 
 
+@pytest.mark.slow
 def test_every_plot_from_a_full_log(tmp_path):
     report = plot_run(synthetic_log(), tmp_path, title="synthetic", strict=True)
     assert set(report.written) == set(PLOTS)
@@ -100,6 +101,7 @@ def test_every_plot_from_a_full_log(tmp_path):
     assert_pngs(tmp_path, PLOTS)
 
 
+@pytest.mark.slow
 def test_keys_of_a_wrapped_controller(tmp_path):
     """``ctrl/walking/fz_des`` (inner controller of a fall controller) feeds the same figures."""
     only = ["feet", "com_dcm_vrp"]
@@ -159,6 +161,7 @@ def test_bad_arguments(tmp_path):
         plot_run_dir(tmp_path)
 
 
+@pytest.mark.slow
 def test_a_failing_figure_does_not_lose_the_run(tmp_path, monkeypatch):
     def broken(lg, style, title):
         raise RuntimeError("boom")
@@ -189,6 +192,7 @@ def _task_or_fallback(name: str, fallback: str) -> tuple[str, bool]:
         ("fall_forward", "drop", 0.6, FALLING),
     ],
 )
+@pytest.mark.slow
 def test_plots_of_a_short_run(tmp_path, bhr6p, task, fallback, duration, expected):
     """Every plot of the task's figures written and non-empty (fallback task when missing)."""
     name, shipped = _task_or_fallback(task, fallback)

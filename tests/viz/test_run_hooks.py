@@ -62,6 +62,7 @@ def test_run_writes_a_replay_without_starting_a_server(tmp_path, monkeypatch):
     assert {f"/meshcat/forces/{b}" for b in bodies} <= paths
 
 
+@pytest.mark.slow
 def test_live_view_observer_follows_a_run_and_stops(bhr6p):
     urls: list[str] = []
     observer = LiveViewObserver(announce=urls.append, realtime=False)

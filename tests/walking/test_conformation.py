@@ -58,6 +58,7 @@ def run(conf, n, tilt, offset, fz=LOADED, standing=STAND, leveling=None):
     return out.copy()
 
 
+@pytest.mark.slow
 def test_follows_a_conforming_sole_up_to_where_it_rests_at_the_rate():
     """Toes on a box edge, heel down: the sole is 10 deg toe-up, the compliance's offset
     saturated at -5 deg (pushing toe-up): the correction goes to alpha - offset = -5 deg at

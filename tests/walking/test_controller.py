@@ -146,6 +146,7 @@ def _pose_on_left_sole(robot, q_joints, R_world_base, p_lsole_world):
     return q
 
 
+@pytest.mark.slow
 def test_estimator_com_dcm_and_zmp_at_rest(robot):
     est = StateEstimator(robot, 0.786, DT, torque_reference=np.zeros(3))
     q = robot.q_stand
@@ -294,6 +295,7 @@ def test_support_margin_of_a_rectangle():
     assert support_margin(np.array([0.13, 0.0]), corners) == pytest.approx(-0.03)
 
 
+@pytest.mark.slow
 def test_recovery_time_after_lift_off(robot):
     """Lift-off at the last drop of the total force, recovery when |Δz| stays <= 1 mm."""
     ctrl = WalkingController(robot, DT, {"mode": "stand"})

@@ -102,6 +102,7 @@ def _estimator_run(
 
 
 @pytest.mark.parametrize(("cutoff", "sensor_reference"), [(None, True), (8.0, False)])
+@pytest.mark.slow
 def test_state_estimator_kernel_is_bit_identical(
     robot, cutoff: float | None, sensor_reference: bool
 ) -> None:

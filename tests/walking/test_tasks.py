@@ -24,6 +24,7 @@ def test_shipped_tasks_validate(name):
     assert task.duration > 0
 
 
+@pytest.mark.slow
 def test_walk_flat_short(robot):
     """Three steps on flat ground: no fall, torso within 3 deg, DCM error below 2 cm."""
     r = run_task(
@@ -42,6 +43,7 @@ def test_walk_flat_short(robot):
     assert r.log["ctrl/offset"].shape == (len(r.log["t"]), 2, 3)
 
 
+@pytest.mark.slow
 def test_stand_on_obstacle_adapts_stands_and_recovers(robot):
     """Fig. 7(a): one foot on the unknown box, the robot stands on its own, offsets recover."""
     r = run_task("stand_on_obstacle", robot=robot)
@@ -61,6 +63,7 @@ def test_stand_on_obstacle_adapts_stands_and_recovers(robot):
     assert not log["ctrl/conformation"].any()  # flat box top: the conformation stays out
 
 
+@pytest.mark.slow
 def test_stand_on_obstacle_tips_over_without_compliance(robot):
     r = run_task(
         "stand_on_obstacle",
@@ -70,6 +73,7 @@ def test_stand_on_obstacle_tips_over_without_compliance(robot):
     assert r.metrics["fallen"]  # tips onto the rope: tilt beyond the task's 15 deg
 
 
+@pytest.mark.slow
 def test_walk_uneven_early_contact_is_treated_as_landed(robot):
     """The first 4 s of Fig. 7(b): the right toes meet the unknown box early; the foot is
     held at the height it touched and its desired force follows the measured one (up to
@@ -94,6 +98,7 @@ def test_walk_uneven_early_contact_is_treated_as_landed(robot):
     assert not r.metrics["fallen"]
 
 
+@pytest.mark.slow
 def test_walk_uneven_walks_over_the_box(robot):
     """Fig. 7(b) in full: 10 steps over the unknown 2.5 cm box, no fall, the whole plan."""
     r = run_task("walk_uneven", robot=robot)
@@ -117,6 +122,7 @@ def test_walk_uneven_walks_over_the_box(robot):
     assert log["ctrl/conformation"][heel, 1, 1].max() < math.radians(-2.0)
 
 
+@pytest.mark.slow
 def test_walk_uneven_dcm_cop_term_keeps_the_toe_up_offset(robot):
     """Without the sole conformation: the CoP at the heel that catches the lagging DCM is
     the desired one (``dcm_cop_gain`` [1, 0]), so the compliance keeps its toe-up offset on
@@ -132,6 +138,7 @@ def test_walk_uneven_dcm_cop_term_keeps_the_toe_up_offset(robot):
     assert r.log["ctrl/offset"][heel, 1, 2].max() < math.radians(-1.0)
 
 
+@pytest.mark.slow
 def test_walk_uneven_relative_touch_height_holds_the_box_under_the_left_foot(robot):
     """``landing.touch_height: relative``: the left sole lands fully on the 2.5 cm box at
     ~4.09 s while the robot leans back ~4 deg, so it meets the box only ~2 mm above its
@@ -154,6 +161,7 @@ def _box(height, dx=0.0):
     return {"terrain.boxes": [{"center": center, "size": list(box.size), "height": height}]}
 
 
+@pytest.mark.slow
 def test_walk_uneven_over_a_4cm_box_needs_the_sole_conformation(robot):
     """The issue's 4 cm target, on the hardest placement of the sweep (the right sole lands
     with its front 8.5 cm on the box: bridging edge and ground takes 12 deg of toe-up pitch,
@@ -174,6 +182,7 @@ def test_walk_uneven_over_a_4cm_box_needs_the_sole_conformation(robot):
     assert off.metrics["fallen"]
 
 
+@pytest.mark.slow
 def test_conformation_leaves_the_compliance_output_alone(robot):
     """With the swing leveling off the IK's offsets start as the compliance's own array: the
     correction goes into a copy (the logged compliance offset stays within its 5 deg clamp
