@@ -57,6 +57,7 @@ def test_plot_list(capsys):
     assert [line.split()[0] for line in out.splitlines()] == list(PLOTS)
 
 
+@pytest.mark.slow
 def test_plot_errors_exit_2(capsys, tmp_path, run_dir):
     code, _, err = run_cli(capsys, "plot", str(tmp_path))
     assert code == 2 and err.startswith("error: ") and "log.npz" in err and err.count("\n") == 1

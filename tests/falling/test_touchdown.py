@@ -48,6 +48,7 @@ def test_compliant_arms_still_yield_when_the_hands_touch_down(landing):
     assert np.all(offsets[: i + 1, pitch_elbow] <= stroke[pitch_elbow] + 1e-12)
 
 
+@pytest.mark.slow
 def test_compliant_hands_land_at_less_than_half_the_rigid_speed(landing):
     compliant = _hand_descent_speed_before_touchdown(landing["compliant"])
     rigid = _hand_descent_speed_before_touchdown(landing["rigid"])

@@ -78,6 +78,7 @@ def test_compliance_core_with_run_time_bounds(steps, given_rates, lo, hi):
         max_size=30,
     )
 )
+@pytest.mark.slow
 def test_ankle_compliance_offsets_stay_finite_and_clamped(steps):
     ankle = ANKLE
     ankle.reset()
@@ -96,6 +97,7 @@ def test_ankle_compliance_offsets_stay_finite_and_clamped(steps):
 
 @settings(max_examples=150, deadline=None)
 @given(st.lists(st.tuples(vec(2), vec(2)), min_size=1, max_size=60), st.booleans())
+@pytest.mark.slow
 def test_stabilizer_state_stays_finite_and_clamped(steps, tight):
     cfg = StabilizerConfig(offset_limit=0.01) if tight else StabilizerConfig()
     stab = CoMStabilizer(cfg, com_height=0.8, dt=0.004, gains=STABILIZER_GAINS)
