@@ -6,7 +6,9 @@
 * :mod:`~wbcomp.falling.pendulum`: reduced fall models after ref. [19] (telescopic inverted
   pendulum with flywheel until the knees touch, then fixed-length pendulum on the knees):
   parameters, geometry, equations of motion and impact maps.
-* :mod:`~wbcomp.falling.fall_simulation`: their integration until the chest touches down.
+* :mod:`~wbcomp.falling.fall_integrator`, :mod:`~wbcomp.falling.fall_simulation`: their
+  integration until the chest touches down, and the sampled fall.
+* :mod:`~wbcomp.falling.profiles`: via-point profiles and the quintic smoothstep.
 * :mod:`~wbcomp.falling.fall_optimization`: deterministic SLSQP optimisation of the fall,
   two-phase vs single model.
 * :mod:`~wbcomp.falling.wholebody`: robot ↔ reduced model (parameters, whole-body mapping).
