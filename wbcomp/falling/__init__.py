@@ -15,6 +15,7 @@
 * :mod:`~wbcomp.falling.protective_motion`: the whole-body protective motion and its cache.
 * :mod:`~wbcomp.falling.arm_compliance`: compliant arms from the virtual impact estimate
   (Eqs. (30)-(32)).
+* :mod:`~wbcomp.falling.controller_config`: their configuration (ConfigBase dataclasses).
 * :mod:`~wbcomp.falling.controllers`: the ``arm_compliance`` and ``fall_protection`` runner
   controllers (imported on demand; they import no simulator).
 * :mod:`~wbcomp.falling.metrics`: ground-truth metrics of the falling tasks, from the log.
