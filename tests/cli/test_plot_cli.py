@@ -8,7 +8,7 @@ import pytest
 
 from wbcomp.cli import main
 from wbcomp.runner.run import run_task
-from wbcomp.viz.plots import PLOTS
+from wbcomp.viz.plots import PLOTS, write_run_plots
 
 
 def run_cli(capsys, *args):
@@ -22,10 +22,11 @@ def run_cli(capsys, *args):
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("runs") / "drop"
-    run_task("drop", out_dir=out, overrides=["duration=0.3"])
+    run_task("drop", out_dir=out, overrides=["duration=0.3"], writers=[write_run_plots])
     return out
 
 
+@pytest.mark.slow
 def test_plot_regenerates_the_run_plots(capsys, run_dir):
     before = sorted(p.name for p in (run_dir / "plots").glob("*.png"))
     shutil.rmtree(run_dir / "plots")
@@ -41,6 +42,7 @@ def test_plot_regenerates_the_run_plots(capsys, run_dir):
     assert any(line.startswith("skipped hand_height: no arm compliance") for line in skipped)
 
 
+@pytest.mark.slow
 def test_plot_only_and_out(capsys, run_dir, tmp_path):
     code, out, err = run_cli(
         capsys, "plot", str(run_dir / "log.npz"), "--only", "torso_tilt", "-o", str(tmp_path), "-q"
@@ -55,6 +57,7 @@ def test_plot_list(capsys):
     assert [line.split()[0] for line in out.splitlines()] == list(PLOTS)
 
 
+@pytest.mark.slow
 def test_plot_errors_exit_2(capsys, tmp_path, run_dir):
     code, _, err = run_cli(capsys, "plot", str(tmp_path))
     assert code == 2 and err.startswith("error: ") and "log.npz" in err and err.count("\n") == 1
@@ -67,6 +70,7 @@ def test_plot_errors_exit_2(capsys, tmp_path, run_dir):
     assert code == 2 and "unreadable log" in err
 
 
+@pytest.mark.slow
 def test_failed_figure_exit_1(capsys, run_dir, tmp_path, monkeypatch):
     def broken(lg, style, title):
         raise RuntimeError("boom")

@@ -11,6 +11,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from experiments.falling import run_falling_task
 from tests.utils import random_rotation
 from wbcomp.exceptions import ConfigError, ParameterError
 from wbcomp.falling.arm_compliance import (
@@ -19,7 +20,6 @@ from wbcomp.falling.arm_compliance import (
     ArmComplianceConfig,
     offset_return_time,
 )
-from wbcomp.falling.experiments import run_falling_task
 from wbcomp.falling.impact import HandHeightEstimator
 from wbcomp.falling.protective_motion import ProtectiveMotion, packaged_path
 
@@ -347,6 +347,7 @@ def test_offset_return_time():
 
 
 # ---------------------------------------------------------------------------- arm_lowering
+@pytest.mark.slow
 def test_short_arm_lowering_returns_within_1s_of_the_lift(bhr6p):
     """Task arm_lowering (paper's K, B, h0), cut 1.1 s after the lift ends."""
     result = run_falling_task("arm_lowering", {"duration": 4.6}, robot=bhr6p)

@@ -9,7 +9,8 @@ import pytest
 
 from wbcomp.cli import main
 from wbcomp.exceptions import ConfigError, NameLookupError
-from wbcomp.runner import Command, load_task, register_controller
+from wbcomp.interfaces import Command
+from wbcomp.runner import load_task, register_controller
 from wbcomp.runner.faults import (
     FT_FULL_SCALE_FORCE,
     FT_FULL_SCALE_TORQUE,
@@ -91,6 +92,7 @@ class SensorWatch:
 register_controller("test_sensor_watch", SensorWatch, replace=True)
 
 
+@pytest.mark.slow
 def test_quick_campaign_injects_each_fault_and_writes_the_table(tmp_path, bhr6p):
     noise = {"force": {"noise_std": 0.1}}
     task = {
@@ -157,6 +159,7 @@ def run_cli(capsys, *args):
     return info.value.code, out.out, out.err
 
 
+@pytest.mark.slow
 def test_cli(capsys, tmp_path):
     out = tmp_path / "f"
     code, text, err = run_cli(

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wbcomp.exceptions import ConfigError, ControlError
-from wbcomp.runner import Command
+from wbcomp.interfaces import Command
 from wbcomp.runner.safety import FAULT_KINDS, SafetyConfig, SafetyLayer
 
 DT = 0.004
@@ -284,6 +284,7 @@ command = st.one_of(
     st.floats(0.05, 1.0),
     st.floats(0.0, 0.4),
 )
+@pytest.mark.slow
 def test_output_is_always_finite_and_within_limits(script, latch_after, scale, margin):
     script = [RuntimeError("x") if s == "raise" else s for s in script]
     safety = layer(latch_after=latch_after, velocity_limit_scale=scale, position_margin=margin)

@@ -7,8 +7,8 @@ Three dataclasses, one per concept:
 * :class:`ProtectiveMotionConfig`: the reduced-model optimisation of the protective
   falling motion (after the paper's ref. [19]) and its whole-body mapping.
 
-Each is a :class:`~wbcomp.runner.schema.ConfigBase`: ``from_dict(d, path=..., source=None)``
-(the shared validator :mod:`wbcomp.runner.schema`) rejects unknown keys, wrong types and
+Each is a :class:`~wbcomp.config.ConfigBase`: ``from_dict(d, path=..., source=None)``
+(the shared validator :mod:`wbcomp.config`) rejects unknown keys, wrong types and
 out-of-range values with :class:`wbcomp.exceptions.ConfigError` naming the dotted path, and
 ``to_dict()`` gives back plain Python values (used to hash the optimisation settings). The
 same checks run in ``__post_init__`` and raise :class:`wbcomp.exceptions.ParameterError`
@@ -20,16 +20,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Annotated, Any, ClassVar
 
+from ..config import ConfigBase, NonNegative, Positive, Range, fail, validate
 from ..exceptions import ConfigError, ParameterError
-from ..runner.schema import ConfigBase, NonNegative, Positive, Range, fail, validate
 
 
 def _at(path: str, name: str) -> str:
     return f"{path}.{name}" if path else name
 
 
-def _check(obj: Any) -> None:
-    """Validate a directly built config (:func:`~wbcomp.runner.schema.validate`).
+def check_built(obj: Any) -> None:
+    """Validate a directly built config (:func:`~wbcomp.config.validate`).
 
     Raises:
         ParameterError: Naming the first bad field.
@@ -58,7 +58,7 @@ class ImpactConfig(ConfigBase):
     rest_height: Annotated[float, Positive] = 0.06
 
     def __post_init__(self) -> None:
-        _check(self)
+        check_built(self)
 
     default_path: ClassVar[str] = "impact"
 
@@ -103,7 +103,7 @@ class FallDetectorConfig(ConfigBase):
     dcm_margin: Annotated[float, NonNegative] = 0.03
 
     def __post_init__(self) -> None:
-        _check(self)
+        check_built(self)
 
     def _validate(self, path: str) -> None:
         if self.min_tilt > self.tilt_threshold:
@@ -146,7 +146,7 @@ class OptimizerConfig(ConfigBase):
     starts: Annotated[int, Range(1)] = 3
 
     def __post_init__(self) -> None:
-        _check(self)
+        check_built(self)
 
 
 @dataclass(frozen=True)
@@ -231,7 +231,7 @@ class ProtectiveMotionConfig(ConfigBase):
     joints: FallJointsConfig = field(default_factory=FallJointsConfig)
 
     def __post_init__(self) -> None:
-        _check(self)
+        check_built(self)
 
     def _validate(self, path: str) -> None:
         if self.max_segment_duration <= self.min_segment_duration:
