@@ -15,8 +15,8 @@ sole position are added to that posture:
 The sole's offsets become leg joint offsets through the leg Jacobian at the standing
 posture (6x6, sole frame origin, world axes; the body is held, so the base does not
 move). The loop is plain: ``reset``, then one ``step`` per control period, reading the
-:class:`~wbcomp.sim.observation.Observation`. It runs on any
-:class:`~wbcomp.sim.backend.Backend` built by ``make_backend(robot, sim_config, terrain,
+:class:`~wbcomp.interfaces.Observation`. It runs on any
+:class:`~wbcomp.interfaces.Backend` built by ``make_backend(robot, sim_config, terrain,
 actions, sensors, seed)`` (the constructor of :class:`~wbcomp.sim.ContactSimulator`, the
 default).
 
@@ -39,15 +39,14 @@ from typing import Annotated, Any, Literal
 import numpy as np
 import pinocchio as pin
 
+from ..config import ConfigBase, NonNegative, Positive
 from ..control.identification import Record
 from ..exceptions import ConfigError
+from ..interfaces import Backend, Observation
 from ..sim.actions import HoistConfig
-from ..sim.backend import Backend
-from ..sim.observation import Observation
 from ..sim.sensors import SensorsConfig
 from ..sim.simulator import SimConfig
 from ..sim.terrain import BoxConfig, TerrainConfig
-from .schema import ConfigBase, NonNegative, Positive
 from .task import InitialState, initial_state
 
 __all__ = [

@@ -32,11 +32,11 @@ from typing import Annotated, Any
 import numpy as np
 import yaml
 
+from ..config import ConfigBase, NonNegative, Positive
 from ..control.config import PRESETS, ComplianceAxisConfig
 from ..control.gains import Gains
 from ..control.identification import FitResult
 from ..exceptions import ConfigError
-from .schema import ConfigBase, NonNegative, Positive
 
 __all__ = ["GainsFile", "IdentifiedAxis", "identified_axis", "load_gains_file", "write_gains_file"]
 
