@@ -2,20 +2,11 @@ description: Fig. 8a - the kneeling robot, held by a hoist on the chest, is lowe
 robot: bhr6p
 duration: 6.0
 seed: 0
-# Kneeling on knees and toes, torso leaning forward, arms in the protective posture: the
-# committed protective motion (wbcomp/falling/data) 0.45 s after its trigger, between the
-# knee and the hand touchdowns. The hands start 0.18 m above the ground.
+# Kneeling on knees and toes, torso leaning forward, arms in the protective posture
+# (robots/<robot>/robot.yaml, postures), resting on its lowest contact points.
 initial:
-  base_rpy: [0.0, 0.6035, 0.0]      # [rad] whole-body forward pitch
+  posture: kneel_on_hands
   clearance: 0.0                    # lowest contact point (knee pads, toes) on the ground
-  joints:
-    l_hip_pitch: -0.8794
-    r_hip_pitch: -0.8794
-    l_knee_pitch: 2.2040
-    r_knee_pitch: 2.2040
-    waist_pitch: 0.3292
-    l_shoulder_pitch: -1.3729
-    r_shoulder_pitch: -1.3729
 actions:
   # A rope on the chest pad: lowering it pitches the robot forwards about its knees (the
   # hook drops 0.3 m for ~0.7 m of hand travel), lifting it brings the robot back.
@@ -23,10 +14,12 @@ actions:
     name: hoist
     frame: chest
     keyframes: [[0.0, 0.0], [0.5, 0.0], [1.5, -0.25], [2.5, -0.25], [3.5, 0.0]]   # [s, m]
+    stiffness_per_kg: 1000.0        # [N/m/kg] BHR-6P (50 kg): 5e4 N/m
+    damping_per_kg: 60.0            # [N s/m/kg] BHR-6P: 3e3 N s/m
     angular_stiffness: 0.0          # a bare rope: the robot pivots on its knees
-    angular_damping: 50.0           # [N m s/rad]
+    angular_damping_per_kg: 1.0     # [N m s/rad/kg] BHR-6P: 50 N m s/rad
     lateral_stiffness: 0.0
-    lateral_damping: 200.0          # [N s/m]
+    lateral_damping_per_kg: 4.0     # [N s/m/kg] BHR-6P: 200 N s/m
 controller:
   name: arm_compliance
   config:

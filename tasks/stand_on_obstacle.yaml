@@ -6,16 +6,19 @@ initial:
   base_offset: [0.0, 0.0, 0.06]       # soles 6 cm above the ground at t = 0 (hanging)
 terrain:
   boxes:
-    - {center: [0.0, 0.095], size: [0.36, 0.22], height: 0.025}   # under the whole left sole
+    # under the whole left sole of the standing robot, reaching 4.5 cm beyond its front
+    # and back and 3 cm beyond its sides (BHR-6P: to the right sole's inner edge)
+    - {under: l_sole, margin: {front: 0.045, back: 0.045, inside: 0.03, outside: 0.03}, height: 0.025}
 actions:
   - type: hoist                       # a rope on the pelvis: pulls up only, no lateral or angular hold
     name: hoist
     frame: torso
-    offset: [0.0432, 0.0, 0.3]        # hook 0.3 m above the pelvis, right above the CoM
+    offset: [0.0, 0.0, 0.3]           # hook 0.3 m above the torso frame...
+    over_com: true                    # ...right above the CoM of the standing robot
     keyframes: [[0.0, 0.0], [0.5, 0.0], [2.5, -0.085], [5.5, -0.085], [7.0, 0.02]]
     relative: true
-    stiffness: 50000.0
-    damping: 3000.0
+    stiffness_per_kg: 1000.0          # [N/m/kg] 1 cm static stretch; BHR-6P (50 kg): 5e4 N/m
+    damping_per_kg: 60.0              # [N s/m/kg] damping ratio 0.95; BHR-6P: 3e3 N s/m
     lateral_stiffness: 0.0
     lateral_damping: 0.0
     angular_stiffness: 0.0            # a bare rope: no torque holds the robot upright

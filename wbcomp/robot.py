@@ -34,6 +34,7 @@ from .paths import robots_dir
 from .robot_description import (
     SIDES,
     ContactBody,
+    Posture,
     RobotDescription,
     RobotFrames,
     SoleGeometry,
@@ -45,6 +46,7 @@ from .robot_description import (
 __all__ = [
     "ContactBody",
     "HandHeight",
+    "Posture",
     "Robot",
     "RobotFrames",
     "SoleGeometry",
@@ -86,6 +88,9 @@ class Robot:
         joint_names: Actuated joints in ``q[7:]`` / ``v[6:]`` order.
         frame_names: All model frame names.
         frames: Frame roles (``frames.l_sole`` -> model frame name).
+        joint_roles: Joint role (``l_hip_pitch``...) -> model joint name; every method
+            taking a joint name also takes a role.
+        postures: Named postures of the description (``kneel_on_hands``).
         arm_joints: "left"/"right" -> (shoulder pitch, shoulder roll, elbow pitch).
         sole: Sole rectangle in the sole frames [m].
         contact_bodies: Contact pads for the penalty simulator.
@@ -142,6 +147,16 @@ class Robot:
                     f"{description.yaml_path}: frames.{role} = {frame!r} "
                     f"is not a frame of {self.urdf_path.name}"
                 )
+        self.joint_roles = MappingProxyType(dict(description.joint_roles))
+        for role, joint_name in self.joint_roles.items():
+            if joint_name not in self.joint_names:
+                raise RobotDescriptionError(
+                    f"{description.yaml_path}: joint_roles.{role} = {joint_name!r} "
+                    f"is not a joint of {self.urdf_path.name}"
+                )
+        self.postures = MappingProxyType(dict(description.postures))
+        for posture_name, posture in self.postures.items():
+            self._check_posture(posture_name, posture)
         self.arm_joints = MappingProxyType(dict(description.arm_joints))
         self.sole: SoleGeometry = description.sole
         self.contact_bodies: tuple[ContactBody, ...] = description.contact_bodies
@@ -175,18 +190,59 @@ class Robot:
         except KeyError:
             raise FrameError(frame, self.frame_names) from None
 
-    def _joint_id(self, name: str) -> int:
-        if name not in self.joint_names:
-            raise NameLookupError("joint", name, self.joint_names)
-        return int(self.model.getJointId(name))
+    def joint_name(self, name: str) -> str:
+        """Model joint name of ``name``: a joint of the model or a joint role.
+
+        Raises:
+            NameLookupError: Neither (the message lists the roles and the joints).
+        """
+        if name in self.joint_names:
+            return name
+        try:
+            return self.joint_roles[name]
+        except KeyError:
+            valid = (*self.joint_roles, *(j for j in self.joint_names if j not in self.joint_roles))
+            raise NameLookupError("joint", name, valid) from None
+
+    def joint_index(self, name: str) -> int:
+        """Index of joint or role ``name`` in ``joint_names`` (and in ``q[7:]``, ``v[6:]``)."""
+        return self.joint_names.index(self.joint_name(name))
+
+    def joint_id(self, name: str) -> int:
+        """Pinocchio joint index (``model.joints``) of joint or role ``name``."""
+        return int(self.model.getJointId(self.joint_name(name)))
+
+    def posture(self, name: str) -> Posture:
+        """The named posture ``name`` of the robot description.
+
+        Raises:
+            NameLookupError: The description has no such posture (lists those it has).
+        """
+        try:
+            return self.postures[name]
+        except KeyError:
+            raise NameLookupError(f"{self.name} posture", name, self.postures) from None
+
+    def _check_posture(self, name: str, posture: Posture) -> None:
+        where = f"{self.description.yaml_path}: postures.{name}.joints"
+        for joint, angle in posture.joints.items():
+            try:
+                j = self.joint_index(joint)
+            except NameLookupError as exc:
+                raise RobotDescriptionError(f"{where}.{joint}: {exc}") from None
+            if not self.q_min[j] <= angle <= self.q_max[j]:
+                raise RobotDescriptionError(
+                    f"{where}.{joint}: {angle:g} rad is outside the joint range "
+                    f"[{self.q_min[j]:g}, {self.q_max[j]:g}] rad"
+                )
 
     def joint_q_index(self, name: str) -> int:
-        """Index of actuated joint ``name`` in ``q``."""
-        return int(self.model.joints[self._joint_id(name)].idx_q)
+        """Index of actuated joint (or joint role) ``name`` in ``q``."""
+        return int(self.model.joints[self.joint_id(name)].idx_q)
 
     def joint_v_index(self, name: str) -> int:
-        """Index of actuated joint ``name`` in ``v``."""
-        return int(self.model.joints[self._joint_id(name)].idx_v)
+        """Index of actuated joint (or joint role) ``name`` in ``v``."""
+        return int(self.model.joints[self.joint_id(name)].idx_v)
 
     def arm_v_indices(self, side: str) -> np.ndarray:
         """Indices in ``v`` of the 3 arm joints of ``side`` (shoulder pitch, roll, elbow)."""
@@ -351,6 +407,11 @@ class Robot:
 
 
 # ----------------------------------------------------------------------------------
+#: [rad] smallest distance of every ``q_stand`` joint angle from its limits (wbcomp's
+#: choice: a posture held exactly on a limit leaves IK and filter rounding outside it).
+STAND_LIMIT_MARGIN = 1e-6
+
+
 def solve_stand(
     robot: Robot, recipe: StandRecipe, tol: float = 1e-10, max_iter: int = 30
 ) -> np.ndarray:
@@ -411,10 +472,15 @@ def solve_stand(
                 f"(sole {robot.frame_names[fid]} at z={placement.translation[2]:.3g}); "
                 "make it left/right symmetric"
             )
-    outside = (q[7:] < robot.q_min - 1e-9) | (q[7:] > robot.q_max + 1e-9)
+    # Strictly inside: a joint held on a limit is clamped at every tick by rounding.
+    margin = STAND_LIMIT_MARGIN
+    outside = (q[7:] <= robot.q_min + margin) | (q[7:] >= robot.q_max - margin)
     if outside.any():
         names = [robot.joint_names[i] for i in np.flatnonzero(outside)]
-        raise RobotDescriptionError(f"{robot.name}: q_stand violates the joint limits of {names}")
+        raise RobotDescriptionError(
+            f"{robot.name}: q_stand is not strictly inside the joint limits of {names} "
+            f"(keep it {STAND_LIMIT_MARGIN:g} rad inside)"
+        )
     return q
 
 

@@ -1,10 +1,12 @@
-"""Robot metadata: frame roles, arm joints, sole geometry, contact pads, standing recipe.
+"""Robot metadata: frame and joint roles, arm joints, sole geometry, contact pads, postures.
 
 A robot description is a folder ``robots/<name>/`` holding ``robot.urdf`` and
 ``robot.yaml``. The YAML file maps the roles the controllers use (``l_sole``, ``imu``,
-``l_hand``...) to frames of the URDF, names the three compliant arm joints of each side
-(paper Fig. 5), gives the sole rectangle and the contact pads of the simulator, and the
-recipe of the standing configuration. A description may instead point at a URDF of
+``l_hand``...) to frames of the URDF and the joint roles task files and controller
+configurations may name (``l_hip_pitch``, ``waist_yaw``...) to its joints, names the three
+compliant arm joints of each side (paper Fig. 5), gives the sole rectangle and the contact
+pads of the simulator, the recipe of the standing configuration and named postures in
+the robot's own joint angles (``kneel_on_hands``). A description may instead point at a URDF of
 ``example-robot-data`` (Talos); that URDF is then copied to a cache folder with its
 ``package://`` mesh paths made absolute and the extra frames of the YAML added as fixed
 links, so that both Pinocchio and PlaCo (which takes a folder holding ``robot.urdf``)
@@ -23,7 +25,7 @@ import os
 import re
 import tempfile
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 from xml.etree import ElementTree
@@ -36,6 +38,21 @@ from .exceptions import ConfigError, NameLookupError, RobotDescriptionError
 
 #: Valid arm sides.
 SIDES: tuple[str, str] = ("left", "right")
+
+#: Joint roles a robot description may map to its joints (``joint_roles``). Pitch turns
+#: about the lateral axis, roll about the forward axis, yaw about the vertical axis, in
+#: the standing posture; ``l_``/``r_`` is the robot's left/right.
+JOINT_ROLES: tuple[str, ...] = (
+    *(
+        f"{s}_{j}"
+        for s in ("l", "r")
+        for j in ("hip_yaw", "hip_roll", "hip_pitch", "knee_pitch", "ankle_pitch", "ankle_roll")
+    ),
+    "waist_yaw",
+    "waist_roll",
+    "waist_pitch",
+    *(f"{s}_{j}" for s in ("l", "r") for j in ("shoulder_pitch", "shoulder_roll", "elbow_pitch")),
+)
 
 
 def check_side(side: str) -> str:
@@ -206,6 +223,20 @@ class StandRecipe:
 
 
 @dataclass(frozen=True)
+class Posture:
+    """A named whole-body posture in the robot's own joint angles.
+
+    Attributes:
+        base_rpy: (3,) [rad] roll, pitch, yaw of the base (world frame), applied to the
+            upright standing base.
+        joints: Joint name or joint role -> angle [rad] replacing the standing angle.
+    """
+
+    base_rpy: tuple[float, float, float]
+    joints: Mapping[str, float]
+
+
+@dataclass(frozen=True)
 class ExtraFrame:
     """A fixed frame added to a third-party URDF (as a massless fixed link).
 
@@ -237,6 +268,8 @@ class RobotDescription:
         contact_bodies: Contact pads of the simulator.
         stand: Recipe of ``q_stand``.
         mesh_dirs: Folders holding meshes referenced by the URDF (package dirs).
+        joint_roles: Joint role (:data:`JOINT_ROLES`) -> joint name of the URDF.
+        postures: Posture name -> :class:`Posture`.
     """
 
     name: str
@@ -249,6 +282,8 @@ class RobotDescription:
     contact_bodies: tuple[ContactBody, ...]
     stand: StandRecipe
     mesh_dirs: tuple[Path, ...] = ()
+    joint_roles: Mapping[str, str] = field(default_factory=dict)
+    postures: Mapping[str, Posture] = field(default_factory=dict)
 
 
 # ----------------------------------------------------------------------------------
@@ -513,6 +548,8 @@ def load_description(yaml_path: Path | str) -> RobotDescription:
             "sole",
             "contacts",
             "q_stand",
+            "joint_roles",
+            "postures",
             "notes",
         }
     )
@@ -545,6 +582,9 @@ def load_description(yaml_path: Path | str) -> RobotDescription:
         hip_pitch=stand_f.names("hip_pitch"),
         ankle_pitch=stand_f.names("ankle_pitch"),
     )
+
+    joint_roles = _parse_joint_roles(root)
+    postures = _parse_postures(root)
 
     extra: list[ExtraFrame] = []
     for i, item in enumerate(root.raw("extra_frames", [])):
@@ -590,7 +630,35 @@ def load_description(yaml_path: Path | str) -> RobotDescription:
         contact_bodies=contacts,
         stand=stand,
         mesh_dirs=mesh_dirs,
+        joint_roles=joint_roles,
+        postures=postures,
     )
+
+
+def _parse_joint_roles(root: _Fields) -> dict[str, str]:
+    """``joint_roles``: role -> joint name (optional; roles a robot lacks are left out)."""
+    if "joint_roles" not in root.data:
+        return {}
+    f = root.sub("joint_roles")
+    f.check_keys(set(JOINT_ROLES))
+    return {str(role): f.string(str(role)) for role in f.data}
+
+
+def _parse_postures(root: _Fields) -> dict[str, Posture]:
+    """``postures``: name -> {base_rpy: [r, p, y], joints: {joint or role: angle}}."""
+    if "postures" not in root.data:
+        return {}
+    f = root.sub("postures")
+    out = {}
+    for name in f.data:
+        p = f.sub(str(name))
+        p.check_keys({"base_rpy", "joints"})
+        joints_f = p.sub("joints")
+        out[str(name)] = Posture(
+            base_rpy=p.vector3("base_rpy", [0.0, 0.0, 0.0]),
+            joints={str(k): joints_f.number(str(k)) for k in joints_f.data},
+        )
+    return out
 
 
 # ----------------------------------------------------------------------------------

@@ -22,6 +22,31 @@ arm_joints:
   left: [l_shoulder_pitch, l_shoulder_roll, l_elbow_pitch]
   right: [r_shoulder_pitch, r_shoulder_roll, r_elbow_pitch]
 
+# Joint roles that task files and controller configurations name -> joints of robot.urdf
+# (identity: the URDF's joints are named after the roles).
+joint_roles:
+  l_hip_yaw: l_hip_yaw
+  l_hip_roll: l_hip_roll
+  l_hip_pitch: l_hip_pitch
+  l_knee_pitch: l_knee_pitch
+  l_ankle_pitch: l_ankle_pitch
+  l_ankle_roll: l_ankle_roll
+  r_hip_yaw: r_hip_yaw
+  r_hip_roll: r_hip_roll
+  r_hip_pitch: r_hip_pitch
+  r_knee_pitch: r_knee_pitch
+  r_ankle_pitch: r_ankle_pitch
+  r_ankle_roll: r_ankle_roll
+  waist_yaw: waist_yaw
+  waist_roll: waist_roll
+  waist_pitch: waist_pitch
+  l_shoulder_pitch: l_shoulder_pitch
+  l_shoulder_roll: l_shoulder_roll
+  l_elbow_pitch: l_elbow_pitch
+  r_shoulder_pitch: r_shoulder_pitch
+  r_shoulder_roll: r_shoulder_roll
+  r_elbow_pitch: r_elbow_pitch
+
 # Sole rectangle relative to the sole frame (its centre): 0.27 x 0.16 m.
 # From the ankle axis the published offsets are front 0.155, back 0.115, inside 0.06,
 # outside 0.10 m, i.e. the ankle axis is 0.02 m behind and 0.02 m inside the sole centre.
@@ -79,3 +104,21 @@ q_stand:
     r_elbow_pitch: -0.3
   hip_pitch: [l_hip_pitch, r_hip_pitch]
   ankle_pitch: [l_ankle_pitch, r_ankle_pitch]
+
+# Named postures (base orientation and joint angles replacing q_stand's), for task files
+# (initial.posture).
+postures:
+  # Kneeling on knees and toes, torso leaning forward, arms in the protective posture: the
+  # committed protective motion (wbcomp/falling/data) 0.45 s after its trigger, between
+  # the knee and the hand touchdowns. Resting on its lowest contact points, the hands are
+  # 0.18 m above the ground.
+  kneel_on_hands:
+    base_rpy: [0.0, 0.6035, 0.0]      # [rad] whole-body forward pitch
+    joints:
+      l_hip_pitch: -0.8794
+      r_hip_pitch: -0.8794
+      l_knee_pitch: 2.2040
+      r_knee_pitch: 2.2040
+      waist_pitch: 0.3292
+      l_shoulder_pitch: -1.3729
+      r_shoulder_pitch: -1.3729

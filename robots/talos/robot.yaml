@@ -37,6 +37,32 @@ arm_joints:
   left: [arm_left_1_joint, arm_left_2_joint, arm_left_4_joint]
   right: [arm_right_1_joint, arm_right_2_joint, arm_right_4_joint]
 
+# Joint roles that task files and controller configurations name -> joints of Talos.
+# Talos has no waist roll. Nor has it a shoulder pitch joint: its first arm joint turns
+# about the torso's vertical axis; the shoulder and elbow roles name the same joints as
+# arm_joints (above).
+joint_roles:
+  l_hip_yaw: leg_left_1_joint
+  l_hip_roll: leg_left_2_joint
+  l_hip_pitch: leg_left_3_joint
+  l_knee_pitch: leg_left_4_joint
+  l_ankle_pitch: leg_left_5_joint
+  l_ankle_roll: leg_left_6_joint
+  r_hip_yaw: leg_right_1_joint
+  r_hip_roll: leg_right_2_joint
+  r_hip_pitch: leg_right_3_joint
+  r_knee_pitch: leg_right_4_joint
+  r_ankle_pitch: leg_right_5_joint
+  r_ankle_roll: leg_right_6_joint
+  waist_yaw: torso_1_joint
+  waist_pitch: torso_2_joint
+  l_shoulder_pitch: arm_left_1_joint
+  l_shoulder_roll: arm_left_2_joint
+  l_elbow_pitch: arm_left_4_joint
+  r_shoulder_pitch: arm_right_1_joint
+  r_shoulder_roll: arm_right_2_joint
+  r_elbow_pitch: arm_right_4_joint
+
 # Sole rectangle relative to left_sole_link / right_sole_link, as in the TSID Talos demo
 # (lxp = 0.10, lxn = 0.11, lyp = lyn = 0.069).
 sole: {front: 0.10, back: 0.11, inside: 0.069, outside: 0.069}
@@ -71,5 +97,40 @@ q_stand:
     arm_right_3_joint: 0.0002
     arm_right_4_joint: -0.525366
     arm_right_7_joint: 0.1
+    # half_sitting leaves the grippers at 0, their upper limit; q_stand must lie strictly
+    # inside the joint range (a joint held on a limit is clamped at every tick by rounding)
+    gripper_left_joint: -0.01
+    gripper_right_joint: -0.01
   hip_pitch: [leg_left_3_joint, leg_right_3_joint]
   ankle_pitch: [leg_left_5_joint, leg_right_5_joint]
+
+# Named postures (base orientation and joint angles replacing q_stand's), for task files
+# (initial.posture).
+postures:
+  # Kneeling on its knees, torso leaning forward, hands ahead of the shoulders: BHR-6P's
+  # kneel_on_hands (robots/bhr6p/robot.yaml) carried over by geometric targets, solved
+  # once (least squares, wbcomp's kinematics) and written down here. Targets, in the
+  # sagittal plane of the robot resting on its lowest contact point: base pitch 0.6035
+  # rad; hip-to-knee axis 15.81 deg, knee-to-ankle axis -110.47 deg from the downward
+  # vertical; torso pitch 53.44 deg (all as BHR-6P); the hand frame 0.188 m above the
+  # ground, on a line from the shoulder roll axis 34.27 deg ahead of the vertical and
+  # 0.033 m outwards of it (as BHR-6P's); ankle pitch: the one of lowest toes in range
+  # (Talos' toes stay 4.2 cm above the ground, BHR-6P's 1.0 cm). Talos' hip, knee and
+  # waist pitch come out equal to BHR-6P's; its arm reaches forward through the shoulder
+  # yaw and roll joints (it has no shoulder pitch joint).
+  kneel_on_hands:
+    base_rpy: [0.0, 0.6035, 0.0]
+    joints:
+      leg_left_3_joint: -0.8794
+      leg_right_3_joint: -0.8794
+      leg_left_4_joint: 2.2040
+      leg_right_4_joint: 2.2040
+      leg_left_5_joint: -1.1765
+      leg_right_5_joint: -1.1765
+      torso_2_joint: 0.3292
+      arm_left_1_joint: -1.0521
+      arm_right_1_joint: 1.0521
+      arm_left_2_joint: 1.5261
+      arm_right_2_joint: -1.5261
+      arm_left_4_joint: -0.7824
+      arm_right_4_joint: -0.7824

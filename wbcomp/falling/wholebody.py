@@ -84,9 +84,9 @@ class WholeBodyFallMap:
         toe3 = T_sole.translation + T_sole.rotation @ np.array([robot.sole.front, 0.0, 0.0])
         self.toe_world = toe3.copy()
         data = robot.fk(q)
-        hip3 = data.oMi[robot.model.getJointId(j.hip_pitch[0])].translation.copy()
-        waist3 = data.oMi[robot.model.getJointId(j.waist_pitch)].translation.copy()
-        knee_joint3 = data.oMi[robot.model.getJointId(j.knee[0])].translation.copy()
+        hip3 = data.oMi[robot.joint_id(j.hip_pitch[0])].translation.copy()
+        waist3 = data.oMi[robot.joint_id(j.waist_pitch)].translation.copy()
+        knee_joint3 = data.oMi[robot.joint_id(j.knee[0])].translation.copy()
         knee3 = robot.frame_position(q, frames.l_knee)
         chest3 = robot.frame_position(q, frames.chest)
         com3 = robot.com(q)
@@ -130,7 +130,7 @@ class WholeBodyFallMap:
         pin.computeJointJacobians(model, data, self.q_stand)
         signs = {}
         for name in joints:
-            jid = model.getJointId(name)
+            jid = robot.joint_id(name)
             col = robot.joint_v_index(name)
             axis = pin.getJointJacobian(model, data, jid, _LWA)[3:, col]
             if abs(axis[1]) < 0.9:

@@ -90,9 +90,10 @@ class HoldController:
         names = list(robot.joint_names)
 
         def index(name: str, sub: str) -> int:
-            if name not in names:
-                raise ConfigError(sub, str(NameLookupError("joint", name, names)))
-            return names.index(name)
+            try:
+                return int(robot.joint_index(name))  # a joint or a joint role
+            except NameLookupError as exc:
+                raise ConfigError(sub, str(exc)) from None
 
         for name, value in cfg.joints.items():
             posture[index(name, f"{path}.joints.{name}")] = value

@@ -38,6 +38,7 @@ from ..sim.actions import HoistConfig, PushConfig
 from ..sim.sensors import SensorsConfig
 from ..sim.simulator import SimConfig
 from ..sim.terrain import TerrainConfig
+from .placement import resolve_relative
 from .safety import SafetyConfig
 from .schema import ConfigBase, NonNegative, Positive, Range
 
@@ -62,21 +63,26 @@ Vec3 = tuple[float, float, float]
 
 @dataclass(frozen=True)
 class InitialState(ConfigBase):
-    """Initial state: ``robot.q_stand`` moved and modified.
+    """Initial state: ``robot.q_stand`` (or a posture of the robot) moved and modified.
 
     Attributes:
+        posture: Name of a posture of the robot description (``robot.yaml``
+            ``postures``): its base orientation and joint angles replace the standing
+            ones, before everything below.
         base_offset: (3,) [m] added to the standing base position (``[0, 0, 0.05]``
             starts the soles 5 cm above the ground).
         base_rpy: (3,) [rad] roll, pitch, yaw of an extra base rotation, applied in the
             world frame about the base origin.
-        joints: [rad] joint angles replacing the standing ones.
+        joints: [rad] joint angles replacing the standing ones (joint names or joint
+            roles of the robot description).
         clearance: [m] if set, the base height is then chosen so that the lowest contact
             point is this high above the ground (after all the above).
         base_linear_velocity: (3,) [m/s] world frame.
         base_angular_velocity: (3,) [rad/s] world frame.
-        joint_velocities: [rad/s] per joint (others zero).
+        joint_velocities: [rad/s] per joint or joint role (others zero).
     """
 
+    posture: str | None = None
     base_offset: Vec3 = (0.0, 0.0, 0.0)
     base_rpy: Vec3 = (0.0, 0.0, 0.0)
     joints: dict[str, float] = field(default_factory=dict)
@@ -342,13 +348,19 @@ def load_task(
     task: str | Path | Mapping[str, Any] | TaskConfig,
     overrides: Sequence[str] | Mapping[str, Any] = (),
     seed: int | None = None,
+    robot: Any = None,
 ) -> LoadedTask:
-    """Read, override and validate a task.
+    """Read, override, resolve and validate a task.
+
+    Geometry given relative to the robot (a box under a sole, a hoist over the CoM,
+    hoist gains per kilogram: :mod:`wbcomp.runner.placement`) is resolved into absolute
+    numbers against ``robot``, or the task's ``robot`` loaded for it.
 
     Args:
         task: A task file, a shipped task name, a mapping, or a :class:`TaskConfig`.
         overrides: ``"dotted.key=value"`` strings (or a mapping of dotted keys to values).
         seed: If given, replaces the task's seed.
+        robot: The loaded robot the task will run on (default: the task's ``robot``).
 
     Raises:
         ParameterError: ``task``, ``overrides`` or ``seed`` of the wrong kind.
@@ -390,6 +402,7 @@ def load_task(
         data = apply_overrides(data, overrides)
     if seed is not None:
         data["seed"] = seed
+    data = resolve_relative(data, robot, str(source) if source else None)
     try:
         config = TaskConfig.from_dict(data, source=str(source) if source else None)
     except ConfigError as exc:
@@ -433,22 +446,29 @@ def initial_state(
         ``(q (nq,), v (nv,))``.
 
     Raises:
-        ConfigError: Unknown joint names, joint angles outside the joint range or joint
-            velocities beyond the velocity limit.
+        ConfigError: Unknown posture or joint names, joint angles outside the joint range
+            or joint velocities beyond the velocity limit.
     """
     import pinocchio as pin
 
     q = np.array(robot.q_stand, dtype=float)
-    names = list(robot.joint_names)
+    base_rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    joints = dict(initial.joints)
+    if initial.posture is not None:
+        try:
+            posture = robot.posture(initial.posture)
+        except NameLookupError as exc:
+            raise ConfigError("initial.posture", str(exc)) from None
+        base_rpy = posture.base_rpy
+        joints = {**posture.joints, **joints}
 
     def joint(name: str, section: str) -> int:
-        if name not in names:
-            raise ConfigError(
-                f"initial.{section}.{name}", str(NameLookupError("joint", name, names))
-            )
-        return names.index(name)
+        try:
+            return int(robot.joint_index(name))
+        except NameLookupError as exc:
+            raise ConfigError(f"initial.{section}.{name}", str(exc)) from None
 
-    for name, value in initial.joints.items():
+    for name, value in joints.items():
         j = joint(name, "joints")
         lo, hi = float(robot.q_min[j]), float(robot.q_max[j])
         if not lo <= value <= hi:
@@ -458,21 +478,13 @@ def initial_state(
             )
         q[7 + j] = value
     rot0 = pin.Quaternion(q[3:7]).toRotationMatrix()
-    rot = _rpy_matrix(initial.base_rpy) @ rot0
+    rot = _rpy_matrix(initial.base_rpy) @ _rpy_matrix(base_rpy) @ rot0
     quat = pin.Quaternion(rot)
     quat.normalize()
     q[3:7] = quat.coeffs()
     q[:3] += np.asarray(initial.base_offset, dtype=float)
     if initial.clearance is not None:
-        model = robot.model
-        data = model.createData()
-        pin.framesForwardKinematics(model, data, q)
-        lowest = np.inf
-        for body in robot.contact_bodies:
-            oMf = data.oMf[model.getFrameId(body.frame)]
-            pts = np.asarray(body.points) @ oMf.rotation.T + oMf.translation
-            lowest = min(lowest, float(pts[:, 2].min()))
-        q[2] += ground_height + initial.clearance - lowest
+        q[2] += ground_height + initial.clearance - _lowest_contact(robot, q)
     v = np.zeros(robot.nv)
     v[:3] = rot.T @ np.asarray(initial.base_linear_velocity, dtype=float)
     v[3:6] = rot.T @ np.asarray(initial.base_angular_velocity, dtype=float)
@@ -486,3 +498,18 @@ def initial_state(
             )
         v[6 + j] = value
     return q, v
+
+
+def _lowest_contact(robot: Any, q: np.ndarray) -> float:
+    """World height of the lowest contact point of ``robot`` at ``q`` [m]."""
+    import pinocchio as pin
+
+    model = robot.model
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    lowest = np.inf
+    for body in robot.contact_bodies:
+        oMf = data.oMf[model.getFrameId(body.frame)]
+        pts = np.asarray(body.points) @ oMf.rotation.T + oMf.translation
+        lowest = min(lowest, float(pts[:, 2].min()))
+    return lowest
