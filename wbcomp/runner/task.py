@@ -7,7 +7,8 @@ A task file (``tasks/*.yaml``) describes one scenario::
     duration: 10.0                # [s]
     seed: 0
     initial: {base_offset: [0, 0, 0.05], joints: {l_elbow_pitch: -0.5}}
-    terrain: {boxes: [{center: [0.3, 0.1], size: [0.2, 0.2], height: 0.025}]}
+    terrain: {boxes: [{center: [0.3, 0.1], size: [0.2, 0.2], height: 0.025},
+                      {under: l_sole, margin: {front: 0.05}, height: 0.02}]}
     sim: {dt: 0.004, substep: 0.001, servo: {bandwidth: 20}}
     sensors: {l_ft: {force: {noise_std: 5.0}}}
     actions: [{type: push, start: 2.0, duration: 0.1, force: [80, 0, 0]}]
@@ -15,10 +16,13 @@ A task file (``tasks/*.yaml``) describes one scenario::
     safety: {enabled: true, velocity_limit_scale: 1.0, on_exception: hold}
     metrics: {fall_tilt_deg: 45}
 
-Every section is optional (the defaults are those of the dataclasses below). :func:`load_task`
-reads a file or a shipped task name, applies ``--set dotted.key=value`` overrides and
-validates everything; a bad field raises a one-line
-:class:`~wbcomp.exceptions.ConfigError` naming its dotted path.
+Every section is optional (the defaults are those of the dataclasses below). Joints are
+named by their model names or by the joint roles of the robot description (``l_hip_pitch``),
+postures by the names the robot description gives them (``initial.posture``), and boxes
+and hoists may be placed relative to the robot (:mod:`wbcomp.runner.placement`).
+:func:`load_task` reads a file or a shipped task name, applies ``--set dotted.key=value``
+overrides, resolves the relative geometry and validates everything; a bad field raises a
+one-line :class:`~wbcomp.exceptions.ConfigError` naming its dotted path.
 """
 
 from __future__ import annotations
