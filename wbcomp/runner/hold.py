@@ -36,7 +36,7 @@ class OscillationConfig(ConfigBase):
     sin(k·phase_step))``, which starts at zero.
 
     Attributes:
-        joints: Joints that move (empty: all actuated joints).
+        joints: Joints (names or joint roles) that move (empty: all actuated joints).
         amplitude: [rad] amplitude of the sine.
         frequency: [Hz] frequency of the sine.
         phase_step: [rad] phase added from one listed joint to the next.
@@ -57,7 +57,7 @@ class HoldConfig(ConfigBase):
     Attributes:
         posture: ``"initial"`` (the task's initial joint angles) or ``"stand"``
             (``robot.q_stand``).
-        joints: [rad] joint angles overriding the posture.
+        joints: [rad] joint angles overriding the posture (joint names or joint roles).
         oscillation: Optional sine on some joints.
     """
 
