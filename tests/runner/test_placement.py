@@ -114,6 +114,13 @@ def test_bad_relative_keys_name_their_field(box, hoist, path):
     assert "\n" not in str(err.value)
 
 
+def test_null_per_kg_key_gives_way_to_the_absolute_gain():
+    overrides = ["actions.0.stiffness_per_kg=null", "actions.0.stiffness=20000.0"]
+    hoist = _hoist(load_task("stand_on_obstacle", overrides).config)
+    assert hoist.stiffness == 2.0e4
+    assert hoist.damping == 3.0e3  # still per kg
+
+
 def test_per_kg_key_on_a_push_is_rejected():
     data = {"actions": [{"type": "push", "stiffness_per_kg": 1.0}]}
     with pytest.raises(ConfigError, match="stiffness_per_kg"):

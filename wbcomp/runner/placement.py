@@ -14,7 +14,7 @@ its validation, against the robot in its standing configuration ``robot.q_stand`
   [N·s/m/kg], and the same for ``lateral_*`` and ``angular_*`` gains, the latter in
   [N·m/rad/kg], [N·m·s/rad/kg]) becomes ``<gain>`` = value × ``robot.mass``: the rope's
   static stretch (g / stiffness_per_kg) and damping ratio are then the same for every
-  robot.
+  robot; ``null`` drops the key (so that ``--set`` can give the absolute gain instead).
 
 The resolved task (``task.yaml`` of a run) holds only the absolute numbers. A mapping
 without these keys is returned unchanged and no robot is loaded.
@@ -112,8 +112,10 @@ def _hoist(robot: Any, item: Mapping[str, Any], path: str) -> dict[str, Any]:
         if key not in out:
             continue
         value = out.pop(key)
+        if value is None:  # "--set actions.0.stiffness_per_kg=null" drops it
+            continue
         if gain in out:
-            raise ConfigError(f"{path}.{key}", f"give {gain} or {key}, not both")
+            raise ConfigError(f"{path}.{key}", f"give {gain} or {key}, not both (null drops {key})")
         if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
             raise ConfigError(f"{path}.{key}", f"must be a number >= 0, got {value!r}")
         out[gain] = float(value) * float(robot.mass)
