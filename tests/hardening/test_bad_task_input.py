@@ -68,8 +68,9 @@ BAD_OVERRIDES = [
     ),
     (WALK, "controller.config.walking.n_steps=-3", "controller.config.walking.n_steps", ">= 1"),
     # negative stiffness / damping
-    ("stand_on_obstacle", "actions.0.stiffness=-1", "actions.0.stiffness", "> 0"),
-    ("stand_on_obstacle", "actions.0.damping=-5", "actions.0.damping", ">= 0"),
+    ("stand_on_obstacle", "actions.0.stiffness_per_kg=-1", "actions.0.stiffness_per_kg", "> 0"),
+    ("stand_on_obstacle", "actions.0.damping_per_kg=-5", "actions.0.damping_per_kg", ">= 0"),
+    ("arm_lowering", "actions.0.angular_stiffness=-1", "actions.0.angular_stiffness", ">= 0"),
     ("stand_flat", "sim.contact.friction=-0.5", "sim.contact.friction", ">= 0"),
     (
         WALK,

@@ -116,8 +116,11 @@ def _hoist(robot: Any, item: Mapping[str, Any], path: str) -> dict[str, Any]:
             continue
         if gain in out:
             raise ConfigError(f"{path}.{key}", f"give {gain} or {key}, not both (null drops {key})")
-        if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
-            raise ConfigError(f"{path}.{key}", f"must be a number >= 0, got {value!r}")
+        # the sign rule of the gain itself (HoistConfig): stiffness > 0, the others >= 0
+        rule = "> 0" if gain == "stiffness" else ">= 0"
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        if not number or not (value > 0 if gain == "stiffness" else value >= 0):
+            raise ConfigError(f"{path}.{key}", f"expected a finite number {rule}, got {value!r}")
         out[gain] = float(value) * float(robot.mass)
     over = out.pop("over_com", False)
     if not isinstance(over, bool):

@@ -406,8 +406,8 @@ def load_task(
         data = apply_overrides(data, overrides)
     if seed is not None:
         data["seed"] = seed
-    data = resolve_relative(data, robot, str(source) if source else None)
     try:
+        data = resolve_relative(data, robot, str(source) if source else None)
         config = TaskConfig.from_dict(data, source=str(source) if source else None)
     except ConfigError as exc:
         key = _override_behind(exc.path, overrides)
