@@ -28,8 +28,8 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 
+from ..config import ConfigBase, Positive
 from ..exceptions import ConfigError, NameLookupError
-from .schema import ConfigBase, Positive
 
 __all__ = ["HOIST_GAINS", "SoleBoxConfig", "SoleMargin", "resolve_relative", "sole_box"]
 
