@@ -19,11 +19,13 @@ from ..exceptions import WbcompError
 #: Sub-command name -> "module:attribute" of its click command.
 COMMANDS: dict[str, str] = {
     "bench": "wbcomp.cli.bench:bench",
+    "config": "wbcomp.cli.config:config",
     "faults": "wbcomp.cli.faults:faults",
     "gains": "wbcomp.cli.gains:gains",
     "identify": "wbcomp.cli.identify:identify",
     "list": "wbcomp.cli.run:list_tasks",
     "plot": "wbcomp.cli.plot:plot",
+    "report": "wbcomp.cli.report:report",
     "robot": "wbcomp.cli.robot:robot",
     "run": "wbcomp.cli.run:run",
 }

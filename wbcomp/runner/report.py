@@ -1,0 +1,349 @@
+"""The paper's experiments on every available plant, as one results file and its tables.
+
+:func:`run_report` runs each :data:`EXPERIMENTS` task (Fig. 7a ``stand_on_obstacle``,
+Fig. 7b ``walk_uneven``, Fig. 8a ``arm_lowering``, Fig. 8b ``fall_forward`` and
+``walk_flat``) on each plant the task files accept (:func:`available_plants`: the built-in
+simulator always, MuJoCo when ``sim.backend=mujoco`` is a valid override) and returns a
+plain dictionary, written as ``docs/results.json`` by ``wbcomp report``: per experiment
+and plant the verdict, the headline metric and the conditions of the run, beside what the
+paper reports for the same experiment (each labelled with its source).
+
+:func:`render_results` turns that dictionary into the Markdown block of the README (the
+results table and an example console output) and :func:`replace_block` puts it between
+the ``<!-- results:begin -->`` and ``<!-- results:end -->`` markers. Rendering runs no
+simulation, so a test can check that the README matches the results file.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from ..exceptions import ConfigError, ParameterError
+
+__all__ = [
+    "BEGIN",
+    "END",
+    "EXPERIMENTS",
+    "PLANTS",
+    "Experiment",
+    "Headline",
+    "available_plants",
+    "plant_overrides",
+    "render_results",
+    "replace_block",
+    "run_report",
+]
+
+#: Markers of the generated block in README.md.
+BEGIN = "<!-- results:begin -->"
+END = "<!-- results:end -->"
+
+#: Plant name -> the task override that selects it (``()``: the task file's default).
+PLANTS: dict[str, tuple[str, ...]] = {
+    "builtin": (),
+    "mujoco": ("sim.backend=mujoco",),
+}
+
+#: Plant name -> how the table names it.
+_PLANT_LABELS = {"builtin": "built-in", "mujoco": "MuJoCo"}
+
+
+@dataclass(frozen=True)
+class Headline:
+    """One metric of ``metrics.json`` shown in the results table.
+
+    Attributes:
+        key: Metric key in ``metrics.json``.
+        label: How the table names it.
+        unit: Unit shown.
+        scale: Factor from the metric's SI value to the unit shown.
+        digits: Decimals shown.
+    """
+
+    key: str
+    label: str
+    unit: str
+    scale: float = 1.0
+    digits: int = 1
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """A paper experiment and how its outcome is judged.
+
+    Attributes:
+        task: Shipped task name.
+        figure: The paper's figure (``""``: not a figure of the paper).
+        paper: What the paper reports for it, in one phrase.
+        source: Where the paper says so.
+        passed: ``metrics -> bool``: the run did what the experiment shows.
+        verdicts: Words of the verdict, ``(passed, failed)``.
+        headlines: The metrics shown, first the headline.
+    """
+
+    task: str
+    figure: str
+    paper: str
+    source: str
+    passed: Callable[[Mapping[str, Any]], bool]
+    verdicts: tuple[str, str]
+    headlines: tuple[Headline, ...]
+
+
+def _upright(m: Mapping[str, Any]) -> bool:
+    return not m.get("fallen", True)
+
+
+def _chest_off_ground(m: Mapping[str, Any]) -> bool:
+    chest = m.get("peak_chest_force_N")
+    return chest is not None and chest == 0.0 and bool(m.get("came_to_rest", False))
+
+
+_TILT = Headline("max_torso_tilt_deg", "max torso tilt", "°", 1.0, 2)
+_DCM = Headline("max_dcm_error_m", "max DCM error", "cm", 100.0, 1)
+_HAND = Headline("peak_hand_force_N", "peak hand force", "N", 1.0, 0)
+_CHEST = Headline("peak_chest_force_N", "peak chest force", "N", 1.0, 0)
+
+#: The experiments of the report, in the order of the table.
+EXPERIMENTS: tuple[Experiment, ...] = (
+    Experiment(
+        "stand_on_obstacle",
+        "Fig. 7a",
+        "lowered with one foot on an unknown box of about 2.5 cm, stands; the foot "
+        "offset recovers when lifted",
+        "paper, Sec. V-B",
+        _upright,
+        ("stands", "falls"),
+        (_TILT, Headline("recovery_time_s", "foot offset recovery", "s", 1.0, 2)),
+    ),
+    Experiment(
+        "walk_uneven",
+        "Fig. 7b",
+        "walks at 1.35 km/h over an unknown 2.5 cm obstacle",
+        "paper, Sec. V-B",
+        _upright,
+        ("walks the plan", "falls"),
+        (_TILT, _DCM),
+    ),
+    Experiment(
+        "walk_flat",
+        "",
+        "the gait of Fig. 7b (1.35 km/h) on flat ground",
+        "paper, Sec. V-B (speed)",
+        _upright,
+        ("walks the plan", "falls"),
+        (_TILT, _DCM),
+    ),
+    Experiment(
+        "arm_lowering",
+        "Fig. 8a",
+        "kneeling, lowered towards the ground: the arms yield compliantly",
+        "paper, Sec. V-B",
+        _chest_off_ground,
+        ("arms yield, chest off the ground", "chest on the ground"),
+        (_HAND, Headline("max_arm_offset_rad", "max arm offset", "°", math.degrees(1.0), 1)),
+    ),
+    Experiment(
+        "fall_forward",
+        "Fig. 8b",
+        "pushed on the back, falls forwards onto the hands and lies on the ground without damage",
+        "paper, Sec. V-B",
+        _chest_off_ground,
+        ("lands on knees and hands, chest off the ground", "chest hits the ground"),
+        (_HAND, _CHEST),
+    ),
+)
+
+
+def plant_overrides(plant: str) -> tuple[str, ...]:
+    """The task overrides that select ``plant``.
+
+    Raises:
+        ParameterError: ``plant`` is not one of :data:`PLANTS`.
+    """
+    if plant not in PLANTS:
+        raise ParameterError("plant", plant, f"must be one of {', '.join(PLANTS)}")
+    return PLANTS[plant]
+
+
+def available_plants(task: str = "walk_flat") -> dict[str, str | None]:
+    """Plant name -> ``None`` if the task files accept it, else the one-line reason.
+
+    A plant is available when its override (:data:`PLANTS`) loads on ``task``; so MuJoCo
+    appears as soon as the task files know ``sim.backend``, without a list to keep.
+    """
+    from .task import load_task
+
+    status: dict[str, str | None] = {}
+    for plant, overrides in PLANTS.items():
+        try:
+            load_task(task, list(overrides))
+            status[plant] = None
+        except (ConfigError, ImportError) as exc:
+            status[plant] = str(exc)
+    return status
+
+
+def _conditions(result: Any) -> dict[str, float]:
+    """Conditions of the run the paper names: obstacle height [m], walking speed [km/h]."""
+    out: dict[str, float] = {}
+    boxes = result.task.terrain.boxes
+    if boxes:
+        out["obstacle_height_m"] = max(float(b.height) for b in boxes)
+    walking = (result.task.controller.config or {}).get("walking") or {}
+    if isinstance(walking, Mapping) and {"step_length", "step_time"} <= set(walking):
+        out["speed_kmh"] = 3.6 * float(walking["step_length"]) / float(walking["step_time"])
+    return out
+
+
+def _finite(x: Any) -> float | None:
+    if isinstance(x, bool) or not isinstance(x, int | float):
+        return None
+    return float(x) if math.isfinite(x) else None
+
+
+def run_entry(experiment: Experiment, result: Any) -> dict[str, Any]:
+    """The results-file entry of one run (``result``: a :class:`~wbcomp.runner.RunResult`)."""
+    m = result.metrics
+    ok = bool(experiment.passed(m))
+    return {
+        "verdict": "pass" if ok else "fail",
+        "verdict_text": experiment.verdicts[0 if ok else 1],
+        "fallen": bool(m.get("fallen")),
+        "fall_time_s": _finite(m.get("fall_time_s")),
+        "metrics": {h.key: _finite(m.get(h.key)) for h in experiment.headlines},
+        "conditions": _conditions(result),
+    }
+
+
+def run_report(
+    plants: Sequence[str] | None = None,
+    experiments: Sequence[Experiment] = EXPERIMENTS,
+    console: Callable[[Any], str] | None = None,
+    example: str = "stand_on_obstacle",
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Run every experiment on every plant and collect the results file's content.
+
+    Args:
+        plants: Plants to run (default: every one :func:`available_plants` accepts).
+        experiments: The experiments.
+        console: ``RunResult -> str``, the console summary stored as the example output.
+        example: Task whose run (built-in plant, after the others) is the example output.
+        progress: Called with ``"task on plant"`` before each run.
+
+    Returns:
+        The results dictionary (see the module docstring).
+    """
+    from .._version import __version__
+    from .run import run_task
+
+    status = available_plants()
+    chosen = [p for p, why in status.items() if why is None] if plants is None else list(plants)
+    for plant in chosen:
+        if status.get(plant, "unknown plant") is not None:
+            raise ConfigError("plant", f"{plant!r} is not available: {status.get(plant)}")
+    results: dict[str, Any] = {
+        "generated_by": "wbcomp report",
+        "wbcomp_version": __version__,
+        "plants": chosen,
+        "unavailable_plants": {p: why for p, why in status.items() if why is not None},
+        "experiments": [],
+    }
+    for exp in experiments:
+        entry: dict[str, Any] = {
+            "task": exp.task,
+            "figure": exp.figure,
+            "paper": {"text": exp.paper, "source": exp.source},
+            "headlines": [h.__dict__ for h in exp.headlines],
+            "runs": {},
+        }
+        for plant in chosen:
+            if progress is not None:
+                progress(f"{exp.task} on {plant}")
+            result = run_task(exp.task, overrides=list(plant_overrides(plant)))
+            entry["runs"][plant] = run_entry(exp, result)
+        results["experiments"].append(entry)
+    if console is not None:
+        # Run again once every kernel is compiled, so that the timing shown is the task's.
+        results["example"] = {
+            "command": f"wbcomp run {example}",
+            "output": console(run_task(example)),
+        }
+    return results
+
+
+def _metric_text(h: Mapping[str, Any], value: float | None) -> str:
+    if value is None:
+        return "–"
+    return f"{value * h['scale']:.{h['digits']}f} {h['unit']}".replace(" °", "°")
+
+
+def _condition_text(conditions: Mapping[str, float]) -> str:
+    parts = []
+    if "obstacle_height_m" in conditions:
+        parts.append(f"box {100 * conditions['obstacle_height_m']:.1f} cm")
+    if "speed_kmh" in conditions:
+        parts.append(f"{conditions['speed_kmh']:.2f} km/h")
+    return ", ".join(parts)
+
+
+def _table(results: Mapping[str, Any]) -> list[str]:
+    lines = [
+        "| experiment | the paper | plant | verdict | headline metrics |",
+        "|---|---|---|---|---|",
+    ]
+    for entry in results["experiments"]:
+        name = f"{entry['figure']} `{entry['task']}`".strip()
+        paper = f"{entry['paper']['text']} ({entry['paper']['source']})"
+        for plant, run in entry["runs"].items():
+            verdict = ("✓ " if run["verdict"] == "pass" else "✗ ") + run["verdict_text"]
+            if run["fallen"] and run["fall_time_s"] is not None:
+                verdict += f" (fall verdict at {run['fall_time_s']:.2f} s)"
+            cond = _condition_text(run["conditions"])
+            verdict += f"; {cond}" if cond else ""
+            metrics = ", ".join(
+                f"{h['label']} {_metric_text(h, run['metrics'].get(h['key']))}"
+                for h in entry["headlines"]
+            )
+            lines.append(
+                f"| {name} | {paper} | {_PLANT_LABELS.get(plant, plant)} | {verdict} | {metrics} |"
+            )
+            name, paper = "", ""
+    return lines
+
+
+def render_results(results: Mapping[str, Any]) -> str:
+    """The README's generated block (without the markers): the table and the example output."""
+    lines = _table(results)
+    missing = results.get("unavailable_plants") or {}
+    if missing:
+        names = ", ".join(_PLANT_LABELS.get(p, p) for p in missing)
+        lines += ["", f"Plants not available to this run of `wbcomp report`: {names}."]
+    example = results.get("example")
+    if example:
+        lines += [
+            "",
+            f"`{example['command']}` prints:",
+            "",
+            "```text",
+            f"$ {example['command']}",
+            example["output"],
+            "```",
+        ]
+    return "\n".join(lines)
+
+
+def replace_block(text: str, block: str) -> str:
+    """``text`` with the part between :data:`BEGIN` and :data:`END` replaced by ``block``.
+
+    Raises:
+        ConfigError: The markers are missing or out of order.
+    """
+    start, stop = text.find(BEGIN), text.find(END)
+    if start < 0 or stop < start:
+        raise ConfigError("README.md", f"needs the markers {BEGIN} ... {END}, in this order")
+    return f"{text[: start + len(BEGIN)]}\n{block}\n{text[stop:]}"
