@@ -4,7 +4,7 @@ Run from the shell (results go to ``DIR/ablation.md`` / ``DIR/sweep.md`` and ``.
 
     python -m experiments.walking ablation --out results/walking
     python -m experiments.walking sweep --out results/walking
-    python -m experiments.walking sweep --out /tmp/quick --heights 0 0.02 --positions 0
+    python -m experiments.walking sweep --out runs/quick --heights 0 0.02 --positions 0
 
 or from Python::
 

@@ -25,4 +25,4 @@ controller:
     conformation: on
     # not in the paper (the default): a swinging sole's position is turned about the stance
     # sole with half its leveling rotation (a leaning robot otherwise lowers it into the
-    # ground mid-swing); "leveling: {position_gain: 0}" gives session 5's controller
+    # ground mid-swing); "leveling: {position_gain: 0}" gives the orientation-only leveling

@@ -43,7 +43,7 @@ def _relative_residual(A, B, Q, r, P):  # type: ignore[no-untyped-def]
 
 
 def test_reference_case_is_the_exact_lqr_solution() -> None:
-    """k1=1000, k2=500, b=100, Q=diag(1,1,4,1), R=50 (issue 3)."""
+    """k1=1000, k2=500, b=100, Q=diag(1,1,4,1), R=50."""
     model = ViscoelasticModel(1000.0, 500.0, 100.0)
     r = 50.0
     g = lqr_gains(model, Q_TABLE_I, r)

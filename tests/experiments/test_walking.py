@@ -32,7 +32,7 @@ def test_sweep_rejects_an_unknown_setting_before_running():
 
 
 def test_sweep_table_reads_rows_without_a_setting_name():
-    """Rows of session-4 files carry only ``compliance``."""
+    """Rows written without a setting name carry only ``compliance``."""
     row = {
         "height_m": 0.01,
         "position_m": 0.0,

@@ -3,7 +3,7 @@
 After the touchdown both arm modes are held by the arm joints' 6 rad/s velocity limit (the
 body drives the hand down faster than the arm can fold), so the compliance acts before it:
 its stroke must still be yielding when the hand lands, and the hand must land slower than
-a rigid arm's (``docs/falling.md``, *Session 5 (2)*).
+a rigid arm's (``docs/falling.md``).
 """
 
 from __future__ import annotations

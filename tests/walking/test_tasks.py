@@ -163,11 +163,11 @@ def _box(height, dx=0.0):
 
 @pytest.mark.slow
 def test_walk_uneven_over_a_4cm_box_needs_the_sole_conformation(robot):
-    """The issue's 4 cm target, on the hardest placement of the sweep (the right sole lands
+    """The 4 cm box, on the hardest placement of the sweep (the right sole lands
     with its front 8.5 cm on the box: bridging edge and ground takes 12 deg of toe-up pitch,
     the compliance's clamp 5): with the sole conformation the IK's sole follows the sole
     down and the robot walks on; without it the body turns back with the sole and falls
-    (at 6.2 s; 7.3 s with the session-6 swing position leveling)."""
+    (at 7.3 s with the swing position leveling on)."""
     r = run_task("walk_uneven", overrides=_box(0.04), robot=robot)
     m, log = r.metrics, r.log
     assert not m["fallen"]

@@ -3,7 +3,7 @@
 A small registry of cases (:mod:`~wbcomp.bench.registry`), each timed call by call with
 :func:`time.perf_counter_ns` after a warm-up (:mod:`~wbcomp.bench.timing`), reported with
 the machine it ran on (:mod:`~wbcomp.bench.machine`) as a table and JSON
-(:mod:`~wbcomp.bench.report`), against the targets of issue 11. The built-in cases live
+(:mod:`~wbcomp.bench.report`), against its speed targets. The built-in cases live
 in :mod:`wbcomp.bench.cases`; results and how to rerun them are in ``docs/benchmarks.md``.
 
 Example::

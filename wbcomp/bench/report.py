@@ -2,7 +2,7 @@
 
 A :class:`BenchReport` holds the :class:`CaseResult` of every case that ran, the
 :class:`Ratio` between paired cases (PlaCo vs pink, our simulator vs MuJoCo) and the
-verdict of every :class:`Target` of issue 11.
+verdict of every speed :class:`Target`.
 """
 
 from __future__ import annotations
@@ -175,7 +175,7 @@ RATIOS: tuple[Ratio, ...] = (
     Ratio("sim.vs_mujoco", "sim.period", "sim.mujoco", "our period / MuJoCo period (x slower)"),
 )
 
-#: The targets of issue 11.
+#: The speed targets.
 TARGETS: tuple[Target, ...] = (
     Target(
         "walk_tick",

@@ -29,7 +29,7 @@ load returns to its nominal height with the free poles ``-4.2 ± 1.6j`` rad/s (f
 channel's numbers in linear units (``k1 = 1000, b = 100, k2 = 500``), gives 1.1e-4 m/N
 but free poles of -2.7 and -5.3 rad/s (1.1-1.2 s to recover, measured 1.13 s in
 ``stand_on_obstacle``); it also made blind walking over boxes fall more often
-(docs/walking.md, *Session 3*). A model 10x stiffer gives ``≈ 2.6e-5 m/N`` and cannot
+(docs/walking.md). A model 10x stiffer gives ``≈ 2.6e-5 m/N`` and cannot
 absorb the obstacle within the clamp. Change ``k1, k2, b`` to retune.
 
 Limits: ``Δp_z`` ±0.02 m and roll/pitch ±5° (in radians) are the paper's clamps. The

@@ -147,8 +147,8 @@ class ArmComplianceConfig(ConfigBase):
 #: * ``paper``: the paper's Eq. (32) values, K = 2e5 N/m, B = 1e5 N·s/m, h0 = 0.06 m, the
 #:   Table I arm axis (R = 100), ``τ̇`` on approach only and the implicit stepping (the
 #:   defaults of :class:`ArmComplianceConfig`); ``arm_lowering`` uses it;
-#: * ``sim``: the session-1 setting of ``fall_forward``, K = 2e4 N/m, B = 1e5 N·s/m,
-#:   h0 = 0.10 m, same axis, with the session-1 stepping (``torque_rate: model``,
+#: * ``sim``: a softer setting for the simulated fall, K = 2e4 N/m, B = 1e5 N·s/m,
+#:   h0 = 0.10 m, same axis, with the explicit stepping (``torque_rate: model``,
 #:   ``integration: explicit``) kept so that the measured ``fall_forward`` tables stay
 #:   valid. K was lowered because the explicit stepping made the paper's values limit-cycle
 #:   (fixed by the implicit stepping, see the module docstring); h0 is larger because the

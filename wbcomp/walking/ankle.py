@@ -175,7 +175,7 @@ class AnkleComplianceConfig:
             from the centre, about which the torques are taken with ``torque_reference:
             sole``). Off by default: with it ``walk_uneven`` tilts 3.8° instead of 4.2° and
             the sweep is unchanged (17/24 upright), but one fault of the campaign (a -20 N
-            F/T bias) then makes it fall (19/20; docs/walking.md, *Session 4*).
+            F/T bias) then makes it fall (19/20; docs/walking.md).
         dcm_cop_gain: ``(along, across)`` [-] the desired centre of pressure of the feet is
             moved by this gain times the estimated DCM error ξ - ξ^d (in the heading frame:
             along the walking direction, and to its left), as the torque ``Δτ = (F Δc_y,

@@ -7,7 +7,7 @@ sole has to turn further to rest on the terrain — a sole landing with its toes
 and its heel over the ground (atan(H / 0.185 m) = 12° for a 4 cm box), or with its heel on a
 far edge and its toes reaching down — the rest of the rotation turns the whole robot: with
 stiff joints the torso tilts by θ = α - (Δθ + c), α the real sole angle, Δθ the compliance's
-offset, c this module's correction (session-4 diagnosis in ``docs/walking.md``). A blind
+offset, c this module's correction (the diagnosis in ``docs/walking.md``). A blind
 walker cannot know the terrain in advance, but it can read the sole's real orientation by
 kinematics from the IMU and the encoders once the sole bears weight.
 

@@ -252,10 +252,10 @@ class LandingConfig(ConfigBase):
         confirm_samples: [-] consecutive samples above ``force_threshold`` needed (1: the
             first one). With 1 a single noisy or spiking F/T sample is taken for a
             touch-down (``walk_uneven`` fell under 1 % F/T noise, ±20 N bias and 1000 N
-            spikes); 3 (8 ms later) survives them. Until session 3 the default was 1,
-            because the foot then pushed on an unknown box 8 ms longer and the robot
-            bounced off it; ``AnkleComplianceConfig.landed_force_limit`` now absorbs that
-            impact.
+            spikes); 3 (8 ms later) survives them. The 8 ms longer push of a foot on an
+            unknown box that the 3 samples cost is an impact, absorbed by
+            ``AnkleComplianceConfig.landed_force_limit`` (without it the robot bounces
+            off the box).
         min_swing_phase: [-] normalised swing time before which a force is not taken as a
             landing (lift-off transients).
         backoff: [m] the held height is this much above the commanded height at the
@@ -298,7 +298,7 @@ class LandingConfig(ConfigBase):
             centre of pressure a foot measured between its early contact and its planned
             touch-down (the part of the sole that actually found support), by this
             fraction of the CoP's offset from the sole centre, weighted by the pattern's
-            share of the vertical force on that foot (0: off, the default since session 3:
+            share of the vertical force on that foot (0: off, the default:
             with the foot damping term it no longer changes the sweep, and it made
             ``walk_uneven`` fall under a 20 N F/T bias, which biases the measured CoP).
         support_shift_limit: [m] clamp of that shift per horizontal axis.
@@ -495,13 +495,13 @@ class LevelingConfig(ConfigBase):
             foot d ahead of its stance foot by about d·sin θ in the real world, so the
             levelled swing foot would still scuff the ground mid-swing. ``1``: the
             position turned by the whole orientation correction (``gain`` times the
-            tilt, clamped to ``limit``, rate-limited); ``0``: orientation only (sessions
-            1-5). Not in the paper. 0.5: the best of 0.3, 0.5 and 1.0 over 300 sweep
-            runs (``docs/walking.md``, *Session 6*).
+            tilt, clamped to ``limit``, rate-limited); ``0``: orientation only.
+            Not in the paper. 0.5: the best of 0.3, 0.5 and 1.0 over 300 sweep
+            runs (``docs/walking.md``).
         position_decay_time: [s] time constant with which the position correction of a
             foot that stands returns to zero: fast, so that the two loaded feet are not
             held in a bent geometry (0.3 s, the orientation's, gave 162 of 180 sweep runs
-            against 174 at 0.04 s; ``docs/walking.md``, *Session 6*), but continuous
+            against 174 at 0.04 s; ``docs/walking.md``), but continuous
             (removing it at once at the touch-down steps a loaded foot's target).
     """
 
