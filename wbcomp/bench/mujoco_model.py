@@ -3,18 +3,18 @@
 :func:`mjcf_from_robot` writes an MJCF with the same kinematic tree, masses, CoMs and
 inertias as ``robot.model`` (so the same number of DoF: a free joint plus one hinge per
 actuated joint), sphere contact geoms at every point of ``robot.contact_bodies`` (the
-points our simulator's penalty contacts act on), a ground plane, and one position
+points the built-in simulator's penalty contacts act on), a ground plane, and one position
 actuator per joint. Only the contact spheres collide, and only with the ground (no
-self-collision), like our simulator.
+self-collision), like the built-in simulator.
 
-The actuators approximate our second-order servo (:class:`wbcomp.sim.ServoConfig`,
+The actuators approximate the built-in second-order servo (:class:`wbcomp.sim.ServoConfig`,
 ``q̈ = ω² (r − q) + 2ζω (ṙ − q̇)``): ``kp = ω² I_j``, ``kv = 2ζω I_j`` with ``I_j`` the
 joint's diagonal entry of the mass matrix at ``robot.q_stand`` plus the rotor
-``armature``, torques clamped to ``robot.tau_max``. They are torque sources, so unlike our
+``armature``, torques clamped to ``robot.tau_max``. They are torque sources, so unlike the built-in
 kinematic servo they yield under load: the physics is similar, not identical. What the
 comparison needs is the same model size, the same contact points and the same
 simulated time per call; the integrator is MuJoCo's ``implicitfast`` (implicit in the
-actuator damping) at our substep.
+actuator damping) at the built-in substep.
 """
 
 from __future__ import annotations
@@ -90,7 +90,7 @@ def mjcf_from_robot(
 
     Args:
         robot: A :class:`wbcomp.Robot` (floating base, revolute joints).
-        timestep: MuJoCo time step [s] (our simulator's substep).
+        timestep: MuJoCo time step [s] (the built-in simulator's substep).
         bandwidth: Servo natural frequency [Hz] for the actuator gains.
         damping_ratio: Servo damping ratio.
         armature: Rotor inertia of every joint [kg·m²].

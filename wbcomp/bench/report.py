@@ -1,7 +1,7 @@
 """Benchmark results: per-case results, ratios between cases, targets, JSON and table.
 
 A :class:`BenchReport` holds the :class:`CaseResult` of every case that ran, the
-:class:`Ratio` between paired cases (PlaCo vs pink, our simulator vs MuJoCo) and the
+:class:`Ratio` between paired cases (PlaCo vs pink, the built-in simulator vs MuJoCo) and the
 verdict of every speed :class:`Target`.
 """
 
@@ -172,7 +172,7 @@ def _ratio(name: str) -> Callable[..., float | None]:
 #: Ratios between paired cases.
 RATIOS: tuple[Ratio, ...] = (
     Ratio("ik.speedup", "ik.pink", "ik.placo", "pink+daqp time / PlaCo time (x faster)"),
-    Ratio("sim.vs_mujoco", "sim.period", "sim.mujoco", "our period / MuJoCo period (x slower)"),
+    Ratio("sim.vs_mujoco", "sim.period", "sim.mujoco", "built-in / MuJoCo period (x slower)"),
 )
 
 #: The speed targets.

@@ -37,7 +37,7 @@ one does not: at T = 4 ms the Table I gains (designed on k1 = 1000, k2 = 500, b 
 keep the loop stable up to about 41x (ankle z), 5.3x (ankle roll/pitch) and 14x (arm)
 the design model's stiffness with the exact ḟ fed back; the default ḟ estimate
 (:class:`ForwardDifference`, 30 Hz) attenuates the κ2 term at high frequency and raised
-these margins about 2-3x in our simulations. Beyond, Δp chatters at the Δṗ clamp.
+these margins about 2-3x in wbcomp's simulations. Beyond, Δp chatters at the Δṗ clamp.
 Check a contact model with :func:`wbcomp.control.analysis.max_stable_stiffness_scale`.
 
 Robustness

@@ -10,7 +10,7 @@ Table I (LQR weights used on BHR-6P)
 -------------------------------------
 Table I prints ``Q = diag(1, 1, 4, 1, 1)`` for all controllers, five weights, while the
 compliance state ``x = [f, ḟ, p, ṗ]`` of Eq. (7) has four (the five-entry output
-``Y = [γ, ξ, x_c, ẋ_c, ẍ_c]`` belongs to the CoM stabilizer, Eq. (28)). We read the
+``Y = [γ, ξ, x_c, ẋ_c, ẍ_c]`` belongs to the CoM stabilizer, Eq. (28)). wbcomp reads the
 compliance weight as its first four entries, ``Q = diag(w_Δf, w_Δḟ, w_Δp, w_Δṗ) =
 diag(1, 1, 4, 1)`` (:data:`TABLE_I_Q`); it stays configurable. ``R`` is 500 for the
 ankle position (z), 20 for ankle pitch and roll, 100 for every arm joint.
@@ -19,7 +19,7 @@ Design models (the paper gives one set of numbers)
 --------------------------------------------------
 The paper gives ``k1 = 1000``, ``b = 100``, ``k2 = 500`` for BHR-6P's torque channels
 ([N·m/rad], [N·m·s/rad]); they are used for ankle roll/pitch and the arm joints. For the
-ankle z (force) channel no value is given: **our estimate** is ``k1 = 1500 N/m``,
+ankle z (force) channel no value is given: **wbcomp's estimate** is ``k1 = 1500 N/m``,
 ``b = 300 N·s/m``, ``k2 = 750 N/m``. With ``R = 500`` this gives a static compliance
 ``-κ1/κ3 ≈ 2.1e-4 m/N``: two feet sharing a 50 kg robot with one of them on a 2.5 cm
 obstacle settle with ±1.25 cm of foot offset at about ±60 N of force error, inside the
@@ -35,7 +35,7 @@ absorb the obstacle within the clamp. Change ``k1, k2, b`` to retune.
 Limits: ``Δp_z`` ±0.02 m and roll/pitch ±5° (in radians) are the paper's clamps. The
 velocity limits, the arm's ``Δq`` limit (a quarter turn; narrow it at run time to the
 joint range with ``ComplianceController.set_dp_bounds``) and the derivative filter
-settings are our estimates.
+settings are wbcomp's estimates.
 """
 
 from __future__ import annotations
@@ -62,7 +62,7 @@ TABLE_I_R: Mapping[str, float] = MappingProxyType(
 )
 #: BHR-6P torque-channel model: k1 [N·m/rad], k2 [N·m/rad], b [N·m·s/rad].
 BHR6P_TORQUE_MODEL = ViscoelasticModel(k1=1000.0, k2=500.0, b=100.0)
-#: Ankle z design model, our estimate: k1 [N/m], k2 [N/m], b [N·s/m].
+#: Ankle z design model, wbcomp's estimate: k1 [N/m], k2 [N/m], b [N·s/m].
 ANKLE_Z_MODEL = ViscoelasticModel(k1=1500.0, k2=750.0, b=300.0)
 
 

@@ -1,6 +1,6 @@
 """Full walking control tick: the walking controller's ``step`` on recorded observations.
 
-The observations come from a closed-loop run of ``walk_flat`` in our simulator
+The observations come from a closed-loop run of ``walk_flat`` in the built-in simulator
 (:attr:`BenchContext.walk <wbcomp.bench.context.BenchContext.walk>`); a fresh controller
 built like the recorded one steps through them in order, so each call is one real tick
 (sensor filtering, state estimation, stabilizer, ankle compliance, IK) at the gait phase of

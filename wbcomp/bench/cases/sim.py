@@ -1,12 +1,12 @@
-"""Simulator cases: one control period of our simulator, and of MuJoCo on the same model.
+"""Simulator cases: one control period of the built-in simulator, and of MuJoCo on the same model.
 
 Walking (``sim.period`` / ``sim.mujoco``, the ratio ``sim.vs_mujoco``): the joint
 commands of the recorded closed-loop ``walk_flat`` run are replayed open loop, from the
-recorded initial state; our simulator replays the recorded walk exactly (checked). MuJoCo,
+recorded initial state; the built-in simulator replays the recorded walk exactly (checked). MuJoCo,
 on the model of :func:`~wbcomp.bench.mujoco_model.mjcf_from_robot`, is put (untimed)
-into *our* recorded state of each tick and then steps one period with that tick's
+into the built-in's recorded state of each tick and then steps one period with that tick's
 command (held over the period): an open-loop replay would drift away from the walk and
-fall (its servos are torque sources, not ours), and the contact situation — which points
+fall (its servos are torque sources, not kinematic), and the contact situation — which points
 touch, single or double support — would no longer be that of walking. Started from the
 same states, both engines see the same contacts; the reports give the mean number of
 touching points to check it. Standing (``sim.stand`` /
@@ -18,10 +18,10 @@ bit-identical (rounding), its summary says by how much.
 
 Same in both: 27 DoF (free base + 21 joints), the same contact points (every point of
 ``robot.contact_bodies``, 43 on BHR-6P), the same substep (``sim.substep``, MuJoCo's
-timestep) and simulated time per call (one control period, ``sim.dt``). Different: our
+timestep) and simulated time per call (one control period, ``sim.dt``). Different: the built-in
 simulator is a penalty-contact model with kinematic servos and anchor friction written in
 numpy + Pinocchio; MuJoCo solves soft constrained contacts (pyramidal friction cones)
-with torque-source position actuators in C. A call of ours includes the sensor model and
+with torque-source position actuators in C. A built-in call includes the sensor model and
 the observation it returns; MuJoCo's is ``mj_step`` only.
 """
 
@@ -45,7 +45,7 @@ def _mujoco() -> Any:
 
 
 class _MujocoRobot:
-    """MuJoCo model and data of the robot, with our state conventions."""
+    """MuJoCo model and data of the robot, with wbcomp's state conventions."""
 
     def __init__(self, robot: Any, sim_config: Any) -> None:
         from ..mujoco_model import mjcf_from_robot
@@ -186,7 +186,7 @@ def _mujoco_walk(ctx: BenchContext, n: int) -> Workload:
         info={
             **mjr.info(),
             "task": rec.task.name,
-            "states": "ours at every tick of the recorded walk (set untimed before each call)",
+            "states": "built-in's, every tick of the recorded walk (set untimed before each call)",
             **_walk_warning(rec),
         },
         before=before,
@@ -251,7 +251,7 @@ def _mujoco_stand(ctx: BenchContext, n: int) -> Workload:
 register_case(
     BenchCase(
         "sim.period",
-        "our simulator, one 4 ms period (all substeps), replaying the walk",
+        "built-in simulator, one 4 ms period (all substeps), replaying the walk",
         _sim_walk,
         repeat=1000,
         warmup=100,
@@ -269,17 +269,17 @@ register_case(
 register_case(
     BenchCase(
         "sim.period_numpy",
-        "our simulator with its numpy reference kernel (sim.kernel: numpy), same replay",
+        "built-in simulator with its numpy reference kernel (sim.kernel: numpy), same replay",
         lambda ctx, n: _sim_walk(ctx, n, "numpy"),
         repeat=1000,
         warmup=100,
     )
 )
-register_case(BenchCase("sim.stand", "our simulator, one period, standing", _sim_stand, 1000, 100))
+register_case(BenchCase("sim.stand", "built-in, one period, standing", _sim_stand, 1000, 100))
 register_case(
     BenchCase(
         "sim.stand_numpy",
-        "our simulator, numpy reference kernel, one period, standing",
+        "built-in simulator, numpy reference kernel, one period, standing",
         lambda ctx, n: _sim_stand(ctx, n, "numpy"),
         1000,
         100,
