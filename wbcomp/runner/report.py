@@ -16,6 +16,7 @@ simulation, so a test can check that the README matches the results file.
 
 from __future__ import annotations
 
+import importlib.util
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -46,6 +47,9 @@ PLANTS: dict[str, tuple[str, ...]] = {
     "builtin": (),
     "mujoco": ("sim.backend=mujoco",),
 }
+
+#: Plant name -> the Python package it needs.
+_PLANT_PACKAGES = {"mujoco": "mujoco"}
 
 #: Plant name -> how the table names it.
 _PLANT_LABELS = {"builtin": "built-in", "mujoco": "MuJoCo"}
@@ -132,7 +136,7 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         "walk_flat",
         "",
         "the gait of Fig. 7b (1.35 km/h) on flat ground",
-        "paper, Sec. V-B (speed)",
+        "paper, Sec. V-B: the speed",
         _upright,
         ("walks the plan", "falls"),
         (_TILT, _DCM),
@@ -172,13 +176,18 @@ def plant_overrides(plant: str) -> tuple[str, ...]:
 def available_plants(task: str = "walk_flat") -> dict[str, str | None]:
     """Plant name -> ``None`` if the task files accept it, else the one-line reason.
 
-    A plant is available when its override (:data:`PLANTS`) loads on ``task``; so MuJoCo
-    appears as soon as the task files know ``sim.backend``, without a list to keep.
+    A plant is available when the package it needs is installed and its override
+    (:data:`PLANTS`) loads on ``task``; so MuJoCo appears as soon as the task files know
+    ``sim.backend``.
     """
     from .task import load_task
 
     status: dict[str, str | None] = {}
     for plant, overrides in PLANTS.items():
+        package = _PLANT_PACKAGES.get(plant)
+        if package is not None and importlib.util.find_spec(package) is None:
+            status[plant] = f"the {package!r} package is not installed"
+            continue
         try:
             load_task(task, list(overrides))
             status[plant] = None

@@ -299,7 +299,7 @@ class LandingConfig(ConfigBase):
             touch-down (the part of the sole that actually found support), by this
             fraction of the CoP's offset from the sole centre, weighted by the pattern's
             share of the vertical force on that foot (0: off, the default:
-            with the foot damping term it no longer changes the sweep, and it made
+            with the foot damping term it does not change the sweep, and it makes
             ``walk_uneven`` fall under a 20 N F/T bias, which biases the measured CoP).
         support_shift_limit: [m] clamp of that shift per horizontal axis.
         support_shift_height: [m] only a foot held at least this high above its planned
