@@ -68,7 +68,7 @@ def _results():
             {
                 "task": exp.task,
                 "figure": exp.figure,
-                "paper": {"text": exp.paper, "source": exp.source},
+                "paper": {"text": exp.paper, "source": exp.source, "values": dict(exp.values)},
                 "headlines": [h.__dict__ for h in exp.headlines],
                 "runs": {"builtin": entry},
             }
@@ -80,6 +80,7 @@ def _results():
 def test_render_results_tabulates_every_run_and_the_example():
     text = render_results(_results())
     assert "| Fig. 7a `stand_on_obstacle` |" in text
+    assert "(box 2.5 cm; paper, Sec. V-B)" in text
     assert "✓ stands; box 2.5 cm" in text
     assert "max torso tilt 1.21°" in text and "foot offset recovery –" in text
     assert "Plants not available to this run of `wbcomp report`: MuJoCo." in text

@@ -83,6 +83,8 @@ class Experiment:
         figure: The paper's figure (``""``: not a figure of the paper).
         paper: What the paper reports for it, in one phrase.
         source: Where the paper says so.
+        values: The conditions the paper gives (``obstacle_height_m`` [m], ``speed_kmh``
+            [km/h]), compared with those of the run.
         passed: ``metrics -> bool``: the run did what the experiment shows.
         verdicts: Words of the verdict, ``(passed, failed)``.
         headlines: The metrics shown, first the headline.
@@ -95,6 +97,7 @@ class Experiment:
     passed: Callable[[Mapping[str, Any]], bool]
     verdicts: tuple[str, str]
     headlines: tuple[Headline, ...]
+    values: tuple[tuple[str, float], ...] = ()
 
 
 def _upright(m: Mapping[str, Any]) -> bool:
@@ -116,35 +119,37 @@ EXPERIMENTS: tuple[Experiment, ...] = (
     Experiment(
         "stand_on_obstacle",
         "Fig. 7a",
-        "lowered with one foot on an unknown box of about 2.5 cm, stands; the foot "
-        "offset recovers when lifted",
+        "lowered with one foot on an unknown box, stands; the foot recovers when lifted",
         "paper, Sec. V-B",
         _upright,
         ("stands", "falls"),
         (_TILT, Headline("recovery_time_s", "foot offset recovery", "s", 1.0, 2)),
+        (("obstacle_height_m", 0.025),),
     ),
     Experiment(
         "walk_uneven",
         "Fig. 7b",
-        "walks at 1.35 km/h over an unknown 2.5 cm obstacle",
+        "walks over an unknown obstacle",
         "paper, Sec. V-B",
         _upright,
         ("walks the plan", "falls"),
         (_TILT, _DCM),
+        (("obstacle_height_m", 0.025), ("speed_kmh", 1.35)),
     ),
     Experiment(
         "walk_flat",
         "",
-        "the gait of Fig. 7b (1.35 km/h) on flat ground",
-        "paper, Sec. V-B: the speed",
+        "the gait of Fig. 7b on flat ground",
+        "paper, Sec. V-B, Fig. 7b",
         _upright,
         ("walks the plan", "falls"),
         (_TILT, _DCM),
+        (("speed_kmh", 1.35),),
     ),
     Experiment(
         "arm_lowering",
         "Fig. 8a",
-        "kneeling, lowered towards the ground: the arms yield compliantly",
+        "kneeling, lowered to the ground: the arms yield compliantly",
         "paper, Sec. V-B",
         _chest_off_ground,
         ("arms yield, chest off the ground", "chest on the ground"),
@@ -153,7 +158,7 @@ EXPERIMENTS: tuple[Experiment, ...] = (
     Experiment(
         "fall_forward",
         "Fig. 8b",
-        "pushed on the back, falls forwards onto the hands and lies on the ground without damage",
+        "pushed on the back, lands on the hands and lies on the ground without damage",
         "paper, Sec. V-B",
         _chest_off_ground,
         ("lands on knees and hands, chest off the ground", "chest hits the ground"),
@@ -197,7 +202,7 @@ def available_plants(task: str = "walk_flat") -> dict[str, str | None]:
 
 
 def _conditions(result: Any) -> dict[str, float]:
-    """Conditions of the run the paper names: obstacle height [m], walking speed [km/h]."""
+    """Conditions of the run the paper gives: obstacle height [m], walking speed [km/h]."""
     out: dict[str, float] = {}
     boxes = result.task.terrain.boxes
     if boxes:
@@ -266,7 +271,7 @@ def run_report(
         entry: dict[str, Any] = {
             "task": exp.task,
             "figure": exp.figure,
-            "paper": {"text": exp.paper, "source": exp.source},
+            "paper": {"text": exp.paper, "source": exp.source, "values": dict(exp.values)},
             "headlines": [h.__dict__ for h in exp.headlines],
             "runs": {},
         }
@@ -307,7 +312,10 @@ def _table(results: Mapping[str, Any]) -> list[str]:
     ]
     for entry in results["experiments"]:
         name = f"{entry['figure']} `{entry['task']}`".strip()
-        paper = f"{entry['paper']['text']} ({entry['paper']['source']})"
+        given = _condition_text(entry["paper"].get("values") or {})
+        paper = (
+            f"{entry['paper']['text']} ({given + '; ' if given else ''}{entry['paper']['source']})"
+        )
         for plant, run in entry["runs"].items():
             verdict = ("✓ " if run["verdict"] == "pass" else "✗ ") + run["verdict_text"]
             if run["fallen"] and run["fall_time_s"] is not None:
