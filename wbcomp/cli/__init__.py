@@ -25,6 +25,7 @@ COMMANDS: dict[str, str] = {
     "plot": "wbcomp.cli.plot:plot",
     "robot": "wbcomp.cli.robot:robot",
     "run": "wbcomp.cli.run:run",
+    "study": "wbcomp.cli.study:study",
 }
 
 

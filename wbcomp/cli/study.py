@@ -1,0 +1,130 @@
+"""``wbcomp study FILE``: run a study's cells on Dask and summarise them."""
+
+from __future__ import annotations
+
+import shutil
+import sys
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import click
+
+
+class CellProgress:
+    """A one-line bar of finished cells on a terminal (nothing elsewhere)."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled
+        self.start = time.perf_counter()
+        self.failed = 0
+        self._len = 0
+
+    def __call__(self, done: int, total: int, record: Mapping[str, Any]) -> None:
+        """Redraw after a finished cell."""
+        metrics = record.get("metrics") or {}
+        self.failed += bool(record.get("error")) or bool(metrics.get("fallen"))
+        if not self.enabled:
+            return
+        width = 24
+        filled = round(width * done / total)
+        elapsed = time.perf_counter() - self.start
+        eta = elapsed * (total - done) / done
+        text = (
+            f"cells [{'#' * filled}{'.' * (width - filled)}] {done}/{total}"
+            f"  not ok {self.failed}  {elapsed:.0f} s  ETA {eta:.0f} s"
+        )
+        text = text[: max(shutil.get_terminal_size((80, 24)).columns - 1, 10)]
+        sys.stderr.write("\r" + text + " " * max(self._len - len(text), 0))
+        sys.stderr.flush()
+        self._len = len(text)
+
+    def close(self) -> None:
+        """Erase the bar."""
+        if self._len:
+            sys.stderr.write("\r" + " " * self._len + "\r")
+            sys.stderr.flush()
+            self._len = 0
+
+
+def _where(items: tuple[str, ...]) -> dict[str, Any]:
+    from ..runner.task import parse_override
+
+    return dict(parse_override(text) for text in items)
+
+
+@click.command()
+@click.argument("file", type=click.Path(path_type=Path))
+@click.option(
+    "--out",
+    "-o",
+    "out",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="Output folder: cache, table, summary, plots (default: runs/study/<study name>).",
+)
+@click.option(
+    "--workers",
+    "-w",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Worker processes of the local cluster (default: this machine's cores).",
+)
+@click.option(
+    "--scheduler",
+    default=None,
+    metavar="ADDRESS",
+    help="Use the Dask scheduler at ADDRESS (tcp://host:8786) instead of a local cluster.",
+)
+@click.option(
+    "--where",
+    "where",
+    multiple=True,
+    metavar="AXIS=VALUE",
+    help="Only the cells where AXIS has VALUE (repeatable), e.g. sim.backend=builtin.",
+)
+@click.option(
+    "--dry-run", is_flag=True, help="Print the cell count and the estimated wall time; run nothing."
+)
+@click.option("--quiet", "-q", is_flag=True, help="No progress bar and no summary on stdout.")
+def study(
+    file: Path,
+    out: Path | None,
+    workers: int | None,
+    scheduler: str | None,
+    where: tuple[str, ...],
+    dry_run: bool,
+    quiet: bool,
+) -> None:
+    """Run the study FILE: every cell (task x grid x plant) on Dask, resumable.
+
+    Cells already stored in the output folder's cache are not run again; a failing cell
+    is recorded with its error. Writes results.parquet (or .csv), summary.md, heatmap.png.
+    """
+    from ..study import load_study, run_study
+    from ..study.cache import ResultCache
+
+    loaded = load_study(file)
+    folder = out if out is not None else Path("runs") / "study" / loaded.name
+    filters = _where(where)
+    if dry_run:
+        from ..study.estimate import estimate_plan
+        from ..study.plan import plan_study
+
+        cache = ResultCache(folder / "cache")
+        plan = plan_study(loaded, cache, filters)
+        click.echo(estimate_plan(plan, cache, scheduler, workers).text())
+        return
+    bar = CellProgress(enabled=not quiet and sys.stderr.isatty())
+    try:
+        outcome = run_study(
+            loaded, folder, workers=workers, scheduler=scheduler, where=filters, progress=bar
+        )
+    finally:
+        bar.close()
+    if not quiet:
+        click.echo(outcome.summary)
+    ran = outcome.submitted
+    wall = outcome.timing["total_s"]
+    click.echo(f"ran {ran} of {len(outcome.plan.cells)} cells in {wall:.1f} s; wrote {folder}/")
