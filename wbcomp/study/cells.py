@@ -106,8 +106,8 @@ def _axis_overrides(
     return dict.fromkeys(keys, label)
 
 
-def _part(split: SplitConfig | None, labels: Mapping[str, Any]) -> str:
-    if split is None:
+def _part(split: SplitConfig, labels: Mapping[str, Any]) -> str:
+    if not split.tuning:
         return ""
     inside = all(labels.get(name) in values for name, values in split.tuning.items())
     return TUNING if inside else HELD_OUT
@@ -174,7 +174,9 @@ def resolve(cell: Cell, bases: Mapping[str, Mapping[str, Any]]) -> TaskConfig:
     try:
         return load_task(dict(bases[cell.task]), dict(cell.overrides)).config
     except WbcompError as exc:
-        where = ", ".join(f"{k}={v}" for k, v in cell.labels.items())
+        where = ", ".join(
+            f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in cell.labels.items()
+        )
         raise ConfigError(
             getattr(exc, "path", "<cell>"),
             getattr(exc, "rule", str(exc)),

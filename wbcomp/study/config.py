@@ -19,7 +19,7 @@ tabulate::
     seed: 0                                # of the draws
     split: {tuning: {terrain.boxes.0.center.0: [-0.1, 0.1]}}
     metrics: [max_torso_tilt_deg, fall_time_s]
-    heatmap: {x: terrain.boxes.0.center.0, y: terrain.boxes.0.height, by: sim.backend}
+    heatmaps: [{x: terrain.boxes.0.center.0, y: terrain.boxes.0.height, by: sim.backend}]
 
 An axis is named by the dotted task key it sets (or by any name, with ``keys``). Its
 values are one of: a list (the shorthand ``KEY: [a, b]``), ``offset``/``scale`` lists
@@ -160,10 +160,10 @@ class StudyConfig(ConfigBase):
         plants: Axis name -> axis: the plant ensemble (backend, servo, contact...).
         draws: Number of random draws of the random axes (0 without any).
         seed: Seed of the random draws.
-        split: Tuning and held-out parts (reported separately).
+        split: Tuning and held-out parts (reported separately; none without a rule).
         metrics: Keys of the run metrics to tabulate (a dotted key reaches into a
             mapping, e.g. ``peak_contact_force_N.l_sole``).
-        heatmap: Success-rate heat map (none if ``None``).
+        heatmaps: Success-rate heat maps.
     """
 
     tasks: tuple[str, ...]
@@ -173,9 +173,9 @@ class StudyConfig(ConfigBase):
     plants: dict[str, AxisConfig] = field(default_factory=dict)
     draws: Annotated[int, NonNegative] = 0
     seed: Annotated[int, NonNegative] = 0
-    split: SplitConfig | None = None
+    split: SplitConfig = field(default_factory=SplitConfig)
     metrics: tuple[str, ...] = ("max_torso_tilt_deg", "fall_time_s")
-    heatmap: HeatmapConfig | None = None
+    heatmaps: tuple[HeatmapConfig, ...] = ()
 
     @property
     def axes(self) -> dict[str, AxisConfig]:
@@ -202,15 +202,14 @@ class StudyConfig(ConfigBase):
         for section, group in (("grid", self.grid), ("plants", self.plants)):
             for name, axis in group.items():
                 _check_when(at(f"{section}.{name}.when"), axis, axes)
-        if self.split is not None:
-            for name in self.split.tuning:
-                if name != DRAW and name not in axes:
-                    fail(at(f"split.tuning.{name}"), f"unknown axis; axes: {', '.join(axes)}")
-        if self.heatmap is not None:
+        for name in self.split.tuning:
+            if name != DRAW and name not in axes:
+                fail(at(f"split.tuning.{name}"), f"unknown axis; axes: {', '.join(axes)}")
+        for i, heatmap in enumerate(self.heatmaps):
             for part in ("x", "y", "by"):
-                name = getattr(self.heatmap, part)
+                name = getattr(heatmap, part)
                 if name is not None and (name not in axes or axes[name].random):
-                    fail(at(f"heatmap.{part}"), f"expected a list axis, got {name!r}")
+                    fail(at(f"heatmaps.{i}.{part}"), f"expected a list axis, got {name!r}")
 
 
 def _check_when(path: str, axis: AxisConfig, axes: dict[str, AxisConfig]) -> None:

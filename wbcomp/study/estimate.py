@@ -19,6 +19,7 @@ shared or busy machine the estimate is an upper bound of what a quiet one would 
 from __future__ import annotations
 
 import heapq
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -164,9 +165,11 @@ def estimate_plan(
         if key in todo_keys and key not in seen:
             seen.add(key)
             costs.append(models[cell.task].cost(task.duration))
-    with connect(scheduler, workers) as conn:
-        overhead = measure_overhead(conn.client)
-        start, n = conn.start_s, conn.workers
+    start, overhead, n = 0.0, 0.0, workers or os.cpu_count() or 1
+    if costs:  # a cluster is started only when something is left to run
+        with connect(scheduler, workers) as conn:
+            overhead = measure_overhead(conn.client)
+            start, n = conn.start_s, conn.workers
     warmup = max((m.warmup_s for m in models.values()), default=0.0)
     return Estimate(
         cells=len(plan.cells),

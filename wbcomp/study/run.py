@@ -8,7 +8,7 @@ Library use::
 
 The output folder holds ``cache/`` (one record per distinct cell, see
 :mod:`wbcomp.study.cache`), ``results.parquet`` (or ``results.csv``), ``summary.md``,
-``heatmap.png`` (if the study asks for one) and ``timing.json`` (cells submitted, cluster
+``heatmap.png`` (and ``heatmap_2.png``... for each heat map the study asks for) and ``timing.json`` (cells submitted, cluster
 start, wall time). A rerun, or a grown study in the same folder, runs only the cells the
 cache lacks; when it lacks none, no cluster is started.
 """
@@ -99,8 +99,9 @@ def run_study(
     summary = summary_markdown(table, study.config, study.name)
     (out / "summary.md").write_text(summary + "\n")
     files.append(out / "summary.md")
-    if study.config.heatmap is not None:
-        files.append(write_heatmap(table, study.config.heatmap, out / "heatmap.png"))
+    for i, heatmap in enumerate(study.config.heatmaps):
+        name = "heatmap.png" if i == 0 else f"heatmap_{i + 1}.png"
+        files.append(write_heatmap(table, heatmap, out / name))
     timing["total_s"] = time.perf_counter() - start
     (out / "timing.json").write_text(json.dumps(timing, indent=2) + "\n")
     files.append(out / "timing.json")

@@ -1,0 +1,31 @@
+description: Walking blind over an unknown box of 0.5-4 cm at 6 positions relative to the footsteps, across an ensemble of plants on both backends.
+# The box of walk_uneven (x from 0.95 to 1.36 m, the right sole's toes on it, the left sole
+# fully) moved by -0.15 ... +0.10 m: half of the 0.30 m step length either way, so every
+# footfall falls once on each part of the box (front edge, top, back edge).
+tasks: [walk_uneven]
+grid:
+  terrain.boxes.0.height: [0.005, 0.01, 0.015, 0.02, 0.025, 0.03, 0.035, 0.04]   # [m]
+  terrain.boxes.0.center.0: {offset: [-0.15, -0.1, -0.05, 0.0, 0.05, 0.1]}       # [m]
+plants:
+  sim.backend: [builtin, mujoco]
+  # Ranges from the robustness requirement (wbcomp's estimates of what a real BHR-6P may
+  # differ by): the nominal plant is 20 Hz, 1.0, 0.8, 1.1e5 N/m per sole point, no latency.
+  sim.servo.bandwidth: {uniform: [10.0, 40.0]}         # [Hz]
+  sim.servo.damping_ratio: {uniform: [0.7, 1.5]}
+  sim.contact.friction: {uniform: [0.6, 1.0]}
+  sole_stiffness:                                      # [N/m] per point: x1/4 ... x4 of 1.1e+5
+    keys: [sim.contact.bodies.l_sole.stiffness, sim.contact.bodies.r_sole.stiffness]
+    log_uniform: [2.75e+4, 4.4e+5]
+  sim.command_delay: {integers: [0, 2]}                # [control periods] latency
+  mujoco_timestep:                                     # [s] 0.125 ... 1 ms, MuJoCo only
+    keys: [sim.mujoco.timestep]
+    log_uniform: [1.25e-4, 1.0e-3]
+    when: {sim.backend: mujoco}
+draws: 12
+seed: 0
+# Tune on half the positions (the shipped one among them); the other half is held out.
+split:
+  tuning: {terrain.boxes.0.center.0: [-0.1, 0.0, 0.1]}
+metrics: [max_torso_tilt_deg, fall_time_s, max_dcm_error_m, peak_contact_force_N.l_sole, peak_contact_force_N.r_sole]
+heatmaps:
+  - {x: terrain.boxes.0.center.0, y: terrain.boxes.0.height, by: sim.backend}

@@ -1,0 +1,82 @@
+"""A small study on a real LocalCluster: table, summary, heat map, resume, failing cells."""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+import yaml
+from click.testing import CliRunner
+
+from wbcomp.cli import cli
+from wbcomp.study import load_study, run_study
+from wbcomp.study import run as study_run
+
+pytestmark = pytest.mark.slow
+
+#: 4 cells of 0.5 s; the two with a tiny max_speed diverge at once (a SimulationError).
+STUDY = {
+    "description": "machinery check",
+    "tasks": ["walk_flat"],
+    "overrides": {"duration": 0.5},
+    "grid": {"sim.max_speed": [50.0, 1.0e-6]},
+    "plants": {"sim.servo.bandwidth": [20.0, 30.0]},
+    "metrics": ["max_torso_tilt_deg", "peak_contact_force_N.l_sole", "final_base_position_m"],
+    "heatmaps": [{"x": "sim.servo.bandwidth", "y": "sim.max_speed"}],
+}
+
+
+@pytest.fixture(scope="module")
+def first_run(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("study")
+    path = folder / "check.yaml"
+    path.write_text(yaml.safe_dump(STUDY))
+    seen = []
+    outcome = run_study(
+        load_study(path), folder / "out", workers=2, progress=lambda *a: seen.append(a[:2])
+    )
+    return path, folder / "out", outcome, seen
+
+
+def test_study_on_a_local_cluster(first_run):
+    _, out, outcome, seen = first_run
+    assert outcome.submitted == 4 and outcome.timing["workers"] == 2
+    assert sorted(seen) == [(i, 4) for i in range(1, 5)]
+    table = pd.read_parquet(out / "results.parquet")
+    assert len(table) == 4 and list(table["cell"]) == [0, 1, 2, 3]
+    good = table[table["sim.max_speed"] == 50.0]
+    assert good["ok"].all() and good["error_type"].isna().all()
+    assert (good["peak_contact_force_N.l_sole"] > 100.0).all()  # standing on it
+    assert json.loads(good["final_base_position_m"].iloc[0])[2] > 0.5
+    bad = table[table["sim.max_speed"] != 50.0]
+    assert not bad["ok"].any() and (bad["error_type"] == "SimulationError").all()
+    assert bad["error"].str.contains("diverged").all()
+    summary = (out / "summary.md").read_text()
+    assert "**2/4 (50.0 %)**" in summary and "failing runs: 2" in summary
+    assert "### per sim.servo.bandwidth" in summary and "SimulationError" in summary
+    assert (out / "heatmap.png").stat().st_size > 1000
+    assert len(list((out / "cache").glob("??/*.json"))) == 4
+
+
+def test_resume_runs_nothing(first_run, monkeypatch):
+    path, out, outcome, _ = first_run
+
+    def no_cluster(*args, **kwargs):
+        raise AssertionError("a cluster was started")
+
+    monkeypatch.setattr(study_run, "connect", no_cluster)
+    again = run_study(load_study(path), out, workers=2)
+    assert again.submitted == 0 and "cluster_start_s" not in again.timing
+    pd.testing.assert_frame_equal(again.table, outcome.table)
+
+
+def test_dry_run_of_a_grown_study(first_run):
+    path, out, _, _ = first_run
+    grown = dict(STUDY, plants={"sim.servo.bandwidth": [20.0, 30.0, 40.0]})
+    path.write_text(yaml.safe_dump(grown))
+    result = CliRunner().invoke(cli, ["study", str(path), "-o", str(out), "-w", "1", "--dry-run"])
+    assert result.exit_code == 0, result.output
+    assert "6 cells: 4 cached, 2 distinct to run on 1 workers" in result.output
+    assert "costs from walk_flat: cache" in result.output
+    assert "estimated wall time" in result.output
