@@ -108,7 +108,7 @@ def test_offset_scale_cases_and_when():
 
 
 def test_offset_needs_a_number_in_the_task():
-    with pytest.raises(ConfigError, match="terrain.boxes.0.center.0"):
+    with pytest.raises(ConfigError, match=r"terrain\.boxes\.0\.center\.0"):
         _cells({"tasks": ["walk_flat"], "grid": {"terrain.boxes.0.center.0": {"offset": [0.1]}}})
 
 

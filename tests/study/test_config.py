@@ -25,58 +25,30 @@ def test_shorthand_list_axis_and_defaults():
     assert study.config.draws == 0 and study.name == "study"
 
 
+def _a(**fields) -> dict:
+    return {"tasks": ["a"], **fields}
+
+
 @pytest.mark.parametrize(
     ("data", "path", "words"),
     [
         ({"tasks": ["walk_flat"], "grids": {}}, "grids", "unknown key"),
         ({"grid": {}}, "tasks", "required field missing"),
         ({"tasks": []}, "tasks", "at least one task"),
-        (
-            {"tasks": ["a"], "grid": {"x": {"values": [1], "uniform": [0, 1]}}},
-            "grid.x",
-            "exactly one",
-        ),
-        ({"tasks": ["a"], "grid": {"x": {"keys": ["y"]}}}, "grid.x", "exactly one"),
-        ({"tasks": ["a"], "grid": {"x": {"values": []}}}, "grid.x.values", "not be empty"),
-        (
-            {"tasks": ["a"], "plants": {"x": {"uniform": [2, 1]}}, "draws": 3},
-            "plants.x.uniform",
-            "lo <= hi",
-        ),
-        (
-            {"tasks": ["a"], "plants": {"x": {"log_uniform": [0, 1]}}, "draws": 3},
-            "log_uniform",
-            "lo > 0",
-        ),
-        ({"tasks": ["a"], "plants": {"x": {"uniform": [0, 1]}}}, "draws", "need draws"),
-        ({"tasks": ["a"], "plants": {"x": [1]}, "draws": 2}, "draws", "without a random axis"),
-        ({"tasks": ["a"], "grid": {"x": [1]}, "plants": {"x": [2]}}, "plants.x", "also in grid"),
-        (
-            {"tasks": ["a"], "grid": {"x": {"values": [1], "when": {"z": 1}}}},
-            "grid.x.when.z",
-            "list axis",
-        ),
-        (
-            {"tasks": ["a"], "grid": {"x": [1], "y": {"values": [1], "when": {"x": 3}}}},
-            "when.x",
-            "not one of",
-        ),
-        (
-            {"tasks": ["a"], "grid": {"x": [1]}, "split": {"tuning": {"z": [1]}}},
-            "split.tuning.z",
-            "unknown axis",
-        ),
-        (
-            {"tasks": ["a"], "grid": {"x": [1]}, "heatmaps": [{"x": "x", "y": "q"}]},
-            "heatmaps.0.y",
-            "list axis",
-        ),
-        ({"tasks": ["a"], "draws": -1}, "draws", ">= 0"),
-        (
-            {"tasks": ["a"], "grid": {"x": {"cases": {"c": {}}, "keys": ["k"]}}},
-            "grid.x.keys",
-            "each case",
-        ),
+        (_a(grid={"x": {"values": [1], "uniform": [0, 1]}}), "grid.x", "exactly one"),
+        (_a(grid={"x": {"keys": ["y"]}}), "grid.x", "exactly one"),
+        (_a(grid={"x": {"values": []}}), "grid.x.values", "not be empty"),
+        (_a(plants={"x": {"uniform": [2, 1]}}, draws=3), "plants.x.uniform", "lo <= hi"),
+        (_a(plants={"x": {"log_uniform": [0, 1]}}, draws=3), "log_uniform", "lo > 0"),
+        (_a(plants={"x": {"uniform": [0, 1]}}), "draws", "need draws"),
+        (_a(plants={"x": [1]}, draws=2), "draws", "without a random axis"),
+        (_a(grid={"x": [1]}, plants={"x": [2]}), "plants.x", "also in grid"),
+        (_a(grid={"x": {"values": [1], "when": {"z": 1}}}), "grid.x.when.z", "list axis"),
+        (_a(grid={"x": [1], "y": {"values": [1], "when": {"x": 3}}}), "when.x", "not one of"),
+        (_a(grid={"x": [1]}, split={"tuning": {"z": [1]}}), "split.tuning.z", "unknown axis"),
+        (_a(grid={"x": [1]}, heatmaps=[{"x": "x", "y": "q"}]), "heatmaps.0.y", "list axis"),
+        (_a(draws=-1), "draws", ">= 0"),
+        (_a(grid={"x": {"cases": {"c": {}}, "keys": ["k"]}}), "grid.x.keys", "each case"),
     ],
 )
 def test_invalid_fields_name_their_path(data, path, words):
@@ -87,7 +59,7 @@ def test_invalid_fields_name_their_path(data, path, words):
 def test_file_errors_name_the_file(tmp_path: Path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("tasks: [walk_flat\n")
-    with pytest.raises(ConfigError, match="bad.yaml.*invalid YAML"):
+    with pytest.raises(ConfigError, match=r"bad\.yaml.*invalid YAML"):
         load_study(bad)
     with pytest.raises(ConfigError, match="cannot read"):
         load_study(tmp_path / "missing.yaml")

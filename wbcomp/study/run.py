@@ -8,9 +8,10 @@ Library use::
 
 The output folder holds ``cache/`` (one record per distinct cell, see
 :mod:`wbcomp.study.cache`), ``results.parquet`` (or ``results.csv``), ``summary.md``,
-``heatmap.png`` (and ``heatmap_2.png``... for each heat map the study asks for) and ``timing.json`` (cells submitted, cluster
-start, wall time). A rerun, or a grown study in the same folder, runs only the cells the
-cache lacks; when it lacks none, no cluster is started.
+``heatmap.png`` (``heatmap_2.png``... for further heat maps of the study) and
+``timing.json`` (cells submitted, cluster start, wall time). A rerun, or a grown study
+in the same folder, runs only the cells the cache lacks; when it lacks none, no cluster
+is started.
 """
 
 from __future__ import annotations
