@@ -82,3 +82,35 @@ def test_task_files_are_relative_to_the_study(tmp_path: Path):
 def test_shipped_studies_validate(name):
     study = load_study(STUDIES / f"{name}.yaml")
     assert study.config.tasks and study.config.description
+
+
+def test_faults_study_is_the_fault_campaign():
+    from wbcomp.runner.faults import standard_faults
+
+    cases = load_study(STUDIES / "faults.yaml").config.grid["fault"].cases
+    assert cases is not None
+    expected = {c.name: dict(c.overrides) for c in standard_faults(4.6)}
+    assert list(cases) == list(expected) and len(cases) == 20
+    for name, overrides in expected.items():
+        got = cases[name]
+        assert set(got) == set(overrides), name
+        for key, value in overrides.items():
+            assert got[key] == (list(value) if isinstance(value, tuple) else value), (name, key)
+
+
+def _has_backend_option() -> bool:
+    import dataclasses
+
+    from wbcomp.sim.simulator import SimConfig
+
+    return "backend" in {f.name for f in dataclasses.fields(SimConfig)}
+
+
+@pytest.mark.skipif(not _has_backend_option(), reason="sim.backend is not a task key here")
+@pytest.mark.parametrize(("name", "cells"), [("smoke", 8), ("faults", 80), ("robustness", 1152)])
+def test_shipped_studies_resolve(tmp_path, name, cells):
+    from wbcomp.study.cache import ResultCache
+    from wbcomp.study.plan import plan_study
+
+    plan = plan_study(load_study(STUDIES / f"{name}.yaml"), ResultCache(tmp_path))
+    assert len(plan.cells) == cells

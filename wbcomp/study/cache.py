@@ -16,13 +16,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import tempfile
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
 from .._version import __version__
+from ..runner.faults import _atomic_write
 from ..runner.task import TaskConfig
 
 __all__ = ["ResultCache", "cell_key"]
@@ -64,15 +63,7 @@ class ResultCache:
         """Store ``record`` under ``key`` (atomically: a temporary file, then a rename)."""
         path = self.path(key)
         path.parent.mkdir(parents=True, exist_ok=True)
-        text = json.dumps(dict(record), sort_keys=True, allow_nan=False)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        try:
-            with os.fdopen(fd, "w") as f:
-                f.write(text + "\n")
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        _atomic_write(path, json.dumps(dict(record), sort_keys=True, allow_nan=False) + "\n")
 
     def keys(self) -> Iterator[str]:
         """Keys of every stored record."""

@@ -1,0 +1,88 @@
+from __future__ import annotations
+
+import pytest
+
+from wbcomp.exceptions import ConfigError
+from wbcomp.study.cache import ResultCache
+from wbcomp.study.config import load_study
+from wbcomp.study.estimate import CostModel, makespan, model_from_records
+from wbcomp.study.plan import plan_study
+from wbcomp.study.summary import build_table, summary_markdown
+
+STUDY = {
+    "tasks": ["walk_flat"],
+    "overrides": {"duration": 1.0},
+    "grid": {"sim.command_delay": [0, 1]},
+    "plants": {"sim.servo.bandwidth": [20.0, 30.0], "sim.contact.friction": {"uniform": [0.6, 1]}},
+    "draws": 8,
+    "split": {"tuning": {"draw": [0, 1, 2, 3]}},
+    "metrics": ["max_torso_tilt_deg", "peak_contact_force_N.l_sole"],
+    "description": "plan check",
+}
+
+
+def test_plan_keys_cache_and_where(tmp_path):
+    cache = ResultCache(tmp_path)
+    study = load_study(STUDY)
+    plan = plan_study(study, cache)
+    assert len(plan.cells) == 2 * 2 * 8 and len(set(plan.keys)) == 32 and not plan.cached
+    assert len(plan.todo) == 32
+    cache.put(plan.keys[0], {"metrics": {"fallen": False}})
+    again = plan_study(study, cache)
+    assert again.cached == {plan.keys[0]} and len(again.todo) == 31
+    only = plan_study(study, cache, {"sim.command_delay": 1, "sim.servo.bandwidth": 30.0})
+    assert len(only.cells) == 8
+    assert all(t.sim.command_delay == 1 and t.sim.servo.bandwidth == 30.0 for t in only.tasks)
+    with pytest.raises(ConfigError, match="--where nope"):
+        plan_study(study, cache, {"nope": 1})
+
+
+def test_duplicate_cells_share_one_key(tmp_path):
+    study = load_study({"tasks": ["walk_flat"], "grid": {"sim.servo.bandwidth": [20.0, 20]}})
+    plan = plan_study(study, ResultCache(tmp_path))
+    assert len(plan.cells) == 2 and len(set(plan.keys)) == 1 and len(plan.todo) == 1
+
+
+def test_table_and_summary_from_records(tmp_path):
+    plan = plan_study(load_study(STUDY), ResultCache(tmp_path))
+    records = {}
+    for i, (cell, key) in enumerate(zip(plan.cells, plan.keys, strict=True)):
+        fallen = cell.labels["sim.command_delay"] == 1 and cell.labels["draw"] % 2 == 0
+        metrics = {"fallen": fallen, "max_torso_tilt_deg": float(i), "peak_contact_force_N": {}}
+        records[key] = {"metrics": metrics, "error": None, "cell_time_s": 1.0}
+    records[plan.keys[5]] = {"metrics": None, "error": {"type": "SimulationError", "message": "x"}}
+    table = build_table(plan, records)
+    assert table["ok"].sum() == 32 - 8 - 1
+    assert table["part"].value_counts().to_dict() == {"tuning": 16, "held_out": 16}
+    assert table["peak_contact_force_N.l_sole"].isna().all()
+    assert table.loc[5, "error_type"] == "SimulationError" and table.loc[5, "fallen"] is pd_na()
+    text = summary_markdown(table, plan.study.config, "check")
+    assert "**23/32 (71.9 %)**" in text and "failing runs: 1" in text
+    assert "- tuning part: 12/16" in text and "- held-out part: 11/16" in text
+    assert "| 1 | 8/16 (50.0 %) |" in text  # per sim.command_delay, all cells
+    assert text.count("### per sim.contact.friction") == 1 and "](" not in text
+    assert "## worst 10 cells" in text
+
+
+def pd_na():
+    import pandas as pd
+
+    return pd.NA
+
+
+def test_cost_models_and_makespan():
+    assert makespan([], 4) == 0.0
+    assert makespan([3.0, 3.0, 2.0, 2.0, 2.0], 2) == 7.0  # longest first: 3+2+2, 3+2
+    assert makespan([1.0] * 5, 16) == 1.0
+    records = [
+        {"cell_time_s": 5.0, "duration": 2.0, "first_in_worker": True},
+        {"cell_time_s": 2.0, "duration": 2.0, "first_in_worker": False},
+        {"cell_time_s": 4.0, "duration": 4.0, "first_in_worker": False},
+        {"cell_time_s": None, "duration": 2.0, "error": {"type": "X"}},
+    ]
+    model = model_from_records(records)
+    assert model is not None and model.source == "cache"
+    assert model.rate == pytest.approx(1.0) and model.warmup_s == pytest.approx(3.0)
+    assert model.cost(3.0) == pytest.approx(3.0)
+    assert model_from_records([]) is None
+    assert CostModel(0.5, 0.25, "calibration").cost(2.0) == pytest.approx(1.0)
