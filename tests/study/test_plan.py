@@ -85,4 +85,4 @@ def test_cost_models_and_makespan():
     assert model.rate == pytest.approx(1.0) and model.warmup_s == pytest.approx(3.0)
     assert model.cost(3.0) == pytest.approx(3.0)
     assert model_from_records([]) is None
-    assert CostModel(0.5, 0.25, "calibration").cost(2.0) == pytest.approx(1.0)
+    assert CostModel(0.25, "calibration").cost(2.0) == pytest.approx(0.5)

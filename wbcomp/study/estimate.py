@@ -6,10 +6,11 @@ The estimate adds, for the cells not yet in the cache:
 * a worker's warm-up: its first cell also pays the imports, the robot's loading and the
   compiled kernels' loading (from the cache's first cells, or a calibration warm-up run);
 * the makespan of the cells' costs on the workers (longest first, each to the least
-  loaded worker), a cell costing ``setup + rate * duration`` [s] per task: the rate from
+  loaded worker), a cell costing ``rate * duration`` [s] per task: the rate from
   the cache (the wall time per simulated second of the task's stored cells) or, for a task
-  with no stored cell, from two short calibration runs in this process (0.25 s and 1 s of
-  simulated time after a 0.1 s warm-up, fitted by a line);
+  with no stored cell, from a calibration: one of its cells run in full in this process
+  after a 0.1 s warm-up run (a walking run's cost per second is not that of its first
+  second, and a fall costs more than a walk: the more cells are cached, the better);
 * the Dask overhead per cell (:func:`~wbcomp.study.execute.measure_overhead`), measured.
 
 The calibration runs on this machine, with whatever else it is running at the time: on a
@@ -31,29 +32,27 @@ from .plan import StudyPlan
 
 __all__ = ["CostModel", "Estimate", "calibrate", "estimate_plan", "makespan", "model_from_records"]
 
-#: [s] simulated durations of the calibration: warm-up, then the two timed runs.
-CALIBRATION = (0.1, 0.25, 1.0)
+#: [s] simulated duration of the calibration's warm-up run.
+WARMUP = 0.1
 
 
 @dataclass(frozen=True)
 class CostModel:
-    """Wall time of one cell of a task: ``setup_s + rate * duration``.
+    """Wall time of one cell of a task: ``rate * duration``.
 
     Attributes:
-        setup_s: [s] per run, whatever its duration.
         rate: [s/s] wall time per simulated second.
         source: ``"cache"`` or ``"calibration"``.
         warmup_s: [s] extra time of a worker's first cell.
     """
 
-    setup_s: float
     rate: float
     source: str
     warmup_s: float = 0.0
 
     def cost(self, duration: float) -> float:
         """[s] wall time of a cell simulating ``duration`` [s]."""
-        return self.setup_s + self.rate * duration
+        return self.rate * duration
 
 
 def model_from_records(records: Sequence[Mapping[str, Any]]) -> CostModel | None:
@@ -65,16 +64,18 @@ def model_from_records(records: Sequence[Mapping[str, Any]]) -> CostModel | None
     rate = sum(r["cell_time_s"] for r in warm) / sum(r["duration"] for r in warm)
     first = [r["cell_time_s"] - rate * r["duration"] for r in timed if r.get("first_in_worker")]
     warmup = max(0.0, sum(first) / len(first)) if first and len(warm) < len(timed) else 0.0
-    return CostModel(0.0, rate, "cache", warmup)
+    return CostModel(rate, "cache", warmup)
 
 
 def calibrate(task: TaskConfig) -> CostModel:
-    """The cost of ``task`` from short runs of it in this process (module docstring)."""
-    times = [run_cell(task.replace(duration=d).to_dict())["cell_time_s"] for d in CALIBRATION]
-    (d0, d1, d2), (t0, t1, t2) = CALIBRATION, times
-    rate = max((t2 - t1) / (d2 - d1), 0.0)
-    setup = max(t1 - rate * d1, 0.0)
-    return CostModel(setup, rate, "calibration", max(t0 - setup - rate * d0, 0.0))
+    """The cost of ``task`` from one run of it in full in this process (module docstring).
+
+    A short warm-up run first takes the imports and the loading out of the timing.
+    """
+    t0 = run_cell(task.replace(duration=min(task.duration, WARMUP)).to_dict())["cell_time_s"]
+    t1 = run_cell(task.to_dict())["cell_time_s"]
+    rate = t1 / task.duration
+    return CostModel(rate, "calibration", max(t0 - rate * min(task.duration, WARMUP), 0.0))
 
 
 def makespan(costs: Sequence[float], workers: int) -> float:

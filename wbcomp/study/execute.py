@@ -54,15 +54,16 @@ def run_cell(task: Mapping[str, Any]) -> dict[str, Any]:
     instead of ``metrics``.
 
     Returns:
-        ``{"metrics", "error", "cell_time_s" [s], "duration" [s], "first_in_worker",
-        "wbcomp"}`` (plain JSON data).
+        ``{"metrics", "error", "cell_time_s" [s] (wall), "cpu_time_s" [s] (this
+        process's CPU time: on a shared machine, what the cell costs a core of its own),
+        "duration" [s], "first_in_worker", "wbcomp"}`` (plain JSON data).
     """
     import json
 
     from ..runner.run import _clean, _json_default, run_task
 
     first, _FRESH[0] = _FRESH[0], False
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     metrics: dict[str, Any] | None = None
     error: dict[str, str] | None = None
     try:
@@ -74,6 +75,7 @@ def run_cell(task: Mapping[str, Any]) -> dict[str, Any]:
         "metrics": metrics,
         "error": error,
         "cell_time_s": time.perf_counter() - start,
+        "cpu_time_s": time.process_time() - cpu,
         "duration": float(task.get("duration", 0.0)),
         "first_in_worker": first,
         "wbcomp": __version__,
@@ -181,6 +183,7 @@ def execute(
                 "metrics": None,
                 "error": {"type": type(exc).__name__, "message": str(exc)},
                 "cell_time_s": None,
+                "cpu_time_s": None,
                 "first_in_worker": False,
                 "wbcomp": __version__,
             }

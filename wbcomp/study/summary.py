@@ -3,10 +3,10 @@
 :func:`build_table` gives one row per cell: the cell index, task, part (tuning or held
 out), the value of every axis, the verdict ``ok`` (the run neither fell nor failed),
 ``fallen``, the error (type and message) of a failing cell, the study's metrics, the
-cell's wall time and its cache key. :func:`write_table` writes it as Parquet (pyarrow),
-or CSV where pyarrow is missing. :func:`summary_markdown` gives the success rate overall,
-per part, per value of every axis (a random axis in quartile bins of its draws), per
-backend, the metrics' spread and the worst cells.
+cell's wall and CPU time and its cache key. :func:`write_table` writes it as Parquet
+(pyarrow), or CSV where pyarrow is missing. :func:`summary_markdown` gives the success
+rate overall, per part, per value of every axis (a random axis in quartile bins of its
+draws), per backend, the metrics' spread and the worst cells.
 """
 
 from __future__ import annotations
@@ -27,6 +27,8 @@ __all__ = ["build_table", "metric_value", "summary_markdown", "write_table"]
 
 #: Axis reported per backend first, when the study varies it.
 BACKEND = "sim.backend"
+#: Timing columns of the table (wall and CPU time of the cell [s]).
+TIMES = ("cell_time_s", "cpu_time_s")
 #: Number of worst cells listed.
 WORST = 10
 
@@ -66,7 +68,7 @@ def build_table(plan: StudyPlan, records: Mapping[str, Mapping[str, Any] | None]
     names = list(cfg.axes) + ([DRAW] if cfg.draws else [])
     cols: dict[str, list[Any]] = {"cell": [], "task": [], "part": []}
     cols.update({n: [] for n in names})
-    extra = ("ok", "fallen", "error_type", "error", *cfg.metrics, "cell_time_s", "key")
+    extra = ("ok", "fallen", "error_type", "error", *cfg.metrics, *TIMES, "key")
     cols.update({n: [] for n in extra})
     for cell, key in zip(plan.cells, plan.keys, strict=True):
         record = records.get(key) or {}
@@ -78,7 +80,7 @@ def build_table(plan: StudyPlan, records: Mapping[str, Mapping[str, Any] | None]
         row.update(ok=error is None and fallen is False, fallen=fallen)
         row.update(error_type=error and error["type"], error=error and error["message"])
         row.update({m: _scalar(metric_value(metrics, m)) for m in cfg.metrics})
-        row.update(cell_time_s=record.get("cell_time_s"), key=key)
+        row.update({t: record.get(t) for t in TIMES}, key=key)
         for name, value in row.items():
             cols[name].append(value)
     table = pd.DataFrame({name: _column(values) for name, values in cols.items()})
