@@ -7,6 +7,7 @@ pooled over every other axis; each square is labelled ``ok/n``.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -34,8 +35,21 @@ def _key(v: object) -> tuple[int, float | str]:
     return (0, float(v)) if isinstance(v, int | float | np.number) else (1, str(v))
 
 
-def write_heatmap(table: pd.DataFrame, config: HeatmapConfig, path: str | Path) -> Path:
-    """Draw the heat map(s) of ``config`` into ``path`` (PNG) and return it."""
+def write_heatmap(
+    table: pd.DataFrame,
+    config: HeatmapConfig,
+    path: str | Path,
+    labels: Mapping[str, str] | None = None,
+) -> Path:
+    """Draw the heat map(s) of ``config`` into ``path`` (PNG) and return it.
+
+    Args:
+        table: The study's table (:func:`~wbcomp.study.summary.build_table`).
+        config: Which axes.
+        path: The PNG file.
+        labels: Axis name -> its label on the plot (default: the name).
+    """
+    labels = dict(labels or {})
     import matplotlib
 
     matplotlib.use("Agg")
@@ -58,8 +72,8 @@ def write_heatmap(table: pd.DataFrame, config: HeatmapConfig, path: str | Path) 
                     ax.text(j, i, f"{ok[i, j]}/{n[i, j]}", ha="center", va="center", fontsize=8)
         ax.set_xticks(range(len(xs)), [f"{v:g}" if _key(v)[0] == 0 else v for v in xs])
         ax.set_yticks(range(len(ys)), [f"{v:g}" if _key(v)[0] == 0 else v for v in ys])
-        ax.set_xlabel(config.x)
-        ax.set_ylabel(config.y)
+        ax.set_xlabel(labels.get(config.x, config.x))
+        ax.set_ylabel(labels.get(config.y, config.y))
         ax.set_title("success" if value is None else f"{config.by} = {value}")
     if image is not None:
         fig.colorbar(image, ax=axes[0].tolist(), label="success rate")

@@ -57,6 +57,15 @@ class StudyOutcome:
     timing: dict[str, Any]
 
 
+def _axis_labels(study: LoadedStudy) -> dict[str, str]:
+    """Axis name -> plot label (saying when values are relative to the task's)."""
+    words = {"offset": "offset from the task's value", "scale": "times the task's value"}
+    return {
+        name: f"{name} ({words[axis.kind]})" if axis.kind in words else name
+        for name, axis in study.config.axes.items()
+    }
+
+
 def run_study(
     study: LoadedStudy,
     out_dir: str | Path,
@@ -102,7 +111,7 @@ def run_study(
     files.append(out / "summary.md")
     for i, heatmap in enumerate(study.config.heatmaps):
         name = "heatmap.png" if i == 0 else f"heatmap_{i + 1}.png"
-        files.append(write_heatmap(table, heatmap, out / name))
+        files.append(write_heatmap(table, heatmap, out / name, _axis_labels(study)))
     timing["total_s"] = time.perf_counter() - start
     (out / "timing.json").write_text(json.dumps(timing, indent=2) + "\n")
     files.append(out / "timing.json")
