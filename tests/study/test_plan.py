@@ -86,3 +86,20 @@ def test_cost_models_and_makespan():
     assert model.cost(3.0) == pytest.approx(3.0)
     assert model_from_records([]) is None
     assert CostModel(0.25, "calibration").cost(2.0) == pytest.approx(0.5)
+
+
+def test_table_file_parquet_or_csv(tmp_path, monkeypatch):
+    import sys
+
+    import pandas as pd
+
+    from wbcomp.study.summary import write_table
+
+    table = pd.DataFrame({"cell": [0, 1], "ok": [True, False], "x": [0.5, None]})
+    path = write_table(table, tmp_path / "results")
+    assert path.suffix == ".parquet"
+    pd.testing.assert_frame_equal(pd.read_parquet(path), table)
+    monkeypatch.setitem(sys.modules, "pyarrow", None)  # as if it were not installed
+    path = write_table(table, tmp_path / "fallback")
+    assert path.suffix == ".csv"
+    pd.testing.assert_frame_equal(pd.read_csv(path), table)
