@@ -133,3 +133,13 @@ def test_resolve_names_the_cell_and_field():
         ConfigError, match=r"cell 1 .*sim.servo.bandwidth: expected a finite number > 0"
     ):
         resolve(cells[1], bases)
+
+
+def test_push_force_and_seed_axes():
+    cells, bases = _cells(
+        {"tasks": ["fall_forward"], "grid": {"actions.0.force.0": [200.0, 250.0], "seed": [0, 3]}}
+    )
+    tasks = [resolve(c, bases) for c in cells]
+    assert [t.actions[0].force[0] for t in tasks] == [200.0, 200.0, 250.0, 250.0]
+    assert [t.seed for t in tasks] == [0, 3, 0, 3]
+    assert tasks[0].actions[0].force[1:] == (0.0, 0.0)
