@@ -9,17 +9,28 @@ grid:
 plants:
   sim.backend: [builtin, mujoco]
   # Ranges from the robustness requirement (wbcomp's estimates of what a real BHR-6P may
-  # differ by): the nominal plant is 20 Hz, 1.0, 0.8, 1.1e5 N/m per sole point, no latency.
+  # differ by): the nominal plant is 20 Hz, 1.0, friction 0.8, 1.1e+5 N/m per sole point,
+  # no latency.
   sim.servo.bandwidth: {uniform: [10.0, 40.0]}         # [Hz]
   sim.servo.damping_ratio: {uniform: [0.7, 1.5]}
-  sim.contact.friction: {uniform: [0.6, 1.0]}
-  sole_stiffness:                                      # [N/m] per point: x1/4 ... x4 of 1.1e+5
+  friction:                                            # Coulomb mu, on either plant
+    keys: [sim.contact.friction, sim.mujoco.friction]
+    uniform: [0.6, 1.0]
+  sim.command_delay: {integers: [0, 2]}                # [control periods] latency
+  # Sole contact stiffness x1/4 ... x4: the built-in's penalty springs (1.1e+5 N/m per
+  # point), MuJoCo's contact time constant (6.5 ms nominal; stiffness ~ 1/tau^2, so tau
+  # x2 ... x1/2).
+  sole_stiffness:                                      # [N/m] per point
     keys: [sim.contact.bodies.l_sole.stiffness, sim.contact.bodies.r_sole.stiffness]
     log_uniform: [2.75e+4, 4.4e+5]
-  sim.command_delay: {integers: [0, 2]}                # [control periods] latency
-  mujoco_timestep:                                     # [s] 0.125 ... 1 ms, MuJoCo only
+    when: {sim.backend: builtin}
+  mujoco_contact_time:                                 # [s]
+    keys: [sim.mujoco.solref.0]
+    log_uniform: [3.25e-3, 1.3e-2]
+    when: {sim.backend: mujoco}
+  mujoco_timestep:                                     # [s] 0.125 ... 1 ms, dividing dt
     keys: [sim.mujoco.timestep]
-    log_uniform: [1.25e-4, 1.0e-3]
+    choice: [1.25e-4, 2.5e-4, 5.0e-4, 1.0e-3]
     when: {sim.backend: mujoco}
 draws: 12
 seed: 0

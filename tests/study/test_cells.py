@@ -22,6 +22,7 @@ ENSEMBLE = {
         "log_uniform": [2.75e4, 4.4e5],
     },
     "sim.command_delay": {"integers": [0, 2]},
+    "sim.substep": {"choice": [0.00025, 0.0005, 0.001]},
 }
 
 
@@ -46,6 +47,7 @@ def test_grid_times_draws_in_order():
     left, right = (first.overrides[f"sim.contact.bodies.{s}_sole.stiffness"] for s in "lr")
     assert left == right == first.labels["stiffness"]
     assert 2.75e4 <= left <= 4.4e5
+    assert {c.labels["sim.substep"] for c in cells} <= {0.00025, 0.0005, 0.001}
     delays = {c.labels["sim.command_delay"] for c in cells}
     assert delays <= {0, 1, 2} and all(isinstance(d, int) for d in delays)
     # the same draws in every combination of the list axes

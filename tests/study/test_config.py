@@ -48,6 +48,7 @@ def _a(**fields) -> dict:
         (_a(grid={"x": [1]}, split={"tuning": {"z": [1]}}), "split.tuning.z", "unknown axis"),
         (_a(grid={"x": [1]}, heatmaps=[{"x": "x", "y": "q"}]), "heatmaps.0.y", "list axis"),
         (_a(draws=-1), "draws", ">= 0"),
+        (_a(plants={"x": {"choice": []}}, draws=1), "plants.x.choice", "not be empty"),
         (_a(grid={"x": {"cases": {"c": {}}, "keys": ["k"]}}), "grid.x.keys", "each case"),
     ],
 )

@@ -64,6 +64,9 @@ def draw_values(axis: AxisConfig, name: str, n: int, seed: int) -> list[Any]:
     if axis.integers is not None:
         a, b = axis.integers
         return [min(b, a + math.floor(x * (b - a + 1))) for x in u]
+    if axis.choice is not None:
+        n_values = len(axis.choice)
+        return [axis.choice[min(n_values - 1, math.floor(x * n_values))] for x in u]
     raise ValueError(f"axis {name!r} is not random")  # programming error
 
 

@@ -25,7 +25,8 @@ An axis is named by the dotted task key it sets (or by any name, with ``keys``).
 values are one of: a list (the shorthand ``KEY: [a, b]``), ``offset``/``scale`` lists
 (added to / multiplied with the task's own value at that key), ``cases`` (named sets of
 overrides, e.g. the sensor faults of a campaign), or a random draw: ``uniform`` or
-``log_uniform`` ``[lo, hi]``, ``integers`` ``[lo, hi]`` (inclusive). List axes are crossed
+``log_uniform`` ``[lo, hi]``, ``integers`` ``[lo, hi]`` (inclusive), or ``choice`` (one of
+a list, e.g. time steps that must divide the control period). List axes are crossed
 in full; the ``draws`` random draws are crossed with them. ``when`` applies an axis only
 in the cells where other list axes have the given values (e.g. a MuJoCo timestep only with
 ``sim.backend: mujoco``). The verdict of a cell is ``ok``: the run did not fall and did not
@@ -57,7 +58,7 @@ __all__ = [
 
 #: Fields of :class:`AxisConfig` that give its values; exactly one is set.
 LIST_KINDS = ("values", "offset", "scale", "cases")
-RANDOM_KINDS = ("uniform", "log_uniform", "integers")
+RANDOM_KINDS = ("uniform", "log_uniform", "integers", "choice")
 #: Pseudo-axis naming the index of a random draw (for ``split``).
 DRAW = "draw"
 
@@ -75,6 +76,7 @@ class AxisConfig(ConfigBase):
         uniform: ``[lo, hi]`` of a uniform random draw.
         log_uniform: ``[lo, hi]`` (both > 0) of a draw uniform in the logarithm.
         integers: ``[lo, hi]`` of a uniform draw of integers, both included.
+        choice: Values one of which is drawn, each equally likely.
         when: Other list axis -> value: the axis applies only in the cells where every
             one of them has that value (elsewhere its keys keep the task's values).
     """
@@ -87,6 +89,7 @@ class AxisConfig(ConfigBase):
     uniform: tuple[float, float] | None = None
     log_uniform: tuple[float, float] | None = None
     integers: tuple[int, int] | None = None
+    choice: tuple[Any, ...] | None = None
     when: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -106,14 +109,14 @@ class AxisConfig(ConfigBase):
             fail(path, f"give exactly one of {kinds} (got {', '.join(given) or 'none'})")
         kind = given[0]
         where = f"{path}.{kind}"
-        if kind in LIST_KINDS and not getattr(self, kind):
+        if kind in (*LIST_KINDS, "choice") and not getattr(self, kind):
             fail(where, "must not be empty")
         if kind == "cases" and self.keys:
             fail(f"{path}.keys", "a cases axis names its keys in each case")
         for i, key in enumerate(self.keys):
             if not key or any(not part for part in key.split(".")):
                 fail(f"{path}.keys.{i}", f"expected a dotted task key, got {key!r}")
-        if kind in RANDOM_KINDS:
+        if kind in ("uniform", "log_uniform", "integers"):
             lo, hi = getattr(self, kind)
             if not lo <= hi:
                 fail(where, f"expected lo <= hi, got [{lo:g}, {hi:g}]")
