@@ -71,12 +71,17 @@ def test_resume_runs_nothing(first_run, monkeypatch):
     pd.testing.assert_frame_equal(again.table, outcome.table)
 
 
-def test_dry_run_of_a_grown_study(first_run):
+def test_dry_run_of_a_grown_study_on_a_running_scheduler(first_run):
+    from dask.distributed import LocalCluster
+
     path, out, _, _ = first_run
     grown = dict(STUDY, plants={"sim.servo.bandwidth": [20.0, 30.0, 40.0]})
     path.write_text(yaml.safe_dump(grown))
-    result = CliRunner().invoke(cli, ["study", str(path), "-o", str(out), "-w", "1", "--dry-run"])
+    args = ["study", str(path), "-o", str(out), "--dry-run"]
+    with LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None) as cluster:
+        result = CliRunner().invoke(cli, [*args, "--scheduler", cluster.scheduler_address])
     assert result.exit_code == 0, result.output
     assert "6 cells: 4 cached, 2 distinct to run on 1 workers" in result.output
     assert "costs from walk_flat: cache" in result.output
     assert "estimated wall time" in result.output
+    assert not list(out.glob("cache/??/*.json"))[4:]  # nothing ran
