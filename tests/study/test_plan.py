@@ -76,14 +76,15 @@ def test_cost_models_and_makespan():
     assert makespan([1.0] * 5, 16) == 1.0
     records = [
         {"cell_time_s": 5.0, "duration": 2.0, "first_in_worker": True},
-        {"cell_time_s": 2.0, "duration": 2.0, "first_in_worker": False},
-        {"cell_time_s": 4.0, "duration": 4.0, "first_in_worker": False},
+        {"cell_time_s": 2.0, "cpu_time_s": 1.0, "duration": 2.0, "first_in_worker": False},
+        {"cell_time_s": 4.0, "cpu_time_s": 1.0, "duration": 4.0, "first_in_worker": False},
         {"cell_time_s": None, "duration": 2.0, "error": {"type": "X"}},
     ]
     model = model_from_records(records)
     assert model is not None and model.source == "cache"
     assert model.rate == pytest.approx(1.0) and model.warmup_s == pytest.approx(3.0)
     assert model.cost(3.0) == pytest.approx(3.0)
+    assert model.cost(3.0, cpu=True) == pytest.approx(1.0)  # 2 s of CPU for 6 s simulated
     assert model_from_records([]) is None
     assert CostModel(0.25, "calibration").cost(2.0) == pytest.approx(0.5)
 

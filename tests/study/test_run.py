@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import pandas as pd
 import pytest
@@ -82,6 +83,6 @@ def test_dry_run_of_a_grown_study_on_a_running_scheduler(first_run):
         result = CliRunner().invoke(cli, [*args, "--scheduler", cluster.scheduler_address])
     assert result.exit_code == 0, result.output
     assert "6 cells: 4 cached, 2 distinct to run on 1 workers" in result.output
-    assert "costs from walk_flat: cache" in result.output
+    assert re.search(r"costs from walk_flat(/builtin)?: cache", result.output)
     assert "estimated wall time" in result.output
     assert not list(out.glob("cache/??/*.json"))[4:]  # nothing ran
