@@ -95,6 +95,11 @@ def _lookup(data: Any, key: str) -> Any:
     return node
 
 
+def _tidy(x: float) -> float:
+    """A float rounded to 12 digits (1.155 - 0.15 is 1.005, not 1.0050000000000001)."""
+    return x if isinstance(x, int) else float(f"{x:.12g}")
+
+
 def _axis_overrides(
     name: str, axis: AxisConfig, label: Any, base: Mapping[str, Any]
 ) -> dict[str, Any]:
@@ -103,9 +108,9 @@ def _axis_overrides(
         return dict(axis.cases[label])
     keys = axis.keys or (name,)
     if axis.offset is not None:
-        return {k: _lookup(base, k) + label for k in keys}
+        return {k: _tidy(_lookup(base, k) + label) for k in keys}
     if axis.scale is not None:
-        return {k: _lookup(base, k) * label for k in keys}
+        return {k: _tidy(_lookup(base, k) * label) for k in keys}
     return dict.fromkeys(keys, label)
 
 
