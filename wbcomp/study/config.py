@@ -44,8 +44,8 @@ from typing import Annotated, Any
 
 import yaml
 
+from ..config import ConfigBase, NonNegative, fail
 from ..exceptions import ConfigError
-from ..runner.schema import ConfigBase, NonNegative, fail
 
 __all__ = [
     "AxisConfig",
