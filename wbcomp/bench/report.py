@@ -173,6 +173,12 @@ def _ratio(name: str) -> Callable[..., float | None]:
 RATIOS: tuple[Ratio, ...] = (
     Ratio("ik.speedup", "ik.pink", "ik.placo", "pink+daqp time / PlaCo time (x faster)"),
     Ratio("sim.vs_mujoco", "sim.period", "sim.mujoco", "our period / MuJoCo period (x slower)"),
+    Ratio(
+        "e2e.mujoco_vs_builtin",
+        "e2e.walk_uneven_mujoco",
+        "e2e.walk_uneven",
+        "walk_uneven on the MuJoCo plant / on the built-in simulator, wall time (x slower)",
+    ),
 )
 
 #: The targets of issue 11.

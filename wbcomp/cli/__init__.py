@@ -19,6 +19,7 @@ from ..exceptions import WbcompError
 #: Sub-command name -> "module:attribute" of its click command.
 COMMANDS: dict[str, str] = {
     "bench": "wbcomp.cli.bench:bench",
+    "compare": "wbcomp.cli.compare:compare",
     "faults": "wbcomp.cli.faults:faults",
     "gains": "wbcomp.cli.gains:gains",
     "list": "wbcomp.cli.run:list_tasks",

@@ -245,6 +245,12 @@ def _kernels_cached() -> bool:
 )
 @click.option("--seed", type=int, default=None, help="Replace the task seed.")
 @click.option(
+    "--backend",
+    type=click.Choice(["builtin", "mujoco"]),
+    default=None,
+    help="The plant: the built-in simulator or MuJoCo (default: the task's sim.backend).",
+)
+@click.option(
     "--viz",
     is_flag=True,
     help="Watch the run live in a local Meshcat viewer (prints its URL; nothing opens without).",
@@ -255,6 +261,7 @@ def run(
     out: Path | None,
     overrides: tuple[str, ...],
     seed: int | None,
+    backend: str | None,
     viz: bool,
     quiet: bool,
 ) -> None:
@@ -265,6 +272,8 @@ def run(
     """
     from ..runner.run import run_task
 
+    if backend is not None:
+        overrides = (*overrides, f"sim.backend={backend}")
     observers: list[Any] = []
     if viz:
         from ..viz import LiveViewObserver

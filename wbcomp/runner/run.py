@@ -30,8 +30,9 @@ import numpy as np
 import yaml
 
 from ..exceptions import ConfigError, ParameterError
+from ..sim.backend import Backend
 from ..sim.observation import GroundTruth, Observation
-from ..sim.simulator import ContactSimulator
+from .backend import make_backend
 from .controller import Command, ControllerContext, make_controller
 from .log import RunLog, save_npz
 from .metrics import RUNNER_METRICS, MetricsTracker
@@ -71,7 +72,7 @@ class RunResult:
 class RunObserver:
     """Hooks into a run (progress bars, live viewers); override what you need."""
 
-    def start(self, sim: ContactSimulator, task: LoadedTask) -> None:
+    def start(self, sim: Backend, task: LoadedTask) -> None:
         """Called once after reset, before the first tick."""
 
     def tick(self, k: int, obs: Observation, gt: GroundTruth, command: Command) -> None:
@@ -213,6 +214,7 @@ def run_task(
     observers: Sequence[RunObserver] = (),
     writers: Sequence[OutputWriter] = (),
     robot: Any = None,
+    backend: Backend | None = None,
 ) -> RunResult:
     """Simulate a task with its controller and collect metrics and log.
 
@@ -224,13 +226,18 @@ def run_task(
         observers: Run hooks (progress, live view).
         writers: Extra output writers for this run.
         robot: An already loaded robot to use instead of loading ``task.robot``.
+        backend: The plant to run on (any :class:`~wbcomp.sim.Backend`, its control
+            period the task's ``sim.dt``; its robot is used when ``robot`` is ``None``),
+            instead of the one the task's ``sim.backend`` names (built by
+            :func:`~wbcomp.runner.backend.make_backend`).
 
     Returns:
         The :class:`RunResult`.
 
     Raises:
         ParameterError: An argument of the wrong kind (e.g. ``overrides`` a single
-            string, ``robot`` not a loaded robot).
+            string, ``robot`` not a loaded robot, ``backend`` not a Backend or with
+            another control period).
         ConfigError, NameLookupError: Invalid task, override or controller config.
         ControlError: The controller returned an invalid command (not a ``Command`` of
             shape ``(n_joints,)``, or non-finite with ``safety.on_exception: raise``).
@@ -243,14 +250,18 @@ def run_task(
     cfg = loaded.config
     observers = _sequence_of("observers", observers, RunObserver)
     writers = _sequence_of("writers", writers, None)
+    if backend is not None and not isinstance(backend, Backend):
+        raise ParameterError("backend", backend, "must be a wbcomp.sim.Backend (or None)")
+    if backend is not None and abs(backend.dt - cfg.sim.dt) > 1e-12:
+        raise ParameterError("backend", backend.dt, f"its dt must be the task's {cfg.sim.dt:g} s")
     if robot is None:
-        robot = load_robot(cfg.robot)
+        robot = backend.robot if backend is not None else load_robot(cfg.robot)
     elif not all(hasattr(robot, a) for a in ("model", "q_stand", "joint_names", "v_max")):
         raise ParameterError(
             "robot", robot, "must be a loaded wbcomp.Robot (or None to load task.robot)"
         )
     q0, v0 = initial_state(robot, cfg.initial, cfg.terrain.ground_height)
-    sim = ContactSimulator(robot, cfg.sim, cfg.terrain, cfg.actions, cfg.sensors, cfg.seed)
+    sim = backend if backend is not None else make_backend(robot, cfg)
     for i, body in enumerate(cfg.metrics.support_bodies):
         if body not in sim.body_names:
             raise ConfigError(

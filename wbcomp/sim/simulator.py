@@ -90,6 +90,7 @@ from ._fast import solve as _solve
 from .actions import Action, ActionConfig, make_action
 from .backend import Backend
 from .contact import ContactConfig, ContactModel
+from .mujoco.config import MujocoConfig
 from .observation import GroundTruth, ImuReading, Observation, Wrench, frozen_array
 from .sensors import SensorModel, SensorsConfig
 from .servo import Servo, ServoConfig
@@ -187,6 +188,11 @@ class SimConfig(ConfigBase):
             numba installed (or with ``NUMBA_DISABLE_JIT=1``, which would interpret the
             kernels, slower than numpy), ``"numba"`` falls back to ``"numpy"`` with one
             warning.
+        backend: The plant: ``"builtin"`` (this simulator) or ``"mujoco"``
+            (:class:`wbcomp.sim.mujoco.MujocoBackend`); ``dt``, ``gravity``, ``servo``,
+            ``command_delay`` and ``max_speed`` apply to both, ``substep``, ``contact``,
+            ``activation_margin`` and ``kernel`` to the built-in one only.
+        mujoco: MuJoCo's options (used with ``backend: mujoco``).
     """
 
     dt: Annotated[float, Positive] = 0.004
@@ -198,6 +204,8 @@ class SimConfig(ConfigBase):
     max_speed: Annotated[float, Positive] = 50.0
     activation_margin: Annotated[float, Positive] = 0.05
     kernel: Literal["numba", "numpy"] = "numba"
+    backend: Literal["builtin", "mujoco"] = "builtin"
+    mujoco: MujocoConfig = field(default_factory=MujocoConfig)
 
     @property
     def n_substeps(self) -> int:

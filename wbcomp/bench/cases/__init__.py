@@ -13,6 +13,7 @@
 ``sim.mujoco``         the same model and command stream stepped by MuJoCo, same sim time
 ``e2e.walk_uneven``    the ``walk_uneven`` task end to end through ``run_task``
 ``e2e.walk_flat``      the ``walk_flat`` task likewise (a walk that does not fall)
+``e2e.walk_uneven_mujoco``  ``walk_uneven`` end to end on the MuJoCo plant
 =====================  ======================================================================
 """
 

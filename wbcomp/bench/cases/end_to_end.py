@@ -7,13 +7,16 @@ that wall time; the runner's own ``realtime_factor`` metric (closed loop only) i
 beside it. The robot is the session's, already loaded. ``--quick`` shortens the task to
 ``BenchContext.quick_duration``.
 
-``e2e.walk_uneven`` is the case of the issue's target; ``e2e.walk_flat`` walks the same
-plan on flat ground without falling (a fallen run spends its time in other code paths, so
-while ``walk_uneven`` falls ``walk_flat`` is the measure of a walk).
+``e2e.walk_uneven`` is the case of the issue's target (``e2e.walk_uneven_mujoco``: the
+same run on the MuJoCo plant, its real-time factor beside the built-in simulator's);
+``e2e.walk_flat`` walks the same plan on flat ground without falling (a fallen run spends
+its time in other code paths, so while ``walk_uneven`` falls ``walk_flat`` is the measure
+of a walk).
 """
 
 from __future__ import annotations
 
+import importlib.util
 from collections.abc import Callable
 from typing import Any
 
@@ -22,8 +25,10 @@ from ..recording import _require_task
 from ..registry import BenchCase, Unavailable, Workload, register_case
 
 
-def _end_to_end(task: str, kernel: str | None = None) -> Callable[[BenchContext, int], Workload]:
-    """The setup of the end-to-end case of ``task`` (``kernel``: ``sim.kernel`` override)."""
+def _end_to_end(
+    task: str, kernel: str | None = None, backend: str | None = None
+) -> Callable[[BenchContext, int], Workload]:
+    """The setup of the end-to-end case of ``task`` (``sim.kernel``, ``sim.backend`` overrides)."""
 
     def setup(ctx: BenchContext, n: int) -> Workload:
         _require_task(task)
@@ -33,6 +38,10 @@ def _end_to_end(task: str, kernel: str | None = None) -> Callable[[BenchContext,
         overrides = [f"duration={ctx.quick_duration!r}"] if ctx.quick else []
         if kernel is not None:
             overrides.append(f"sim.kernel={kernel}")
+        if backend is not None:
+            if backend == "mujoco" and importlib.util.find_spec("mujoco") is None:
+                raise Unavailable("needs the 'mujoco' extra")
+            overrides.append(f"sim.backend={backend}")
         try:
             duration = float(load_task(task, overrides).config.duration)
         except (NameLookupError, ConfigError) as exc:
@@ -59,6 +68,7 @@ def _end_to_end(task: str, kernel: str | None = None) -> Callable[[BenchContext,
                 "duration_s": duration,
                 "quick": ctx.quick,
                 "sim_kernel": kernel if kernel is not None else "task default",
+                "sim_backend": backend if backend is not None else "task default",
             },
             summary=summary,
         )
@@ -82,6 +92,16 @@ register_case(
         "e2e.walk_uneven_numpy",
         "walk_uneven with the simulator's numpy reference kernel (sim.kernel: numpy)",
         _end_to_end("walk_uneven", "numpy"),
+        repeat=1,
+        warmup=0,
+        max_repeat=1,
+    )
+)
+register_case(
+    BenchCase(
+        "e2e.walk_uneven_mujoco",
+        "walk_uneven on the MuJoCo plant (sim.backend: mujoco), same controller",
+        _end_to_end("walk_uneven", backend="mujoco"),
         repeat=1,
         warmup=0,
         max_repeat=1,

@@ -3,7 +3,7 @@
 Walking (``sim.period`` / ``sim.mujoco``, the ratio ``sim.vs_mujoco``): the joint
 commands of the recorded closed-loop ``walk_flat`` run are replayed open loop, from the
 recorded initial state; our simulator replays the recorded walk exactly (checked). MuJoCo,
-on the model of :func:`~wbcomp.bench.mujoco_model.mjcf_from_robot`, is put (untimed)
+on the model of :func:`~wbcomp.sim.mujoco.mjcf_from_robot`, is put (untimed)
 into *our* recorded state of each tick and then steps one period with that tick's
 command (held over the period): an open-loop replay would drift away from the walk and
 fall (its servos are torque sources, not ours), and the contact situation — which points
@@ -21,8 +21,10 @@ Same in both: 27 DoF (free base + 21 joints), the same contact points (every poi
 timestep) and simulated time per call (one control period, ``sim.dt``). Different: our
 simulator is a penalty-contact model with kinematic servos and anchor friction written in
 numpy + Pinocchio; MuJoCo solves soft constrained contacts (pyramidal friction cones)
-with torque-source position actuators in C. A call of ours includes the sensor model and
-the observation it returns; MuJoCo's is ``mj_step`` only.
+with torque-source servos in C (the rate demand of the MuJoCo backend's servo law,
+computed at the start of the call and held over it). A call of ours includes the sensor
+model and the observation it returns; MuJoCo's is ``mj_step`` only (the whole MuJoCo
+backend with its sensors is timed end to end: ``e2e.walk_uneven_mujoco``).
 """
 
 from __future__ import annotations
@@ -40,7 +42,7 @@ def _mujoco() -> Any:
     try:
         import mujoco
     except ImportError as exc:
-        raise Unavailable(f"needs the 'bench' extra (mujoco): {exc}") from exc
+        raise Unavailable(f"needs the 'mujoco' extra: {exc}") from exc
     return mujoco
 
 
@@ -48,28 +50,30 @@ class _MujocoRobot:
     """MuJoCo model and data of the robot, with our state conventions."""
 
     def __init__(self, robot: Any, sim_config: Any) -> None:
-        from ..mujoco_model import mjcf_from_robot
+        from ...sim.mujoco import MujocoConfig, mjcf_from_robot
 
         mj = _mujoco()
         self.mj = mj
         servo = sim_config.servo
-        xml = mjcf_from_robot(
-            robot,
-            sim_config.substep,
-            bandwidth=servo.bandwidth,
-            damping_ratio=servo.damping_ratio,
-        )
+        mujoco_config = MujocoConfig(timestep=sim_config.substep)
+        xml = mjcf_from_robot(robot, mujoco_config, servo, gravity=sim_config.gravity)
         self.model = mj.MjModel.from_xml_string(xml)
         self.data = mj.MjData(self.model)
         self.n_sub = int(sim_config.n_substeps)
         self.n_contact_geoms = sum(len(b.points) for b in robot.contact_bodies)
+        self.integrator = mujoco_config.integrator
+        self.rate_gain = np.pi * servo.bandwidth / servo.damping_ratio  # ω / (2ζ) [1/s]
+
+    def hold(self, q_joints: np.ndarray) -> None:
+        """``ctrl``: the servo's rate demand towards ``q_joints`` from the current state."""
+        self.data.ctrl[:] = self.rate_gain * (q_joints - self.data.qpos[7:])
 
     def reset(self, q: np.ndarray, v: np.ndarray) -> None:
         """Reset, then :meth:`set_state` and ``ctrl = q[7:]``, and ``mj_forward``."""
         mj, d = self.mj, self.data
         mj.mj_resetData(self.model, d)
         self.set_state(q, v)
-        d.ctrl[:] = q[7:]
+        self.hold(q[7:])
         mj.mj_forward(self.model, d)
 
     def set_state(self, q: np.ndarray, v: np.ndarray) -> None:
@@ -94,7 +98,7 @@ class _MujocoRobot:
             "contact_geoms": self.n_contact_geoms,
             "timestep_s": float(m.opt.timestep),
             "substeps_per_call": self.n_sub,
-            "integrator": "implicitfast",
+            "integrator": self.integrator,
         }
 
 
@@ -176,7 +180,7 @@ def _mujoco_walk(ctx: BenchContext, n: int) -> Workload:
         mjr.set_state(rec.q[k], rec.v[k])
 
     def call(i: int) -> None:
-        d.ctrl[:] = rec.commands[i % rec.n_ticks]
+        mjr.hold(rec.commands[i % rec.n_ticks])
         step(m, d, n_sub)
         counts[i] = d.ncon
 
@@ -236,6 +240,7 @@ def _mujoco_stand(ctx: BenchContext, n: int) -> Workload:
     base_z = np.zeros(n)
 
     def call(i: int) -> None:
+        mjr.hold(q[7:])
         step(m, d, n_sub)
         counts[i] = d.ncon
         base_z[i] = d.qpos[2]

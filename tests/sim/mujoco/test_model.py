@@ -1,0 +1,96 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wbcomp.exceptions import RobotDescriptionError
+from wbcomp.sim import BoxConfig, ServoConfig, TerrainConfig
+from wbcomp.sim.mujoco import MujocoConfig, joint_inertia, mjcf_from_robot, servo_gains
+
+mujoco = pytest.importorskip("mujoco")
+
+
+def _load(robot, config=None, terrain=None):
+    model = mujoco.MjModel.from_xml_string(mjcf_from_robot(robot, config, terrain=terrain))
+    data = mujoco.MjData(model)
+    q = robot.q_stand
+    data.qpos[:3] = q[:3]
+    data.qpos[3], data.qpos[4:7] = q[6], q[3:6]
+    data.qpos[7:] = q[7:]
+    mujoco.mj_forward(model, data)
+    return model, data
+
+
+def test_same_dofs_mass_com_and_joint_order(bhr6p):
+    model, data = _load(bhr6p, MujocoConfig(timestep=0.001))
+    assert (model.nq, model.nv, model.nu) == (bhr6p.nq, bhr6p.nv, bhr6p.n_joints)
+    assert model.opt.timestep == pytest.approx(0.001)
+    assert float(model.body_mass.sum()) == pytest.approx(bhr6p.mass)
+    np.testing.assert_allclose(data.subtree_com[1], bhr6p.com(bhr6p.q_stand), atol=1e-9)
+    for k, name in enumerate(bhr6p.joint_names):
+        assert mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, k) == name
+        jid = model.actuator_trnid[k, 0]
+        assert model.jnt_qposadr[jid] == bhr6p.joint_q_index(name)
+
+
+def test_contact_spheres_sit_on_the_contact_points(bhr6p):
+    radius = 0.004
+    model, data = _load(bhr6p, MujocoConfig(sphere_radius=radius))
+    q = bhr6p.q_stand
+    n_geoms = 0
+    for body in bhr6p.contact_bodies:
+        T = bhr6p.frame_placement(q, body.frame)
+        for k, p in enumerate(np.asarray(body.points)):
+            gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{body.name}_{k}")
+            expected = T.act(p) + radius * T.rotation[:, 2]
+            np.testing.assert_allclose(data.geom_xpos[gid], expected, atol=1e-9)
+            n_geoms += 1
+    assert n_geoms == sum(len(b.points) for b in bhr6p.contact_bodies)
+
+
+def test_boxes_are_shrunk_by_the_sphere_radius(bhr6p):
+    radius = 0.003
+    box = BoxConfig(center=(0.5, 0.1), size=(0.4, 0.2), height=0.025)
+    terrain = TerrainConfig(ground_height=0.01, boxes=(box,))
+    model, _ = _load(bhr6p, MujocoConfig(sphere_radius=radius), terrain)
+    gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "box_0")
+    np.testing.assert_allclose(model.geom_size[gid], [0.2 - radius, 0.1 - radius, 0.0125])
+    np.testing.assert_allclose(model.geom_pos[gid], [0.5, 0.1, 0.01 + 0.0125])
+    narrow = TerrainConfig(boxes=(BoxConfig(size=(0.005, 0.2)),))
+    with pytest.raises(RobotDescriptionError, match=r"terrain\.boxes\.0"):
+        mjcf_from_robot(bhr6p, MujocoConfig(sphere_radius=radius), terrain=narrow)
+
+
+def test_actuators_follow_the_servo_configuration(bhr6p):
+    model, _ = _load(bhr6p)
+    servo = ServoConfig()
+    _, kv = servo_gains(bhr6p, servo.bandwidth, servo.damping_ratio, MujocoConfig().armature)
+    whole = 2.0 * servo.damping_ratio * 2.0 * np.pi * servo.bandwidth
+    np.testing.assert_allclose(
+        model.actuator_gainprm[:, 0], whole * joint_inertia(bhr6p, 0.02, True)
+    )
+    np.testing.assert_allclose(model.actuator_biasprm[:, 2], -model.actuator_gainprm[:, 0])
+    np.testing.assert_allclose(model.actuator_forcerange[:, 1], bhr6p.tau_max)
+    joint, _ = _load(bhr6p, MujocoConfig(servo_inertia="joint"))
+    np.testing.assert_allclose(joint.actuator_gainprm[:, 0], kv)
+    unlimited = mujoco.MjModel.from_xml_string(
+        mjcf_from_robot(bhr6p, servo=ServoConfig(torque_limits=False))
+    )
+    assert not unlimited.actuator_forcelimited.any()
+
+
+def test_whole_robot_inertia_bounds_the_joint_inertia(bhr6p):
+    own = joint_inertia(bhr6p, 0.0)
+    whole = joint_inertia(bhr6p, 0.0, whole_robot=True)
+    assert (whole >= own - 1e-12).all()
+    # an ankle moves its foot alone, or the whole robot about the ankle when standing
+    ankle = bhr6p.joint_names.index("l_ankle_pitch")
+    assert whole[ankle] > 100 * own[ankle]
+
+
+def test_servo_gains_scale_with_bandwidth_squared(bhr6p):
+    kp1, kv1 = servo_gains(bhr6p, 10.0, 1.0, 0.02)
+    kp2, kv2 = servo_gains(bhr6p, 20.0, 1.0, 0.02)
+    np.testing.assert_allclose(kp2, 4.0 * kp1)
+    np.testing.assert_allclose(kv2, 2.0 * kv1)
+    assert (kp1 > 0).all() and kp1.shape == (bhr6p.n_joints,)

@@ -1,0 +1,54 @@
+"""The two plants, built-in and MuJoCo, on the same standing robot."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wbcomp.runner.backend import make_backend
+from wbcomp.runner.task import load_task
+from wbcomp.sim import ContactSimulator, SimConfig
+
+pytest.importorskip("mujoco")
+
+from wbcomp.sim.mujoco import MujocoBackend
+
+PLANTS = {"builtin": ContactSimulator, "mujoco": MujocoBackend}
+
+
+@pytest.fixture(scope="module")
+def standing(bhr6p):
+    """The observation of each plant after 1 s holding ``q_stand`` on flat ground."""
+    out = {}
+    for name, plant in PLANTS.items():
+        sim = plant(bhr6p, SimConfig())
+        sim.reset()
+        for _ in range(250):
+            obs = sim.step(bhr6p.q_stand[7:])
+        out[name] = obs
+    return out
+
+
+@pytest.mark.parametrize("plant", list(PLANTS))
+def test_ft_sensors_sum_to_the_weight(standing, bhr6p, plant):
+    obs = standing[plant]
+    fz = obs.ft["l_ft"].force[2] + obs.ft["r_ft"].force[2]
+    assert fz == pytest.approx(bhr6p.mass * 9.81, rel=0.01)
+
+
+def test_ft_and_imu_conventions_agree(standing):
+    a, b = standing["builtin"], standing["mujoco"]
+    for sensor in ("l_ft", "r_ft"):
+        np.testing.assert_allclose(b.ft[sensor].force, a.ft[sensor].force, atol=5.0)
+        np.testing.assert_allclose(b.ft[sensor].torque, a.ft[sensor].torque, atol=2.5)
+        assert np.all(np.sign(b.ft[sensor].torque[:2]) == np.sign(a.ft[sensor].torque[:2]))
+    np.testing.assert_allclose(b.imu.orientation, a.imu.orientation, atol=2e-3)
+    np.testing.assert_allclose(b.imu.angular_velocity, a.imu.angular_velocity, atol=1e-3)
+    np.testing.assert_allclose(b.imu.linear_acceleration, a.imu.linear_acceleration, atol=0.05)
+    np.testing.assert_allclose(b.q_joints, a.q_joints, atol=2e-3)
+
+
+@pytest.mark.parametrize("plant", list(PLANTS))
+def test_make_backend_builds_the_task_plant(bhr6p, plant):
+    cfg = load_task("stand_flat", [f"sim.backend={plant}"]).config
+    assert type(make_backend(bhr6p, cfg)) is PLANTS[plant]

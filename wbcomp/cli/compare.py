@@ -1,0 +1,93 @@
+"""``wbcomp compare``: a task on the built-in simulator and on MuJoCo, side by side."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import click
+
+#: Headline metric -> (label, unit) of the table rows.
+_ROWS = {
+    "fallen": ("verdict", ""),
+    "max_torso_tilt_deg": ("max torso tilt", "deg"),
+    "peak_l_sole_N": ("peak force l_sole", "N"),
+    "peak_r_sole_N": ("peak force r_sole", "N"),
+    "peak_l_hand_N": ("peak force l_hand", "N"),
+    "peak_r_hand_N": ("peak force r_hand", "N"),
+    "peak_chest_N": ("peak force chest", "N"),
+    "max_dcm_error_m": ("max DCM error", "m"),
+    "final_base_position_m": ("final base position", "m"),
+    "realtime_factor": ("real-time factor", "x"),
+}
+
+
+def _cell(key: str, plant: dict[str, Any]) -> str:
+    """Text of one headline metric of one plant."""
+    value = plant[key]
+    if key == "fallen":
+        return f"falls at {plant['fall_time_s']:.2f} s" if value else "holds"
+    if value is None:
+        return "-"
+    if isinstance(value, list):
+        return "[" + ", ".join(f"{x:.3f}" for x in value) + "]"
+    if key.endswith("_N"):
+        return f"{value:.0f}"
+    return f"{value:.3f}" if key.endswith("_m") else f"{value:.2f}"
+
+
+def comparison_table(result: dict[str, Any]) -> str:
+    """The side-by-side text table of :func:`wbcomp.runner.compare.compare_plants`'s result."""
+    plants = list(result["plants"])
+    rows = [("", *plants)]
+    for key, (label, unit) in _ROWS.items():
+        cells = [_cell(key, result["plants"][p]) for p in plants]
+        rows.append((f"{label} [{unit}]" if unit else label, *cells))
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    lines = [
+        f"{result['task']}" + (f" ({' '.join(result['overrides'])})" if result["overrides"] else "")
+    ]
+    for r in rows:
+        cells = [
+            f"{r[0]:<{widths[0]}}",
+            *(f"{c:>{w}}" for c, w in zip(r[1:], widths[1:], strict=True)),
+        ]
+        lines.append("  " + "  ".join(cells).rstrip())
+    return "\n".join(lines)
+
+
+@click.command()
+@click.argument("tasks", nargs=-1, required=True)
+@click.option(
+    "--set",
+    "overrides",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="Override a task field on both plants, e.g. --set duration=2 --set robot=talos.",
+)
+@click.option("--seed", type=int, default=None, help="Replace the task seed.")
+@click.option(
+    "--json",
+    "json_path",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="Also write the headline metrics of every task and plant to this JSON file.",
+)
+def compare(
+    tasks: tuple[str, ...], overrides: tuple[str, ...], seed: int | None, json_path: Path | None
+) -> None:
+    """Run each TASK on the built-in simulator and on MuJoCo; print the headline metrics.
+
+    Verdict, max torso tilt, peak sole, hand and chest forces, max DCM error, final base
+    position and real-time factor, one column per plant.
+    """
+    from ..runner.compare import compare_plants
+
+    results = []
+    for task in tasks:
+        result = compare_plants(task, overrides, seed)
+        results.append(result)
+        click.echo(comparison_table(result))
+    if json_path is not None:
+        json_path.write_text(json.dumps(results, indent=2) + "\n")

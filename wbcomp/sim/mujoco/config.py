@@ -1,0 +1,81 @@
+"""Settings of the MuJoCo plant (:class:`~wbcomp.sim.mujoco.MujocoBackend`).
+
+Importing this module does not import MuJoCo: a task file validates without it.
+
+The defaults are converged: every shipped task's verdict, maximum tilt and peak contact
+forces agree (within 10 %) between the default ``timestep`` and one 4× finer (the table
+in ``docs/mujoco.md``). The contact time constant ``solref[0]`` is fixed in seconds, not
+tied to the step: MuJoCo would raise a time constant below two steps to two steps
+(``refsafe``), which makes the contact stiffness, and with it the outcome over a box
+edge, depend on the step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Annotated, Literal
+
+from ...runner.schema import ConfigBase, NonNegative, Positive, Range, fail
+
+__all__ = ["MujocoConfig"]
+
+
+@dataclass(frozen=True)
+class MujocoConfig(ConfigBase):
+    """MuJoCo model and solver options.
+
+    Attributes:
+        timestep: [s] MuJoCo time step; divides ``sim.dt`` (wbcomp's estimate, see the
+            module docstring).
+        integrator: MuJoCo integrator (``implicitfast``: actuator damping implicit).
+        cone: Friction cone, ``elliptic`` or ``pyramidal``.
+        solref: (time constant [s], damping ratio) of the contact constraints.
+        solimp: MuJoCo's impedance ``(d0, dwidth, width [m], midpoint, power)``. With
+            ``solref`` (wbcomp's estimate: 6.5 ms, critically damped, a constant
+            impedance 0.5) the standing BHR-6P sinks 0.23 mm into the ground, the
+            built-in's 0.25 mm (its sole cushions' 110 kN/m per point): the same contact
+            stiffness. MuJoCo's defaults (20 ms, 0.9-0.95) are softer and harder at once.
+        friction: Sliding friction coefficient (the built-in simulator's default 0.9).
+        torsional_friction: [m] torsional friction of a contact sphere (a length: the
+            torque per newton of normal force about the normal).
+        rolling_friction: [m] rolling friction of a contact sphere.
+        condim: Contact dimensionality: 3 (sliding), 4 (+ torsional), 6 (+ rolling).
+        sphere_radius: [m] radius of the contact spheres; a sphere's bottom lies on its
+            contact point, and the terrain boxes are shrunk by it (docs/mujoco.md).
+        armature: [kg·m²] rotor inertia added to every actuated joint (wbcomp's
+            estimate).
+        servo_inertia: Inertia ``I_j`` the servo's torque law scales with
+            (:func:`~wbcomp.sim.mujoco.model.joint_inertia`): ``whole_robot`` (default:
+            the whole robot about the joint's axis, so a stance joint has the servo's
+            bandwidth, close to the built-in's kinematic servo) or ``joint`` (the mass
+            matrix's diagonal entry: a stance joint yields under the robot's weight).
+        joint_damping: [N·m·s/rad] viscous damping of every actuated joint (wbcomp's
+            estimate: it damps a ~90 Hz foot mode the torque-source servos leave lightly
+            damped on a standing robot; the built-in's kinematic servos have none).
+        iterations: Solver iterations per step (MuJoCo's default 100).
+        tolerance: Solver tolerance (MuJoCo's default 1e-8).
+    """
+
+    timestep: Annotated[float, Range(0.0, 0.001, lo_open=True)] = 0.0005
+    integrator: Literal["implicitfast", "implicit", "Euler"] = "implicitfast"
+    cone: Literal["elliptic", "pyramidal"] = "elliptic"
+    solref: Annotated[tuple[float, float], Positive] = (0.0065, 1.0)
+    solimp: tuple[float, float, float, float, float] = (0.5, 0.5, 0.001, 0.5, 2.0)
+    friction: Annotated[float, Positive] = 0.9
+    torsional_friction: Annotated[float, NonNegative] = 0.005
+    rolling_friction: Annotated[float, NonNegative] = 0.0001
+    condim: Literal[3, 4, 6] = 4
+    sphere_radius: Annotated[float, Positive] = 0.003
+    armature: Annotated[float, NonNegative] = 0.02
+    servo_inertia: Literal["whole_robot", "joint"] = "whole_robot"
+    joint_damping: Annotated[float, NonNegative] = 1.0
+    iterations: Annotated[int, Positive] = 100
+    tolerance: Annotated[float, Positive] = 1e-8
+
+    def _validate(self, path: str) -> None:
+        d0, dwidth, width, mid, power = self.solimp
+        where = f"{path}.solimp" if path else "solimp"
+        if not (0.0 < d0 < 1.0 and 0.0 < dwidth < 1.0 and width > 0.0):
+            fail(where, "needs 0 < d0 < 1, 0 < dwidth < 1 and width > 0")
+        if not (0.0 < mid < 1.0 and power >= 1.0):
+            fail(where, "needs 0 < midpoint < 1 and power >= 1")

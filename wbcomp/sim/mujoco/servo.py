@@ -1,0 +1,80 @@
+"""The MuJoCo plant's servos: the built-in servo law as a torque-limited velocity loop.
+
+The built-in simulator's second-order servo (:class:`~wbcomp.sim.servo.Servo`,
+``q̈ = ω² (r − q) + 2ζω (ṙ − q̇)``) is kinematic: the joint follows it whatever the load.
+On MuJoCo a joint is driven by a torque. :class:`TrackingServo` applies the same law as a
+torque ``τ = I_j (ω² (r − q) + 2ζω (ṙ − q̇))``, written as a velocity loop so that MuJoCo
+integrates its damping implicitly (per MuJoCo step)::
+
+    u = clip(ṙ + ω / (2ζ) · (r − q), −v_max, v_max)     (rate demand, the actuator's ctrl)
+    τ = clip(kv (u − q̇), −τ_max, τ_max),  kv = 2ζω I_j  (the actuator)
+
+``u`` is the built-in's :meth:`~wbcomp.sim.servo.Servo.acceleration` at rest over ``2ζω``.
+``I_j`` is :func:`~wbcomp.sim.mujoco.model.joint_inertia` (``sim.mujoco.servo_inertia``;
+default: the whole robot about the joint's axis, what a stance joint moves, so the stance
+leg has the servo's bandwidth and a swing joint, lighter, follows the overdamped loop
+``q̇ ≈ u``). With velocity limits the rate demand is clamped: a joint at its velocity
+limit is driven no faster, and one pushed beyond it is braked with at most ``τ_max``
+(a torque-limited actuator, not a rigid rate stop). The ``ideal`` model demands the rate
+that reaches the line's end of each step (``u = (r_next − q) / h``, unclamped).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..servo import Servo, ServoConfig
+
+__all__ = ["TrackingServo"]
+
+
+class TrackingServo:
+    """Rate demand of every actuated joint (see the module docstring).
+
+    Args:
+        config: The servo configuration (``sim.servo``, the built-in's).
+        q_min: (n,) [rad] lower joint limits.
+        q_max: (n,) [rad] upper joint limits.
+        v_max: (n,) [rad/s] velocity limits.
+        tau_max: (n,) [N·m] torque limits.
+    """
+
+    def __init__(
+        self,
+        config: ServoConfig,
+        q_min: np.ndarray,
+        q_max: np.ndarray,
+        v_max: np.ndarray,
+        tau_max: np.ndarray,
+    ) -> None:
+        self.law = Servo(config, q_min, q_max, v_max, tau_max)
+        self.damping_gain = 2.0 * config.damping_ratio * 2.0 * np.pi * config.bandwidth  # 2ζω
+        self._v_max = np.asarray(v_max, dtype=float) if config.velocity_limits else None
+        self._limit = np.asarray(tau_max, dtype=float) * (1.0 - 1e-9)
+        self._limit_torque = bool(config.torque_limits)
+        self._rest = np.zeros_like(self._limit)
+
+    def demand(
+        self, q: np.ndarray, r: np.ndarray, r_next: np.ndarray, slope: np.ndarray, h: float
+    ) -> np.ndarray:
+        """The rate demand ``u`` [rad/s] for one MuJoCo step of ``h`` [s].
+
+        Args:
+            q: (n,) [rad] joint positions at the start of the step.
+            r: (n,) [rad] commanded line at the start of the step.
+            r_next: (n,) [rad] commanded line at its end (the ideal servo's target).
+            slope: (n,) [rad/s] slope of the commanded line.
+            h: [s] MuJoCo time step.
+        """
+        if self.law.ideal:
+            return (r_next - q) / h
+        u = self.law.acceleration(q, self._rest, r, slope) / self.damping_gain
+        if self._v_max is not None:
+            u = np.clip(u, -self._v_max, self._v_max)
+        return np.asarray(u)
+
+    def saturated(self, torque: np.ndarray) -> np.ndarray:
+        """(n,) joints whose actuator ``torque`` [N·m] is at its limit."""
+        if not self._limit_torque:
+            return np.zeros(torque.shape, dtype=bool)
+        return np.asarray(np.abs(torque) >= self._limit)
