@@ -80,14 +80,26 @@ def compare(
     """Run each TASK on the built-in simulator and on MuJoCo; print the headline metrics.
 
     Verdict, max torso tilt, peak sole, hand and chest forces, max DCM error, final base
-    position and real-time factor, one column per plant.
+    position and real-time factor, one column per plant. A task that cannot run (an
+    invalid task or override) is reported and the others still run; the exit status is
+    then non-zero.
     """
+    from ..exceptions import WbcompError
     from ..runner.compare import compare_plants
 
-    results = []
+    results: list[dict[str, Any]] = []
+    failed = []
     for task in tasks:
-        result = compare_plants(task, overrides, seed)
+        try:
+            result = compare_plants(task, overrides, seed)
+        except WbcompError as exc:  # the next tasks still run
+            failed.append(task)
+            results.append({"task": task, "overrides": list(overrides), "error": str(exc)})
+            click.echo(f"{task}: error: {exc}")
+            continue
         results.append(result)
         click.echo(comparison_table(result))
     if json_path is not None:
         json_path.write_text(json.dumps(results, indent=2) + "\n")
+    if failed:
+        raise click.ClickException(f"could not run: {', '.join(failed)}")

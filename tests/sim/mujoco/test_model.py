@@ -66,13 +66,12 @@ def test_actuators_follow_the_servo_configuration(bhr6p):
     servo = ServoConfig()
     _, kv = servo_gains(bhr6p, servo.bandwidth, servo.damping_ratio, MujocoConfig().armature)
     whole = 2.0 * servo.damping_ratio * 2.0 * np.pi * servo.bandwidth
-    np.testing.assert_allclose(
-        model.actuator_gainprm[:, 0], whole * joint_inertia(bhr6p, 0.02, True)
-    )
+    np.testing.assert_allclose(model.actuator_gainprm[:, 0], kv)  # the default: "joint"
     np.testing.assert_allclose(model.actuator_biasprm[:, 2], -model.actuator_gainprm[:, 0])
     np.testing.assert_allclose(model.actuator_forcerange[:, 1], bhr6p.tau_max)
-    joint, _ = _load(bhr6p, MujocoConfig(servo_inertia="joint"))
-    np.testing.assert_allclose(joint.actuator_gainprm[:, 0], kv)
+    stiff, _ = _load(bhr6p, MujocoConfig(servo_inertia="whole_robot"))
+    expected = whole * joint_inertia(bhr6p, MujocoConfig().armature, True)
+    np.testing.assert_allclose(stiff.actuator_gainprm[:, 0], expected)
     unlimited = mujoco.MjModel.from_xml_string(
         mjcf_from_robot(bhr6p, servo=ServoConfig(torque_limits=False))
     )

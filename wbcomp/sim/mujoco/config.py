@@ -43,15 +43,19 @@ class MujocoConfig(ConfigBase):
         sphere_radius: [m] radius of the contact spheres; a sphere's bottom lies on its
             contact point, and the terrain boxes are shrunk by it (docs/mujoco.md).
         armature: [kg·m²] rotor inertia added to every actuated joint (wbcomp's
-            estimate).
+            estimate of a geared joint's reflected rotor inertia; it also enters the
+            servo gains through ``I_j``).
         servo_inertia: Inertia ``I_j`` the servo's torque law scales with
-            (:func:`~wbcomp.sim.mujoco.model.joint_inertia`): ``whole_robot`` (default:
-            the whole robot about the joint's axis, so a stance joint has the servo's
-            bandwidth, close to the built-in's kinematic servo) or ``joint`` (the mass
-            matrix's diagonal entry: a stance joint yields under the robot's weight).
+            (:func:`~wbcomp.sim.mujoco.model.joint_inertia`): ``joint`` (default: the
+            mass matrix's diagonal entry plus the armature, so a joint alone has the
+            servo's bandwidth; a stance joint, which moves more, is softer) or
+            ``whole_robot`` (the whole robot about the joint's axis: stiffer stance
+            joints, closer to the built-in's kinematic servo, but a foot chatters on
+            the box in ``stand_on_obstacle`` and the walks land 3-5 times harder).
         joint_damping: [N·m·s/rad] viscous damping of every actuated joint (wbcomp's
-            estimate: it damps a ~90 Hz foot mode the torque-source servos leave lightly
-            damped on a standing robot; the built-in's kinematic servos have none).
+            estimate of a geared joint's friction: 5 N·m at 1 rad/s; the built-in's
+            kinematic servos have none). It damps a ~90 Hz foot mode of the
+            torque-source servos.
         iterations: Solver iterations per step (MuJoCo's default 100).
         tolerance: Solver tolerance (MuJoCo's default 1e-8).
     """
@@ -66,9 +70,9 @@ class MujocoConfig(ConfigBase):
     rolling_friction: Annotated[float, NonNegative] = 0.0001
     condim: Literal[3, 4, 6] = 4
     sphere_radius: Annotated[float, Positive] = 0.003
-    armature: Annotated[float, NonNegative] = 0.02
-    servo_inertia: Literal["whole_robot", "joint"] = "whole_robot"
-    joint_damping: Annotated[float, NonNegative] = 1.0
+    armature: Annotated[float, NonNegative] = 0.2
+    servo_inertia: Literal["joint", "whole_robot"] = "joint"
+    joint_damping: Annotated[float, NonNegative] = 5.0
     iterations: Annotated[int, Positive] = 100
     tolerance: Annotated[float, Positive] = 1e-8
 
