@@ -13,10 +13,11 @@ integrates its damping implicitly (per MuJoCo step)::
 ``I_j`` is :func:`~wbcomp.sim.mujoco.model.joint_inertia` (``sim.mujoco.servo_inertia``;
 default: the joint's diagonal inertia plus the rotor armature, so a joint alone has the
 servo's bandwidth and damping; a stance joint, which moves more of the robot, is softer
-than the built-in's kinematic servo and yields slightly under load). With velocity limits the rate demand is clamped: a joint at its velocity
-limit is driven no faster, and one pushed beyond it is braked with at most ``τ_max``
-(a torque-limited actuator, not a rigid rate stop). The ``ideal`` model demands the rate
-that reaches the line's end of each step (``u = (r_next − q) / h``, unclamped).
+than the built-in's kinematic servo and yields slightly under load). With velocity limits
+the rate demand is clamped: a joint at its velocity limit is driven no faster, and one
+pushed beyond it is braked with at most ``τ_max`` (a torque-limited actuator, not a rigid
+rate stop). The ``ideal`` model demands the rate that reaches the line's end of each step
+(``u = (r_next − q) / h``, unclamped).
 """
 
 from __future__ import annotations
