@@ -25,8 +25,9 @@ class MujocoConfig(ConfigBase):
     """MuJoCo model and solver options.
 
     Attributes:
-        timestep: [s] MuJoCo time step; divides ``sim.dt`` (wbcomp's estimate, see the
-            module docstring).
+        timestep: [s] MuJoCo time step; divides ``sim.dt``. 0.25 ms: the shipped tasks'
+            verdicts, tilts and peak forces agree with 0.0625 ms; at 0.5 ms
+            ``walk_uneven`` falls where the finer steps hold (docs/mujoco.md).
         integrator: MuJoCo integrator (``implicitfast``: actuator damping implicit).
         cone: Friction cone, ``elliptic`` or ``pyramidal``.
         solref: (time constant [s], damping ratio) of the contact constraints.
@@ -60,7 +61,7 @@ class MujocoConfig(ConfigBase):
         tolerance: Solver tolerance (MuJoCo's default 1e-8).
     """
 
-    timestep: Annotated[float, Range(0.0, 0.001, lo_open=True)] = 0.0005
+    timestep: Annotated[float, Range(0.0, 0.001, lo_open=True)] = 0.00025
     integrator: Literal["implicitfast", "implicit", "Euler"] = "implicitfast"
     cone: Literal["elliptic", "pyramidal"] = "elliptic"
     solref: Annotated[tuple[float, float], Positive] = (0.0065, 1.0)
