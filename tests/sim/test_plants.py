@@ -53,3 +53,16 @@ def test_ft_and_imu_conventions_agree(standing):
 def test_make_backend_builds_the_task_plant(bhr6p, plant):
     cfg = load_task("stand_flat", [f"sim.backend={plant}"]).config
     assert type(make_backend(bhr6p, cfg)) is PLANTS[plant]
+
+
+def test_run_task_takes_any_backend_instance(bhr6p):
+    from wbcomp.exceptions import ParameterError
+    from wbcomp.runner import run_task
+
+    sim = MujocoBackend(bhr6p)
+    result = run_task("stand_flat", overrides=["duration=0.2"], backend=sim)
+    assert sim.t == pytest.approx(0.2) and not result.metrics["fallen"]
+    with pytest.raises(ParameterError, match="dt"):
+        run_task("stand_flat", backend=ContactSimulator(bhr6p, SimConfig(dt=0.002)))
+    with pytest.raises(ParameterError, match="Backend"):
+        run_task("stand_flat", backend=object())

@@ -20,7 +20,7 @@ Same in both: 27 DoF (free base + 21 joints), the same contact points (every poi
 ``robot.contact_bodies``, 43 on BHR-6P), the same substep (``sim.substep``, MuJoCo's
 timestep) and simulated time per call (one control period, ``sim.dt``). Different: our
 simulator is a penalty-contact model with kinematic servos and anchor friction written in
-numpy + Pinocchio; MuJoCo solves soft constrained contacts (pyramidal friction cones)
+numpy + Pinocchio; MuJoCo solves soft constrained contacts (elliptic friction cones)
 with torque-source servos in C (the rate demand of the MuJoCo backend's servo law,
 computed at the start of the call and held over it). A call of ours includes the sensor
 model and the observation it returns; MuJoCo's is ``mj_step`` only (the whole MuJoCo
