@@ -49,7 +49,12 @@ def test_plan_caps_and_defaults():
 def test_select_cases_by_name_group_and_glob():
     assert [c.name for c in select_cases(["ik.placo"])] == ["ik.placo"]
     assert {c.name for c in select_cases(["ik"])} == {"ik.placo", "ik.pink"}
-    assert {c.name for c in select_cases(["*mujoco*"])} == {"sim.mujoco", "sim.mujoco_stand"}
+    assert {c.name for c in select_cases(["sim.*mujoco*"])} == {"sim.mujoco", "sim.mujoco_stand"}
+    assert {c.name for c in select_cases(["*mujoco*"])} == {
+        "sim.mujoco",
+        "sim.mujoco_stand",
+        "e2e.walk_uneven_mujoco",
+    }
     with pytest.raises(NameLookupError):
         select_cases(["nope"])
 

@@ -147,3 +147,16 @@ def test_box_top_holds_a_sole_inside_its_footprint_only(bhr6p):
     gt = sim.ground_truth()
     assert gt.contact_forces["l_sole"][2] > 100.0
     assert gt.contact_cops["l_sole"][2] == pytest.approx(0.02, abs=1e-3)
+
+
+def test_a_joint_is_driven_no_faster_than_its_velocity_limit(bhr6p):
+    sim = MujocoBackend(bhr6p)
+    sim.reset()
+    k = bhr6p.joint_names.index("l_shoulder_pitch")
+    cmd = bhr6p.q_stand[7:].copy()
+    speeds = []
+    for _ in range(60):  # a line at 1.5 v_max, towards the joint's lower limit
+        cmd[k] -= 1.5 * bhr6p.v_max[k] * sim.dt
+        speeds.append(abs(sim.step(cmd).v_joints[k]))
+    assert max(speeds) <= 1.05 * bhr6p.v_max[k]  # gravity overshoots it a little
+    assert max(speeds) > 0.95 * bhr6p.v_max[k]
