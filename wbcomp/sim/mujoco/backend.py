@@ -355,12 +355,8 @@ class MujocoBackend(Backend):
         self._q, self._v = _pin_state(d.qpos, d.qvel)
         pin.forwardKinematics(self.model, self.data, self._q, self._v)
         pin.updateFramePlacements(self.model, self.data)
-        points = np.empty((self._n_points, 3))
-        geom_ids = np.flatnonzero(self._point_of_geom >= 0)
-        points[self._point_of_geom[geom_ids]] = d.geom_xpos[geom_ids]
-        fallback = np.minimum(self.terrain.penetration(points)[0], 0.0)
         self._contacts: ContactReading = read_contacts(
-            self._mj, self.mj_model, d, self._point_of_geom, self._offsets, fallback
+            self._mj, self.mj_model, d, self._point_of_geom, self._offsets, self.terrain
         )
 
     def _ft_wrenches(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:

@@ -29,8 +29,8 @@ class ContactReading:
         normal_forces: (n,) [N] normal force on each sphere (>= 0).
         contact_points: (n, 3) [m] normal-force-weighted mean contact position of each
             sphere (its point where it carries no force).
-        depth: (n,) [m] penetration of each sphere (> 0 inside the terrain), ``fallback``
-            where it touches nothing.
+        depth: (n,) [m] penetration of each sphere (> 0 inside the terrain); where it
+            touches nothing, minus the clearance of its point above the terrain.
     """
 
     points: np.ndarray
@@ -47,7 +47,7 @@ def read_contacts(
     data: Any,
     point_of_geom: np.ndarray,
     offsets: np.ndarray,
-    fallback: np.ndarray,
+    terrain: Any,
 ) -> ContactReading:
     """The :class:`ContactReading` of ``data`` (the contacts of MuJoCo's last step).
 
@@ -57,11 +57,12 @@ def read_contacts(
         data: ``MjData``.
         point_of_geom: (ngeom,) contact point index of each geom, −1 for the terrain.
         offsets: (n, 3) [m] point minus sphere centre, in the sphere's geom frame.
-        fallback: (n,) [m] depth of the points that touch nothing.
+        terrain: The :class:`~wbcomp.sim.terrain.Terrain` (the clearance of the points
+            that touch nothing).
     """
     geom_ids = np.flatnonzero(point_of_geom >= 0)
     order = point_of_geom[geom_ids]
-    n = fallback.shape[0]
+    n = offsets.shape[0]
     points = np.empty((n, 3))
     rot = data.geom_xmat[geom_ids].reshape(-1, 3, 3)
     points[order] = data.geom_xpos[geom_ids] + np.einsum("nij,nj->ni", rot, offsets[order])
@@ -70,7 +71,7 @@ def read_contacts(
     torques = np.zeros((n, 3))
     normal = np.zeros(n)
     weighted = np.zeros((n, 3))
-    depth = fallback.copy()
+    depth = np.minimum(terrain.penetration(points)[0], 0.0)
     if ncon:
         con = data.contact
         geom = con.geom[:ncon]
