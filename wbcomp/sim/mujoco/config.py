@@ -33,7 +33,7 @@ class MujocoConfig(ConfigBase):
         solref: (time constant [s], damping ratio) of the contact constraints.
         solimp: MuJoCo's impedance ``(d0, dwidth, width [m], midpoint, power)``. With
             ``solref`` (wbcomp's estimate: 6.5 ms, critically damped, a constant
-            impedance 0.5) the standing BHR-6P sinks 0.23 mm into the ground, the
+            impedance 0.5) the standing BHR-6P sinks 0.21 mm into the ground, the
             built-in's 0.25 mm (its sole cushions' 110 kN/m per point): the same contact
             stiffness. MuJoCo's defaults (20 ms, 0.9-0.95) are softer and harder at once.
         friction: Sliding friction coefficient (the built-in simulator's default 0.9).
