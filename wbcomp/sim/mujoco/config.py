@@ -2,12 +2,13 @@
 
 Importing this module does not import MuJoCo: a task file validates without it.
 
-The defaults are converged: every shipped task's verdict, maximum tilt and peak contact
-forces agree (within 10 %) between the default ``timestep`` and one 4× finer (the table
-in ``docs/mujoco.md``). The contact time constant ``solref[0]`` is fixed in seconds, not
-tied to the step: MuJoCo would raise a time constant below two steps to two steps
-(``refsafe``), which makes the contact stiffness, and with it the outcome over a box
-edge, depend on the step.
+Convergence of the default ``timestep`` against one 4× finer (the table in
+``docs/mujoco.md``): five of the seven shipped tasks agree within 10 % on verdict, maximum
+tilt and every peak contact force; ``arm_lowering`` agrees but for its hands' impact peak
+(14 %), and ``walk_uneven``'s verdict alternates with the step (it is marginal over the box
+on this plant). The contact time constant ``solref[0]`` is fixed in seconds, not tied to
+the step, and kept above two steps of 1 ms (MuJoCo would raise a smaller one to two
+steps, ``refsafe``, and the contact stiffness would then depend on the step).
 """
 
 from __future__ import annotations
