@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from wbcomp.runner import run_task
@@ -27,3 +28,15 @@ def test_walk_flat_does_not_fall_on_mujoco(bhr6p):
     m = run_task("walk_flat", overrides=["sim.backend=mujoco"], robot=bhr6p).metrics
     assert not m["fallen"], m["fall_time_s"]
     assert m["final_base_position_m"][0] > 2.5  # 10 steps of 0.3 m
+
+
+def test_same_seed_same_log_on_mujoco(bhr6p):
+    overrides = [
+        "duration=0.3",
+        "sim.backend=mujoco",
+        "sensors.imu.angular_velocity.noise_std=0.01",
+    ]
+    a = run_task("walk_flat", overrides=overrides, robot=bhr6p).log
+    b = run_task("walk_flat", overrides=overrides, robot=bhr6p).log
+    for key in ("gt/q", "obs/imu/angular_velocity", "cmd/q"):
+        np.testing.assert_allclose(a[key], b[key], rtol=0, atol=1e-12)
