@@ -36,7 +36,7 @@ def test_same_seed_same_log_on_mujoco(bhr6p):
         "sim.backend=mujoco",
         "sensors.imu.angular_velocity.noise_std=0.01",
     ]
-    a = run_task("walk_flat", overrides=overrides, robot=bhr6p).log
-    b = run_task("walk_flat", overrides=overrides, robot=bhr6p).log
+    a = run_task("drop", overrides=overrides, robot=bhr6p).log
+    b = run_task("drop", overrides=overrides, robot=bhr6p).log
     for key in ("gt/q", "obs/imu/angular_velocity", "cmd/q"):
         np.testing.assert_allclose(a[key], b[key], rtol=0, atol=1e-12)
