@@ -2,7 +2,7 @@
 
 Everything the CoM stabilizer (Eqs. (27)-(29)), the posture feedback and the ankle
 compliance (Eqs. (18)-(21)) need is estimated here, once per control tick, from an
-:class:`~wbcomp.sim.Observation`:
+:class:`~wbcomp.interfaces.Observation`:
 
 **Base pose** (orientation from the IMU, position from the stance-foot assumption). The
 forward kinematics is evaluated with the floating base at the identity, so every frame is
