@@ -1,8 +1,4 @@
-"""wbcomp.control stands alone: numpy, scipy and the standard library only.
-
-numba (and its llvmlite) is an optional accelerator of ``wbcomp.control._kernels``: the
-package must import and compute without it (the second test blocks it).
-"""
+"""wbcomp.control stands alone: numpy, scipy and the standard library only."""
 
 from __future__ import annotations
 
@@ -15,14 +11,13 @@ import wbcomp.control
 
 PACKAGE = Path(wbcomp.control.__file__).parent
 ALLOWED_ROOTS = {"numpy", "scipy", "__future__"} | set(sys.stdlib_module_names)
-OPTIONAL_ROOTS = {"numba", "llvmlite"}  # only in _kernels.py, inside try/except ImportError
 ALLOWED_RELATIVE = {"exceptions"}  # ..exceptions; everything else must be inside the package
 
 
 def test_only_numpy_scipy_and_stdlib_are_imported() -> None:
     for path in sorted(PACKAGE.glob("*.py")):
         tree = ast.parse(path.read_text(), filename=str(path))
-        allowed = ALLOWED_ROOTS | (OPTIONAL_ROOTS if path.name == "_kernels.py" else set())
+        allowed = ALLOWED_ROOTS
         for node in ast.walk(tree):
             if isinstance(node, ast.Import):
                 roots = {alias.name.split(".")[0] for alias in node.names}

@@ -517,7 +517,7 @@ def test_leveling_position_options_are_validated():
         LevelingConfig.from_dict({"position_decay_time": 0.0}, "leveling")
 
 
-def test_level_positions_kernel_is_the_reference_bit_for_bit():
+def test_level_positions_kernel_matches_the_reference():
     from wbcomp.walking import _kernels
 
     if _kernels.level_positions_step is None:
@@ -534,5 +534,5 @@ def test_level_positions_kernel_is_the_reference_bit_for_bit():
             T, shift = T0.copy(), shift0.copy()
             fn(T0.copy(), T, offset, shift, standing, 0.5, 0.9)
             outs.append((T, shift))
-        np.testing.assert_array_equal(outs[0][0], outs[1][0])
-        np.testing.assert_array_equal(outs[0][1], outs[1][1])
+        np.testing.assert_allclose(outs[0][0], outs[1][0], rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(outs[0][1], outs[1][1], rtol=1e-12, atol=1e-15)

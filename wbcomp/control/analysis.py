@@ -45,8 +45,7 @@ def admittance_response(kappa: ArrayLike, omega: ArrayLike) -> NDArray[np.comple
     """Complex admittance ``C(jω)`` [m/N] or [rad/(N·m)] at frequencies ``omega`` [rad/s]."""
     num, den = admittance(kappa)
     s = 1j * np.asarray(omega, dtype=float)
-    out: NDArray[np.complex128] = np.polyval(num, s) / np.polyval(den, s)
-    return out
+    return np.asarray(np.polyval(num, s) / np.polyval(den, s), dtype=np.complex128)
 
 
 def admittance_state_space(

@@ -50,24 +50,17 @@ Robustness
   :attr:`fault_count` increases and :attr:`fault` is raised (latched until
   :meth:`reset`). An axis without any valid sample yet sees a zero force error.
   NaN or inf never reaches ``Δp``, whatever the inputs.
-- All work happens in preallocated (N,) buffers, without a Python loop per axis.
+- Vectorised over the N axes, without a Python loop per axis.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..exceptions import ParameterError
-
-try:  # numpy's C count_nonzero without the ~0.3 µs Python wrapper of np.count_nonzero
-    from numpy._core._multiarray_umath import count_nonzero as _count_nonzero
-except ImportError:  # pragma: no cover - other numpy versions
-    _count_nonzero = np.count_nonzero
-from ._kernels import compliance_step as _step_kernel
 from .config import ComplianceAxisConfig, DerivativeFilterConfig
 from .filters import ForwardDifference
 from .gains import Gains
@@ -143,7 +136,6 @@ class ComplianceController:
             raise ParameterError("dt", dt, "must be finite and > 0 [s]")
         self.n = int(k.shape[0])
         self.dt = dt_f
-        self._scalar_dt()
         stable = free_space_stable(k, self.dt)
         if not np.all(stable):
             i = int(np.argmin(stable))
@@ -155,7 +147,6 @@ class ComplianceController:
             )
         self._kappa = k
         self._kappa.setflags(write=False)
-        self._k1, self._k2, self._k3, self._k4 = (np.ascontiguousarray(k[:, j]) for j in range(4))
         self.dp_limit = _vector("dp_limit", dp_limit, self.n)
         self.dp_dot_limit = _vector("dp_dot_limit", dp_dot_limit, self.n)
         for name, lim in (("dp_limit", self.dp_limit), ("dp_dot_limit", self.dp_dot_limit)):
@@ -183,38 +174,19 @@ class ComplianceController:
         # filter f, axes [N, 2N) filter f^d. A half whose rate is given is fed NaN, which
         # the filter rejects, leaving that half's state untouched.
         self._rate_filter = ForwardDifference.from_configs(configs * 2, self.dt)
-        self._rate_in = np.zeros(2 * self.n)
         #: Gains the controller was built from (set by :meth:`from_axes`), else None.
         self.gains: tuple[Gains, ...] | None = None
 
         n = self.n
         self._lower = -self.dp_limit
         self._upper = self.dp_limit.copy()
-        self._dp_dot_low = -self.dp_dot_limit
-        # Held samples, rows f, f^d, ḟ, ḟ^d (NaN = no valid sample yet), and a staging
-        # buffer of the same layout for the inputs of the current step.
+        # Held samples, rows f, f^d, ḟ, ḟ^d (NaN = no valid sample yet)
         self._held = np.full((4, n), np.nan)
         self._f, self._f_des, self._f_dot, self._f_dot_des = self._held
-        self._stage = np.zeros((4, n))
-        # Eq. (17) operands, rows e1 = f - f^d, e2 = ḟ - ḟ^d, Δp, Δṗ (the state lives
-        # here), and the gains laid out alike: Δp̈ = -Σ_rows gains * operands.
-        self._ops = np.zeros((4, n))
-        # Fixed views of those buffers for the fast path (made once, not per step)
-        self._held_meas = self._held[0::2]  # f, ḟ
-        self._held_des = self._held[1::2]  # f^d, ḟ^d
-        self._held_forces = self._held[:2].reshape(2 * n)  # f then f^d, the filter input
-        self._held_rates = self._held[2:]
-        self._errors = self._ops[:2]  # e1, e2
-        self._e1, self._e2, self._dp, self._dp_dot = self._ops
-        self._gain_rows = np.ascontiguousarray(k.T)
-        self._prod = np.zeros((4, n))
+        self._dp = np.zeros(n)
+        self._dp_dot = np.zeros(n)
         self._dp_ddot = np.zeros(n)
-        self._tmp = np.zeros(n)
-        self._ok = np.zeros(n, dtype=bool)
         self._bad = np.zeros(n, dtype=bool)
-        self._bad_set = False  # whether _bad may hold a True (saves the fill and the test)
-        self._mask = np.zeros(n, dtype=bool)
-        self._shapes = ((), (n,))
         self._fault_count = np.zeros(n, dtype=np.int64)
 
     @classmethod
@@ -318,117 +290,68 @@ class ComplianceController:
             buf.fill(np.nan)
         self._fault_count.fill(0)
         self._bad.fill(False)
-        self._bad_set = False
         self._rate_filter.reset()
 
     # ------------------------------------------------------------------ step
-    def _scalar_dt(self) -> NDArray[np.float64]:
-        """``self.dt`` as a 0-d array, refreshed if ``dt`` was reassigned.
-
-        ``x * dt`` with it is the same product as with the float, ~0.3 µs less dispatch.
-        """
-        self._dt_src = self.dt
-        self._dt0: NDArray[np.float64] = np.array(self.dt)
-        return self._dt0
-
     def _hold(self, name: str, value: ArrayLike, held: NDArray[np.float64]) -> None:
         """Copy the finite entries of ``value`` into ``held``; flag the others."""
         x = np.asarray(value, dtype=float)
         if x.shape not in ((), (self.n,)):
             raise ParameterError(name, value, f"must be a scalar or have shape ({self.n},)")
-        np.isfinite(x, out=self._ok)
-        np.copyto(held, x, where=self._ok)
-        np.logical_not(self._ok, out=self._ok)
-        self._bad |= self._ok
-        self._bad_set = True
+        ok = np.isfinite(x) & np.ones(self.n, dtype=bool)
+        np.copyto(held, x, where=ok)
+        self._bad |= ~ok
 
-    def _staged(
-        self,
-        f: ArrayLike,
-        f_des: ArrayLike,
-        f_dot: ArrayLike | None,
-        f_dot_des: ArrayLike | None,
-    ) -> bool:
-        """Copy the inputs into the staging buffer if they are plain and all finite.
-
-        Plain: a Python/NumPy float or int, or a float64 array of shape () or (N,) (what
-        :meth:`_hold` accepts without conversion). An input left to the estimator
-        (``None``) stages as 0. False sends the step down the checked per-input path.
-        """
-        stage = self._stage
-        for row, value in enumerate((f, f_des, f_dot, f_dot_des)):
-            if value is None:
-                stage[row] = 0.0
-            elif isinstance(value, np.ndarray):
-                if value.dtype != np.float64 or value.shape not in self._shapes:
-                    return False
-                stage[row] = value
-            elif isinstance(value, float | int):
-                stage[row] = value
-            else:
-                return False
-        # (count_nonzero is the cheap any/all test on small arrays, here and below)
-        return _count_nonzero(np.isfinite(stage)) == stage.size
-
-    def _estimate_rates(self, f_dot: bool, f_dot_des: bool, *, finite: bool) -> None:
+    def _estimate_rates(self, f_dot: bool, f_dot_des: bool) -> None:
         """Estimate ḟ (if ``f_dot``) and ḟ^d (if ``f_dot_des``) from the held f, f^d.
 
-        ``finite=True`` promises that the held f and f^d are finite.
+        One filter over 2N axes; a half whose rate is given is fed NaN, which the
+        filter rejects, leaving that half's state untouched.
         """
-        n, held = self.n, self._held
-        if f_dot and f_dot_des:  # rows f, f^d of the holds are the filter input as is
-            rates = self._rate_filter._update(self._held_forces, finite=finite)
-            self._held_rates[...] = rates.reshape(2, n)
-        elif f_dot or f_dot_des:
-            x = self._rate_in
-            x[:n] = held[0] if f_dot else np.nan
-            x[n:] = held[1] if f_dot_des else np.nan
-            rates = self._rate_filter._update(x, finite=False)
-            if f_dot:
-                held[2] = rates[:n]
-            else:
-                held[3] = rates[n:]
-
-    def _compiled_step(
-        self,
-        f: np.ndarray,
-        f_des: np.ndarray,
-        f_dot: np.ndarray,
-        f_dot_des: np.ndarray,
-        out: NDArray[np.float64] | None,
-    ) -> NDArray[np.float64] | None:
-        """The compiled Eq. (16)-(17) step on float64 (N,) inputs; ``None``: not finite.
-
-        The numpy fast path's operations (``None`` when an input is not finite: the
-        caller then takes the numpy path, which handles it).
-        """
-        if _step_kernel is None:  # (the callers checked it)
-            return None
-        faults = _step_kernel(
-            f,
-            f_des,
-            f_dot,
-            f_dot_des,
-            self._held,
-            self._ops,
-            self._gain_rows,
-            self._dp_ddot,
-            self.dt,
-            self._dp_dot_low,
-            self.dp_dot_limit,
-            self._lower,
-            self._upper,
-            self._bad,
-            self._fault_count,
+        if not (f_dot or f_dot_des):
+            return
+        n = self.n
+        x = np.concatenate(
+            (
+                self._f if f_dot else np.full(n, np.nan),
+                self._f_des if f_dot_des else np.full(n, np.nan),
+            )
         )
-        if faults < 0:
-            return None
-        self._bad_set = faults > 0
-        dp = self._dp
-        if out is None:
-            return dp.copy()
-        out[...] = dp
-        return out
+        rates = self._rate_filter.update(x)
+        if f_dot:
+            self._f_dot[:] = rates[:n]
+        if f_dot_des:
+            self._f_dot_des[:] = rates[n:]
+
+    def _acceleration(self) -> NDArray[np.float64]:
+        """Eq. (17): ``Δp̈ = -κ1 (f - f^d) - κ2 (ḟ - ḟ^d) - κ3 Δp - κ4 Δṗ`` [m/s²] or [rad/s²].
+
+        An axis without a valid sample yet sees a zero error; a non-finite result (from
+        overflowing finite inputs) is a fault of that axis and pushes nothing.
+        """
+        e1 = self._f - self._f_des
+        e2 = self._f_dot - self._f_dot_des
+        e1[np.isnan(e1)] = 0.0
+        e2[np.isnan(e2)] = 0.0
+        k1, k2, k3, k4 = self._kappa.T
+        acc = -(k1 * e1 + k2 * e2 + k3 * self._dp + k4 * self._dp_dot)
+        bad = ~np.isfinite(acc)
+        acc[bad] = 0.0
+        self._bad |= bad
+        return acc
+
+    def _integrate(self, acc: NDArray[np.float64]) -> None:
+        """Eq. (16) with the velocity clamp and the position bounds (with anti-windup)."""
+        dp_dot = np.clip(self._dp_dot + acc * self.dt, -self.dp_dot_limit, self.dp_dot_limit)
+        dp = self._dp + dp_dot * self.dt
+        high = dp >= self._upper
+        dp[high] = self._upper[high]
+        dp_dot[high] = np.minimum(dp_dot[high], 0.0)
+        low = dp <= self._lower
+        dp[low] = self._lower[low]
+        dp_dot[low] = np.maximum(dp_dot[low], 0.0)
+        self._dp[:] = dp
+        self._dp_dot[:] = dp_dot
 
     def step(
         self,
@@ -438,7 +361,7 @@ class ComplianceController:
         f_dot_des: ArrayLike | None = None,
         out: NDArray[np.float64] | None = None,
     ) -> NDArray[np.float64]:
-        """Advance one control period and return ``Δp``.
+        """Advance one control period (Eqs. (16)-(17)) and return ``Δp``.
 
         Args:
             f: Measured force [N] or torque [N·m] on the robot, (N,) or scalar.
@@ -452,107 +375,20 @@ class ComplianceController:
         Returns:
             ``Δp`` [m] or [rad], shape (N,): ``out``, or a new array.
         """
-        bad = self._bad
-        if self._bad_set:
-            bad.fill(False)
-            self._bad_set = False
-        if (
-            _step_kernel is not None
-            and type(f) is np.ndarray
-            and type(f_des) is np.ndarray
-            and type(f_dot) is np.ndarray
-            and type(f_dot_des) is np.ndarray
-            and f.dtype == f_des.dtype == f_dot.dtype == f_dot_des.dtype == np.float64
-            and f.shape == f_des.shape == f_dot.shape == f_dot_des.shape == (self.n,)
-        ):
-            # compiled fast path (all four inputs given as float64 (N,) arrays): the
-            # numpy fast path's operations below; -1 = an input is not finite, go there
-            done = self._compiled_step(f, f_des, f_dot, f_dot_des, out)
-            if done is not None:
-                return done
-        if (
-            _step_kernel is not None
-            and f_dot is None
-            and f_dot_des is None
-            and self._rate_filter._all_init
-            and type(f) is np.ndarray
-            and type(f_des) is np.ndarray
-            and f.dtype == f_des.dtype == np.float64
-            and f.shape == f_des.shape == (self.n,)
-            and math.isfinite(np.add.reduce(f))
-            and math.isfinite(np.add.reduce(f_des))
-        ):
-            # compiled, rates estimated: the numpy fast path's holds and filter update,
-            # then Eq. (17) on the held rows (finite: the filter clamps its rates)
-            held = self._held
-            held[0] = f
-            held[1] = f_des
-            rates = self._rate_filter._update_compiled(self._held_forces)
-            if rates is not None:
-                self._held_rates[...] = rates.reshape(2, self.n)
-                done = self._compiled_step(held[0], held[1], held[2], held[3], out)
-                if done is not None:
-                    return done
+        self._bad.fill(False)
+        self._hold("f", f, self._f)
+        self._hold("f_des", f_des, self._f_des)
+        if f_dot is not None:
+            self._hold("f_dot", f_dot, self._f_dot)
+        if f_dot_des is not None:
+            self._hold("f_dot_des", f_dot_des, self._f_dot_des)
+        self._estimate_rates(f_dot is None, f_dot_des is None)
         with np.errstate(over="ignore", invalid="ignore"):
-            if self._staged(f, f_des, f_dot, f_dot_des):
-                # Fast path: all inputs finite, staged in one buffer, taken as they are.
-                self._held[...] = self._stage
-                self._estimate_rates(f_dot is None, f_dot_des is None, finite=True)
-                np.subtract(self._held_meas, self._held_des, out=self._errors)  # e1, e2
-            else:
-                self._hold("f", f, self._f)
-                self._hold("f_des", f_des, self._f_des)
-                if f_dot is not None:
-                    self._hold("f_dot", f_dot, self._f_dot)
-                if f_dot_des is not None:
-                    self._hold("f_dot_des", f_dot_des, self._f_dot_des)
-                self._estimate_rates(f_dot is None, f_dot_des is None, finite=False)
-                e1, e2, mask = self._e1, self._e2, self._mask
-                np.subtract(self._f, self._f_des, out=e1)
-                np.subtract(self._f_dot, self._f_dot_des, out=e2)
-                # no valid sample yet -> no error (NaN only from the NaN-initialised holds)
-                np.isnan(e1, out=mask)
-                np.copyto(e1, 0.0, where=mask)
-                np.isnan(e2, out=mask)
-                np.copyto(e2, 0.0, where=mask)
-
-            # Eq. (17): Δp̈ = -(κ1 e1 + κ2 e2 + κ3 Δp + κ4 Δṗ), summed in this order
-            acc, tmp, mask = self._dp_ddot, self._tmp, self._mask
-            dp, dp_dot = self._dp, self._dp_dot
-            np.multiply(self._gain_rows, self._ops, out=self._prod)
-            np.add.reduce(self._prod, axis=0, out=acc)
-            np.negative(acc, out=acc)
-            # Overflowing (finite) inputs give ±inf or inf - inf = NaN: a fault, no push.
-            # (A finite sum means every entry is finite: the per-entry test only if not.)
-            if not math.isfinite(np.add.reduce(acc)):
-                np.isfinite(acc, out=mask)
-                np.logical_not(mask, out=mask)
-                if _count_nonzero(mask):
-                    np.copyto(acc, 0.0, where=mask)
-                    bad |= mask
-                    self._bad_set = True
-
-            # Eq. (16) with velocity clamp
-            dt = self._dt0 if self._dt_src == self.dt else self._scalar_dt()
-            np.multiply(acc, dt, out=tmp)
-            dp_dot += tmp
-            np.maximum(dp_dot, self._dp_dot_low, out=dp_dot)
-            np.minimum(dp_dot, self.dp_dot_limit, out=dp_dot)
-            np.multiply(dp_dot, dt, out=tmp)
-            dp += tmp
-            # position bounds with anti-windup
-            np.greater_equal(dp, self._upper, out=mask)
-            if _count_nonzero(mask):
-                np.copyto(dp, self._upper, where=mask)
-                np.minimum(dp_dot, 0.0, out=dp_dot, where=mask)
-            np.less_equal(dp, self._lower, out=mask)
-            if _count_nonzero(mask):
-                np.copyto(dp, self._lower, where=mask)
-                np.maximum(dp_dot, 0.0, out=dp_dot, where=mask)
-
-        if self._bad_set and _count_nonzero(bad):
-            self._fault_count += bad
+            acc = self._acceleration()
+            self._dp_ddot[:] = acc
+            self._integrate(acc)
+        self._fault_count += self._bad
         if out is None:
-            return dp.copy()
-        out[...] = dp
+            return self._dp.copy()
+        out[...] = self._dp
         return out

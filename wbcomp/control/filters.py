@@ -12,7 +12,7 @@ limiting the result. :class:`ForwardDifference` does, per axis and per sample ``
 6. clamp the derivative to ``±derivative_limit``.
 
 The first accepted sample of an axis has no predecessor: its derivative is 0.
-Vectorised over N axes (per-axis parameters), preallocated, no per-axis Python loop.
+Vectorised over N axes (per-axis parameters), no per-axis Python loop.
 """
 
 from __future__ import annotations
@@ -24,12 +24,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..exceptions import ParameterError
-from ._kernels import forward_difference as _fd_kernel
-
-try:  # numpy's C count_nonzero without the ~0.3 µs Python wrapper of np.count_nonzero
-    from numpy._core._multiarray_umath import count_nonzero as _count_nonzero
-except ImportError:  # pragma: no cover - other numpy versions
-    _count_nonzero = np.count_nonzero
 
 if TYPE_CHECKING:
     from .config import DerivativeFilterConfig
@@ -80,8 +74,6 @@ class ForwardDifference:
             raise ParameterError("n", n, "must be an integer >= 1")
         self.n = int(n)
         self.dt = float(_per_axis("dt", dt, 1, allow_inf=False)[0])
-        self._dt_src = self.dt
-        self._dt0 = np.array(self.dt)
         self.cutoff = _per_axis("cutoff", cutoff, self.n, allow_inf=True)
         self.amplitude_limit = _per_axis("amplitude_limit", amplitude_limit, self.n, allow_inf=True)
         self.rate_limit = _per_axis("rate_limit", rate_limit, self.n, allow_inf=True)
@@ -95,18 +87,7 @@ class ForwardDifference:
         self._y = np.zeros(self.n)  # filtered derivative
         self._init = np.zeros(self.n, dtype=bool)
         self._ok = np.zeros(self.n, dtype=bool)
-        self._first = np.zeros(self.n, dtype=bool)
-        self._raw = np.zeros(self.n)
-        self._step = np.zeros(self.n)
-        self._tmp = np.zeros(self.n)
-        self._lo = np.zeros(self.n)
-        self._hi = np.zeros(self.n)
         self._y_limit = np.minimum(self.derivative_limit, np.finfo(float).max)
-        # Negated limits, for clamps written as np.maximum/np.minimum (np.clip costs
-        # ~2 µs of Python wrapping on small arrays, and -limit would allocate per call).
-        self._amp_low = -self.amplitude_limit
-        self._y_low = -self._y_limit
-        self._all_init = False  # every axis has had an accepted sample
 
     @classmethod
     def from_configs(
@@ -145,7 +126,6 @@ class ForwardDifference:
         self._y.fill(0.0)
         self._init.fill(False)
         self._ok.fill(False)
-        self._all_init = False
 
     def update(self, x: ArrayLike) -> NDArray[np.float64]:
         """Feed one sample per axis and return the derivative estimate.
@@ -161,106 +141,21 @@ class ForwardDifference:
         xs = np.asarray(x, dtype=float)
         if xs.shape not in ((), (self.n,)):
             raise ParameterError("x", x, f"must be a scalar or have shape ({self.n},)")
-        with np.errstate(over="ignore", invalid="ignore"):
-            return self._update(xs, finite=False)
-
-    def _update_compiled(self, xs: NDArray[np.float64]) -> NDArray[np.float64] | None:
-        """The compiled fast path of :meth:`_update` alone, for callers outside ``np.errstate``.
-
-        ``xs`` must have shape ``(N,)``. Returns the derivative estimate (internal buffer),
-        or ``None``, with the state untouched, when the fast path does not apply (no numba,
-        an axis not initialised yet, a non-finite sample): then call :meth:`_update`.
-        """
-        if not self._all_init or _fd_kernel is None:
-            return None
-        raw = self._raw
-        raw[...] = xs
-        if self._dt_src != self.dt:
-            self._dt_src, self._dt0 = self.dt, np.array(self.dt)
-        if self._compiled_step():
-            return self._y
-        return None
-
-    def _compiled_step(self) -> bool:
-        """One compiled step on the sample in ``self._raw`` (numba present).
-
-        True: the state and ``self._y`` are updated; False (an axis not initialised, a
-        non-finite sample): the state is untouched.
-        """
-        return bool(
-            _fd_kernel(
-                self._raw,
-                self._ok,
-                self._x,
-                self._y,
-                self._amp_low,
-                self.amplitude_limit,
-                self._max_step,
-                self.dt,
-                self.alpha,
-                self._y_low,
-                self._y_limit,
-            )
-        )
-
-    def _update(self, xs: ArrayLike, *, finite: bool) -> NDArray[np.float64]:
-        """:meth:`update` without the shape check and the ``np.errstate`` context.
-
-        For callers that validated ``xs`` (shape ``()`` or ``(N,)``) and already run
-        inside ``np.errstate(over="ignore", invalid="ignore")``. ``finite=True`` promises
-        that every entry of ``xs`` is finite (saves the check).
-        """
-        raw, ok, step, tmp = self._raw, self._ok, self._step, self._tmp
-        # dt as a 0-d array: the same division as by the float, ~0.3 µs less dispatch
-        if self._dt_src != self.dt:
-            self._dt_src, self._dt0 = self.dt, np.array(self.dt)
-        dt = self._dt0
-        x_prev, y, lo, hi = self._x, self._y, self._lo, self._hi
-        raw[...] = xs
-        if self._all_init and _fd_kernel is not None and self._compiled_step():
-            # compiled fast path: the operations of the numpy one below, clamp included
-            return y
-        # (count_nonzero: the cheap all-test on small arrays)
-        if self._all_init and (finite or _count_nonzero(np.isfinite(raw)) == self.n):
-            # Fast path, the usual case: every sample accepted, every axis initialised.
-            # The same operations as below without the masks (all True here).
-            ok.fill(True)
-            np.maximum(raw, self._amp_low, out=raw)
-            np.minimum(raw, self.amplitude_limit, out=raw)
-            np.subtract(x_prev, self._max_step, out=lo)
-            np.add(x_prev, self._max_step, out=hi)
-            np.maximum(raw, lo, out=raw)
-            np.minimum(raw, hi, out=raw)
-            np.subtract(raw, x_prev, out=step)
-            x_prev[...] = raw
-            np.divide(step, dt, out=tmp)
-            tmp -= y
-            tmp *= self.alpha
-            y += tmp
-        else:
-            first = self._first
-            np.isfinite(raw, out=ok)
-            np.maximum(raw, self._amp_low, out=raw)
-            np.minimum(raw, self.amplitude_limit, out=raw)
+        with np.errstate(over="ignore", invalid="ignore"):  # huge finite samples
+            ok = self._ok
+            np.isfinite(xs, out=ok)
+            raw = np.clip(np.where(ok, xs, 0.0), -self.amplitude_limit, self.amplitude_limit)
             # axes accepted for the first time start at their sample (derivative 0)
-            np.greater(ok, self._init, out=first)
-            np.copyto(x_prev, raw, where=first)
+            first = ok & ~self._init
+            self._x[first] = raw[first]
             self._init |= ok
-            self._all_init = bool(self._init.all())
             # rate limit: x_k within x_{k-1} ± rate_limit·T (finite whatever the input)
-            np.subtract(x_prev, self._max_step, out=lo)
-            np.add(x_prev, self._max_step, out=hi)
-            np.maximum(raw, lo, out=raw)
-            np.minimum(raw, hi, out=raw)
-            step.fill(0.0)
-            np.subtract(raw, x_prev, out=step, where=ok)
-            np.copyto(x_prev, raw, where=ok)
-            # difference, low-pass (rejected axes hold)
-            np.divide(step, dt, out=tmp)
-            tmp -= y
-            tmp *= self.alpha
-            np.add(y, tmp, out=y, where=ok)
-        # clamp (also keeps y finite)
-        np.maximum(y, self._y_low, out=y)
-        np.minimum(y, self._y_limit, out=y)
+            x_prev = self._x
+            raw = np.clip(raw, x_prev - self._max_step, x_prev + self._max_step)
+            step = np.where(ok, raw - x_prev, 0.0)
+            x_prev[ok] = raw[ok]
+            # difference, low-pass (rejected axes hold), clamp
+            y = self._y
+            y[ok] += (self.alpha * (step / self.dt - y))[ok]
+            np.clip(y, -self._y_limit, self._y_limit, out=y)
         return y

@@ -210,7 +210,7 @@ def _newton_refine(At: Any, Bt: Any, Qt: Any, rt: float, Pt: Any) -> Any:
     ld = np.longdouble
     AtL, BtL, QtL, rtL = At.astype(ld), Bt.astype(ld), Qt.astype(ld), ld(rt)
     PL = Pt.astype(ld)
-    res = sum(_care_terms(AtL, BtL, QtL, rtL, PL))
+    res: Any = sum(_care_terms(AtL, BtL, QtL, rtL, PL))
     best, best_norm = PL, float(np.max(np.abs(res)))
     for _ in range(_NEWTON_STEPS):
         if best_norm == 0.0:

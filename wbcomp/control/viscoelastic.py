@@ -140,5 +140,4 @@ class ViscoelasticModel:
         """
         s = 1j * np.asarray(omega, dtype=float)
         num, den = self.transfer_function()
-        out: NDArray[np.complex128] = np.polyval(num, s) / np.polyval(den, s)
-        return out
+        return np.asarray(np.polyval(num, s) / np.polyval(den, s), dtype=np.complex128)

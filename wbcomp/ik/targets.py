@@ -9,9 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ..control._kernels import blas_products_match
 from ..exceptions import ParameterError
-from ._kernels import offset_sole_poses as _offset_kernel
 
 
 @dataclass(frozen=True)
@@ -148,7 +146,7 @@ def offset_sole_pose(
 def offset_sole_poses(
     T_world_soles: np.ndarray, offsets: np.ndarray, out: np.ndarray | None = None
 ) -> np.ndarray:
-    """:func:`offset_sole_pose` for several soles at once (bit-identical results).
+    """:func:`offset_sole_pose` for several soles at once.
 
     Args:
         T_world_soles: Desired sole poses, (n, 4, 4).
@@ -160,28 +158,6 @@ def offset_sole_poses(
     Returns:
         The adjusted poses: ``out``, or a new (n, 4, 4) array.
     """
-    if (
-        _offset_kernel is not None
-        and type(T_world_soles) is np.ndarray
-        and type(offsets) is np.ndarray
-        and T_world_soles.dtype == offsets.dtype == np.float64
-        and T_world_soles.ndim == 3
-        and T_world_soles.shape[1:] == (4, 4)
-        and offsets.shape == (T_world_soles.shape[0], 3)
-        and T_world_soles.flags.c_contiguous
-        and (
-            out is None
-            or (
-                type(out) is np.ndarray
-                and out.shape == T_world_soles.shape
-                and out.dtype == np.float64
-            )
-        )
-        and blas_products_match()
-    ):  # compiled: the operations below in one call (dgemm rounding reproduced)
-        T = np.empty_like(T_world_soles) if out is None else out
-        _offset_kernel(T_world_soles, offsets, T)
-        return T
     rows = []
     for _, roll, pitch in offsets.tolist():
         cr, sr = math.cos(roll), math.sin(roll)

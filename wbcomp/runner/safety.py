@@ -74,9 +74,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 
 from ..exceptions import ConfigError, ControlError
-from ..sim._fast import all_true, any_true
 from ..sim.observation import Observation
-from ._kernels import limit_command as _limit_kernel
 from .controller import Command, Controller
 from .schema import ConfigBase, NonNegative, Range
 
@@ -215,7 +213,6 @@ class SafetyLayer:
         self._nan_q = np.full(n, np.nan)
         self._tmp = np.zeros(n)
         self._mask = np.zeros(n, dtype=bool)
-        self._pos_mask = np.zeros(n, dtype=bool)
         self._limits: dict[str, np.ndarray] = {
             k: np.asarray(v, dtype=float) for k, v in cfg.offset_limits.items()
         }
@@ -318,7 +315,6 @@ class SafetyLayer:
         raw = self._nan_q
         info: Mapping[str, Any] = {}
         q: np.ndarray | None = None
-        code = -1  # the compiled limits' result (-1: not run, or a non-finite command)
         if not self._failed:
             try:
                 command = controller.step(obs)
@@ -330,22 +326,7 @@ class SafetyLayer:
                 command = None
             if command is not None:
                 raw = self._check_shape(command, t)
-                if _limit_kernel is not None:  # compiled: finiteness test and limits at once
-                    limited = np.empty(self.n)
-                    code = _limit_kernel(
-                        raw,
-                        self.q_low,
-                        self.q_high,
-                        self._prev,
-                        self.step_max,
-                        cfg.enabled,
-                        limited,
-                        self._pos_mask,
-                        self._mask,
-                    )
-                    finite = code >= 0
-                else:
-                    finite = all_true(np.isfinite(raw))
+                finite = bool(np.isfinite(raw).all())
                 if finite:
                     q = raw
                     info = command.info
@@ -364,16 +345,6 @@ class SafetyLayer:
             self.safe_mode = True
             self.safe_mode_ticks += 1
             out = self._prev.copy()
-        elif code >= 0:  # limited by the kernel: count its events like _limit does
-            out = limited
-            if code & 1:
-                self._event(_POS, t)
-                self._count_joints(self._pos_mask)
-            if code & 2:
-                self._event(_VEL, t)
-                self._count_joints(self._mask)
-            if info:
-                self._check_offsets(controller, info, t)
         else:
             out = self._limit(q, t)
             if info:
@@ -410,7 +381,7 @@ class SafetyLayer:
         out = np.minimum(np.maximum(q, self.q_low), self.q_high)
         mask = self._mask
         np.not_equal(out, q, out=mask)
-        if any_true(mask):
+        if mask.any():
             self._event(_POS, t)
             self._count_joints(mask)
         if not enabled:  # monitor only: what is sent is the raw command
@@ -418,7 +389,7 @@ class SafetyLayer:
         delta = self._tmp
         np.subtract(out, self._prev, out=delta)
         np.greater(np.abs(delta), self.step_max, out=mask)
-        if any_true(mask):
+        if mask.any():
             self._event(_VEL, t)
             self._count_joints(mask)
             if enabled:
@@ -469,7 +440,7 @@ class SafetyLayer:
                     f"{self.path}.offset_limits",
                     f"{bound.size} limit(s) do not fit Command.info[{key!r}] of shape {x.shape}",
                 ) from None
-            if not all_true(inside):
+            if not inside.all():
                 if self._events[_OFF] == 0.0:
                     self._event(_OFF, t)
                 self.offset_keys[key] = self.offset_keys.get(key, 0) + 1

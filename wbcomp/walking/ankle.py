@@ -67,8 +67,6 @@ from ..control import (
     ForwardDifference,
 )
 from ..exceptions import ConfigError, ParameterError
-from ._kernels import ankle_damping as _ankle_damping
-from ._kernels import rate_error as _rate_error
 from .posture import left_share
 
 __all__ = ["AXES", "AnkleCompliance", "AnkleComplianceConfig", "AnkleOutput", "default_axes"]
@@ -401,7 +399,6 @@ class AnkleCompliance:
         filters = [a.derivative for a in axes]
         # one filter over 12 channels: measured [f_z, τ_r, τ_p] x 2, then desired x 2
         self._rates = ForwardDifference.from_configs(filters * 2, self.dt)
-        self._pair = np.zeros(12)
         self._deadband = np.array(c.rate_deadband * 2)
         self._rate_limit = np.array(c.rate_error_limit * 2)
         cut = c.wrench_cutoff
@@ -409,7 +406,6 @@ class AnkleCompliance:
         self._measured = np.zeros((2, 3))
         self._feed = np.zeros((2, 3))
         self._feed6 = self._feed.reshape(6)  # views: per-foot buffers as the 6 axes
-        self._ok = np.zeros((2, 3), dtype=bool)
         self._started = False
         self._dp = np.zeros(6)
         self._damp = np.zeros((2, 2))
@@ -429,10 +425,8 @@ class AnkleCompliance:
         self._desired6 = self._desired.reshape(6)
         self._share = np.zeros((2, 2))
         self._err = np.zeros(6)
-        self._abs = np.zeros(6)
         self._f_dot = np.zeros(6)
         self._dcm_tau = np.zeros(2)
-        self._tau_sum = np.zeros(2)
         self.output = AnkleOutput(
             self._dp.reshape(2, 3),
             self._desired,
@@ -503,31 +497,43 @@ class AnkleCompliance:
         m = np.asarray(measured, dtype=float)
         if m.shape != (2, 3):
             raise ParameterError("measured", m.shape, "must have shape (2, 3)")
-        des, share, cfg = self._desired, self._share, self.config
-        filt, feed = self._measured, self._feed
-        # fast path: no filter, all finite (np.add.reduce: m.sum() without its wrapper)
-        if self._alpha >= 1.0 and math.isfinite(np.add.reduce(m, axis=None)):
-            filt[:] = m
-            feed[:] = m
+        self._filter_wrench(m)
+        self._desired_wrench(pattern_fz, pattern_torque, landed)
+        self._split_torque(self._posture_torque(delta_tau, dcm_error))
+        if self.config.cop_limit is not None:
+            self._limit_cop()
+        if not self.config.enabled:
+            return self.output
+        with np.errstate(over="ignore", invalid="ignore"):  # NaN inputs are held
+            rate_des = self._rate_error()
+            self.controller.step(self._feed6, self._desired6, self._f_dot, rate_des, out=self._dp)
+        if self.config.damping is not None:
+            self._damping(m, self._measured, self._desired)
+        return self.output
+
+    def _filter_wrench(self, m: np.ndarray) -> None:
+        """Low-pass the measured wrench (``wrench_cutoff``) into the input of Eq. (18).
+
+        A rejected (non-finite) sample is passed on as NaN so that the compliance
+        controller holds its input and counts it.
+        """
+        filt, feed, ok = self._measured, self._feed, np.isfinite(m)
+        if self._started and self._alpha < 1.0:
+            filt[ok] += self._alpha * (m - filt)[ok]
         else:
-            # Low-pass on the finite samples; a rejected (non-finite) sample is passed on
-            # as NaN so that the compliance controller holds its input and counts it.
-            ok = self._ok
-            np.isfinite(m, out=ok)
-            if self._started and self._alpha < 1.0:
-                np.subtract(m, filt, out=feed, where=ok)
-                feed *= self._alpha
-                np.add(filt, feed, out=filt, where=ok)
-            else:
-                np.copyto(filt, m, where=ok)
-                self._started = bool(ok.all())
-            feed[:] = filt
-            np.copyto(feed, np.nan, where=~ok)
+            np.copyto(filt, m, where=ok)
+            self._started = bool(ok.all())
+        feed[:] = np.where(ok, filt, np.nan)
+
+    def _desired_wrench(
+        self, pattern_fz: np.ndarray, pattern_torque: np.ndarray, landed: np.ndarray | None
+    ) -> None:
+        """The pattern's desired ``[f_z, τ_r, τ_p]``, scaled (``desired_force``), landed feet."""
+        des, filt, cfg = self._desired, self._measured, self.config
         des[:, 0] = pattern_fz
         des[:, 1:] = pattern_torque
         if cfg.desired_force == "measured_total":
-            fz0, fz1 = float(filt[0, 0]), float(filt[1, 0])
-            total = (fz0 if fz0 > 0.0 else 0.0) + (fz1 if fz1 > 0.0 else 0.0)
+            total = float(np.maximum(filt[:, 0], 0.0).sum())
             planned = float(des[0, 0] + des[1, 0])
             scale = total / planned if total >= cfg.min_total_force and planned > 1e-9 else 0.0
             des *= scale
@@ -537,98 +543,60 @@ class AnkleCompliance:
             if rest > 1e-9:
                 des[~landed, 0] *= max(rest - float(fz_landed.sum()), 0.0) / rest
             des[landed, 0] = fz_landed[landed]
-        dcm_tau = self._dcm_tau
-        gx, gy = cfg.dcm_cop_gain
-        if dcm_error is not None and (gx > 0.0 or gy > 0.0):
-            # desired CoP moved by gain * DCM error (clamped): Δτ = (F Δc_y, -F Δc_x)
-            ex, ey = np.asarray(dcm_error, dtype=float).tolist()  # on floats: 2 axes
-            lim = cfg.dcm_cop_limit
-            cx = min(max(gx * ex, -lim), lim) if math.isfinite(ex) else 0.0
-            cy = min(max(gy * ey, -lim), lim) if math.isfinite(ey) else 0.0
-            (fz0, _, _), (fz1, _, _) = filt.tolist()
-            total = (fz0 if fz0 > 0.0 else 0.0) + (fz1 if fz1 > 0.0 else 0.0)
-            tr, tp = total * cy, -total * cx
-            dcm_tau[0] = tr
-            dcm_tau[1] = tp
-            if delta_tau is None:
-                delta_tau = dcm_tau
-            else:
-                d0, d1 = np.asarray(delta_tau, dtype=float).tolist()
-                tau_sum = self._tau_sum
-                tau_sum[0] = d0 + tr
-                tau_sum[1] = d1 + tp
-                delta_tau = tau_sum
-        else:
+
+    def _posture_torque(
+        self, delta_tau: np.ndarray | None, dcm_error: np.ndarray | None
+    ) -> np.ndarray | None:
+        """Δτ^d to split by Eq. (19): the posture's plus the DCM torque (``dcm_cop_gain``).
+
+        The desired CoP is moved by gain x DCM error (clamped): ``Δτ = (F Δc_y, -F Δc_x)``.
+        """
+        cfg, dcm_tau = self.config, self._dcm_tau
+        gains = np.array(cfg.dcm_cop_gain)
+        if dcm_error is None or not (gains > 0.0).any():
             dcm_tau.fill(0.0)
-        if delta_tau is not None:  # Eq. (19)
-            # (distribute_torque's law on floats: the same operations, fewer numpy calls)
-            (fz0, _, _), (fz1, _, _) = filt.tolist()
-            sl = left_share(fz0, fz1, cfg.min_total_force)
-            d0, d1 = np.asarray(delta_tau, dtype=float).tolist()
-            l0, l1 = sl * d0, sl * d1
-            r0, r1 = d0 - l0, d1 - l1
-            share[0, 0], share[0, 1], share[1, 0], share[1, 1] = l0, l1, r0, r1
-            (_, a0, a1), (_, b0, b1) = des.tolist()
-            des[0, 1], des[0, 2], des[1, 1], des[1, 2] = a0 + l0, a1 + l1, b0 + r0, b1 + r1
-        else:
+            return delta_tau
+        e = np.asarray(dcm_error, dtype=float)
+        shift = np.where(
+            np.isfinite(e), np.clip(gains * e, -cfg.dcm_cop_limit, cfg.dcm_cop_limit), 0.0
+        )
+        total = float(np.maximum(self._measured[:, 0], 0.0).sum())
+        dcm_tau[:] = (total * shift[1], -total * shift[0])
+        if delta_tau is None:
+            return dcm_tau
+        return np.asarray(delta_tau, dtype=float) + dcm_tau
+
+    def _split_torque(self, delta_tau: np.ndarray | None) -> None:
+        """Eq. (19): Δτ^d shared by the feet in proportion to their measured f_z."""
+        share, des = self._share, self._desired
+        if delta_tau is None:
             share.fill(0.0)
-        if cfg.cop_limit is not None:  # desired CoP inside the sole: |τ_r| <= y f, |τ_p| <= x f
-            fz_pos = np.maximum(des[:, 0], 0.0)
-            lim_r = cfg.cop_limit[1] * fz_pos
-            lim_p = cfg.cop_limit[0] * fz_pos
-            np.clip(des[:, 1], -lim_r, lim_r, out=des[:, 1])
-            np.clip(des[:, 2], -lim_p, lim_p, out=des[:, 2])
-        if not cfg.enabled:
-            return self.output
-        f, fd = self._feed6, self._desired6
-        # Force-rate error ḟ - ḟ^d by forward difference with limiting filters, then the
-        # deadband and clamp (module docstring).
-        pair = self._pair
-        pair[:6] = f
-        pair[6:] = fd
-        if _rate_error is not None:  # compiled: the same operations, no error context needed
-            rates = self._rates._update_compiled(pair)
-            if rates is None:  # first sample or a rejected one: the masked numpy path
-                with np.errstate(over="ignore", invalid="ignore"):
-                    rates = self._rates._update(pair, finite=False)  # (12,): shape known
-            rate_des = rates[6:]
-            _rate_error(rates, self._deadband, self._rate_limit, self._err, self._abs, self._f_dot)
-            self.controller.step(f, fd, self._f_dot, rate_des, out=self._dp)
-            if cfg.damping is not None and self._edge is not None:  # not in the kernel
-                self._damping(m, filt, des)
-            elif cfg.damping is not None:
-                _ankle_damping(
-                    m,
-                    filt,
-                    des,
-                    cfg.damping_min_force,
-                    self._damp_frozen,
-                    self._damp,
-                    self._damp_step,
-                    self._damp_total,
-                    self._dp.reshape(2, 3),
-                    self._limits2,
-                    self._damp_leak,
-                    self._damp_gain,
-                )
-            return self.output
-        # One floating-point error context for the rate filter and Eq. (17) (NaN inputs
-        # are held by both).
-        with np.errstate(over="ignore", invalid="ignore"):
-            rates = self._rates._update(pair, finite=False)  # (12,): shape known
-            rate_des = rates[6:]
-            err, a = self._err, self._abs
-            np.subtract(rates[:6], rate_des, out=err)
-            np.abs(err, out=a)
-            a -= self._deadband
-            np.maximum(a, 0.0, out=a)
-            np.minimum(a, self._rate_limit, out=a)
-            np.copysign(a, err, out=err)
-            np.add(rate_des, err, out=self._f_dot)
-            self.controller.step(f, fd, self._f_dot, rate_des, out=self._dp)
-        if cfg.damping is not None:
-            self._damping(m, filt, des)
-        return self.output
+            return
+        fz = self._measured[:, 0]
+        left = left_share(float(fz[0]), float(fz[1]), self.config.min_total_force)
+        d = np.asarray(delta_tau, dtype=float)
+        share[0] = left * d
+        share[1] = d - share[0]
+        des[:, 1:] += share
+
+    def _limit_cop(self) -> None:
+        """Desired CoP inside the sole: ``|τ_r| <= y f_z``, ``|τ_p| <= x f_z`` (``cop_limit``)."""
+        des, (x, y) = self._desired, self.config.cop_limit  # type: ignore[misc]
+        fz_pos = np.maximum(des[:, 0], 0.0)
+        np.clip(des[:, 1], -y * fz_pos, y * fz_pos, out=des[:, 1])
+        np.clip(des[:, 2], -x * fz_pos, x * fz_pos, out=des[:, 2])
+
+    def _rate_error(self) -> np.ndarray:
+        """ḟ - ḟ^d by the limiting filters, then the deadband and clamp; returns ḟ^d.
+
+        Writes the error to ``_err`` and the ḟ fed to Eq. (18) (ḟ^d + error) to ``_f_dot``.
+        """
+        rates = self._rates.update(np.concatenate((self._feed6, self._desired6)))
+        rate_des = rates[6:]
+        e = rates[:6] - rate_des
+        self._err[:] = np.copysign(np.clip(np.abs(e) - self._deadband, 0.0, self._rate_limit), e)
+        self._f_dot[:] = rate_des + self._err
+        return rate_des.copy()
 
     def _damping(self, m: np.ndarray, filt: np.ndarray, des: np.ndarray) -> None:
         """Foot damping control on roll/pitch: Δθ̇ = (τ - τ^d)/D on loaded feet, leaking.

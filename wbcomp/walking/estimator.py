@@ -44,10 +44,8 @@ from typing import Annotated, Any
 import numpy as np
 import pinocchio as pin
 
-from ..control._kernels import blas_products_match
 from ..exceptions import ParameterError
 from ..runner.schema import ConfigBase, NonNegative, Positive
-from ._kernels import estimate as _estimate_kernel
 
 __all__ = ["EstimatorConfig", "StateEstimate", "StateEstimator"]
 
@@ -71,6 +69,21 @@ class EstimatorConfig(ConfigBase):
     contact_force: Annotated[float, Positive] = 30.0
     support_force: Annotated[float, NonNegative] = 150.0
     com_velocity_cutoff: Annotated[float, Positive] | None = None
+
+
+@dataclass(frozen=True)
+class _Kinematics:
+    """Frames of one tick in the base frame (base at rest at the identity) [m, m/s, rad/s]."""
+
+    com: np.ndarray
+    com_velocity: np.ndarray
+    p_base_sole: np.ndarray
+    R_base_sole: np.ndarray
+    p_base_ft: np.ndarray
+    v_base_sole: np.ndarray
+    R_base_imu: np.ndarray
+    w_base_imu: np.ndarray
+    R_base_torso: np.ndarray
 
 
 @dataclass(eq=False)
@@ -124,52 +137,6 @@ class StateEstimate:
     sole_yaw: np.ndarray
 
 
-def _plain_inputs(
-    R: Any, gyro: Any, force: tuple[Any, Any], torque: tuple[Any, Any], feet: Any
-) -> bool:
-    """Whether the sensor inputs are float64 arrays of the documented shapes.
-
-    The compiled update takes nothing else (numba would compile for any type and does
-    not check shapes).
-    """
-    f0, f1 = force
-    t0, t1 = torque
-    nd = np.ndarray
-    if not (
-        type(R) is nd
-        and type(gyro) is nd
-        and type(f0) is nd
-        and type(f1) is nd
-        and type(t0) is nd
-        and type(t1) is nd
-        and type(feet) is nd
-    ):
-        return False
-    f64 = _F64
-    return (
-        R.dtype == f64
-        and gyro.dtype == f64
-        and f0.dtype == f64
-        and f1.dtype == f64
-        and t0.dtype == f64
-        and t1.dtype == f64
-        and feet.dtype == f64
-        and R.shape == (3, 3)
-        and gyro.shape == f0.shape == f1.shape == t0.shape == t1.shape == (3,)
-        and feet.shape == (2, 3)
-    )
-
-
-_F64 = np.dtype(np.float64)
-
-
-def _floats3(x: np.ndarray) -> list[float]:
-    """A 3-vector as Python floats (``tolist`` of a float64 array, without a copy)."""
-    if type(x) is np.ndarray and x.dtype == np.float64:
-        return x.tolist()
-    return np.asarray(x, dtype=float).reshape(3).tolist()
-
-
 class StateEstimator:
     """CoM, DCM, ZMP/VRP, foot wrenches and torso tilt from sensor readings.
 
@@ -217,7 +184,6 @@ class StateEstimator:
         self._q = pin.neutral(model)
         self._q[:7] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
         self._v = np.zeros(model.nv)
-        self._local = np.zeros(3)
         # Fixed foot geometry: sensor pose in the sole frame, sole-plane depth below it.
         pin.framesForwardKinematics(model, self._data, robot.q_stand)
         R_sole_ft = []
@@ -275,30 +241,12 @@ class StateEstimator:
             sole_yaw=np.zeros(2),
         )
         self.estimate.fz = self.estimate.wrench[:, 0]
-        self._force = np.zeros((2, 3))
-        self._torque = np.zeros((2, 3))
         self._started = False
         #: The (left, right) sole orientations in the base frame by the encoders' kinematics
         #: at the last update, (3, 3) each (the standing configuration's before the first).
         self.R_base_soles = (
             self._data.oMf[self._sole_ids[0]].rotation.copy(),
             self._data.oMf[self._sole_ids[1]].rotation.copy(),
-        )
-        # compiled update (wbcomp.walking._kernels.estimate): F/T axes along the soles'
-        # and numpy's 3x3 BLAS products reproduced on this machine
-        self._compiled = (
-            _estimate_kernel is not None and not self._rotate_wrench and blas_products_match()
-        )
-        self._kernel_params = np.array(
-            [
-                self.config.contact_force,
-                self.config.support_force,
-                self._alpha,
-                self.b,
-                self.com_height,
-                1.0 if self._shift_torque else 0.0,
-                0.0,  # velocity filter started
-            ]
         )
 
     def reset(self) -> None:
@@ -349,217 +297,128 @@ class StateEstimator:
         Returns:
             The estimate (buffers overwritten by the next call).
         """
-        model, data, est, cfg = self._model, self._data, self.estimate, self.config
-        q, v = self._q, self._v
+        est = self.estimate
+        k = self._kinematics(q_joints, v_joints)
+        R = R_world_imu @ k.R_base_imu.T  # R_world_base
+        est.R_world_base[:] = R
+        force, torque = self._wrenches(ft_force, ft_torque)
+        self._anchor_weights(planned_contact)
+        pbar = self._base_and_com(R, k, foot_position)
+        omega = R_world_imu @ np.asarray(gyro, dtype=float)  # IMU rate, world [rad/s]
+        self._com_velocity(R, k, omega, pbar)
+        self._zmp(R, k, force, torque)
+        self._tilt(R, k.R_base_torso, omega)
+        return est
+
+    def _kinematics(self, q_joints: np.ndarray, v_joints: np.ndarray) -> _Kinematics:
+        """Frames and velocities in the base frame, the base at rest at the identity."""
+        model, data, q, v = self._model, self._data, self._q, self._v
         q[7:] = q_joints
         v[6:] = v_joints
-        # One pass: placements, joint velocities (base at rest at the identity), CoM and
-        # its velocity, all in the base frame.
-        pin.centerOfMass(model, data, q, v, False)
-        c_b = data.com[0]
-        vc_b = data.vcom[0]
-        oMf = pin.updateFramePlacement
-        sole_l = oMf(model, data, self._sole_ids[0])
-        sole_r = oMf(model, data, self._sole_ids[1])
-        ft_l = oMf(model, data, self._ft_ids[0])
-        ft_r = oMf(model, data, self._ft_ids[1])
-        R_b_imu = oMf(model, data, self._imu_id).rotation
-        R_b_torso = oMf(model, data, self._torso_id).rotation
-        R_bl, R_br = sole_l.rotation, sole_r.rotation
-        self.R_base_soles = (R_bl, R_br)
-        if self._compiled and _plain_inputs(R_world_imu, gyro, ft_force, ft_torque, foot_position):
-            # compiled: everything below in one call, the same operations (BLAS products
-            # as numpy's BLAS rounds them, checked at construction)
-            gv = pin.getFrameVelocity
-            params = self._kernel_params  # (read live, as the numpy path reads them)
-            params[0] = self.config.contact_force
-            params[1] = self.config.support_force
-            params[3] = self.b
-            params[4] = self.com_height
-            params[6] = 1.0 if self._started else 0.0
-            code, total = _estimate_kernel(
-                R_world_imu,
-                gyro,
-                R_b_imu,
-                R_b_torso,
-                R_bl,
-                sole_l.translation,
-                R_br,
-                sole_r.translation,
-                ft_l.translation,
-                ft_r.translation,
-                c_b,
-                vc_b,
-                gv(model, data, self._sole_ids[0], _LWA).linear,
-                gv(model, data, self._sole_ids[1], _LWA).linear,
-                gv(model, data, self._imu_id, _LWA).angular,
-                ft_force[0],
-                ft_force[1],
-                ft_torque[0],
-                ft_torque[1],
-                self._lever,
-                foot_position,
-                np.asarray(planned_contact),
-                self.sensor_height,
-                self._kernel_params,
-                est.R_world_base,
-                est.wrench,
-                est.loaded,
-                est.weights,
-                est.base_position,
-                est.sole_position,
-                est.sole_yaw,
-                est.com,
-                est.com_velocity,
-                est.dcm,
-                est.cop,
-                est.zmp,
-                est.vrp,
-                est.tilt,
-                est.tilt_rate,
-            )
-            if code >= 0:
-                est.total_force = total
-                est.supported = bool(code & 1)
-                self._started = bool(code & 2)
-                return est
-        R = R_world_imu @ R_b_imu.T  # R_world_base
-        est.R_world_base[:] = R
+        pin.centerOfMass(model, data, q, v, False)  # placements, velocities, CoM, its rate
+        placement = pin.updateFramePlacement
+        soles = tuple(placement(model, data, i) for i in self._sole_ids)
+        sensors = tuple(placement(model, data, i) for i in self._ft_ids)
+        self.R_base_soles = (soles[0].rotation, soles[1].rotation)
+        velocity = pin.getFrameVelocity
+        return _Kinematics(
+            com=data.com[0],
+            com_velocity=data.vcom[0],
+            p_base_sole=np.array([soles[0].translation, soles[1].translation]),
+            R_base_sole=np.array(self.R_base_soles),
+            p_base_ft=np.array([sensors[0].translation, sensors[1].translation]),
+            v_base_sole=np.array([velocity(model, data, i, _LWA).linear for i in self._sole_ids]),
+            R_base_imu=placement(model, data, self._imu_id).rotation,
+            w_base_imu=velocity(model, data, self._imu_id, _LWA).angular,
+            R_base_torso=placement(model, data, self._torso_id).rotation,
+        )
 
-        # --- foot wrenches in the sole frames, vertical forces, anchor weights
+    def _wrenches(
+        self, ft_force: tuple[np.ndarray, np.ndarray], ft_torque: tuple[np.ndarray, np.ndarray]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Foot wrenches in the sole frames, loaded feet, support; returns (force, torque).
+
+        ``wrench`` holds ``[f_z, τ_x, τ_y]`` per foot about the torque reference point:
+        ``τ_ref = τ_sensor + (p_sensor - p_ref) × f``.
+        """
+        est, cfg = self.estimate, self.config
+        force = np.array(ft_force, dtype=float).reshape(2, 3)
+        torque = np.array(ft_torque, dtype=float).reshape(2, 3)
         if self._rotate_wrench:
-            force, torque = self._force, self._torque
-            force[0] = ft_force[0]
-            force[1] = ft_force[1]
-            torque[0] = ft_torque[0]
-            torque[1] = ft_torque[1]
-            force[:] = np.einsum("kij,kj->ki", self.R_sole_ft, force)
-            torque[:] = np.einsum("kij,kj->ki", self.R_sole_ft, torque)
-            (fa, fb), (ta, tb) = force.tolist(), torque.tolist()
-        else:
-            fa, fb = _floats3(ft_force[0]), _floats3(ft_force[1])
-            ta, tb = _floats3(ft_torque[0]), _floats3(ft_torque[1])
-        w = est.wrench
-        # [f_z, τ_x, τ_y] per foot on Python floats (same IEEE operations as the arrays)
-        if self._shift_torque:  # τ_ref = τ_sensor + (p_sensor - p_ref) × f, written out
-            (ra, rb) = self._lever.tolist()
-            w[0] = (
-                fa[2],
-                ta[0] + (ra[1] * fa[2] - ra[2] * fa[1]),
-                ta[1] + (ra[2] * fa[0] - ra[0] * fa[2]),
-            )
-            w[1] = (
-                fb[2],
-                tb[0] + (rb[1] * fb[2] - rb[2] * fb[1]),
-                tb[1] + (rb[2] * fb[0] - rb[0] * fb[2]),
-            )
-        else:
-            w[0] = (fa[2], ta[0], ta[1])
-            w[1] = (fb[2], tb[0], tb[1])
-        f0, f1 = fa[2], fb[2]
+            force = np.einsum("kij,kj->ki", self.R_sole_ft, force)
+            torque = np.einsum("kij,kj->ki", self.R_sole_ft, torque)
+        tau = torque + np.cross(self._lever, force) if self._shift_torque else torque
+        est.wrench[:, 0] = force[:, 2]
+        est.wrench[:, 1:] = tau[:, :2]
+        est.loaded[:] = force[:, 2] > cfg.contact_force
+        est.total_force = float(force[0, 2] + force[1, 2])
+        est.supported = est.total_force >= cfg.support_force
+        return force, torque
+
+    def _anchor_weights(self, planned_contact: np.ndarray) -> None:
+        """Weights of the feet anchoring the base: their vertical forces, else the plan."""
+        est = self.estimate
+        w = np.maximum(est.fz, 0.0)
+        if w.sum() >= self.config.contact_force:
+            est.weights[:] = w / w.sum()
+            return
+        planned = np.asarray(planned_contact, dtype=float)
+        n = planned.sum()
+        est.weights[:] = 0.5 if n == 0 else planned / n
+
+    def _base_and_com(self, R: np.ndarray, k: _Kinematics, foot_position: np.ndarray) -> np.ndarray:
+        """Base position (stance-foot assumption), sole positions and headings, CoM.
+
+        Returns the weighted sole position in the base frame p̄ (3,) [m].
+        """
+        est, w = self.estimate, self.estimate.weights
+        pbar = w @ k.p_base_sole
+        plan = w @ np.asarray(foot_position, dtype=float)
+        est.base_position[:] = plan - R @ pbar
+        est.sole_position[:] = k.p_base_sole @ R.T + est.base_position
+        x_axes = R @ k.R_base_sole[:, :, 0].T  # sole x axes in the world, as columns
+        est.sole_yaw[:] = np.arctan2(x_axes[1], x_axes[0])
+        est.com[:] = plan + R @ (k.com - pbar)
+        return pbar
+
+    def _com_velocity(
+        self, R: np.ndarray, k: _Kinematics, omega: np.ndarray, pbar: np.ndarray
+    ) -> None:
+        """CoM velocity (stance feet at rest, base rate = gyro minus the waist) and the DCM.
+
+        ``ẋ_c = ω × R (c - p̄) + R (ċ - Σ w_i ṗ_i)``; ``ξ = x_c + b ẋ_c`` (Eq. (24)).
+        """
+        est = self.estimate
+        w_base = omega - R @ k.w_base_imu
+        v_rel = R @ (k.com_velocity - est.weights @ k.v_base_sole)
+        vel = np.cross(w_base, R @ (k.com - pbar)) + v_rel
+        if self._started and self._alpha < 1.0:
+            vel = est.com_velocity + self._alpha * (vel - est.com_velocity)
+        self._started = True
+        est.com_velocity[:] = vel
+        est.dcm[:] = est.com + self.b * vel
+
+    def _zmp(self, R: np.ndarray, k: _Kinematics, force: np.ndarray, torque: np.ndarray) -> None:
+        """Per-foot CoP on the sole plane (d below the sensor), the ZMP and the VRP."""
+        est = self.estimate
         loaded = est.loaded
-        loaded[0] = f0 > cfg.contact_force
-        loaded[1] = f1 > cfg.contact_force
-        total = f0 + f1
-        est.total_force = total
-        est.supported = total >= cfg.support_force
-        w0 = f0 if f0 > 0.0 else 0.0
-        w1 = f1 if f1 > 0.0 else 0.0
-        wsum = w0 + w1
-        if wsum >= cfg.contact_force:
-            w0, w1 = w0 / wsum, w1 / wsum
-        else:
-            pc = planned_contact
-            n = int(pc[0]) + int(pc[1])
-            w0, w1 = (0.5, 0.5) if n == 0 else (float(pc[0]) / n, float(pc[1]) / n)
-        est.weights[0] = w0
-        est.weights[1] = w1
+        for i in np.flatnonzero(loaded):
+            (fx, fy, fz), tau, d = force[i], torque[i], self.sensor_height[i]
+            local = np.array(((-tau[1] - d * fx) / fz, (tau[0] - d * fy) / fz, -d))
+            est.cop[i] = est.base_position + R @ (k.p_base_ft[i] + k.R_base_sole[i] @ local)
+        fz = force[:, 2] * loaded
+        if fz.sum() > 0.0:
+            est.zmp[:] = fz @ est.cop / fz.sum()
+        est.vrp[:] = est.zmp
+        est.vrp[2] += self.com_height
 
-        # --- base position (stance-foot assumption), CoM: 3-vector sums on Python floats
-        # (the same IEEE operations as on the arrays), the products by R on arrays
-        t_l, t_r = sole_l.translation, sole_r.translation
-        (la, lb, lc), (ra_, rb_, rc_) = t_l.tolist(), t_r.tolist()
-        # weighted sole, base frame
-        pbar = np.array((w0 * la + w1 * ra_, w0 * lb + w1 * rb_, w0 * lc + w1 * rc_))
-        (pa, pb, pc_), (qa, qb, qc) = np.asarray(foot_position, dtype=float).tolist()
-        plan0, plan1, plan2 = w0 * pa + w1 * qa, w0 * pb + w1 * qb, w0 * pc_ + w1 * qc
-        s0, s1, s2 = (R @ pbar).tolist()
-        base = (plan0 - s0, plan1 - s1, plan2 - s2)
-        base0, base1, base2 = base
-        est.base_position[:] = base
-        sp = est.sole_position
-        np.matmul(R, t_l, out=sp[0])
-        np.matmul(R, t_r, out=sp[1])
-        sp += base
-        xl0, xl1, _ = (R @ R_bl[:, 0]).tolist()
-        xr0, xr1, _ = (R @ R_br[:, 0]).tolist()
-        est.sole_yaw[0] = math.atan2(xl1, xl0)
-        est.sole_yaw[1] = math.atan2(xr1, xr0)
-        r0, r1, r2 = (R @ (c_b - pbar)).tolist()  # CoM relative to the weighted sole, world
-        c0, c1, c2 = plan0 + r0, plan1 + r1, plan2 + r2
-        com = est.com
-        com[0], com[1], com[2] = c0, c1, c2
-
-        # --- CoM velocity: stance feet at rest; base rate from the gyro minus the waist motion
-        vel_l = pin.getFrameVelocity(model, data, self._sole_ids[0], _LWA).linear
-        vel_r = pin.getFrameVelocity(model, data, self._sole_ids[1], _LWA).linear
-        w_imu = pin.getFrameVelocity(model, data, self._imu_id, _LWA).angular
-        (wx, wy, wz), (i0, i1, i2) = (R_world_imu @ gyro).tolist(), (R @ w_imu).tolist()
-        v_rel = R @ (vc_b - w0 * vel_l - w1 * vel_r)
-        vel = est.com_velocity
-        # scalar algebra on Python floats (same IEEE operations as on numpy scalars)
-        o0, o1, o2 = wx - i0, wy - i1, wz - i2  # ω: gyro minus the waist motion, world
-        u0, u1, u2 = v_rel.tolist()
-        vx = o1 * r2 - o2 * r1 + u0
-        vy = o2 * r0 - o0 * r2 + u1
-        vz = o0 * r1 - o1 * r0 + u2
-        a = self._alpha
-        if not self._started or a >= 1.0:
-            self._started = True
-        else:
-            p0, p1, p2 = vel.tolist()
-            vx = p0 + a * (vx - p0)
-            vy = p1 + a * (vy - p1)
-            vz = p2 + a * (vz - p2)
-        vel[0], vel[1], vel[2] = vx, vy, vz
-        b = self.b
-        dcm = est.dcm
-        dcm[0], dcm[1], dcm[2] = c0 + b * vx, c1 + b * vy, c2 + b * vz
-
-        # --- per-foot CoP (on the sole plane, d below the sensor, in sole axes) and the ZMP
-        cop = est.cop
-        zsum = zx = zy = zz = 0.0
-        local = self._local
-        fl, tl, hl = (fa, fb), (ta, tb), self.sensor_height.tolist()
-        for i, ft, sole in ((0, ft_l, sole_l), (1, ft_r, sole_r)):
-            if not loaded[i]:
-                continue
-            (fx, fy, fzi), tau, d = fl[i], tl[i], hl[i]
-            inv = 1.0 / fzi
-            local[0] = (-tau[1] - d * fx) * inv
-            local[1] = (tau[0] - d * fy) * inv
-            local[2] = -d
-            d0, d1, d2 = (R @ (ft.translation + sole.rotation @ local)).tolist()
-            p0, p1, p2 = base0 + d0, base1 + d1, base2 + d2
-            cop[i] = p0, p1, p2
-            zsum += fzi
-            zx += fzi * p0
-            zy += fzi * p1
-            zz += fzi * p2
-        zmp = est.zmp
-        if zsum > 0.0:
-            inv = 1.0 / zsum
-            zmp[0], zmp[1], zmp[2] = zx * inv, zy * inv, zz * inv
-        vrp = est.vrp
-        m0, m1, m2 = zmp.tolist()
-        vrp[0], vrp[1], vrp[2] = m0, m1, m2 + self.com_height
-
-        # --- torso tilt in the heading frame
-        (r00, _, _), (r10, _, _), (r20, r21, r22) = (R @ R_b_torso).tolist()
-        yaw = math.atan2(r10, r00)
+    def _tilt(self, R: np.ndarray, R_base_torso: np.ndarray, omega: np.ndarray) -> None:
+        """Torso roll/pitch and their rates in the heading frame (yaw removed)."""
+        est = self.estimate
+        r = R @ R_base_torso
+        yaw = math.atan2(r[1, 0], r[0, 0])
         cy, sy = math.cos(yaw), math.sin(yaw)
-        est.tilt[0] = math.atan2(r21, r22)
-        est.tilt[1] = math.atan2(-r20, math.sqrt(r21 * r21 + r22 * r22))
-        est.tilt_rate[0] = cy * wx + sy * wy
-        est.tilt_rate[1] = -sy * wx + cy * wy
-        return est
+        est.tilt[0] = math.atan2(r[2, 1], r[2, 2])
+        est.tilt[1] = math.atan2(-r[2, 0], math.hypot(r[2, 1], r[2, 2]))
+        est.tilt_rate[0] = cy * omega[0] + sy * omega[1]
+        est.tilt_rate[1] = -sy * omega[0] + cy * omega[1]

@@ -40,7 +40,6 @@ from typing import Annotated, Any
 import numpy as np
 
 from ..runner.schema import ConfigBase, NonNegative, Positive
-from ._kernels import walking_metrics as _metrics_kernel
 
 __all__ = ["WalkingMetrics", "WalkingMetricsConfig", "support_margin"]
 
@@ -153,83 +152,33 @@ class WalkingMetrics:
             offset: Ankle offsets ``[Δz, Δθ_r, Δθ_p]`` per foot (2, 3) [m, rad, rad].
             ik_ok: Whether the IK succeeded.
         """
-        if _metrics_kernel is not None:  # compiled: the same operations
-            if self._n == self._history.shape[0]:
-                self._history = np.concatenate([self._history, np.zeros_like(self._history)])
-            self.max_dcm, self.max_tilt = _metrics_kernel(
-                float(t),
-                int(k),
-                dcm_des,
-                est.com,
-                est.dcm,
-                est.tilt,
-                est.fz,
-                offset,
-                est.zmp,
-                est.loaded,
-                float(est.total_force),
-                bool(est.supported),
-                bool(ik_ok),
-                float(self.max_dcm),
-                float(self.max_tilt),
-                self.peak_fz,
-                self.max_offset,
-                self._history,
-                self._n,
-            )
-            if not ik_ok:
-                self.ik_failures += 1
-            self._n += 1
-            return
-        supported = est.supported
-        e0, e1, _ = est.com.tolist()
-        if supported:
-            c0, c1, _ = est.dcm.tolist()
-            dx = c0 - dcm_des[0]
-            dy = c1 - dcm_des[1]
-            d = math.sqrt(dx * dx + dy * dy)
-            if d > self.max_dcm:
-                self.max_dcm = d
-        r, p = est.tilt.tolist()
+        if est.supported:
+            dx, dy = est.dcm[:2] - dcm_des[:2]
+            self.max_dcm = max(self.max_dcm, math.hypot(dx, dy))
+        r, p = est.tilt
         tilt = math.acos(max(-1.0, min(1.0, math.cos(r) * math.cos(p))))
-        if tilt > self.max_tilt:
-            self.max_tilt = tilt
-        f0, f1 = est.fz.tolist()
-        pk = self.peak_fz
-        if f0 > pk[0]:
-            pk[0] = f0
-        if f1 > pk[1]:
-            pk[1] = f1
-        mo = self.max_offset
-        o0, o1 = offset.tolist()
-        z = 0.0
-        for j in range(3):  # three axes, not a per-tick loop over data
-            a = max(abs(o0[j]), abs(o1[j]))
-            if a > mo[j]:
-                mo[j] = a
-            if j == 0:
-                z = a
+        self.max_tilt = max(self.max_tilt, tilt)
+        np.fmax(self.peak_fz, est.fz, out=self.peak_fz)
+        largest = np.abs(offset).max(axis=0)  # per axis [Δz, Δθ_r, Δθ_p]
+        np.fmax(self.max_offset, largest, out=self.max_offset)
         if not ik_ok:
             self.ik_failures += 1
         if self._n == self._history.shape[0]:
             self._history = np.concatenate([self._history, np.zeros_like(self._history)])
-        z0, z1, _ = est.zmp.tolist()
-        l0, l1 = est.loaded.tolist()
-        # one row assignment (bools as 0/1)
         self._history[self._n] = (
             t,
             est.total_force,
-            z,
-            z0,
-            z1,
-            l0,
-            l1,
+            largest[0],
+            est.zmp[0],
+            est.zmp[1],
+            est.loaded[0],
+            est.loaded[1],
             k,
-            supported,
+            est.supported,
             ik_ok,
             tilt,
-            e0,
-            e1,
+            est.com[0],
+            est.com[1],
         )
         self._n += 1
 

@@ -42,9 +42,7 @@ from typing import NamedTuple
 import numpy as np
 import scipy.linalg
 
-from ..control._kernels import blas_products_match
 from ..exceptions import ControlError, ParameterError
-from ._kernels import stabilizer_step as _stabilizer_kernel
 from .config import StabilizerConfig
 
 
@@ -342,8 +340,6 @@ class CoMStabilizer:
         self._limits = np.array(limits)[:, None]
         self._state = np.zeros((3, n_axes))
         self._last = np.zeros((2, n_axes))
-        # compiled update (numba): numpy's dgemm rounding reproduced on this machine
-        self._compiled = _stabilizer_kernel is not None and blas_products_match()
         self._fault_count = np.zeros(n_axes, dtype=np.int64)
 
     @property
@@ -385,45 +381,21 @@ class CoMStabilizer:
         Raises:
             ParameterError: Wrong input shape.
         """
-        if (
-            self._compiled
-            and type(vrp_error) is np.ndarray
-            and type(dcm_error) is np.ndarray
-            and vrp_error.dtype == dcm_error.dtype == np.float64
-            and vrp_error.shape == dcm_error.shape == (self.n_axes,)
-        ):  # compiled: the operations below in one call; -1 = a non-finite input
-            new = np.empty((3, self.n_axes))
-            jerk = np.empty(self.n_axes)
-            sat = _stabilizer_kernel(
-                vrp_error,
-                dcm_error,
-                self._last,
-                self._M,
-                self._N,
-                self._state,
-                self._limits,
-                self.dt,
-                new,
-                jerk,
-            )
-            if sat >= 0:
-                return StabilizerOutput(new[0], new[1], new[2], jerk, sat == 1, False)
         e = np.array((vrp_error, dcm_error), dtype=float)
         if e.shape != self._last.shape:
             raise ParameterError(
                 "vrp_error/dcm_error", e.shape, f"must both have shape ({self.n_axes},)"
             )
-        # (np.count_nonzero: the cheap any/all test on small arrays)
-        fault = np.count_nonzero(np.isfinite(e)) != e.size
+        ok = np.isfinite(e)
+        fault = not ok.all()
         if fault:
-            ok = np.isfinite(e)
             e = np.where(ok, e, self._last)
             self._fault_count += ~ok.all(axis=0)
         self._last[:] = e
         x = self._state
         new = self._M @ x + self._N @ e
         lim = self._limits
-        saturated = bool(np.count_nonzero(np.abs(new) > lim))
+        saturated = bool((np.abs(new) > lim).any())
         if saturated:
             np.clip(new, -lim, lim, out=new)
             at_limit = np.abs(new[0]) >= lim[0, 0]
