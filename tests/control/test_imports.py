@@ -1,4 +1,8 @@
-"""wbcomp.control stands alone: numpy, scipy and the standard library only."""
+"""wbcomp.control stands alone: numpy, scipy and the standard library only.
+
+numba (and its llvmlite) optionally compiles the laws of ``wbcomp.control._kernels``: the
+package must import and compute without it (the second test blocks it).
+"""
 
 from __future__ import annotations
 
@@ -11,13 +15,14 @@ import wbcomp.control
 
 PACKAGE = Path(wbcomp.control.__file__).parent
 ALLOWED_ROOTS = {"numpy", "scipy", "__future__"} | set(sys.stdlib_module_names)
+OPTIONAL_ROOTS = {"numba"}  # only in _kernels.py, inside try/except ImportError
 ALLOWED_RELATIVE = {"exceptions"}  # ..exceptions; everything else must be inside the package
 
 
 def test_only_numpy_scipy_and_stdlib_are_imported() -> None:
     for path in sorted(PACKAGE.glob("*.py")):
         tree = ast.parse(path.read_text(), filename=str(path))
-        allowed = ALLOWED_ROOTS
+        allowed = ALLOWED_ROOTS | (OPTIONAL_ROOTS if path.name == "_kernels.py" else set())
         for node in ast.walk(tree):
             if isinstance(node, ast.Import):
                 roots = {alias.name.split(".")[0] for alias in node.names}

@@ -169,7 +169,7 @@ def test_reset_zeroes_the_state():
 
 
 def test_config_from_dict():
-    assert AnkleComplianceConfig.from_dict(False).enabled is False
+    assert AnkleComplianceConfig.from_dict({"enabled": False}).enabled is False
     assert AnkleComplianceConfig.from_dict(None) == AnkleComplianceConfig()
     cfg = AnkleComplianceConfig.from_dict(
         {"z": {"R": 300.0, "derivative": {"cutoff": 20.0}}, "rate_deadband": [1.0, 2.0, 3.0]}
@@ -179,10 +179,6 @@ def test_config_from_dict():
     assert cfg.z.derivative.derivative_limit == default_axes()["z"].derivative.derivative_limit
     assert cfg.z.k1 == PRESETS["ankle_z"].k1
     assert cfg.rate_deadband == (1.0, 2.0, 3.0)
-    assert (
-        AnkleComplianceConfig.from_dict({"roll": {"preset": "ankle_pitch"}}).roll
-        == (PRESETS["ankle_pitch"])
-    )
 
 
 @pytest.mark.parametrize(
@@ -193,13 +189,12 @@ def test_config_from_dict():
         ({"z": 3}, "ankle_compliance.z"),
         ({"desired_force": "model"}, "ankle_compliance.desired_force"),
         ({"rate_deadband": [1.0, 2.0]}, "ankle_compliance.rate_deadband"),
-        ({"wrench_cutoff": -1.0}, "ankle_compliance.wrench_cutoff"),
         ("yes", "ankle_compliance"),
     ],
 )
 def test_config_errors_name_the_field(data, path):
     with pytest.raises(ConfigError) as info:
-        AnkleComplianceConfig.from_dict(data)
+        AnkleComplianceConfig.from_dict(data, "ankle_compliance")
     assert info.value.path == path
 
 
@@ -229,30 +224,16 @@ def test_landed_force_limit_lets_the_z_axis_absorb_an_impact():
     assert out_cap.offset[1, 0] > 0.0  # yields (moves up, away from the obstacle)
 
 
-def test_cop_limit_keeps_the_desired_centre_of_pressure_in_the_sole():
-    ankle = AnkleCompliance(
-        AnkleComplianceConfig(cop_limit=(0.1, 0.05), desired_force="pattern"), DT
-    )
-    tau = np.array([[30.0, -80.0], [-5.0, 2.0]])
-    out = ankle.update(wrench(400.0, 100.0), np.array([400.0, 100.0]), tau, np.array([40.0, 0.0]))
-    # left: τ_r = 30 + 40·0.8 = 62 -> 0.05·400 = 20, τ_p = -80 -> -0.1·400 = -40
-    np.testing.assert_allclose(out.desired[0, 1:], [20.0, -40.0])
-    # right: τ_r = -5 + 40·0.2 = 3 is inside 0.05·100 = 5, τ_p = 2 inside 10
-    np.testing.assert_allclose(out.desired[1, 1:], [3.0, 2.0])
-
-
 @pytest.mark.parametrize(
     ("data", "path"),
     [
         ({"landed_force_limit": 0}, "ankle_compliance.landed_force_limit"),
         ({"landed_force_limit": "x"}, "ankle_compliance.landed_force_limit"),
-        ({"cop_limit": [0.1]}, "ankle_compliance.cop_limit"),
-        ({"cop_limit": [0.1, -0.05]}, "ankle_compliance.cop_limit"),
     ],
 )
 def test_new_limits_are_validated(data, path):
     with pytest.raises(ConfigError) as err:
-        AnkleComplianceConfig.from_dict(data)
+        AnkleComplianceConfig.from_dict(data, "ankle_compliance")
     assert err.value.path == path
 
 
@@ -280,7 +261,7 @@ def test_foot_damping_turns_a_loaded_foot_until_the_torque_error_vanishes():
 @pytest.mark.parametrize("key", ["damping", "damping_leak_time", "damping_min_force"])
 def test_damping_settings_are_validated(key):
     with pytest.raises(ConfigError) as err:
-        AnkleComplianceConfig.from_dict({key: -1.0})
+        AnkleComplianceConfig.from_dict({key: -1.0}, "ankle_compliance")
     assert err.value.path == f"ankle_compliance.{key}"
 
 
@@ -388,37 +369,5 @@ def test_a_heel_cop_that_catches_a_lagging_dcm_is_not_undone():
 )
 def test_dcm_cop_settings_are_validated(data, path):
     with pytest.raises(ConfigError) as err:
-        AnkleComplianceConfig.from_dict(data)
+        AnkleComplianceConfig.from_dict(data, "ankle_compliance")
     assert err.value.path == path
-
-
-def test_damping_edge_hold_stops_the_leak_of_a_foot_resting_on_its_sole_edge():
-    """``damping_edge_hold``: a CoP at the sole's edge keeps the damping rotation."""
-    cfg = AnkleComplianceConfig(desired_force="pattern", damping_leak_time=0.1)
-    held = AnkleComplianceConfig(
-        desired_force="pattern", damping_leak_time=0.1, damping_edge_hold=(0.12, 0.065)
-    )
-    fz = 485.0
-    fz_des = np.array([0.0, fz])
-    results = []
-    for c in (cfg, held):
-        ankle = AnkleCompliance(c, DT)
-        ankle._damp[1] = [0.02, -0.05]  # turned toe-up (and rolled) by earlier errors
-        heel = wrench(0.0, fz, tau_r=(0.0, 0.135 * fz))  # CoP at the heel edge ...
-        tau = np.array([[0.0, 0.0], [0.0, 0.135 * fz]])  # ... where it is wanted: no error
-        for _ in range(50):  # 0.2 s = 2 leak time constants
-            ankle.update(heel, fz_des, tau, None)
-        results.append(ankle._damp[1].copy())
-        # a CoP inside the sole: the leak acts again
-        mid = wrench(0.0, fz, tau_r=(0.0, 0.05 * fz))
-        tau_mid = np.array([[0.0, 0.0], [0.0, 0.05 * fz]])
-        before = ankle._damp[1, 1]
-        ankle.update(mid, fz_des, tau_mid, None)
-        assert abs(ankle._damp[1, 1]) < abs(before)
-    plain, hold = results
-    assert abs(plain[1]) < 0.2 * 0.05  # leaked away
-    assert hold[1] == pytest.approx(-0.05)  # pitch at the heel edge: kept
-    assert abs(hold[0]) < 0.2 * 0.02  # roll CoP at the centre: leaked as before
-    with pytest.raises(ConfigError) as err:
-        AnkleComplianceConfig.from_dict({"damping_edge_hold": [0.1, 0.0]})
-    assert err.value.path == "ankle_compliance.damping_edge_hold"

@@ -50,13 +50,13 @@ def test_config_switches_and_sections():
             "walking": {"n_steps": 3},
         }
     )
-    assert not cfg.stabilizer_enabled and not cfg.posture_enabled
+    assert not cfg.stabilizer.enabled and not cfg.posture.enabled
     assert not cfg.ankle_compliance.enabled
     assert cfg.posture.kp_roll == 100.0
     assert cfg.walking.n_steps == 3
     assert cfg.ik.on_failure == "best_effort"
     full = WalkingControllerConfig.from_dict(None)
-    assert full.stabilizer_enabled and full.posture_enabled and full.ankle_compliance.enabled
+    assert full.stabilizer.enabled and full.posture.enabled and full.ankle_compliance.enabled
 
 
 @pytest.mark.parametrize(
@@ -317,84 +317,6 @@ def test_recovery_time_after_lift_off(robot):
     assert r["liftoff_time_s"] == pytest.approx(2.0)
     assert r["recovery_time_s"] == pytest.approx(math.log(12.0) / 3.0, abs=2 * DT)
     assert r["max_compliance_offset"]["z_m"] == pytest.approx(0.012)
-
-
-def test_support_shift_moves_the_references_towards_the_found_support(robot):
-    from types import SimpleNamespace
-
-    shift = {"walking": {"n_steps": 2}, "landing": {"support_shift_gain": 0.25}}
-    ctrl = WalkingController(robot, DT, shift)
-    pat = ctrl.pattern
-    swing = ~pat.feet.contact
-    k = int(np.flatnonzero(swing[:, 1])[-5])  # late in a swing of the right foot
-    ctrl.landing.touched[:] = [False, True]
-    ctrl.landing.offset[:] = [0.0, 0.02]  # held 2 cm above its plan: found an obstacle
-    wrench = np.array([[400.0, 0.0, 0.0], [100.0, 0.0, -10.0]])  # right CoP 0.1 m ahead
-    est = SimpleNamespace(wrench=wrench)
-    com, dcm, vrp = ctrl.com_ref[k], ctrl.dcm_ref[k], pat.vrp[k]
-    c2, d2, v2 = ctrl._support_shift(k, est, com, dcm, vrp)
-    share = ctrl._fz_des[k] / ctrl._fz_des[k].sum()
-    yaw = pat.feet.yaw[k, 1]
-    expected = share[1] * 0.25 * 0.1 * np.array([math.cos(yaw), math.sin(yaw)])
-    np.testing.assert_allclose(c2[:2] - com[:2], expected, atol=1e-12)
-    np.testing.assert_allclose(d2 - dcm, c2 - com, atol=1e-12)
-    np.testing.assert_allclose(v2 - vrp, c2 - com, atol=1e-12)
-    assert c2[2] == com[2]
-    # in the double support that follows, the share of the right foot brings the shift in
-    ds = int(np.flatnonzero(~swing[k:, 1])[0]) + k + 10
-    c3, _, _ = ctrl._support_shift(ds, est, ctrl.com_ref[ds], ctrl.dcm_ref[ds], pat.vrp[ds])
-    share = ctrl._fz_des[ds] / ctrl._fz_des[ds].sum()
-    assert share[1] > 0.0
-    np.testing.assert_allclose(
-        np.linalg.norm(c3[:2] - ctrl.com_ref[ds][:2]), share[1] * 0.025, atol=1e-12
-    )
-    # a foot not held above its plan (a normal landing) does not shift anything
-    fresh = WalkingController(robot, DT, shift)
-    fresh.landing.touched[:] = [False, True]
-    fresh.landing.offset[:] = [0.0, 0.001]
-    c4, _, _ = fresh._support_shift(k, est, com, dcm, vrp)
-    np.testing.assert_array_equal(c4, com)
-
-
-def test_reanchor_moves_the_targets_by_the_stance_foot_error(robot):
-    """A stance foot found 3 cm off and 5° yawed: the IK targets follow it rigidly."""
-    from types import SimpleNamespace
-
-    ctrl = WalkingController(robot, DT, {"walking": {"n_steps": 2}})
-    pat = ctrl.pattern
-    k = int(np.flatnonzero(pat.support == 0)[20])  # single support on the left foot
-    ctrl.reset(SimpleNamespace(q_joints=robot.q_stand[7:], t=0.0))
-    T = np.array(pat.sole_transforms(k))
-    plan_left = T[0, :3, 3].copy()
-    ctrl._latched[:] = [True, False]
-    ctrl._anchor[0] = plan_left[:2] + np.array([0.03, -0.01])
-    yaw_err = math.radians(5.0)
-    ctrl._anchor_yaw[0] = pat.feet.yaw[k, 0] + yaw_err  # heading latched at touch-down
-    com = ctrl.com_ref[k].copy()
-    com_ik = com.copy()
-    R = ctrl._reanchored(k, T, com_ik, ctrl._R_torso[k]).copy()
-    # the stance foot keeps its planned pose in the IK frame
-    np.testing.assert_allclose(T[0, :3, 3], plan_left, atol=1e-12)
-    np.testing.assert_allclose(T[0, :3, :3], pat.sole_transforms(k)[0][:3, :3], atol=1e-12)
-    # the CoM target: the world target seen from the real stance, i.e. rotated by -5° about
-    # the real foot and put back on the planned one
-    rel = com[:2] - ctrl._anchor[0]
-    c, s = math.cos(-yaw_err), math.sin(-yaw_err)
-    expected = plan_left[:2] + np.array([c * rel[0] - s * rel[1], s * rel[0] + c * rel[1]])
-    np.testing.assert_allclose(com_ik[:2], expected, atol=1e-12)
-    assert com_ik[2] == com[2]
-    yaw_torso = math.atan2(R[1, 0], R[0, 0])
-    yaw_plan = math.atan2(ctrl._R_torso[k][1, 0], ctrl._R_torso[k][0, 0])
-    assert yaw_torso == pytest.approx(yaw_plan - yaw_err)
-    # no foot standing where it landed (a bounce): the last transform is kept, no jump
-    T2 = np.array(pat.sole_transforms(k))
-    ctrl._stance_landed[:] = False
-    ctrl._latched[:] = False
-    com2 = com.copy()
-    R2 = ctrl._reanchored(k, T2, com2, ctrl._R_torso[k]).copy()
-    np.testing.assert_allclose(com2, com_ik, atol=1e-12)  # same transform as before
-    np.testing.assert_allclose(R2, R, atol=1e-12)
-    assert not np.allclose(com2, com)  # (not the identity)
 
 
 def test_the_dcm_error_reaches_the_ankle_in_the_heading_frame(robot, standing):

@@ -201,29 +201,6 @@ def test_decay_start_holds_the_height_a_foot_stood_at_until_then():
     assert 0.0 <= h[1] < 1e-6
 
 
-def test_seek_speed_lowers_a_foot_that_lost_its_early_contact():
-    from wbcomp.walking.swing import LandingAdapter, LandingConfig
-
-    land = LandingAdapter(LandingConfig(seek_speed=0.1, confirm_samples=1), dt=0.004)
-    contact = np.array([True, False])
-    phase = np.array([0.0, 0.8])
-    land.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.02]))  # touches
-    h = land.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.01]))
-    assert h[1] == pytest.approx(0.01)  # held at the touch height while loaded
-    h = land.update(np.array([400.0, 0.0]), contact, phase, np.array([0.0, 0.01]))
-    assert h[1] == pytest.approx(0.01 - 0.1 * 0.004)  # bounced off: seeks down
-    for _ in range(100):
-        h = land.update(np.array([400.0, 0.0]), contact, phase, np.array([0.0, 0.01]))
-    assert h[1] == 0.0  # never below the plan
-    # without seek_speed the held height stays
-    still = LandingAdapter(LandingConfig(confirm_samples=1), dt=0.004)
-    still.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.02]))
-    h = still.update(np.array([400.0, 0.0]), contact, phase, np.array([0.0, 0.01]))
-    assert h[1] == pytest.approx(0.01)
-    with pytest.raises(ParameterError):
-        LandingAdapter(LandingConfig(), dt=0.0)
-
-
 def test_sole_leveler_counters_the_torso_tilt_while_swinging_then_decays():
     from wbcomp.walking.swing import LevelingConfig, SoleLeveler
 
@@ -288,58 +265,6 @@ def test_sole_leveler_low_passes_the_tilt():
     lev.reset()
     spread = [lev.update(rng.normal(scale=0.01, size=2), swing)[0, 0] for _ in range(2000)]
     assert np.std(spread[500:]) < 0.25 * 0.01  # white noise attenuated
-
-
-def test_relative_touch_height_moves_the_held_height_to_the_estimate_at_touch_rate():
-    """touch_height: relative -- the lean-raised touch is held where the terrain is."""
-    from wbcomp.walking.swing import LandingAdapter, LandingConfig
-
-    dt = 0.004
-    cfg = LandingConfig(confirm_samples=1, touch_height="relative", touch_rate=0.1)
-    land = LandingAdapter(cfg, dt)
-    contact = np.array([True, False])
-    phase = np.array([0.0, 0.8])
-    z_rel = np.array([math.nan, 0.025])  # the terrain under the right foot is 2.5 cm high
-    # touches at the commanded 0.005 m: held there first, then moves up at 0.1 m/s
-    h = land.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.005]), z_rel)
-    assert h[1] == pytest.approx(0.1 * dt)  # commanded 0.005 + 0.1 dt: the plan + h
-    for _ in range(100):
-        h = land.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.0]), z_rel)
-    assert h[1] == pytest.approx(0.025)  # reached, not passed
-    # the commanded mode (the default) ignores the estimate
-    plain = LandingAdapter(LandingConfig(confirm_samples=1), dt)
-    plain.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.005]), z_rel)
-    h = plain.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.0]), z_rel)
-    assert h[1] == pytest.approx(0.005)
-
-
-@pytest.mark.parametrize("late", [True, False])
-def test_late_touch_gives_a_foot_that_met_nothing_early_a_held_height(late):
-    from wbcomp.walking.swing import LandingAdapter, LandingConfig
-
-    dt = 0.004
-    cfg = LandingConfig(
-        confirm_samples=2, touch_height="relative", touch_rate=0.05, late_touch=late
-    )
-    land = LandingAdapter(cfg, dt)
-    z_rel = np.array([math.nan, 0.02])
-    swing, both = np.array([True, False]), np.array([True, True])
-    for s in (0.6, 0.8, 0.99):  # no force during the swing
-        land.update(np.array([480.0, 0.0]), swing, np.array([0.0, s]), np.zeros(2), z_rel)
-    assert not land.touched[1]
-    for _ in range(3):  # planned touch-down, still nothing under it
-        h = land.update(np.array([480.0, 0.0]), both, np.zeros(2), np.zeros(2), z_rel)
-    assert h[1] == 0.0
-    for _ in range(200):  # loaded on terrain 2 cm above the plan
-        h = land.update(np.array([300.0, 180.0]), both, np.zeros(2), np.zeros(2), z_rel)
-    if late:
-        assert land.touched[1] and h[1] == pytest.approx(0.02)
-    else:
-        assert not land.touched[1] and h[1] == 0.0
-    # the next swing starts from it and decays it, as for an early touch
-    h = land.update(np.array([480.0, 0.0]), swing, np.array([0.0, 0.5]), np.zeros(2), z_rel)
-    assert h[1] == pytest.approx(0.01 if late else 0.0)
-    assert not land.touched[1]
 
 
 def _leaning_leveler(pitch, gain=1.0, **kw):

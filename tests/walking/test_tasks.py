@@ -132,22 +132,6 @@ def test_walk_uneven_dcm_cop_term_keeps_the_toe_up_offset(robot):
     assert r.log["ctrl/offset"][heel, 1, 2].max() < math.radians(-1.0)
 
 
-def test_walk_uneven_relative_touch_height_holds_the_box_under_the_left_foot(robot):
-    """``landing.touch_height: relative``: the left sole lands fully on the 2.5 cm box at
-    ~4.09 s while the robot leans back ~4 deg, so it meets the box only ~2 mm above its
-    commanded height; the commanded mode holds those ~2 mm (the rest of the box stays in
-    the IK's world), the relative one moves the held height to the box."""
-    r = run_task(
-        "walk_uneven",
-        overrides={"duration": 4.9, "controller.config.landing.touch_height": "relative"},
-        robot=robot,
-    )
-    t, h = r.log["t"], r.log["ctrl/landing_offset"][:, 0]
-    assert np.abs(h[t < 4.05]).max() < 0.002  # nothing held before the left foot lands
-    assert h[t > 4.8].min() > 0.018  # held near the box height after the ramp
-    assert not r.metrics["fallen"]
-
-
 def _box(height, dx=0.0):
     box = load_task("walk_uneven").config.terrain.boxes[0]
     center = [box.center[0] + dx, box.center[1]]

@@ -50,7 +50,7 @@ Robustness
   :attr:`fault_count` increases and :attr:`fault` is raised (latched until
   :meth:`reset`). An axis without any valid sample yet sees a zero force error.
   NaN or inf never reaches ``Δp``, whatever the inputs.
-- Vectorised over the N axes, without a Python loop per axis.
+- The law runs over the N axes in one call (:func:`wbcomp.control._kernels.compliance_step`).
 """
 
 from __future__ import annotations
@@ -61,6 +61,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..exceptions import ParameterError
+from ._kernels import compliance_step
 from .config import ComplianceAxisConfig, DerivativeFilterConfig
 from .filters import ForwardDifference
 from .gains import Gains
@@ -178,14 +179,15 @@ class ComplianceController:
         self.gains: tuple[Gains, ...] | None = None
 
         n = self.n
-        self._lower = -self.dp_limit
-        self._upper = self.dp_limit.copy()
         # Held samples, rows f, f^d, ḟ, ḟ^d (NaN = no valid sample yet)
         self._held = np.full((4, n), np.nan)
         self._f, self._f_des, self._f_dot, self._f_dot_des = self._held
-        self._dp = np.zeros(n)
-        self._dp_dot = np.zeros(n)
-        self._dp_ddot = np.zeros(n)
+        self._staged = np.zeros((4, n))  # this step's inputs, same rows
+        # Δp, Δṗ, Δp̈ (the state) and the law's parameters κ1..κ4, Δṗ_max, lower, upper
+        self._state = np.zeros((3, n))
+        self._dp, self._dp_dot, self._dp_ddot = self._state
+        self._params = np.vstack((k.T, self.dp_dot_limit, -self.dp_limit, self.dp_limit))
+        self._lower, self._upper = self._params[5], self._params[6]
         self._bad = np.zeros(n, dtype=bool)
         self._fault_count = np.zeros(n, dtype=np.int64)
 
@@ -293,14 +295,14 @@ class ComplianceController:
         self._rate_filter.reset()
 
     # ------------------------------------------------------------------ step
-    def _hold(self, name: str, value: ArrayLike, held: NDArray[np.float64]) -> None:
-        """Copy the finite entries of ``value`` into ``held``; flag the others."""
-        x = np.asarray(value, dtype=float)
-        if x.shape not in ((), (self.n,)):
-            raise ParameterError(name, value, f"must be a scalar or have shape ({self.n},)")
-        ok = np.isfinite(x) & np.ones(self.n, dtype=bool)
-        np.copyto(held, x, where=ok)
-        self._bad |= ~ok
+    def _stage(self, name: str, row: int, value: ArrayLike) -> None:
+        """Copy one input (scalar or (N,)) into its row of the staging buffer."""
+        try:
+            self._staged[row] = value
+        except (TypeError, ValueError):
+            raise ParameterError(
+                name, value, f"must be a scalar or have shape ({self.n},)"
+            ) from None
 
     def _estimate_rates(self, f_dot: bool, f_dot_des: bool) -> None:
         """Estimate ḟ (if ``f_dot``) and ḟ^d (if ``f_dot_des``) from the held f, f^d.
@@ -308,50 +310,18 @@ class ComplianceController:
         One filter over 2N axes; a half whose rate is given is fed NaN, which the
         filter rejects, leaving that half's state untouched.
         """
-        if not (f_dot or f_dot_des):
-            return
-        n = self.n
-        x = np.concatenate(
-            (
-                self._f if f_dot else np.full(n, np.nan),
-                self._f_des if f_dot_des else np.full(n, np.nan),
-            )
-        )
+        n, staged = self.n, self._staged
+        forces = staged[:2]  # f, f^d; a rejected sample is replaced by the held one
+        x = np.where(np.isfinite(forces), forces, self._held[:2]).reshape(2 * n)
+        if not f_dot:
+            x[:n] = np.nan
+        if not f_dot_des:
+            x[n:] = np.nan
         rates = self._rate_filter.update(x)
         if f_dot:
-            self._f_dot[:] = rates[:n]
+            staged[2] = rates[:n]
         if f_dot_des:
-            self._f_dot_des[:] = rates[n:]
-
-    def _acceleration(self) -> NDArray[np.float64]:
-        """Eq. (17): ``Δp̈ = -κ1 (f - f^d) - κ2 (ḟ - ḟ^d) - κ3 Δp - κ4 Δṗ`` [m/s²] or [rad/s²].
-
-        An axis without a valid sample yet sees a zero error; a non-finite result (from
-        overflowing finite inputs) is a fault of that axis and pushes nothing.
-        """
-        e1 = self._f - self._f_des
-        e2 = self._f_dot - self._f_dot_des
-        e1[np.isnan(e1)] = 0.0
-        e2[np.isnan(e2)] = 0.0
-        k1, k2, k3, k4 = self._kappa.T
-        acc = -(k1 * e1 + k2 * e2 + k3 * self._dp + k4 * self._dp_dot)
-        bad = ~np.isfinite(acc)
-        acc[bad] = 0.0
-        self._bad |= bad
-        return acc
-
-    def _integrate(self, acc: NDArray[np.float64]) -> None:
-        """Eq. (16) with the velocity clamp and the position bounds (with anti-windup)."""
-        dp_dot = np.clip(self._dp_dot + acc * self.dt, -self.dp_dot_limit, self.dp_dot_limit)
-        dp = self._dp + dp_dot * self.dt
-        high = dp >= self._upper
-        dp[high] = self._upper[high]
-        dp_dot[high] = np.minimum(dp_dot[high], 0.0)
-        low = dp <= self._lower
-        dp[low] = self._lower[low]
-        dp_dot[low] = np.maximum(dp_dot[low], 0.0)
-        self._dp[:] = dp
-        self._dp_dot[:] = dp_dot
+            staged[3] = rates[n:]
 
     def step(
         self,
@@ -375,18 +345,14 @@ class ComplianceController:
         Returns:
             ``Δp`` [m] or [rad], shape (N,): ``out``, or a new array.
         """
-        self._bad.fill(False)
-        self._hold("f", f, self._f)
-        self._hold("f_des", f_des, self._f_des)
-        if f_dot is not None:
-            self._hold("f_dot", f_dot, self._f_dot)
-        if f_dot_des is not None:
-            self._hold("f_dot_des", f_dot_des, self._f_dot_des)
-        self._estimate_rates(f_dot is None, f_dot_des is None)
-        with np.errstate(over="ignore", invalid="ignore"):
-            acc = self._acceleration()
-            self._dp_ddot[:] = acc
-            self._integrate(acc)
+        for row, (name, value) in enumerate(
+            (("f", f), ("f_des", f_des), ("f_dot", f_dot), ("f_dot_des", f_dot_des))
+        ):
+            if value is not None:
+                self._stage(name, row, value)
+        if f_dot is None or f_dot_des is None:
+            self._estimate_rates(f_dot is None, f_dot_des is None)
+        compliance_step(self._staged, self._held, self._state, self._params, self.dt, self._bad)
         self._fault_count += self._bad
         if out is None:
             return self._dp.copy()

@@ -12,7 +12,7 @@ limiting the result. :class:`ForwardDifference` does, per axis and per sample ``
 6. clamp the derivative to ``±derivative_limit``.
 
 The first accepted sample of an axis has no predecessor: its derivative is 0.
-Vectorised over N axes (per-axis parameters), no per-axis Python loop.
+Over N axes with per-axis parameters (:func:`wbcomp.control._kernels.forward_difference_step`).
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..exceptions import ParameterError
+from ._kernels import forward_difference_step
 
 if TYPE_CHECKING:
     from .config import DerivativeFilterConfig
@@ -82,12 +83,15 @@ class ForwardDifference:
         )
         #: Low-pass coefficient α per axis (1 = no filtering).
         self.alpha = -np.expm1(-2.0 * np.pi * self.cutoff * self.dt)
-        self._max_step = self.rate_limit * self.dt  # inf stays inf
-        self._x = np.zeros(self.n)  # last accepted, limited sample
-        self._y = np.zeros(self.n)  # filtered derivative
-        self._init = np.zeros(self.n, dtype=bool)
+        y_limit = np.minimum(self.derivative_limit, np.finfo(float).max)
+        # rows: amplitude limit, max step = rate_limit·T (inf stays inf), α, derivative limit
+        self._params = np.array(
+            [self.amplitude_limit, self.rate_limit * self.dt, self.alpha, y_limit]
+        )
+        # rows: last accepted, limited sample; filtered derivative; axis started (0/1)
+        self._state = np.zeros((3, self.n))
+        self._x, self._y, self._init = self._state
         self._ok = np.zeros(self.n, dtype=bool)
-        self._y_limit = np.minimum(self.derivative_limit, np.finfo(float).max)
 
     @classmethod
     def from_configs(
@@ -122,9 +126,7 @@ class ForwardDifference:
 
     def reset(self) -> None:
         """Forget the history: the next sample of every axis has derivative 0."""
-        self._x.fill(0.0)
-        self._y.fill(0.0)
-        self._init.fill(False)
+        self._state.fill(0.0)
         self._ok.fill(False)
 
     def update(self, x: ArrayLike) -> NDArray[np.float64]:
@@ -141,21 +143,7 @@ class ForwardDifference:
         xs = np.asarray(x, dtype=float)
         if xs.shape not in ((), (self.n,)):
             raise ParameterError("x", x, f"must be a scalar or have shape ({self.n},)")
-        with np.errstate(over="ignore", invalid="ignore"):  # huge finite samples
-            ok = self._ok
-            np.isfinite(xs, out=ok)
-            raw = np.clip(np.where(ok, xs, 0.0), -self.amplitude_limit, self.amplitude_limit)
-            # axes accepted for the first time start at their sample (derivative 0)
-            first = ok & ~self._init
-            self._x[first] = raw[first]
-            self._init |= ok
-            # rate limit: x_k within x_{k-1} ± rate_limit·T (finite whatever the input)
-            x_prev = self._x
-            raw = np.clip(raw, x_prev - self._max_step, x_prev + self._max_step)
-            step = np.where(ok, raw - x_prev, 0.0)
-            x_prev[ok] = raw[ok]
-            # difference, low-pass (rejected axes hold), clamp
-            y = self._y
-            y[ok] += (self.alpha * (step / self.dt - y))[ok]
-            np.clip(y, -self._y_limit, self._y_limit, out=y)
-        return y
+        if xs.shape == ():
+            xs = np.full(self.n, xs)
+        forward_difference_step(xs, self._state, self._params, self.dt, self._ok)
+        return self._y

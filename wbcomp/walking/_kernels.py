@@ -1,4 +1,4 @@
-"""Compiled (numba) periods of the sole conformation and the swing leveling.
+"""Compiled (numba) periods of the foot damping, the sole conformation and the swing leveling.
 
 Each function here is the reference: plain Python on scalars, run as it is when numba is
 missing (or ``NUMBA_DISABLE_JIT`` is set) and compiled with ``numba.njit`` otherwise (no
@@ -19,6 +19,7 @@ except ImportError:  # pragma: no cover - numba is optional
 
 __all__ = [
     "conformation_step",
+    "foot_damping_step",
     "conformation_step_reference",
     "level_positions_step",
     "level_positions_step_reference",
@@ -30,6 +31,43 @@ def _compile(fn: Callable[..., Any]) -> Any:
     if numba is None or getattr(numba.config, "DISABLE_JIT", False):
         return None
     return numba.njit(cache=True, error_model="numpy", nogil=True)(fn)
+
+
+def _foot_damping_step(
+    tau: Any, tau_des: Any, loaded: Any, dp: Any, damp: Any, lim: Any, gain: float, leak: float
+) -> None:
+    """Foot damping control on roll/pitch (the paper's ref. [4]), one period (in place).
+
+    Per foot ``i`` and axis ``j`` (roll, pitch): the damping state leaks by ``leak`` and,
+    on a loaded foot, grows by ``gain (τ - τ^d)`` (``gain = T / D``) unless the output
+    already sits on its limit in that direction (anti-windup); the state and the output
+    ``Δθ_Eq.(18) + Δθ_damping`` are clamped to ``±lim[j]``.
+
+    Args:
+        tau: Measured ``[τ_r, τ_p]`` per foot (2, 2) [N·m].
+        tau_des: Desired ``[τ_r, τ_p]`` per foot (2, 2) [N·m].
+        loaded: (2,) bool, feet loaded with a finite sample this period.
+        dp: ``[Δp_z, Δθ_r, Δθ_p]`` per foot (2, 3) [m, rad, rad]: the Eq. (18) offsets in,
+            the sums out (roll/pitch columns).
+        damp: Damping rotations (2, 2) [rad], updated.
+        lim: Roll/pitch limits (2,) [rad].
+        gain: ``T / D`` [rad/(N·m)].
+        leak: Per-period leak factor ``e^(-T/τ_leak)`` [-].
+    """
+    for i in range(2):
+        for j in range(2):
+            hi = lim[j]
+            d = damp[i, j] * leak
+            s = (tau[i, j] - tau_des[i, j]) * gain
+            if not loaded[i] or not math.isfinite(s):
+                s = 0.0
+            p = dp[i, j + 1]
+            t = p + d
+            if (t >= hi and s > 0.0) or (t <= -hi and s < 0.0):
+                s = 0.0
+            d = min(max(d + s, -hi), hi)
+            damp[i, j] = d
+            dp[i, j + 1] = min(max(p + d, -hi), hi)
 
 
 def _conformation_step(
@@ -155,6 +193,7 @@ def _level_positions_step(
 
 
 #: Compiled kernels (``None`` without numba).
+foot_damping_step = _compile(_foot_damping_step) or _foot_damping_step
 conformation_step = _compile(_conformation_step)
 level_positions_step = _compile(_level_positions_step)
 #: The plain-Python reference of :data:`conformation_step` (always available).

@@ -128,6 +128,7 @@ class StabilizerConfig(ConfigBase):
     """Gains design and limits of the CoM stabilizer, Eqs. (27)-(29).
 
     Attributes:
+        enabled: Run the stabilizer (YAML ``stabilizer: off`` is ``enabled: false``).
         q_weights: Diagonal of the output weight Q on Y = [γ, ξ, x_c, ẋ_c, ẍ_c]
             (Table I: diag(1, 1, 4, 1, 1)) [1/m², 1/m², 1/m², s²/m², s⁴/m²].
         r: Weight R of the jerk input in the LQR cost [s⁶/m²]. Not given in the paper; 0.01
@@ -141,6 +142,7 @@ class StabilizerConfig(ConfigBase):
         acceleration_limit: Clamp of |Δẍ_c| per axis [m/s²].
     """
 
+    enabled: bool = True
     q_weights: Annotated[tuple[float, ...], NonNegative] = (1.0, 1.0, 4.0, 1.0, 1.0)
     r: Annotated[float, Positive] = 0.01
     gain_mapping: GainMapping = "q_weighted"
@@ -165,6 +167,7 @@ class PostureConfig(ConfigBase):
     """PD posture feedback on the torso giving the ankle torque modifications Δτ^d.
 
     Attributes:
+        enabled: Run the posture feedback (YAML ``posture: off`` is ``enabled: false``).
         kp_roll: Proportional gain on the torso roll error [N·m/rad].
         kp_pitch: Proportional gain on the torso pitch error [N·m/rad].
         kd_roll: Derivative gain on the torso roll-rate error [N·m·s/rad].
@@ -174,6 +177,7 @@ class PostureConfig(ConfigBase):
             back to half-half [N].
     """
 
+    enabled: bool = True
     kp_roll: Annotated[float, NonNegative] = 300.0
     kp_pitch: Annotated[float, NonNegative] = 300.0
     kd_roll: Annotated[float, NonNegative] = 30.0

@@ -62,13 +62,10 @@ class EstimatorConfig(ConfigBase):
         support_force: [N] total vertical force below which the robot is not standing on
             its feet (hoisted, or falling): the stabilizer and posture feedback are then
             paused by the walking controller.
-        com_velocity_cutoff: [Hz] first-order low-pass on the CoM velocity estimate
-            (``None``: unfiltered).
     """
 
     contact_force: Annotated[float, Positive] = 30.0
     support_force: Annotated[float, NonNegative] = 150.0
-    com_velocity_cutoff: Annotated[float, Positive] | None = None
 
 
 @dataclass(frozen=True)
@@ -135,6 +132,16 @@ class StateEstimate:
     base_position: np.ndarray
     sole_position: np.ndarray
     sole_yaw: np.ndarray
+
+
+def _skew(r: np.ndarray) -> np.ndarray:
+    """The cross-product matrix ``[r]x`` of a 3-vector (``[r]x f = r × f``)."""
+    return np.array(((0.0, -r[2], r[1]), (r[2], 0.0, -r[0]), (-r[1], r[0], 0.0)))
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a × b`` of two 3-vectors (``np.cross`` costs ~10 µs on this size)."""
+    return _skew(a) @ b
 
 
 class StateEstimator:
@@ -206,18 +213,13 @@ class StateEstimator:
         self.torque_reference = ref
         self._lever = self.sensor_offset - ref  # sensor relative to the reference point
         self._shift_torque = bool(np.any(self._lever != 0.0))
+        self._lever_cross = np.array([_skew(r) for r in self._lever])  # r × f = [r]x f
         #: Rotation sensor frame -> sole frame of each foot (2, 3, 3).
         self.R_sole_ft = np.array(R_sole_ft)
         self._rotate_wrench = not np.allclose(self.R_sole_ft, np.eye(3), atol=1e-12)
         #: Height d of each F/T sensor above its sole plane (2,) [m] (the sensor's z in
         #: the sole frame; the sensor's z axis is assumed normal to the sole).
         self.sensor_height = np.array(depth)
-        alpha = (
-            1.0
-            if self.config.com_velocity_cutoff is None
-            else -math.expm1(-2.0 * math.pi * self.config.com_velocity_cutoff * self.dt)
-        )
-        self._alpha = alpha
 
         z3 = np.zeros(3)
         self.estimate = StateEstimate(
@@ -241,17 +243,12 @@ class StateEstimator:
             sole_yaw=np.zeros(2),
         )
         self.estimate.fz = self.estimate.wrench[:, 0]
-        self._started = False
         #: The (left, right) sole orientations in the base frame by the encoders' kinematics
         #: at the last update, (3, 3) each (the standing configuration's before the first).
         self.R_base_soles = (
             self._data.oMf[self._sole_ids[0]].rotation.copy(),
             self._data.oMf[self._sole_ids[1]].rotation.copy(),
         )
-
-    def reset(self) -> None:
-        """Forget the filter state (the next update starts the velocity filter afresh)."""
-        self._started = False
 
     def sole_rotations(self, out: np.ndarray | None = None) -> np.ndarray:
         """Real orientations of the soles, ``R_world_sole`` (2, 3, 3), of the last update.
@@ -347,7 +344,11 @@ class StateEstimator:
         if self._rotate_wrench:
             force = np.einsum("kij,kj->ki", self.R_sole_ft, force)
             torque = np.einsum("kij,kj->ki", self.R_sole_ft, torque)
-        tau = torque + np.cross(self._lever, force) if self._shift_torque else torque
+        tau = (
+            torque + (self._lever_cross @ force[:, :, None])[:, :, 0]
+            if self._shift_torque
+            else torque
+        )
         est.wrench[:, 0] = force[:, 2]
         est.wrench[:, 1:] = tau[:, :2]
         est.loaded[:] = force[:, 2] > cfg.contact_force
@@ -391,10 +392,7 @@ class StateEstimator:
         est = self.estimate
         w_base = omega - R @ k.w_base_imu
         v_rel = R @ (k.com_velocity - est.weights @ k.v_base_sole)
-        vel = np.cross(w_base, R @ (k.com - pbar)) + v_rel
-        if self._started and self._alpha < 1.0:
-            vel = est.com_velocity + self._alpha * (vel - est.com_velocity)
-        self._started = True
+        vel = _cross(w_base, R @ (k.com - pbar)) + v_rel
         est.com_velocity[:] = vel
         est.dcm[:] = est.com + self.b * vel
 
@@ -402,7 +400,9 @@ class StateEstimator:
         """Per-foot CoP on the sole plane (d below the sensor), the ZMP and the VRP."""
         est = self.estimate
         loaded = est.loaded
-        for i in np.flatnonzero(loaded):
+        for i in (0, 1):
+            if not loaded[i]:
+                continue
             (fx, fy, fz), tau, d = force[i], torque[i], self.sensor_height[i]
             local = np.array(((-tau[1] - d * fx) / fz, (tau[0] - d * fy) / fz, -d))
             est.cop[i] = est.base_position + R @ (k.p_base_ft[i] + k.R_base_sole[i] @ local)

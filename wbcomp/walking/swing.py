@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Annotated, Literal
+from typing import Annotated
 
 import numpy as np
 
@@ -258,32 +258,6 @@ class LandingConfig(ConfigBase):
             impact.
         min_swing_phase: [-] normalised swing time before which a force is not taken as a
             landing (lift-off transients).
-        backoff: [m] the held height is this much above the commanded height at the
-            touching tick (compensates the position servos' lag: the commanded sole is
-            ahead of, i.e. below, the real one while it descends).
-        touch_height: Height a touching foot is held at: ``"commanded"`` (its commanded
-            height at the touching tick), ``"estimated"`` (its sole height estimated by
-            kinematics from the stance foot, :class:`~wbcomp.walking.estimator.
-            StateEstimator`'s per-foot CoP; at the touch the impact usually puts most of
-            the weight estimate on the touching foot itself, which then anchors the base
-            where it was planned) or ``"relative"`` (the other foot's commanded sole
-            height plus the real height difference of the two soles, by kinematics with
-            the IMU orientation: the IK's sole geometry then matches the terrain's, so a
-            robot leaning by θ with its feet d apart is not held leaning by the d sin θ
-            the lean moved the touching foot; see ``touch_rate`` and ``late_touch``).
-        touch_rate: [m/s] with ``touch_height: relative``, the held height moves from the
-            commanded height at the touch towards the relative estimate at most this fast
-            (the foot already stands where it touched; a step of the IK target would push
-            it into the terrain).
-        touch_deadband: [m] with ``touch_height: relative``, an estimate within this of
-            the commanded touch height is not used (the foot is held where it touched):
-            the kinematic estimate carries a few mm of sole deflection and servo lag, and
-            on low obstacles the commanded height already fits.
-        late_touch: With ``touch_height: relative``: a foot that met nothing before its
-            planned touch-down is still given a held height at its first confirmed
-            loading in its planned contact (a foot meeting an obstacle at or after its
-            planned touch-down, e.g. raised by the robot's lean, otherwise keeps the
-            obstacle's height out of the IK's world).
         horizontal_end: [-] normalised swing time at which the swing's horizontal motion
             ends (:func:`foot_trajectories`; 1 with ``horizontal_start: 0`` and
             ``rise_end: null``: the pattern's plain swing). The defaults (horizontal motion
@@ -294,45 +268,22 @@ class LandingConfig(ConfigBase):
         rise_end: [-] ``None``: the plain height bump; otherwise the end of the rise of the
             rise-hold-fall height profile (:func:`foot_trajectories`).
         fall_start: [-] start of its descent.
-        support_shift_gain: [-] the CoM, DCM and VRP references are moved towards the
-            centre of pressure a foot measured between its early contact and its planned
-            touch-down (the part of the sole that actually found support), by this
-            fraction of the CoP's offset from the sole centre, weighted by the pattern's
-            share of the vertical force on that foot (0: off, the default since session 3:
-            with the foot damping term it no longer changes the sweep, and it made
-            ``walk_uneven`` fall under a 20 N F/T bias, which biases the measured CoP).
-        support_shift_limit: [m] clamp of that shift per horizontal axis.
-        support_shift_height: [m] only a foot held at least this high above its planned
-            sole (it found an obstacle) shifts the references.
         decay_start: [-] normalised swing time until which a foot that stood on an
             obstacle keeps its height offset; it then decays over the rest of the swing
             (0: from lift-off). With ``decay_start`` at ``horizontal_end`` and
             ``fall_start``, a foot stepping down from an unknown obstacle travels at the
             swing height above it and comes down vertically over its placement.
-        seek_speed: [m/s] a foot that touched early and then measures no force (it
-            bounced off, or the robot rotated away from the obstacle) has its held height
-            lowered at this speed, down to its plan at most, until it measures a force
-            again (0: the held height stays).
     """
 
     enabled: bool = True
     force_threshold: Annotated[float, Positive] = 40.0
     confirm_samples: Annotated[int, Range(1, None)] = 3
     min_swing_phase: Annotated[float, Range(0.0, 1.0)] = 0.5
-    backoff: Annotated[float, NonNegative] = 0.0
-    touch_height: Literal["commanded", "estimated", "relative"] = "commanded"
-    touch_rate: Annotated[float, Positive] = 0.1
-    touch_deadband: Annotated[float, NonNegative] = 0.0
-    late_touch: bool = True
     horizontal_end: Annotated[float, Range(0.0, 1.0, lo_open=True)] = 0.75
     horizontal_start: Annotated[float, Range(0.0, 1.0)] = 0.15
     rise_end: Annotated[float, Range(0.0, 1.0, lo_open=True)] | None = 0.35
     fall_start: Annotated[float, Range(0.0, 1.0)] | None = 0.45
-    support_shift_gain: Annotated[float, NonNegative] = 0.0
-    support_shift_limit: Annotated[float, NonNegative] = 0.06
-    support_shift_height: Annotated[float, NonNegative] = 0.005
     decay_start: Annotated[float, Range(0.0, 1.0, hi_open=True)] = 0.0
-    seek_speed: Annotated[float, NonNegative] = 0.0
 
 
 class LandingAdapter:
@@ -351,7 +302,6 @@ class LandingAdapter:
 
     Args:
         config: Threshold and phase gate.
-        dt: [s] control period (> 0), the step of ``seek_speed``.
 
     Example::
 
@@ -360,14 +310,8 @@ class LandingAdapter:
         T_sole[:, 2, 3] += h
     """
 
-    def __init__(self, config: LandingConfig | None = None, dt: float = 0.004) -> None:
-        if not math.isfinite(dt) or dt <= 0.0:
-            raise ParameterError("dt", dt, "must be finite and > 0 [s]")
+    def __init__(self, config: LandingConfig | None = None) -> None:
         self.config = config if config is not None else LandingConfig()
-        self._seek_step = self.config.seek_speed * dt
-        self._touch_step = self.config.touch_rate * dt
-        self._z_goal = np.zeros(2)  # relative touch height the held one moves towards
-        self._late = [False, False]  # planned contact after a swing without a touch
         self.offset = np.zeros(2)
         self.touched = np.zeros(2, dtype=bool)
         self._above = [0, 0]  # consecutive samples above the threshold, per foot
@@ -382,15 +326,9 @@ class LandingAdapter:
         self._above = [0, 0]
         self._h0.fill(0.0)
         self._was_swinging.fill(False)
-        self._late = [False, False]
 
     def update(
-        self,
-        fz: np.ndarray,
-        contact: np.ndarray,
-        swing_phase: np.ndarray,
-        z_planned: np.ndarray,
-        z_measured: np.ndarray | None = None,
+        self, fz: np.ndarray, contact: np.ndarray, swing_phase: np.ndarray, z_planned: np.ndarray
     ) -> np.ndarray:
         """One tick: the sole height offsets (2,) [m] to add to the planned soles.
 
@@ -399,78 +337,33 @@ class LandingAdapter:
             contact: Planned contact per foot (2,) bool.
             swing_phase: Normalised swing time per foot (2,) [-] (0 when standing).
             z_planned: Planned sole height per foot (2,) [m].
-            z_measured: Estimated sole height per foot (2,) [m] (e.g. the height of its
-                measured CoP by kinematics from the stance foot); where given and finite
-                it is the height a new touch is held at instead of the commanded one
-                (the robot may lean, so the commanded and real soles differ).
         """
         cfg = self.config
         if not cfg.enabled:
             return self.offset
-        # Two feet on Python floats: ~30 numpy calls on 2-vectors cost more than the algebra.
-        offset, touched, h0, z_touch, was = (
-            self.offset,
-            self.touched,
-            self._h0,
-            self._z_touch,
-            self._was_swinging,
-        )
-        use_meas = z_measured is not None and cfg.touch_height == "estimated"
-        rel = z_measured is not None and cfg.touch_height == "relative"
-        late, goal, rate = self._late, self._z_goal, self._touch_step
-        s_min, f_min, backoff = cfg.min_swing_phase, cfg.force_threshold, cfg.backoff
-        n_min = cfg.confirm_samples
-        s_dec = cfg.decay_start
+        offset, touched, h0, z_touch = self.offset, self.touched, self._h0, self._z_touch
         for i in (0, 1):
             swing = not contact[i]
-            if swing and not was[i]:
+            if swing and not self._was_swinging[i]:  # lift-off: decay from the held offset
                 h0[i] = offset[i]
                 touched[i] = False
-                late[i] = False
+            self._was_swinging[i] = swing
             s = float(swing_phase[i])
-            if s_dec > 0.0:  # hold the start height until decay_start, then decay
-                s = (s - s_dec) / (1.0 - s_dec) if s > s_dec else 0.0
-            q = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
-            s = float(swing_phase[i])
-            decay = float(h0[i]) * (1.0 - q)
-            above = self._above[i] = self._above[i] + 1 if fz[i] > f_min else 0
-            if rel and not swing and was[i]:  # planned touch-down: late touches allowed
-                late[i] = cfg.late_touch and not touched[i]
-            if swing and not touched[i] and s >= s_min and above >= n_min:
-                z_touch[i] = z_planned[i] + decay + backoff
-                if use_meas and math.isfinite(z_measured[i]):  # type: ignore[index]
-                    z_touch[i] = z_measured[i] + backoff  # type: ignore[index]
-                goal[i] = z_touch[i]
-                zm = float(z_measured[i]) + backoff if rel else math.nan  # type: ignore[index]
-                if math.isfinite(zm) and abs(zm - goal[i]) > cfg.touch_deadband:
-                    goal[i] = zm
+            decay = float(h0[i]) * (1.0 - _quintic(s, cfg.decay_start))
+            self._above[i] = self._above[i] + 1 if fz[i] > cfg.force_threshold else 0
+            early = s >= cfg.min_swing_phase and self._above[i] >= cfg.confirm_samples
+            if swing and not touched[i] and early:  # touched: held at its commanded height
+                z_touch[i] = z_planned[i] + decay
                 touched[i] = True
-            elif late[i] and above >= n_min:
-                late[i] = False
-                zm = float(z_measured[i]) if rel else math.nan  # type: ignore[index]
-                far = abs(zm - z_planned[i] - offset[i]) > cfg.touch_deadband
-                if math.isfinite(zm) and far:  # held from the plan (where it stands) towards it
-                    z_touch[i] = z_planned[i] + offset[i]
-                    goal[i] = zm + backoff
-                    h0[i] = offset[i]
-                    touched[i] = True
-            if rel and touched[i]:  # the held height approaches the relative estimate
-                zt, zg = float(z_touch[i]), float(goal[i])
-                z_touch[i] = min(max(zg, zt - rate), zt + rate)
             if swing:
-                if touched[i]:
-                    if self._seek_step > 0.0 and above == 0:  # lost it: seek downwards
-                        z_touch[i] = max(z_touch[i] - self._seek_step, z_planned[i])
-                        goal[i] = min(goal[i], z_touch[i])
-                    d = float(z_touch[i] - z_planned[i])
-                    offset[i] = 0.0 if d < 0.0 else d  # np.maximum(d, 0): NaN kept
-                else:
-                    offset[i] = decay
-            elif touched[i] and rel:  # standing after a touch: the held height as it moves
-                d = float(z_touch[i] - z_planned[i])
-                offset[i] = 0.0 if d < 0.0 else d
-            was[i] = swing
+                offset[i] = max(float(z_touch[i] - z_planned[i]), 0.0) if touched[i] else decay
         return offset
+
+
+def _quintic(s: float, start: float) -> float:
+    """The swing's quintic ``q(s) = s³ (10 - 15 s + 6 s²)`` of the phase after ``start``."""
+    s = (s - start) / (1.0 - start) if s > start else 0.0
+    return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
 
 
 @dataclass(frozen=True)
