@@ -116,8 +116,30 @@ class WholeBodyIK:
         s.enable_velocity_limits(cfg.velocity_limits)
         s.dt = cfg.dt
         self._solver = s
+        self._add_frame_tasks()
+        self._add_joint_tasks()
+        self._checks = self._make_checks()
+        # (task, bound, is the torso task) per check: the per-solve loop reads these
+        self._check_rows = [(c.task, c.bound, c.task is self._torso) for c in self._checks]
+        self._residuals = np.zeros(len(self._checks))
+        # Arm targets last sent to PlaCo per side (None: unknown); equal values are not
+        # sent again (setting a joints-task target is idempotent).
+        self._arm_sent: dict[str, tuple[float, ...] | None] = {}
+        self._q_ref = np.zeros(len(self._joint_names))
+        self.set_reference_posture(np.asarray(robot.q_stand, dtype=float)[self._robot_q_index])
 
-        frames = robot.frames
+        #: Ticks whose QP was solved without velocity limits (``best_effort``).
+        self._relaxed = 0
+        self._q_valid = np.zeros(self._nq)
+        self._ok = True
+        self._error: IKError | None = None
+        self._iterations = 0
+        self.reset(robot.q_stand)
+
+    def _add_frame_tasks(self) -> None:
+        """The sole pose, CoM and torso orientation tasks (targets set per solve)."""
+        s, cfg = self._solver, self.config
+        frames = self.robot.frames
         eye = np.eye(4)
         self._lsole_frame, self._lsole_offset = self._placo_frame(frames.l_sole)
         self._rsole_frame, self._rsole_offset = self._placo_frame(frames.r_sole)
@@ -139,6 +161,9 @@ class WholeBodyIK:
         self._torso.configure("torso", cfg.torso.priority, cfg.torso.weight)
         self._torso_active = True
 
+    def _add_joint_tasks(self) -> None:
+        """The arm tasks, the posture regularisation, held joints and damping."""
+        s, cfg, robot = self._solver, self.config, self.robot
         # Arms: one joints task per side, always active. Without a target for a side, its
         # joints are held at the reference posture with the arm weight.
         self._arm_joints: dict[str, tuple[str, ...]] = {}
@@ -170,24 +195,6 @@ class WholeBodyIK:
             self._held[n] = task
         if cfg.damping > 0:
             s.add_regularization_task(cfg.damping)
-
-        self._checks = self._make_checks()
-        # (task, bound, is the torso task) per check: the per-solve loop reads these
-        self._check_rows = [(c.task, c.bound, c.task is self._torso) for c in self._checks]
-        self._residuals = np.zeros(len(self._checks))
-        # Arm targets last sent to PlaCo per side (None: unknown); equal values are not
-        # sent again (setting a joints-task target is idempotent).
-        self._arm_sent: dict[str, tuple[float, ...] | None] = {}
-        self._q_ref = np.zeros(len(self._joint_names))
-        self.set_reference_posture(np.asarray(robot.q_stand, dtype=float)[self._robot_q_index])
-
-        #: Ticks whose QP was solved without velocity limits (``best_effort``).
-        self._relaxed = 0
-        self._q_valid = np.zeros(self._nq)
-        self._ok = True
-        self._error: IKError | None = None
-        self._iterations = 0
-        self.reset(robot.q_stand)
 
     # ------------------------------------------------------------------ public API
 

@@ -274,6 +274,31 @@ class DcmTrajectory:
         return DcmSamples(t, dcm, dcm_vel, vrp, vrp_vel, com, com_vel, com_acc, com_jerk)
 
 
+def _com_homogeneous(
+    P: np.ndarray, E: np.ndarray, starts: np.ndarray, ends: np.ndarray, b: float, x00: np.ndarray
+) -> np.ndarray:
+    """Homogeneous CoM coefficients of every segment, Eq. (24) in closed form (m, 3) [m].
+
+    ``P`` (m, 6, 3) the DCM polynomials, ``E`` (m, 3) their exponential parts, segment
+    ``starts``/``ends`` [s], ``b`` [s], ``x00`` the CoM at the first start [m].
+    """
+    durations = ends - starts
+    m = starts.shape[0]
+    # CoM (closed form of Eq. (24) on every segment). With r_k = e^{-D_k/b}, continuity gives
+    # the start values x0_{k+1} = c_k + r_k x0_k, c_k = X_k(D_k) + E_k e^{D_k/b}/2
+    # - r_k (X_k(0) + E_k/2); unrolled, x0_k = Σ_{j<k} e^{-(s_k - e_j)/b} c_j + e^{-s_k/b} x0_0
+    # (s, e: segment starts and ends), a lower-triangular product without overflow.
+    x_op = np.linalg.inv(np.eye(_NC) + b * _D)
+    X = x_op @ P  # particular-solution coefficients, (m, 6, 3)
+    x_end = (durations[:, None] ** np.arange(_NC))[:, None, :] @ X  # (m, 1, 3)
+    r = np.exp(-durations / b)
+    c = x_end[:, 0] + 0.5 * E / r[:, None] - r[:, None] * (X[:, 0] + 0.5 * E)
+    lag = starts[:, None] - ends[None, :]
+    W = np.where(np.tri(m, k=-1, dtype=bool), np.exp(-np.maximum(lag, 0.0) / b), 0.0)
+    x0 = W @ c + np.exp(-(starts - starts[0]) / b)[:, None] * x00
+    return np.asarray(x0 - X[:, 0] - 0.5 * E)
+
+
 def plan_dcm(
     schedule: GaitSchedule,
     com_height: float,
@@ -349,22 +374,10 @@ def plan_dcm(
         v0[first] = 0.0
         P[ds] = hermite_coefficients(p0, v0, v0 / b, p1, v1, v1 / b, durations[ds], degree=degree)
 
-    # CoM (closed form of Eq. (24) on every segment). With r_k = e^{-D_k/b}, continuity gives
-    # the start values x0_{k+1} = c_k + r_k x0_k, c_k = X_k(D_k) + E_k e^{D_k/b}/2
-    # - r_k (X_k(0) + E_k/2); unrolled, x0_k = Σ_{j<k} e^{-(s_k - e_j)/b} c_j + e^{-s_k/b} x0_0
-    # (s, e: segment starts and ends), a lower-triangular product without overflow.
-    x_op = np.linalg.inv(np.eye(_NC) + b * _D)
-    X = x_op @ P  # particular-solution coefficients, (m, 6, 3)
-    x_end = (durations[:, None] ** np.arange(_NC))[:, None, :] @ X  # (m, 1, 3)
-    r = np.exp(-durations / b)
-    c = x_end[:, 0] + 0.5 * E / r[:, None] - r[:, None] * (X[:, 0] + 0.5 * E)
     starts = np.asarray(schedule.starts, dtype=float)
     ends = np.asarray(schedule.ends, dtype=float)
-    lag = starts[:, None] - ends[None, :]
-    W = np.where(np.tri(m, k=-1, dtype=bool), np.exp(-np.maximum(lag, 0.0) / b), 0.0)
     x00 = gam[0] if initial_com is None else np.asarray(initial_com, float).reshape(3)
-    x0 = W @ c + np.exp(-(starts - starts[0]) / b)[:, None] * x00
-    H = x0 - X[:, 0] - 0.5 * E
+    H = _com_homogeneous(P, E, starts, ends, b, x00)
     return DcmTrajectory(
         b=b,
         starts=starts.copy(),

@@ -144,6 +144,41 @@ def _lipm_split(dgamma: np.ndarray, decay: float) -> tuple[np.ndarray, np.ndarra
     return np.array([xi_x, xi_y]).T, np.array([c_x, c_y]).T
 
 
+def _multibody_zmp(
+    model: Any,
+    data: Any,
+    qs: np.ndarray,
+    dt: float,
+    g: float,
+    mass: float,
+    ground: np.ndarray,
+) -> np.ndarray:
+    """The ZMP of a rollout ``qs`` (n, nq) with its centroidal momentum (n, 2) [m].
+
+    ``p = x_c - (z_c - z_ground) ẍ_c / (g + z̈_c) ∓ L̇ / (m (g + z̈_c))`` per axis, the
+    CoM and the angular momentum L about it by Pinocchio, their rates by finite
+    differences [m, m/s², kg·m²/s²].
+    """
+    n = qs.shape[0]
+    com = np.zeros((n, 3))
+    ang = np.zeros((n, 3))
+    for k in range(n):
+        k1 = min(k + 1, n - 1)
+        k0 = max(k - 1, 0)
+        v = pin.difference(model, qs[k0], qs[k1]) / (dt * max(k1 - k0, 1))
+        pin.computeCentroidalMomentum(model, data, qs[k], v)
+        ang[k] = data.hg.angular
+        com[k] = data.com[0]
+    acc = np.gradient(np.gradient(com, dt, axis=0), dt, axis=0)
+    ldot = np.gradient(ang, dt, axis=0)
+    gz = g + acc[:, 2]
+    height = com[:, 2] - ground
+    p = np.empty((n, 2))
+    p[:, 0] = com[:, 0] - height * acc[:, 0] / gz - ldot[:, 1] / (mass * gz)
+    p[:, 1] = com[:, 1] - height * acc[:, 1] / gz + ldot[:, 0] / (mass * gz)
+    return p
+
+
 def multibody_correction(
     robot: Any,
     pattern: Any,
@@ -218,23 +253,7 @@ def multibody_correction(
             ik.solve(IKTargets.trusted(T[0], T[1], com_target, rotations[k], arms))
             ik.copy_configuration(qs_ik[k])
         ik.to_pinocchio(qs_ik, out=qs)
-        # centroidal momentum along the rollout
-        com = np.zeros((n, 3))
-        ang = np.zeros((n, 3))
-        for k in range(n):
-            k1 = min(k + 1, n - 1)
-            k0 = max(k - 1, 0)
-            v = pin.difference(model, qs[k0], qs[k1]) / (dt * max(k1 - k0, 1))
-            pin.computeCentroidalMomentum(model, data, qs[k], v)
-            ang[k] = data.hg.angular
-            com[k] = data.com[0]
-        acc = np.gradient(np.gradient(com, dt, axis=0), dt, axis=0)
-        ldot = np.gradient(ang, dt, axis=0)
-        gz = g + acc[:, 2]
-        height = com[:, 2] - pattern.zmp[:, 2]
-        p = np.empty((n, 2))
-        p[:, 0] = com[:, 0] - height * acc[:, 0] / gz - ldot[:, 1] / (mass * gz)
-        p[:, 1] = com[:, 1] - height * acc[:, 1] / gz + ldot[:, 0] / (mass * gz)
+        p = _multibody_zmp(model, data, qs, dt, g, mass, pattern.zmp[:, 2])
         err = _zero_phase_lowpass(p - pattern.zmp[:, :2], cfg.smoothing, dt)
         dgamma -= cfg.gain * err
         # DCM backward from Δξ(T) = 0, CoM forward from Δx_c(0) = 0 (Eqs. (23)-(24)),

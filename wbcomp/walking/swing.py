@@ -30,7 +30,7 @@ from ..exceptions import ParameterError
 from ..runner.schema import ConfigBase, NonNegative, Positive, Range
 from ._kernels import level_positions_step as _level_compiled
 from ._kernels import level_positions_step_reference as _level_reference
-from .footsteps import SIDES
+from .footsteps import SIDES, FootstepPlan
 from .schedule import GaitSchedule, PhaseKind
 
 
@@ -139,6 +139,64 @@ def foot_trajectories(
     Raises:
         ParameterError: Negative or non-finite ``swing_height``.
     """
+    _check_profile(swing_height, horizontal_start, horizontal_end, rise_end, fall_start)
+    t = np.asarray(t, dtype=float)
+    n = t.shape[0]
+    plan = schedule.plan
+    transitions = plan.transitions()
+    ss = schedule.ss_phases()
+    lift, land = schedule.starts[ss], schedule.ends[ss]
+    contact = _planned_contacts(schedule, t)
+    if lift.size == 0:  # no step: both feet stand at their initial placements
+        pos, yaw = _standing(
+            plan, np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0), land, t
+        )
+        z = np.zeros((n, 2, 3))
+        return FootTrajectories(
+            t.copy(), pos, z, z.copy(), yaw, np.zeros((n, 2)), contact, np.zeros((n, 2))
+        )
+    swing_side = np.array([tr.touch_down.index for tr in transitions], dtype=np.int64)
+    p_from = np.array([tr.lift_off.position for tr in transitions]).reshape(-1, 3)
+    p_to = np.array([tr.touch_down.position for tr in transitions]).reshape(-1, 3)
+    y_from = np.array([tr.lift_off.yaw for tr in transitions], dtype=float)
+    y_to = np.array([tr.touch_down.yaw for tr in transitions], dtype=float)
+    pos, yaw = _standing(plan, swing_side, p_to, y_to, land, t)
+    # Swinging foot (at most one at a time): samples strictly inside a SS phase.
+    vel, acc = np.zeros((n, 2, 3)), np.zeros((n, 2, 3))
+    yaw_rate, phase = np.zeros((n, 2)), np.zeros((n, 2))
+    tol = 1e-9  # boundary samples up to rounding count as standing (s = 0 or 1)
+    last = np.searchsorted(lift, t, side="right") - 1
+    kk = np.maximum(last, 0)
+    idx = np.flatnonzero((last >= 0) & (t > lift[kk] + tol) & (t < land[kk] - tol))
+    if idx.size:
+        k = kk[idx]
+        foot = swing_side[k]
+        d = land[k] - lift[k]
+        s = (t[idx] - lift[k]) / d
+        q, dq, ddq = _window_quintic(s, horizontal_start, horizontal_end)
+        h, dh, ddh = _height_profile(s, swing_height, rise_end, fall_start)
+        delta = p_to[k] - p_from[k]
+        dy = _wrap(y_to[k] - y_from[k])
+        pos[idx, foot] = p_from[k] + delta * q[:, None]
+        pos[idx, foot, 2] += h
+        vel[idx, foot] = delta * (dq / d)[:, None]
+        vel[idx, foot, 2] += dh / d
+        acc[idx, foot] = delta * (ddq / (d * d))[:, None]
+        acc[idx, foot, 2] += ddh / (d * d)
+        yaw[idx, foot] = y_from[k] + dy * q
+        yaw_rate[idx, foot] = dy * dq / d
+        phase[idx, foot] = s
+    return FootTrajectories(t.copy(), pos, vel, acc, yaw, yaw_rate, contact, phase)
+
+
+def _check_profile(
+    swing_height: float,
+    horizontal_start: float,
+    horizontal_end: float,
+    rise_end: float | None,
+    fall_start: float | None,
+) -> None:
+    """Raise :class:`ParameterError` for a swing profile :func:`foot_trajectories` refuses."""
     if not math.isfinite(swing_height) or swing_height < 0:
         raise ParameterError("swing_height", swing_height, "must be finite and >= 0 [m]")
     if not 0.0 <= horizontal_start < horizontal_end <= 1.0:
@@ -149,96 +207,55 @@ def foot_trajectories(
         fs = rise_end if fall_start is None else fall_start
         if not 0.0 < rise_end <= fs < 1.0:
             raise ParameterError("fall_start", fall_start, "must satisfy 0 < rise_end <= it < 1")
-    t = np.asarray(t, dtype=float)
-    n = t.shape[0]
-    plan = schedule.plan
-    transitions = plan.transitions()
-    ss = schedule.ss_phases()
-    lift = schedule.starts[ss]
-    land = schedule.ends[ss]
-    if lift.size == 0:  # no step: both feet stand at their initial placements
-        initial0 = (plan.left_start, plan.right_start)
-        pos0 = np.broadcast_to(np.array([f.position for f in initial0]), (n, 2, 3)).copy()
-        yaw0 = np.broadcast_to(np.array([f.yaw for f in initial0], dtype=float), (n, 2)).copy()
-        zeros = np.zeros((n, 2, 3))
-        return FootTrajectories(
-            t.copy(),
-            pos0,
-            zeros,
-            zeros.copy(),
-            yaw0,
-            np.zeros((n, 2)),
-            np.ones((n, 2), dtype=bool),
-            np.zeros((n, 2)),
-        )
-    swing_side = np.array([tr.touch_down.index for tr in transitions], dtype=np.int64)
-    p_from = np.array([tr.lift_off.position for tr in transitions]).reshape(-1, 3)
-    p_to = np.array([tr.touch_down.position for tr in transitions]).reshape(-1, 3)
-    y_from = np.array([tr.lift_off.yaw for tr in transitions], dtype=float)
-    y_to = np.array([tr.touch_down.yaw for tr in transitions], dtype=float)
-    initial = (plan.left_start, plan.right_start)
 
-    # Standing feet: the placement after the foot's last touch-down (piecewise constant).
-    pos = np.empty((n, 2, 3))
-    yaw = np.empty((n, 2))
+
+def _standing(
+    plan: FootstepPlan,
+    swing_side: np.ndarray,
+    p_to: np.ndarray,
+    y_to: np.ndarray,
+    land: np.ndarray,
+    t: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each foot at its placement after its last touch-down (piecewise constant) [m, rad]."""
+    n = t.shape[0]
+    pos, yaw = np.empty((n, 2, 3)), np.empty((n, 2))
+    initial = (plan.left_start, plan.right_start)
     for foot in range(len(SIDES)):  # the two feet, not a per-tick loop
         mine = np.flatnonzero(swing_side == foot)
-        placed = np.concatenate([initial[foot].position[None], p_to[mine]])
+        placed = np.concatenate([np.asarray(initial[foot].position, dtype=float)[None], p_to[mine]])
         placed_yaw = np.concatenate([[initial[foot].yaw], y_to[mine]])
         j = np.searchsorted(land[mine], t + 1e-9, side="right")
         pos[:, foot] = placed[j]
         yaw[:, foot] = placed_yaw[j]
+    return pos, yaw
 
-    # Swinging foot (at most one at a time): samples strictly inside a SS phase.
-    vel = np.zeros((n, 2, 3))
-    acc = np.zeros((n, 2, 3))
-    yaw_rate = np.zeros((n, 2))
-    phase = np.zeros((n, 2))
-    tol = 1e-9  # boundary samples up to rounding count as standing (s = 0 or 1)
-    last = np.searchsorted(lift, t, side="right") - 1
-    kk = np.maximum(last, 0)
-    inside = (last >= 0) & (t > lift[kk] + tol) & (t < land[kk] - tol)
-    idx = np.flatnonzero(inside)
-    if idx.size:
-        k = kk[idx]
-        foot = swing_side[k]
-        d = land[k] - lift[k]
-        s = (t[idx] - lift[k]) / d
-        q, dq, ddq = _window_quintic(s, horizontal_start, horizontal_end)
-        if rise_end is None:
-            u = s * (1.0 - s)
-            du = 1.0 - 2.0 * s
-            h = 64.0 * swing_height * u**3
-            dh = 192.0 * swing_height * u * u * du
-            ddh = 384.0 * swing_height * u * (du * du - u)
-        else:
-            up, dup, ddup = _window_quintic(s, 0.0, rise_end)
-            dn, ddn, dddn = _window_quintic(s, rise_end if fall_start is None else fall_start, 1.0)
-            h = swing_height * (up - dn)
-            dh = swing_height * (dup - ddn)
-            ddh = swing_height * (ddup - dddn)
-        inv_d = 1.0 / d
-        delta = p_to[k] - p_from[k]
-        dy = _wrap(y_to[k] - y_from[k])
-        p = p_from[k] + delta * q[:, None]
-        p[:, 2] += h
-        v = delta * (dq * inv_d)[:, None]
-        v[:, 2] += dh * inv_d
-        a = delta * (ddq * inv_d * inv_d)[:, None]
-        a[:, 2] += ddh * inv_d * inv_d
-        pos[idx, foot] = p
-        vel[idx, foot] = v
-        acc[idx, foot] = a
-        yaw[idx, foot] = y_from[k] + dy * q
-        yaw_rate[idx, foot] = dy * dq * inv_d
-        phase[idx, foot] = s
 
+def _height_profile(
+    s: np.ndarray, swing_height: float, rise_end: float | None, fall_start: float | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Swing height above the lift-off/touch-down line and its s-derivatives [m].
+
+    ``rise_end`` ``None``: the bump ``h = 64 H (s (1 - s))³``; otherwise a quintic rise
+    over [0, rise_end], a hold at H and a quintic descent over [fall_start, 1].
+    """
+    if rise_end is None:
+        u, du = s * (1.0 - s), 1.0 - 2.0 * s
+        H = swing_height
+        return 64.0 * H * u**3, 192.0 * H * u * u * du, 384.0 * H * u * (du * du - u)
+    up, dup, ddup = _window_quintic(s, 0.0, rise_end)
+    dn, ddn, dddn = _window_quintic(s, rise_end if fall_start is None else fall_start, 1.0)
+    return swing_height * (up - dn), swing_height * (dup - ddn), swing_height * (ddup - dddn)
+
+
+def _planned_contacts(schedule: GaitSchedule, t: np.ndarray) -> np.ndarray:
+    """(n, 2) bool: every foot in contact but the swing foot of a single-support phase."""
     ph = schedule.phase_index(t)
     in_ss = schedule.kinds[ph] == PhaseKind.SS
-    contact = np.ones((n, 2), dtype=bool)
+    contact = np.ones((t.shape[0], 2), dtype=bool)
     swing_foot = 1 - schedule.support[ph][in_ss].astype(np.int64)
     contact[np.flatnonzero(in_ss), swing_foot] = False
-    return FootTrajectories(t.copy(), pos, vel, acc, yaw, yaw_rate, contact, phase)
+    return contact
 
 
 @dataclass(frozen=True)

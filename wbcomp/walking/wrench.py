@@ -113,6 +113,61 @@ def _rate(x: np.ndarray, dt: float) -> np.ndarray:
     return r
 
 
+def _checked(
+    com_acc: np.ndarray,
+    vrp: np.ndarray,
+    foot_position: np.ndarray,
+    foot_yaw: np.ndarray,
+    support: np.ndarray,
+    mass: float,
+    g: float,
+    com_height: float,
+    reference_offset: np.ndarray | tuple[float, float, float],
+) -> tuple[np.ndarray, ...]:
+    """The inputs of :func:`contact_wrenches` as float arrays of checked shapes."""
+    for name, value in (("mass", mass), ("g", g), ("com_height", com_height)):
+        if not math.isfinite(value) or value <= 0:
+            raise ParameterError(name, value, "must be finite and > 0")
+    acc = np.asarray(com_acc, dtype=float)
+    gam = np.asarray(vrp, dtype=float)
+    feet = np.asarray(foot_position, dtype=float)
+    yaw = np.asarray(foot_yaw, dtype=float)
+    sup = np.asarray(support)
+    n = acc.shape[0]
+    if acc.shape != (n, 3) or gam.shape != (n, 3):
+        raise ParameterError("com_acc/vrp", (acc.shape, gam.shape), "must both be (n, 3)")
+    if feet.shape != (n, 2, 3) or yaw.shape != (n, 2) or sup.shape != (n,):
+        raise ParameterError(
+            "foot_position/foot_yaw/support",
+            (feet.shape, yaw.shape, sup.shape),
+            "must be (n, 2, 3), (n, 2) and (n,)",
+        )
+    offset = np.array(np.broadcast_to(np.asarray(reference_offset, dtype=float), (2, 3)))
+    if not np.all(np.isfinite(offset)):
+        raise ParameterError("reference_offset", reference_offset, "must be finite [m]")
+    return acc, gam, feet, yaw, sup, offset
+
+
+def _left_ratio(
+    zmp: np.ndarray, feet: np.ndarray, sup: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The left foot's share of the load and the ZMP's horizontal residual [-, m, m].
+
+    Kajita-style: the ZMP projected on the segment from the right to the left sole
+    centre (1 on the left sole, 0 on the right; the stance foot's in single support).
+    """
+    sx = feet[:, 0, 0] - feet[:, 1, 0]
+    sy = feet[:, 0, 1] - feet[:, 1, 1]
+    rx = zmp[:, 0] - feet[:, 1, 0]
+    ry = zmp[:, 1] - feet[:, 1, 1]
+    seg2 = sx * sx + sy * sy
+    alpha = np.where(seg2 > 1e-12, (rx * sx + ry * sy) / np.maximum(seg2, 1e-12), 0.5)
+    np.clip(alpha, 0.0, 1.0, out=alpha)
+    alpha[sup == 0] = 1.0
+    alpha[sup == 1] = 0.0
+    return alpha, rx - alpha * sx, ry - alpha * sy
+
+
 def contact_wrenches(
     com_acc: np.ndarray,
     vrp: np.ndarray,
@@ -148,78 +203,41 @@ def contact_wrenches(
     Raises:
         ParameterError: Bad shapes or constants.
     """
-    for name, value in (("mass", mass), ("g", g), ("com_height", com_height)):
-        if not math.isfinite(value) or value <= 0:
-            raise ParameterError(name, value, "must be finite and > 0")
-    acc = np.asarray(com_acc, dtype=float)
-    gam = np.asarray(vrp, dtype=float)
-    feet = np.asarray(foot_position, dtype=float)
-    yaw = np.asarray(foot_yaw, dtype=float)
-    sup = np.asarray(support)
-    n = acc.shape[0]
-    if acc.shape != (n, 3) or gam.shape != (n, 3):
-        raise ParameterError("com_acc/vrp", (acc.shape, gam.shape), "must both be (n, 3)")
-    if feet.shape != (n, 2, 3) or yaw.shape != (n, 2) or sup.shape != (n,):
-        raise ParameterError(
-            "foot_position/foot_yaw/support",
-            (feet.shape, yaw.shape, sup.shape),
-            "must be (n, 2, 3), (n, 2) and (n,)",
-        )
-    offset = np.array(np.broadcast_to(np.asarray(reference_offset, dtype=float), (2, 3)))
-    if not np.all(np.isfinite(offset)):
-        raise ParameterError("reference_offset", reference_offset, "must be finite [m]")
-
-    total = mass * acc
+    acc, gam, feet, yaw, sup, offset = _checked(
+        com_acc, vrp, foot_position, foot_yaw, support, mass, g, com_height, reference_offset
+    )
+    total = mass * acc  # Eq. (25), gravity removed: f = m (ẍ_c + g e_z)
     total[:, 2] += mass * g
     zmp = gam.copy()
     zmp[:, 2] -= com_height
-
-    # Kajita-style ratio: ZMP projected on the segment right -> left sole centre.
-    sx = feet[:, 0, 0] - feet[:, 1, 0]
-    sy = feet[:, 0, 1] - feet[:, 1, 1]
-    rx = zmp[:, 0] - feet[:, 1, 0]
-    ry = zmp[:, 1] - feet[:, 1, 1]
-    seg2 = sx * sx + sy * sy
-    alpha = np.where(seg2 > 1e-12, (rx * sx + ry * sy) / np.maximum(seg2, 1e-12), 0.5)
-    np.clip(alpha, 0.0, 1.0, out=alpha)
-    alpha[sup == 0] = 1.0
-    alpha[sup == 1] = 0.0
-    dx = rx - alpha * sx  # horizontal residual of the ZMP off the segment
-    dy = ry - alpha * sy
-
-    # Per-foot components, arrays of shape (n, 2) (foot axis last).
-    ratio = np.empty((n, 2))
-    ratio[:, 0] = alpha
-    ratio[:, 1] = 1.0 - alpha
+    alpha, dx, dy = _left_ratio(zmp, feet, sup)
+    ratio = np.stack((alpha, 1.0 - alpha), axis=1)  # (n, 2), foot axis last
     loaded = ratio > 0.0
     ddx = np.where(loaded, dx[:, None], 0.0)  # CoP - sole centre (world, horizontal)
     ddy = np.where(loaded, dy[:, None], 0.0)
     c, s = np.cos(yaw), np.sin(yaw)
-    fx = ratio * (c * total[:, 0:1] + s * total[:, 1:2])  # R^T f, sole frame
-    fy = ratio * (c * total[:, 1:2] - s * total[:, 0:1])
-    fz = ratio * total[:, 2:3]
-    lx = c * ddx + s * ddy - offset[:, 0]  # R^T (CoP - sole centre) - reference offset
-    ly = c * ddy - s * ddx - offset[:, 1]
-    lz = -offset[:, 2]
-    force_local = np.empty((n, 2, 3))
-    force_local[:, :, 0] = fx
-    force_local[:, :, 1] = fy
-    force_local[:, :, 2] = fz
-    torque_local = np.empty((n, 2, 3))  # lever x f, written out
-    torque_local[:, :, 0] = ly * fz - lz * fy
-    torque_local[:, :, 1] = lz * fx - lx * fz
-    torque_local[:, :, 2] = lx * fy - ly * fx
+    force_local = np.stack(  # R^T f, sole frame
+        (
+            ratio * (c * total[:, 0:1] + s * total[:, 1:2]),
+            ratio * (c * total[:, 1:2] - s * total[:, 0:1]),
+            ratio * total[:, 2:3],
+        ),
+        axis=2,
+    )
+    lever = np.stack(  # R^T (CoP - sole centre) - reference offset
+        (c * ddx + s * ddy - offset[:, 0], c * ddy - s * ddx - offset[:, 1]), axis=2
+    )
+    lever = np.concatenate((lever, np.broadcast_to(-offset[:, 2], lever.shape[:2])[..., None]), 2)
+    torque_local = np.cross(lever, force_local)
     cop = feet.copy()
     cop[:, :, 0] += ddx
     cop[:, :, 1] += ddy
-    if dt is not None and n > 2:
+    force_rate = np.zeros_like(force_local)
+    torque_rate = np.zeros_like(torque_local)
+    if dt is not None and acc.shape[0] > 2:
         if not math.isfinite(dt) or dt <= 0:
             raise ParameterError("dt", dt, "must be finite and > 0 [s]")
-        force_rate = _rate(force_local, dt)
-        torque_rate = _rate(torque_local, dt)
-    else:
-        force_rate = np.zeros_like(force_local)
-        torque_rate = np.zeros_like(torque_local)
+        force_rate, torque_rate = _rate(force_local, dt), _rate(torque_local, dt)
     return ContactWrenches(
         total_force=total,
         zmp=zmp,
