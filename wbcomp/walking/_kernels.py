@@ -18,6 +18,7 @@ except ImportError:  # pragma: no cover - numba is optional
     numba = None  # type: ignore[assignment]
 
 __all__ = [
+    "stabilizer_step",
     "conformation_step",
     "foot_damping_step",
     "conformation_step_reference",
@@ -31,6 +32,60 @@ def _compile(fn: Callable[..., Any]) -> Any:
     if numba is None or getattr(numba.config, "DISABLE_JIT", False):
         return None
     return numba.njit(cache=True, error_model="numpy", nogil=True)(fn)
+
+
+def _stabilizer_step(
+    e: Any, last: Any, M: Any, N: Any, x: Any, lim: Any, new: Any, faults: Any
+) -> int:
+    """One period of the CoM stabilizer, Eq. (27) as ``X+ = M X + N E`` (per axis).
+
+    The finite entries of the errors replace the held ones (a rejected entry counts a
+    fault of its axis); the new state is clamped to ``±lim`` per row and, with the offset
+    on its limit, rate and acceleration pushing further out are zeroed (anti-windup).
+
+    Args:
+        e: Errors ``[γ - γ^d; ξ - ξ^d]`` (2, n) [m].
+        last: Held errors (2, n) [m], updated.
+        M: (3, 3) state matrix of the closed loop [-].
+        N: (3, 2) error matrix [-].
+        x: State ``[Δx_c; Δẋ_c; Δẍ_c]`` (3, n) [m, m/s, m/s²] (read).
+        lim: Limits of the three rows (3,) [m, m/s, m/s²].
+        new: (3, n) receives the new state.
+        faults: (n,) int fault counters, updated.
+
+    Returns:
+        Bit 0: a limit was hit (saturated); bit 1: an error entry was rejected.
+    """
+    n = x.shape[1]
+    code = 0
+    for j in range(n):
+        bad = False
+        for r in range(2):
+            if math.isfinite(e[r, j]):
+                last[r, j] = e[r, j]
+            else:
+                bad = True
+        if bad:
+            faults[j] += 1
+            code |= 2
+    saturated = False
+    for i in range(3):
+        for j in range(n):
+            v = M[i, 0] * x[0, j] + M[i, 1] * x[1, j] + M[i, 2] * x[2, j]
+            v += N[i, 0] * last[0, j] + N[i, 1] * last[1, j]
+            new[i, j] = v
+            saturated = saturated or abs(v) > lim[i]
+    if saturated:
+        for j in range(n):
+            for i in range(3):
+                new[i, j] = min(max(new[i, j], -lim[i]), lim[i])
+            p = new[0, j]
+            if abs(p) >= lim[0]:
+                for i in (1, 2):
+                    if new[i, j] * p > 0.0:
+                        new[i, j] = 0.0
+        code |= 1
+    return code
 
 
 def _foot_damping_step(
@@ -194,6 +249,9 @@ def _level_positions_step(
 
 #: Compiled kernels (``None`` without numba).
 foot_damping_step = _compile(_foot_damping_step) or _foot_damping_step
+stabilizer_step = _compile(_stabilizer_step) or _stabilizer_step
+#: The plain-Python reference of :data:`stabilizer_step` (always available).
+stabilizer_step_reference = _stabilizer_step
 conformation_step = _compile(_conformation_step)
 level_positions_step = _compile(_level_positions_step)
 #: The plain-Python reference of :data:`conformation_step` (always available).

@@ -250,7 +250,6 @@ class AnkleCompliance:
         self._err = np.zeros(6)
         self._f_dot = np.zeros(6)
         self._dcm_tau = np.zeros(2)
-        self._dcm_gains = np.array(c.dcm_cop_gain)  # [along, across] [-]
         self.output = AnkleOutput(
             self._dp.reshape(2, 3),
             self._desired,
@@ -321,13 +320,14 @@ class AnkleCompliance:
         if m.shape != (2, 3):
             raise ParameterError("measured", m.shape, "must have shape (2, 3)")
         self._hold_wrench(m)
-        self._desired_wrench(pattern_fz, pattern_torque, landed)
-        self._split_torque(self._posture_torque(delta_tau, dcm_error))
+        fz = self._measured[:, 0]
+        total = max(float(fz[0]), 0.0) + max(float(fz[1]), 0.0)  # measured total f_z [N]
+        self._desired_wrench(pattern_fz, pattern_torque, landed, total)
+        self._split_torque(self._posture_torque(delta_tau, dcm_error, total))
         if not self.config.enabled:
             return self.output
-        with np.errstate(over="ignore", invalid="ignore"):  # NaN inputs are held
-            rate_des = self._rate_error()
-            self.controller.step(self._feed6, self._desired6, self._f_dot, rate_des, out=self._dp)
+        rate_des = self._rate_error()
+        self.controller.step(self._feed6, self._desired6, self._f_dot, rate_des, out=self._dp)
         if self.config.damping is not None:
             self._damping(m)
         return self.output
@@ -343,14 +343,20 @@ class AnkleCompliance:
         np.copyto(self._feed, m)
 
     def _desired_wrench(
-        self, pattern_fz: np.ndarray, pattern_torque: np.ndarray, landed: np.ndarray | None
+        self,
+        pattern_fz: np.ndarray,
+        pattern_torque: np.ndarray,
+        landed: np.ndarray | None,
+        total: float,
     ) -> None:
-        """The pattern's desired ``[f_z, τ_r, τ_p]``, scaled (``desired_force``), landed feet."""
+        """The pattern's desired ``[f_z, τ_r, τ_p]``, scaled (``desired_force``), landed feet.
+
+        ``total`` is the measured total vertical force [N].
+        """
         des, filt, cfg = self._desired, self._measured, self.config
         des[:, 0] = pattern_fz
         des[:, 1:] = pattern_torque
         if cfg.desired_force == "measured_total":
-            total = float(np.maximum(filt[:, 0], 0.0).sum())
             planned = float(des[0, 0] + des[1, 0])
             scale = total / planned if total >= cfg.min_total_force and planned > 1e-9 else 0.0
             des *= scale
@@ -364,22 +370,23 @@ class AnkleCompliance:
             des[landed, 0] = fz_landed[landed]
 
     def _posture_torque(
-        self, delta_tau: np.ndarray | None, dcm_error: np.ndarray | None
+        self, delta_tau: np.ndarray | None, dcm_error: np.ndarray | None, total: float
     ) -> np.ndarray | None:
         """Δτ^d to split by Eq. (19): the posture's plus the DCM torque (``dcm_cop_gain``).
 
-        The desired CoP is moved by gain x DCM error (clamped): ``Δτ = (F Δc_y, -F Δc_x)``.
+        The desired CoP is moved by gain x DCM error (each axis clamped, a non-finite one
+        zero): ``Δτ = (F Δc_y, -F Δc_x)`` with F = ``total`` [N].
         """
         cfg, dcm_tau = self.config, self._dcm_tau
         if dcm_error is None or cfg.dcm_cop_gain == (0.0, 0.0):
             dcm_tau.fill(0.0)
             return delta_tau
-        e = np.asarray(dcm_error, dtype=float)
         lim = cfg.dcm_cop_limit
-        shift = np.minimum(np.maximum(self._dcm_gains * e, -lim), lim)
-        np.copyto(shift, 0.0, where=~np.isfinite(e))
-        total = float(np.maximum(self._measured[:, 0], 0.0).sum())
-        dcm_tau[:] = (total * shift[1], -total * shift[0])
+        cx, cy = (
+            min(max(g * float(e), -lim), lim) if math.isfinite(e) else 0.0
+            for g, e in zip(cfg.dcm_cop_gain, dcm_error, strict=True)
+        )
+        dcm_tau[0], dcm_tau[1] = total * cy, -total * cx
         if delta_tau is None:
             return dcm_tau
         return np.asarray(delta_tau, dtype=float) + dcm_tau

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Annotated, Any
+from typing import Annotated, Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -68,9 +68,11 @@ class EstimatorConfig(ConfigBase):
     support_force: Annotated[float, NonNegative] = 150.0
 
 
-@dataclass(frozen=True)
-class _Kinematics:
-    """Frames of one tick in the base frame (base at rest at the identity) [m, m/s, rad/s]."""
+class _Kinematics(NamedTuple):
+    """Frames of one tick in the base frame (base at rest at the identity) [m, m/s, rad/s].
+
+    Views into one array per tick.
+    """
 
     com: np.ndarray
     com_velocity: np.ndarray
@@ -243,6 +245,7 @@ class StateEstimator:
             sole_yaw=np.zeros(2),
         )
         self.estimate.fz = self.estimate.wrench[:, 0]
+        self._columns = np.zeros((3, 6))  # vectors multiplied by R_world_base at once
         #: The (left, right) sole orientations in the base frame by the encoders' kinematics
         #: at the last update, (3, 3) each (the standing configuration's before the first).
         self.R_base_soles = (
@@ -300,9 +303,9 @@ class StateEstimator:
         est.R_world_base[:] = R
         force, torque = self._wrenches(ft_force, ft_torque)
         self._anchor_weights(planned_contact)
-        pbar = self._base_and_com(R, k, foot_position)
+        r_com = self._base_and_com(R, k, foot_position)
         omega = R_world_imu @ np.asarray(gyro, dtype=float)  # IMU rate, world [rad/s]
-        self._com_velocity(R, k, omega, pbar)
+        self._com_velocity(R, k, omega, r_com)
         self._zmp(R, k, force, torque)
         self._tilt(R, k.R_base_torso, omega)
         return est
@@ -313,22 +316,32 @@ class StateEstimator:
         q[7:] = q_joints
         v[6:] = v_joints
         pin.centerOfMass(model, data, q, v, False)  # placements, velocities, CoM, its rate
-        placement = pin.updateFramePlacement
-        soles = tuple(placement(model, data, i) for i in self._sole_ids)
-        sensors = tuple(placement(model, data, i) for i in self._ft_ids)
-        self.R_base_soles = (soles[0].rotation, soles[1].rotation)
-        velocity = pin.getFrameVelocity
-        return _Kinematics(
-            com=data.com[0],
-            com_velocity=data.vcom[0],
-            p_base_sole=np.array([soles[0].translation, soles[1].translation]),
-            R_base_sole=np.array(self.R_base_soles),
-            p_base_ft=np.array([sensors[0].translation, sensors[1].translation]),
-            v_base_sole=np.array([velocity(model, data, i, _LWA).linear for i in self._sole_ids]),
-            R_base_imu=placement(model, data, self._imu_id).rotation,
-            w_base_imu=velocity(model, data, self._imu_id, _LWA).angular,
-            R_base_torso=placement(model, data, self._torso_id).rotation,
+        placement, velocity = pin.updateFramePlacement, pin.getFrameVelocity
+        soles = [placement(model, data, i) for i in self._sole_ids]
+        # every vector and rotation row as one (21, 3) array (one conversion from Pinocchio)
+        rows = [s.translation.tolist() for s in soles]
+        rows += [placement(model, data, i).translation.tolist() for i in self._ft_ids]
+        rows += [velocity(model, data, i, _LWA).linear.tolist() for i in self._sole_ids]
+        rows += [data.com[0].tolist(), data.vcom[0].tolist()]
+        rows.append(velocity(model, data, self._imu_id, _LWA).angular.tolist())
+        for R in (soles[0].rotation, soles[1].rotation):
+            rows += R.tolist()
+        rows += placement(model, data, self._imu_id).rotation.tolist()
+        rows += placement(model, data, self._torso_id).rotation.tolist()
+        x = np.array(rows)
+        k = _Kinematics(
+            p_base_sole=x[0:2],
+            p_base_ft=x[2:4],
+            v_base_sole=x[4:6],
+            com=x[6],
+            com_velocity=x[7],
+            w_base_imu=x[8],
+            R_base_sole=x[9:15].reshape(2, 3, 3),
+            R_base_imu=x[15:18],
+            R_base_torso=x[18:21],
         )
+        self.R_base_soles = (k.R_base_sole[0], k.R_base_sole[1])
+        return k
 
     def _wrenches(
         self, ft_force: tuple[np.ndarray, np.ndarray], ft_torque: tuple[np.ndarray, np.ndarray]
@@ -370,29 +383,37 @@ class StateEstimator:
     def _base_and_com(self, R: np.ndarray, k: _Kinematics, foot_position: np.ndarray) -> np.ndarray:
         """Base position (stance-foot assumption), sole positions and headings, CoM.
 
-        Returns the weighted sole position in the base frame p̄ (3,) [m].
+        Each loaded foot implies the base position ``p_plan - R p_sole``; blended by the
+        anchor weights. Returns ``R (c - p̄)``, the CoM about the weighted sole, world [m].
         """
         est, w = self.estimate, self.estimate.weights
         pbar = w @ k.p_base_sole
         plan = w @ np.asarray(foot_position, dtype=float)
-        est.base_position[:] = plan - R @ pbar
-        est.sole_position[:] = k.p_base_sole @ R.T + est.base_position
-        x_axes = R @ k.R_base_sole[:, :, 0].T  # sole x axes in the world, as columns
-        est.sole_yaw[:] = np.arctan2(x_axes[1], x_axes[0])
-        est.com[:] = plan + R @ (k.com - pbar)
-        return pbar
+        # one product by R of p̄, c - p̄, the sole positions and the soles' x axes
+        cols = self._columns
+        cols[:, 0], cols[:, 1] = pbar, k.com - pbar
+        cols[:, 2:4] = k.p_base_sole.T
+        cols[:, 4:6] = k.R_base_sole[:, :, 0].T
+        world = R @ cols
+        est.base_position[:] = plan - world[:, 0]
+        est.sole_position[:] = world[:, 2:4].T + est.base_position
+        est.sole_yaw[:] = np.arctan2(world[1, 4:6], world[0, 4:6])
+        est.com[:] = plan + world[:, 1]
+        return world[:, 1]
 
     def _com_velocity(
-        self, R: np.ndarray, k: _Kinematics, omega: np.ndarray, pbar: np.ndarray
+        self, R: np.ndarray, k: _Kinematics, omega: np.ndarray, r_com: np.ndarray
     ) -> None:
         """CoM velocity (stance feet at rest, base rate = gyro minus the waist) and the DCM.
 
         ``ẋ_c = ω × R (c - p̄) + R (ċ - Σ w_i ṗ_i)``; ``ξ = x_c + b ẋ_c`` (Eq. (24)).
         """
         est = self.estimate
-        w_base = omega - R @ k.w_base_imu
-        v_rel = R @ (k.com_velocity - est.weights @ k.v_base_sole)
-        vel = _cross(w_base, R @ (k.com - pbar)) + v_rel
+        cols = self._columns
+        cols[:, 0] = k.w_base_imu
+        cols[:, 1] = k.com_velocity - est.weights @ k.v_base_sole
+        world = R @ cols[:, :2]
+        vel = _cross(omega - world[:, 0], r_com) + world[:, 1]
         est.com_velocity[:] = vel
         est.dcm[:] = est.com + self.b * vel
 

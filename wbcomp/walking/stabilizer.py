@@ -43,6 +43,7 @@ import numpy as np
 import scipy.linalg
 
 from ..exceptions import ControlError, ParameterError
+from ._kernels import stabilizer_step
 from .config import StabilizerConfig
 
 
@@ -337,7 +338,7 @@ class CoMStabilizer:
         self._M = Ad - np.outer(Bd, k[2:])
         self._N = -np.outer(Bd, k[:2])
         limits = [cfg.offset_limit, cfg.velocity_limit, cfg.acceleration_limit]
-        self._limits = np.array(limits)[:, None]
+        self._limits = np.array(limits)
         self._state = np.zeros((3, n_axes))
         self._last = np.zeros((2, n_axes))
         self._fault_count = np.zeros(n_axes, dtype=np.int64)
@@ -386,24 +387,12 @@ class CoMStabilizer:
             raise ParameterError(
                 "vrp_error/dcm_error", e.shape, f"must both have shape ({self.n_axes},)"
             )
-        ok = np.isfinite(e)
-        fault = not ok.all()
-        if fault:
-            e = np.where(ok, e, self._last)
-            self._fault_count += ~ok.all(axis=0)
-        self._last[:] = e
-        x = self._state
-        new = self._M @ x + self._N @ e
-        lim = self._limits
-        saturated = bool((np.abs(new) > lim).any())
-        if saturated:
-            np.clip(new, -lim, lim, out=new)
-            at_limit = np.abs(new[0]) >= lim[0, 0]
-            outward_v = at_limit & (new[1] * new[0] > 0.0)
-            outward_a = at_limit & (new[2] * new[0] > 0.0)
-            new[1, outward_v] = 0.0
-            new[2, outward_a] = 0.0
+        x, new = self._state, np.empty_like(self._state)
+        code = stabilizer_step(
+            e, self._last, self._M, self._N, x, self._limits, new, self._fault_count
+        )
         jerk = (new[2] - x[2]) / self.dt
         x[:] = new
+        saturated, fault = bool(code & 1), bool(code & 2)
         # Rows of `new`, a fresh array (the state keeps its own copy).
         return StabilizerOutput(new[0], new[1], new[2], jerk, saturated, fault)
