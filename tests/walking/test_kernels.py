@@ -52,3 +52,29 @@ def test_compiled_foot_damping_matches_the_reference() -> None:
         np.testing.assert_allclose(runs[0][0], runs[1][0], rtol=1e-12, atol=1e-15)
         np.testing.assert_allclose(runs[0][1], runs[1][1], rtol=1e-12, atol=1e-15)
     assert np.all(np.abs(runs[0][0][:, 1:]) <= lim)
+
+
+def test_compiled_state_estimate_matches_the_reference() -> None:
+    from wbcomp.walking import _estimation as est
+
+    if est.estimate_state is est.estimate_state_reference:
+        pytest.skip("numba not installed")
+    rng = np.random.default_rng(6)
+    params = np.array([30.0, 150.0, 0.28, 0.78, 0.03, 0.03])
+    lever = rng.normal(0.0, 0.02, (2, 3))
+    for _ in range(200):
+        frames = rng.normal(0.0, 0.3, (21, 3))
+        for r in (9, 12, 15, 18):  # rotations: orthonormal blocks
+            frames[r : r + 3] = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        sensors = rng.normal(0.0, 1.0, (8, 3))
+        sensors[0:3] = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        sensors[4:6, 2] = rng.choice([0.0, 10.0, 300.0], 2)
+        feet, planned = rng.normal(0.0, 0.3, (2, 3)), rng.integers(0, 2, 2).astype(float)
+        results = []
+        for fn in (est.estimate_state, est.estimate_state_reference):
+            out, loaded = np.zeros((est.OUT_ROWS, 3)), np.zeros(2, dtype=bool)
+            total = fn(frames, sensors, feet, planned, lever, params, out, loaded)
+            results.append((total, out, loaded))
+        assert results[0][0] == pytest.approx(results[1][0], rel=1e-12)
+        np.testing.assert_allclose(results[0][1], results[1][1], rtol=1e-10, atol=1e-12)
+        np.testing.assert_array_equal(results[0][2], results[1][2])

@@ -15,9 +15,7 @@ One control tick (paper Sec. III, Figs. 3-4), from sensor readings only:
    (:class:`~wbcomp.walking.ankle.AnkleCompliance`): per foot Δp_z, Δθ_r, Δθ_p.
 5. **Landing** (:class:`~wbcomp.walking.swing.LandingAdapter`): a swing foot that touches
    before its planned touch-down is held at the height it touched and treated as landed
-   (its desired f_z follows the measured one until then); a foot that found an obstacle
-   shifts the CoM/DCM/VRP references towards the CoP it measured
-   (``landing.support_shift_gain``).
+   (its desired f_z follows the measured one until then).
 6. **Targets** Eq. (21): planned sole poses with the offsets
    (:func:`~wbcomp.ik.offset_sole_pose`; with the options on, plus the swing leveling and
    the sole conformation, and a swing sole's position turned about the stance sole by the
@@ -26,8 +24,8 @@ One control tick (paper Sec. III, Figs. 3-4), from sensor readings only:
    (:class:`~wbcomp.ik.WholeBodyIK`) -> joint command.
 
 The stabilizer and the posture feedback are paused while the robot is not standing on its
-feet (total vertical force below ``estimator.support_force``: hoisted). Every stage can be
-switched off from the task file for ablations::
+feet (total vertical force below ``estimator.support_force``: hoisted). Every optional stage
+is switched by its ``enabled`` field, ``on``/``off`` for short in the task file (ablations)::
 
     controller:
       name: walking
@@ -37,6 +35,7 @@ switched off from the task file for ablations::
         stabilizer: on             # off, or a StabilizerConfig mapping
         posture: on                # off, or a PostureConfig mapping
         ankle_compliance: on       # off, or an AnkleComplianceConfig mapping
+        step_adjustment: off       # on: DCM-error step adjustment (capture stepping)
         ik: {com: {weight: 1000}}
 
 The pattern is generated at construction from the task's initial configuration (the
@@ -193,8 +192,8 @@ class WalkingControllerConfig(ConfigBase):
         return from_dict(cls, d, path, source, base=base)
 
 
-def _wrap(a: float) -> float:
-    """Angle wrapped to [-π, π) [rad]."""
+def _wrap(a: np.ndarray) -> np.ndarray:
+    """Angles wrapped to [-π, π) [rad]."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
@@ -400,6 +399,8 @@ class WalkingController:
         self._R_torso[:, 0, 0], self._R_torso[:, 0, 1] = c, -sn
         self._R_torso[:, 1, 0], self._R_torso[:, 1, 1] = sn, c
         self._R_torso[:, 2, 2] = 1.0
+        #: The soles' planned headings relative to the path's (n, 2) [rad].
+        self._sole_heading = np.asarray(_wrap(pat.feet.yaw - yaw[:, None]))
         self._z_plan = np.ascontiguousarray(self._sole_T[:, :, 2, 3])
         self._fz_des = np.ascontiguousarray(pat.wrenches.force_local[:, :, 2])
         self._tau_des = np.ascontiguousarray(pat.wrenches.torque_local[:, :, :2])
@@ -539,10 +540,7 @@ class WalkingController:
         off_ik = offset.copy()
         standing = self.landing.touched | contact
         if cfg.leveling.enabled:
-            R = self._R_torso[k]
-            heading = math.atan2(R[1, 0], R[0, 0])
-            rel = [_wrap(y - heading) for y in self.pattern.feet.yaw[k]]
-            off_ik[:, 1:] += self.leveler.update(est.tilt, standing, np.array(rel))
+            off_ik[:, 1:] += self.leveler.update(est.tilt, standing, self._sole_heading[k])
             lim = self._tilt_limits
             off_ik[:, 1:] = np.minimum(np.maximum(off_ik[:, 1:], -lim), lim)
         if cfg.conformation.enabled:  # after the clamp: the IK's soles follow real ones

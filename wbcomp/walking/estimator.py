@@ -39,13 +39,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Annotated, Any, NamedTuple
+from typing import Annotated, Any
 
 import numpy as np
 import pinocchio as pin
 
 from ..exceptions import ParameterError
 from ..runner.schema import ConfigBase, NonNegative, Positive
+from ._estimation import OUT_ROWS, estimate_state
 
 __all__ = ["EstimatorConfig", "StateEstimate", "StateEstimator"]
 
@@ -66,23 +67,6 @@ class EstimatorConfig(ConfigBase):
 
     contact_force: Annotated[float, Positive] = 30.0
     support_force: Annotated[float, NonNegative] = 150.0
-
-
-class _Kinematics(NamedTuple):
-    """Frames of one tick in the base frame (base at rest at the identity) [m, m/s, rad/s].
-
-    Views into one array per tick.
-    """
-
-    com: np.ndarray
-    com_velocity: np.ndarray
-    p_base_sole: np.ndarray
-    R_base_sole: np.ndarray
-    p_base_ft: np.ndarray
-    v_base_sole: np.ndarray
-    R_base_imu: np.ndarray
-    w_base_imu: np.ndarray
-    R_base_torso: np.ndarray
 
 
 @dataclass(eq=False)
@@ -134,16 +118,6 @@ class StateEstimate:
     base_position: np.ndarray
     sole_position: np.ndarray
     sole_yaw: np.ndarray
-
-
-def _skew(r: np.ndarray) -> np.ndarray:
-    """The cross-product matrix ``[r]x`` of a 3-vector (``[r]x f = r × f``)."""
-    return np.array(((0.0, -r[2], r[1]), (r[2], 0.0, -r[0]), (-r[1], r[0], 0.0)))
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a × b`` of two 3-vectors (``np.cross`` costs ~10 µs on this size)."""
-    return _skew(a) @ b
 
 
 class StateEstimator:
@@ -214,8 +188,6 @@ class StateEstimator:
         #: Torque reference points in the sole frames (2, 3) [m].
         self.torque_reference = ref
         self._lever = self.sensor_offset - ref  # sensor relative to the reference point
-        self._shift_torque = bool(np.any(self._lever != 0.0))
-        self._lever_cross = np.array([_skew(r) for r in self._lever])  # r × f = [r]x f
         #: Rotation sensor frame -> sole frame of each foot (2, 3, 3).
         self.R_sole_ft = np.array(R_sole_ft)
         self._rotate_wrench = not np.allclose(self.R_sole_ft, np.eye(3), atol=1e-12)
@@ -223,29 +195,40 @@ class StateEstimator:
         #: the sole frame; the sensor's z axis is assumed normal to the sole).
         self.sensor_height = np.array(depth)
 
-        z3 = np.zeros(3)
+        out = np.zeros((OUT_ROWS, 3))  # every estimate, as the law writes it
+        out[0:3] = np.eye(3)
+        out[15, :2] = 0.5
+        self._out = out
         self.estimate = StateEstimate(
-            com=z3.copy(),
-            com_velocity=z3.copy(),
-            dcm=z3.copy(),
-            zmp=z3.copy(),
-            vrp=z3.copy(),
-            cop=np.zeros((2, 3)),
-            wrench=np.zeros((2, 3)),
-            fz=np.zeros(2),
+            com=out[9],
+            com_velocity=out[10],
+            dcm=out[11],
+            zmp=out[12],
+            vrp=out[13],
+            cop=out[5:7],
+            wrench=out[3:5],
+            fz=out[3:5, 0],
             loaded=np.zeros(2, dtype=bool),
-            weights=np.full(2, 0.5),
+            weights=out[15, :2],
             total_force=0.0,
             supported=False,
-            tilt=np.zeros(2),
-            tilt_rate=np.zeros(2),
-            R_world_base=np.eye(3),
-            base_position=z3.copy(),
-            sole_position=np.zeros((2, 3)),
-            sole_yaw=np.zeros(2),
+            tilt=out[16, :2],
+            tilt_rate=out[17, :2],
+            R_world_base=out[0:3],
+            base_position=out[14],
+            sole_position=out[7:9],
+            sole_yaw=out[18, :2],
         )
-        self.estimate.fz = self.estimate.wrench[:, 0]
-        self._columns = np.zeros((3, 6))  # vectors multiplied by R_world_base at once
+        self._sensors = np.zeros((8, 3))
+        self._params = np.array(
+            [
+                self.config.contact_force,
+                self.config.support_force,
+                self.b,
+                self.com_height,
+                *self.sensor_height.tolist(),
+            ]
+        )
         #: The (left, right) sole orientations in the base frame by the encoders' kinematics
         #: at the last update, (3, 3) each (the standing configuration's before the first).
         self.R_base_soles = (
@@ -298,20 +281,30 @@ class StateEstimator:
             The estimate (buffers overwritten by the next call).
         """
         est = self.estimate
-        k = self._kinematics(q_joints, v_joints)
-        R = R_world_imu @ k.R_base_imu.T  # R_world_base
-        est.R_world_base[:] = R
-        force, torque = self._wrenches(ft_force, ft_torque)
-        self._anchor_weights(planned_contact)
-        r_com = self._base_and_com(R, k, foot_position)
-        omega = R_world_imu @ np.asarray(gyro, dtype=float)  # IMU rate, world [rad/s]
-        self._com_velocity(R, k, omega, r_com)
-        self._zmp(R, k, force, torque)
-        self._tilt(R, k.R_base_torso, omega)
+        frames = self._kinematics(q_joints, v_joints)
+        sensors = self._sensors
+        sensors[0:3] = R_world_imu
+        sensors[3] = gyro
+        sensors[4], sensors[5] = ft_force
+        sensors[6], sensors[7] = ft_torque
+        if self._rotate_wrench:  # F/T axes into the sole axes
+            sensors[4:6] = np.einsum("kij,kj->ki", self.R_sole_ft, sensors[4:6])
+            sensors[6:8] = np.einsum("kij,kj->ki", self.R_sole_ft, sensors[6:8])
+        planned = np.asarray(planned_contact, dtype=float)
+        feet = np.asarray(foot_position, dtype=float)
+        est.total_force = float(
+            estimate_state(
+                frames, sensors, feet, planned, self._lever, self._params, self._out, est.loaded
+            )
+        )
+        est.supported = est.total_force >= self.config.support_force
         return est
 
-    def _kinematics(self, q_joints: np.ndarray, v_joints: np.ndarray) -> _Kinematics:
-        """Frames and velocities in the base frame, the base at rest at the identity."""
+    def _kinematics(self, q_joints: np.ndarray, v_joints: np.ndarray) -> np.ndarray:
+        """The frames of the tick, base frame, the base at rest at the identity (21, 3).
+
+        Rows as :mod:`wbcomp.walking._estimation` lays them out.
+        """
         model, data, q, v = self._model, self._data, self._q, self._v
         q[7:] = q_joints
         v[6:] = v_joints
@@ -329,117 +322,5 @@ class StateEstimator:
         rows += placement(model, data, self._imu_id).rotation.tolist()
         rows += placement(model, data, self._torso_id).rotation.tolist()
         x = np.array(rows)
-        k = _Kinematics(
-            p_base_sole=x[0:2],
-            p_base_ft=x[2:4],
-            v_base_sole=x[4:6],
-            com=x[6],
-            com_velocity=x[7],
-            w_base_imu=x[8],
-            R_base_sole=x[9:15].reshape(2, 3, 3),
-            R_base_imu=x[15:18],
-            R_base_torso=x[18:21],
-        )
-        self.R_base_soles = (k.R_base_sole[0], k.R_base_sole[1])
-        return k
-
-    def _wrenches(
-        self, ft_force: tuple[np.ndarray, np.ndarray], ft_torque: tuple[np.ndarray, np.ndarray]
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Foot wrenches in the sole frames, loaded feet, support; returns (force, torque).
-
-        ``wrench`` holds ``[f_z, τ_x, τ_y]`` per foot about the torque reference point:
-        ``τ_ref = τ_sensor + (p_sensor - p_ref) × f``.
-        """
-        est, cfg = self.estimate, self.config
-        force = np.array(ft_force, dtype=float).reshape(2, 3)
-        torque = np.array(ft_torque, dtype=float).reshape(2, 3)
-        if self._rotate_wrench:
-            force = np.einsum("kij,kj->ki", self.R_sole_ft, force)
-            torque = np.einsum("kij,kj->ki", self.R_sole_ft, torque)
-        tau = (
-            torque + (self._lever_cross @ force[:, :, None])[:, :, 0]
-            if self._shift_torque
-            else torque
-        )
-        est.wrench[:, 0] = force[:, 2]
-        est.wrench[:, 1:] = tau[:, :2]
-        est.loaded[:] = force[:, 2] > cfg.contact_force
-        est.total_force = float(force[0, 2] + force[1, 2])
-        est.supported = est.total_force >= cfg.support_force
-        return force, torque
-
-    def _anchor_weights(self, planned_contact: np.ndarray) -> None:
-        """Weights of the feet anchoring the base: their vertical forces, else the plan."""
-        est = self.estimate
-        w = np.maximum(est.fz, 0.0)
-        if w.sum() >= self.config.contact_force:
-            est.weights[:] = w / w.sum()
-            return
-        planned = np.asarray(planned_contact, dtype=float)
-        n = planned.sum()
-        est.weights[:] = 0.5 if n == 0 else planned / n
-
-    def _base_and_com(self, R: np.ndarray, k: _Kinematics, foot_position: np.ndarray) -> np.ndarray:
-        """Base position (stance-foot assumption), sole positions and headings, CoM.
-
-        Each loaded foot implies the base position ``p_plan - R p_sole``; blended by the
-        anchor weights. Returns ``R (c - p̄)``, the CoM about the weighted sole, world [m].
-        """
-        est, w = self.estimate, self.estimate.weights
-        pbar = w @ k.p_base_sole
-        plan = w @ np.asarray(foot_position, dtype=float)
-        # one product by R of p̄, c - p̄, the sole positions and the soles' x axes
-        cols = self._columns
-        cols[:, 0], cols[:, 1] = pbar, k.com - pbar
-        cols[:, 2:4] = k.p_base_sole.T
-        cols[:, 4:6] = k.R_base_sole[:, :, 0].T
-        world = R @ cols
-        est.base_position[:] = plan - world[:, 0]
-        est.sole_position[:] = world[:, 2:4].T + est.base_position
-        est.sole_yaw[:] = np.arctan2(world[1, 4:6], world[0, 4:6])
-        est.com[:] = plan + world[:, 1]
-        return world[:, 1]
-
-    def _com_velocity(
-        self, R: np.ndarray, k: _Kinematics, omega: np.ndarray, r_com: np.ndarray
-    ) -> None:
-        """CoM velocity (stance feet at rest, base rate = gyro minus the waist) and the DCM.
-
-        ``ẋ_c = ω × R (c - p̄) + R (ċ - Σ w_i ṗ_i)``; ``ξ = x_c + b ẋ_c`` (Eq. (24)).
-        """
-        est = self.estimate
-        cols = self._columns
-        cols[:, 0] = k.w_base_imu
-        cols[:, 1] = k.com_velocity - est.weights @ k.v_base_sole
-        world = R @ cols[:, :2]
-        vel = _cross(omega - world[:, 0], r_com) + world[:, 1]
-        est.com_velocity[:] = vel
-        est.dcm[:] = est.com + self.b * vel
-
-    def _zmp(self, R: np.ndarray, k: _Kinematics, force: np.ndarray, torque: np.ndarray) -> None:
-        """Per-foot CoP on the sole plane (d below the sensor), the ZMP and the VRP."""
-        est = self.estimate
-        loaded = est.loaded
-        for i in (0, 1):
-            if not loaded[i]:
-                continue
-            (fx, fy, fz), tau, d = force[i], torque[i], self.sensor_height[i]
-            local = np.array(((-tau[1] - d * fx) / fz, (tau[0] - d * fy) / fz, -d))
-            est.cop[i] = est.base_position + R @ (k.p_base_ft[i] + k.R_base_sole[i] @ local)
-        fz = force[:, 2] * loaded
-        if fz.sum() > 0.0:
-            est.zmp[:] = fz @ est.cop / fz.sum()
-        est.vrp[:] = est.zmp
-        est.vrp[2] += self.com_height
-
-    def _tilt(self, R: np.ndarray, R_base_torso: np.ndarray, omega: np.ndarray) -> None:
-        """Torso roll/pitch and their rates in the heading frame (yaw removed)."""
-        est = self.estimate
-        r = R @ R_base_torso
-        yaw = math.atan2(r[1, 0], r[0, 0])
-        cy, sy = math.cos(yaw), math.sin(yaw)
-        est.tilt[0] = math.atan2(r[2, 1], r[2, 2])
-        est.tilt[1] = math.atan2(-r[2, 0], math.hypot(r[2, 1], r[2, 2]))
-        est.tilt_rate[0] = cy * omega[0] + sy * omega[1]
-        est.tilt_rate[1] = -sy * omega[0] + cy * omega[1]
+        self.R_base_soles = (x[9:12], x[12:15])
+        return x
