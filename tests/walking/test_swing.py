@@ -127,7 +127,7 @@ def test_landing_profile_rises_first_and_comes_down_over_the_placement(plan):
 
 
 def test_landing_adapter_holds_the_touch_height_and_decays_in_the_next_swing():
-    from wbcomp.walking.swing import LandingAdapter, LandingConfig
+    from wbcomp.walking.landing import LandingAdapter, LandingConfig
 
     land = LandingAdapter(
         LandingConfig(force_threshold=40.0, min_swing_phase=0.5, confirm_samples=1)
@@ -155,7 +155,7 @@ def test_landing_adapter_holds_the_touch_height_and_decays_in_the_next_swing():
 
 
 def test_landing_adapter_disabled_gives_zero():
-    from wbcomp.walking.swing import LandingAdapter, LandingConfig
+    from wbcomp.walking.landing import LandingAdapter, LandingConfig
 
     land = LandingAdapter(LandingConfig(enabled=False))
     h = land.update(
@@ -165,7 +165,7 @@ def test_landing_adapter_disabled_gives_zero():
 
 
 def test_landing_adapter_needs_consecutive_samples_to_take_a_touch_down():
-    from wbcomp.walking.swing import LandingAdapter, LandingConfig
+    from wbcomp.walking.landing import LandingAdapter, LandingConfig
 
     land = LandingAdapter(
         LandingConfig(force_threshold=40.0, min_swing_phase=0.5, confirm_samples=3)
@@ -185,7 +185,7 @@ def test_landing_adapter_needs_consecutive_samples_to_take_a_touch_down():
 
 
 def test_decay_start_holds_the_height_a_foot_stood_at_until_then():
-    from wbcomp.walking.swing import LandingAdapter, LandingConfig
+    from wbcomp.walking.landing import LandingAdapter, LandingConfig
 
     land = LandingAdapter(LandingConfig(decay_start=0.6))
     both = np.array([True, True])
@@ -202,7 +202,7 @@ def test_decay_start_holds_the_height_a_foot_stood_at_until_then():
 
 
 def test_sole_leveler_counters_the_torso_tilt_while_swinging_then_decays():
-    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+    from wbcomp.walking.leveling import LevelingConfig, SoleLeveler
 
     cfg = LevelingConfig(
         enabled=True, gain=1.0, limit=0.05, decay_time=0.1, rate_limit=1e3, cutoff=None
@@ -226,7 +226,7 @@ def test_sole_leveler_counters_the_torso_tilt_while_swinging_then_decays():
 
 
 def test_sole_leveler_ramps_in_holds_on_nan_and_turns_into_the_sole_axes():
-    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+    from wbcomp.walking.leveling import LevelingConfig, SoleLeveler
 
     lev = SoleLeveler(LevelingConfig(rate_limit=0.5, cutoff=None), 0.004)
     swing = np.array([False, False])
@@ -249,7 +249,7 @@ def test_sole_leveler_ramps_in_holds_on_nan_and_turns_into_the_sole_axes():
 
 def test_sole_leveler_low_passes_the_tilt():
     """IMU sample noise does not reach the swing-sole targets; a step comes in at 2 Hz."""
-    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+    from wbcomp.walking.leveling import LevelingConfig, SoleLeveler
 
     dt = 0.004
     lev = SoleLeveler(LevelingConfig(rate_limit=1e3, cutoff=2.0), dt)
@@ -269,7 +269,7 @@ def test_sole_leveler_low_passes_the_tilt():
 
 def _leaning_leveler(pitch, gain=1.0, **kw):
     """A leveler whose right (swinging) sole carries the correction of a forward lean."""
-    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+    from wbcomp.walking.leveling import LevelingConfig, SoleLeveler
 
     cfg = LevelingConfig(rate_limit=1e3, cutoff=None, position_gain=gain, **kw)
     lev = SoleLeveler(cfg, 0.004)
@@ -338,7 +338,7 @@ def test_level_positions_turn_with_the_soles_heading():
 
 
 def test_level_positions_do_nothing_without_a_stance_sole_a_correction_or_a_gain():
-    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+    from wbcomp.walking.leveling import LevelingConfig, SoleLeveler
 
     theta = math.radians(4.0)
     for lev, standing in (
@@ -396,7 +396,7 @@ def test_level_positions_undo_a_roll_lean_whatever_the_swing_soles_heading():
     """With both gains 1 the swing target is turned back about the stance sole by exactly
     the inverse of the lean, R_x(-phi), also for a swing sole yawed by 90 deg from the
     stance sole and the heading (the correction is read in that sole's own axes)."""
-    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+    from wbcomp.walking.leveling import LevelingConfig, SoleLeveler
 
     phi = math.radians(3.0)
     for yaw in (0.0, math.pi / 2):
@@ -433,7 +433,7 @@ def test_level_positions_rebuild_the_shift_at_a_lift_off():
 
 def test_leveling_position_options_are_validated():
     from wbcomp.exceptions import ConfigError
-    from wbcomp.walking.swing import LevelingConfig
+    from wbcomp.walking.leveling import LevelingConfig
 
     for bad in (-0.1, 1.5):
         with pytest.raises(ConfigError, match="position_gain"):

@@ -3,7 +3,8 @@
 * :mod:`~wbcomp.walking.footsteps`: footstep plans (straight and turning walks).
 * :mod:`~wbcomp.walking.schedule`: phase timing (rest, DS, SS, settle).
 * :mod:`~wbcomp.walking.dcm`: DCM/VRP/CoM trajectories, Eqs. (22)-(26).
-* :mod:`~wbcomp.walking.swing`: swing-foot polynomial trajectories.
+* :mod:`~wbcomp.walking.swing`: swing-foot polynomial trajectories;
+  :mod:`~wbcomp.walking.landing` (early contacts) and :mod:`~wbcomp.walking.leveling`.
 * :mod:`~wbcomp.walking.wrench`: desired force/CoP/torques per foot.
 * :mod:`~wbcomp.walking.pattern`: everything sampled at the control period.
 * :mod:`~wbcomp.walking.stabilizer`: CoM stabilizer, Eqs. (27)-(29).

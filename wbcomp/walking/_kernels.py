@@ -203,7 +203,7 @@ def _level_positions_step(
     gain: float,
     decay: float,
 ) -> None:
-    """One period of :meth:`wbcomp.walking.swing.SoleLeveler.level_positions` (in place).
+    """One period of :meth:`wbcomp.walking.leveling.SoleLeveler.level_positions` (in place).
 
     Run as plain Python (the reference) or compiled: scalar operations only, so both run
     the same IEEE operations. ``R_plan`` (2, >=3, >=3) the planned sole orientations,

@@ -301,7 +301,7 @@ class AnkleCompliance:
             delta_tau: Posture-feedback modification ``[Δτ_r^d, Δτ_p^d]`` (2,) [N·m]
                 (``None``: zero), split by Eq. (19).
             landed: Feet (2,) bool that touched the ground before their planned
-                touch-down (:class:`~wbcomp.walking.swing.LandingAdapter`): until then
+                touch-down (:class:`~wbcomp.walking.landing.LandingAdapter`): until then
                 their desired f_z is their measured one (they are treated as landed: not
                 pushed away for carrying load the pattern gives the other foot) and the
                 other foot's desired f_z is reduced by the same amount.

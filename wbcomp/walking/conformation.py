@@ -33,7 +33,7 @@ fraction of a degree. Limitation: a correction is held, not decayed, while its f
 loaded (a sole that conformed and then flattens again keeps it until it lifts off). The
 compliance's own offsets, its clamps and Eqs. (17)-(21) are unchanged: the correction is
 added to the IK's sole targets after them, like the landing heights of
-:class:`~wbcomp.walking.swing.LandingAdapter`.
+:class:`~wbcomp.walking.landing.LandingAdapter`.
 
 The sole angle α is the real sole's roll and pitch about its own axes: for
 R_world_sole = R_z(ψ) R_x(θ_r) R_y(θ_p) (the offset rotation of

@@ -13,13 +13,13 @@ One control tick (paper Sec. III, Figs. 3-4), from sensor readings only:
    PD -> Δτ^d.
 4. **Ankle compliance** Eqs. (18)-(20) with Eq. (19)
    (:class:`~wbcomp.walking.ankle.AnkleCompliance`): per foot Δp_z, Δθ_r, Δθ_p.
-5. **Landing** (:class:`~wbcomp.walking.swing.LandingAdapter`): a swing foot that touches
+5. **Landing** (:class:`~wbcomp.walking.landing.LandingAdapter`): a swing foot that touches
    before its planned touch-down is held at the height it touched and treated as landed
    (its desired f_z follows the measured one until then).
 6. **Targets** Eq. (21): planned sole poses with the offsets
    (:func:`~wbcomp.ik.offset_sole_pose`; with the options on, plus the swing leveling and
    the sole conformation, and a swing sole's position turned about the stance sole by the
-   leveling, :meth:`~wbcomp.walking.swing.SoleLeveler.level_positions`), the stabilized
+   leveling, :meth:`~wbcomp.walking.leveling.SoleLeveler.level_positions`), the stabilized
    CoM, an upright torso along the path heading, the arms at their initial posture; **IK**
    (:class:`~wbcomp.ik.WholeBodyIK`) -> joint command.
 
@@ -38,9 +38,8 @@ is switched by its ``enabled`` field, ``on``/``off`` for short in the task file 
         step_adjustment: off       # on: DCM-error step adjustment (capture stepping)
         ik: {com: {weight: 1000}}
 
-The pattern is generated at construction from the task's initial configuration (the
-robot's ``q_init``): its initial feet, their width, the heading, the CoM height above the
-soles (0.786 m for BHR-6P's ``q_stand``) and the robot mass, unless the task sets them.
+The pattern is generated at construction from the task's initial configuration: its feet,
+their width, heading, CoM height above the soles and the robot mass, unless the task sets them.
 
 ``Command.info`` (logged as ``ctrl/<key>``) holds each tick: ``fz_des``, ``fz_meas`` (2,),
 ``tau_des``, ``tau_meas`` (2, 2) [[τ_r, τ_p] per foot], ``offset`` (2, 3) [Δz, Δθ_r, Δθ_p
@@ -60,136 +59,31 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from typing import Annotated, Any, ClassVar, Literal
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ..exceptions import ConfigError
-from ..ik import IKConfig, IKTargets, WholeBodyIK
+from ..ik import IKTargets, WholeBodyIK
 from ..ik.targets import offset_sole_poses
 from ..runner.controller import Command, ControllerContext
-from ..runner.schema import ConfigBase, NonNegative, from_dict
-from .ankle import AnkleCompliance, AnkleComplianceConfig, AnkleOutput
-from .config import PostureConfig, StabilizerConfig, WalkingConfig
-from .conformation import SoleConformation, SoleConformationConfig
-from .dynamics_filter import CoMCorrection, DynamicsFilterConfig, multibody_correction
-from .estimator import EstimatorConfig, StateEstimate, StateEstimator
+from .ankle import AnkleCompliance, AnkleOutput
+from .conformation import SoleConformation
+from .controller_config import WalkingControllerConfig
+from .dynamics_filter import CoMCorrection, multibody_correction
+from .estimator import StateEstimate, StateEstimator
 from .footsteps import Footstep, FootstepPlan, turning_walk
-from .metrics import WalkingMetrics, WalkingMetricsConfig
+from .landing import LandingAdapter
+from .leveling import SoleLeveler
+from .metrics import WalkingMetrics
 from .pattern import WalkingPattern, generate_pattern
 from .posture import PostureFeedback
 from .stabilizer import CoMStabilizer
-from .step_adjustment import StepAdjuster, StepAdjustmentConfig, plan_sensitivities
-from .swing import LandingAdapter, LandingConfig, LevelingConfig, SoleLeveler, foot_trajectories
+from .step_adjustment import StepAdjuster, plan_sensitivities
+from .swing import foot_trajectories
 
 __all__ = ["WalkingController", "WalkingControllerConfig", "initial_stance"]
-
-Mode = Literal["walk", "stand"]
-
-
-#: Sections switched by a YAML ``on``/``off`` (their ``enabled`` field).
-_SWITCHED = (
-    "stabilizer",
-    "posture",
-    "ankle_compliance",
-    "landing",
-    "leveling",
-    "conformation",
-    "step_adjustment",
-    "dynamics_filter",
-)
-
-
-@dataclass(frozen=True)
-class WalkingControllerConfig(ConfigBase):
-    """Configuration of :class:`WalkingController` (the ``controller.config`` of a task).
-
-    Every optional stage has an ``enabled`` field; in YAML, ``stage: on`` / ``stage: off``
-    is short for ``stage: {enabled: true/false}``.
-
-    Attributes:
-        mode: ``"walk"`` (the plan of ``walking``) or ``"stand"`` (a plan of 0 steps: stand
-            on the initial feet, e.g. for ``stand_on_obstacle``).
-        start_time: [s] delay between the reset and the pattern's time 0.
-        torque_reference: Point the ankle torques (measured and desired) are taken about:
-            ``"sole"``, the sole centre on the ground, which is the centre of the Eq. (21)
-            roll/pitch offsets (a change of f_z alone then leaves the torques unchanged), or
-            ``"sensor"``, the F/T sensor (0.02 m behind and inside, 0.03 m above it).
-        walking: Pattern generator (Eqs. (22)-(26)).
-        stabilizer: CoM stabilizer gains design and limits (Eqs. (27)-(29)).
-        posture: Posture feedback gains (Δτ^d) and the Eq. (19) threshold.
-        ankle_compliance: Ankle compliance axes (Eqs. (18)-(21)).
-        estimator: State estimation thresholds.
-        landing: Early-contact handling of the swing foot (:class:`~wbcomp.walking.swing.
-            LandingAdapter`): a swing foot that touches unknown terrain early is held at
-            the height it touched.
-        leveling: Swing-foot leveling by the measured torso tilt
-            (:class:`~wbcomp.walking.swing.SoleLeveler`; not in the paper, on by default):
-            the swing sole's orientation and, by ``position_gain``, its position about
-            the standing sole.
-        conformation: Sole conformation (:mod:`~wbcomp.walking.conformation`; not in the
-            paper): a loaded sole the compliance turns beyond a fraction of its clamp is
-            followed by the IK's sole target up to its real orientation, so that the body
-            does not turn with a sole resting on an edge.
-        step_adjustment: DCM step adjustment of the swing foot's landing
-            (:mod:`~wbcomp.walking.step_adjustment`; not in the paper, off by default).
-        dynamics_filter: Multi-body correction of the CoM reference
-            (:mod:`~wbcomp.walking.dynamics_filter`).
-        ik: Whole-body IK weights and limits (default ``on_failure: best_effort``).
-        metrics: Thresholds of the controller metrics.
-        log: Fill ``Command.info`` every tick.
-    """
-
-    mode: Mode = "walk"
-    start_time: Annotated[float, NonNegative] = 0.0
-    torque_reference: Literal["sole", "sensor"] = "sole"
-    walking: WalkingConfig = field(default_factory=WalkingConfig)
-    stabilizer: StabilizerConfig = field(default_factory=StabilizerConfig)
-    posture: PostureConfig = field(default_factory=PostureConfig)
-    ankle_compliance: AnkleComplianceConfig = field(default_factory=AnkleComplianceConfig)
-    estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
-    landing: LandingConfig = field(default_factory=LandingConfig)
-    leveling: LevelingConfig = field(default_factory=LevelingConfig)
-    conformation: SoleConformationConfig = field(default_factory=SoleConformationConfig)
-    step_adjustment: StepAdjustmentConfig = field(default_factory=StepAdjustmentConfig)
-    dynamics_filter: DynamicsFilterConfig = field(default_factory=DynamicsFilterConfig)
-    ik: IKConfig = field(default_factory=lambda: IKConfig(on_failure="best_effort"))
-    metrics: WalkingMetricsConfig = field(default_factory=WalkingMetricsConfig)
-    log: bool = True
-
-    default_path: ClassVar[str] = "controller.config"
-
-    @classmethod
-    def from_dict(
-        cls,
-        data: Any,
-        path: str | None = "controller.config",
-        source: str | None = None,
-        walking_defaults: Mapping[str, Any] | None = None,
-    ) -> WalkingControllerConfig:
-        """Build from the task file's mapping, with ``on``/``off`` for the stages.
-
-        Args:
-            data: The mapping (``None``: all defaults).
-            path: Dotted path of ``data`` in the task file, for messages.
-            source: File the data came from, for messages.
-            walking_defaults: Values of :class:`WalkingConfig` fields used unless ``data``
-                sets them (the controller passes the robot's mass, CoM height, foot width
-                and control period).
-
-        Raises:
-            ConfigError: Unknown key, wrong type or invalid value, naming the dotted path.
-        """
-        path = "controller.config" if path is None else path
-        if data is not None and not isinstance(data, Mapping):
-            raise ConfigError(path, f"must be a mapping, got {type(data).__name__}", source)
-        d = {
-            key: {"enabled": value} if key in _SWITCHED and isinstance(value, bool) else value
-            for key, value in (data or {}).items()
-        }
-        base = cls(walking=WalkingConfig.from_dict(dict(walking_defaults or {}), f"{path}.walking"))
-        return from_dict(cls, d, path, source, base=base)
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
