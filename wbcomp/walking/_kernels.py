@@ -144,8 +144,8 @@ def _conformation_step(
 ) -> None:
     """One period of :class:`wbcomp.walking.conformation.SoleConformation` (in place).
 
-    Run as plain Python (the reference) or compiled: scalar operations only, so both run
-    the same IEEE operations. ``R_wb`` the base orientation, ``R_bl``/``R_br`` the soles'
+    Run as plain Python or compiled (scalar operations only). ``R_wb`` the base
+    orientation, ``R_bl``/``R_br`` the soles'
     in the base frame; ``push`` (2, 3) the compliance's ``[Δp_z, Δθ_r, Δθ_p]`` per sole (the
     activation and direction rule), ``offset`` (2, 3) the IK's (the compliance's plus the
     swing leveling, clamped); a foot stands if ``contact`` or ``touched``. Writes the real
@@ -205,8 +205,8 @@ def _level_positions_step(
 ) -> None:
     """One period of :meth:`wbcomp.walking.leveling.SoleLeveler.level_positions` (in place).
 
-    Run as plain Python (the reference) or compiled: scalar operations only, so both run
-    the same IEEE operations. ``R_plan`` (2, >=3, >=3) the planned sole orientations,
+    Run as plain Python or compiled (scalar operations only). ``R_plan`` (2, >=3, >=3)
+    the planned sole orientations,
     ``T`` (2, 4, 4) the sole targets (positions moved), ``offset`` (2, 2) the leveling's
     ``[Δθ_r, Δθ_p]`` per sole [rad], ``shift`` (2, 3) the displacement per sole [m]
     (updated), ``standing`` (2,) bool, ``gain`` the ``position_gain`` [-], ``decay`` the

@@ -46,8 +46,7 @@ the estimator's base orientation (IMU) and the encoders' kinematics. (The walkin
 soles are level; a plan with tilted soles would need α relative to them.)
 
 The period's arithmetic is one scalar function (:func:`wbcomp.walking._kernels.
-conformation_step`), compiled with numba when available, else run as plain Python: the
-same IEEE operations either way.
+conformation_step`), compiled with numba when available, else run as plain Python.
 """
 
 from __future__ import annotations

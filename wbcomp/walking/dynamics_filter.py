@@ -256,8 +256,7 @@ def multibody_correction(
         p = _multibody_zmp(model, data, qs, dt, g, mass, pattern.zmp[:, 2])
         err = _zero_phase_lowpass(p - pattern.zmp[:, :2], cfg.smoothing, dt)
         dgamma -= cfg.gain * err
-        # DCM backward from Δξ(T) = 0, CoM forward from Δx_c(0) = 0 (Eqs. (23)-(24)),
-        # the recursions on Python floats (the same IEEE operations as on the rows)
+        # DCM backward from Δξ(T) = 0, CoM forward from Δx_c(0) = 0 (Eqs. (23)-(24))
         xi, c = _lipm_split(dgamma, decay)
         dcom[:, :2] = c
         dcom_vel[:, :2] = (xi - c) / b

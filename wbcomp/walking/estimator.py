@@ -31,8 +31,8 @@ the vertical forces of the loaded feet into the measured ZMP; the measured VRP i
 the roll/pitch rates from the gyroscope.
 
 The per-tick work is a handful of Pinocchio calls (one ``centerOfMass`` pass with
-velocities, 6 frame placements, 3 frame velocities) and small in-place numpy algebra on
-preallocated buffers.
+velocities, 6 frame placements, 3 frame velocities) and the algebra above as one law on
+scalars (:func:`wbcomp.walking._estimation.estimate_state`).
 """
 
 from __future__ import annotations

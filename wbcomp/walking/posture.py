@@ -116,8 +116,7 @@ class PostureFeedback:
             e = np.where(ok, e, self._last)
             self._fault_count += ~ok.all(axis=0)
         self._last[:] = e
-        # Two axes: scalar arithmetic (a numpy call on a 2-vector costs more than its maths),
-        # the same IEEE operations as the vector form -(kp * e[0] + kd * e[1]).
+        # Two axes: scalar arithmetic (a numpy call on a 2-vector costs more than its maths).
         (t_roll, t_pitch), (r_roll, r_pitch) = e.tolist()
         return self._law(t_roll, t_pitch, r_roll, r_pitch, fault)
 
