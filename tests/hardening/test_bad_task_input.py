@@ -36,7 +36,7 @@ BAD_OVERRIDES = [
         "controller.config.walking.step_length",
         "number",
     ),
-    (WALK, "controller.config.mode=run", "controller.config.mode", "'walk' or 'stand'"),
+    (WALK, "controller.config.mode=run", "controller.config.mode", "one of 'walk', 'stand'"),
     # out of range
     ("stand_flat", "duration=0", "duration", "> 0"),
     ("stand_flat", "sim.servo.bandwidth=.nan", "sim.servo.bandwidth", "finite number > 0"),
