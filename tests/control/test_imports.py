@@ -1,6 +1,6 @@
 """wbcomp.control stands alone: numpy, scipy and the standard library only.
 
-numba (and its llvmlite) is an optional accelerator of ``wbcomp.control._kernels``: the
+numba (and its llvmlite) optionally compiles the laws of ``wbcomp.control._kernels``: the
 package must import and compute without it (the second test blocks it).
 """
 
@@ -15,7 +15,7 @@ import wbcomp.control
 
 PACKAGE = Path(wbcomp.control.__file__).parent
 ALLOWED_ROOTS = {"numpy", "scipy", "__future__"} | set(sys.stdlib_module_names)
-OPTIONAL_ROOTS = {"numba", "llvmlite"}  # only in _kernels.py, inside try/except ImportError
+OPTIONAL_ROOTS = {"numba"}  # only in _kernels.py, inside try/except ImportError
 ALLOWED_RELATIVE = {"exceptions"}  # ..exceptions; everything else must be inside the package
 
 

@@ -14,23 +14,19 @@ their placements.
 
 :func:`foot_trajectories` also offers a *landing profile* for unknown terrain (horizontal
 motion on a window [s_0, s_1] of the swing, height rising over [0, s_r], descending over
-[s_f, 1]), and :class:`LandingAdapter` handles a swing foot that touches the ground
-before its planned touch-down (held at the height it touched, treated as landed).
+[s_f, 1]); :class:`~wbcomp.walking.landing.LandingAdapter` handles a swing foot that
+touches the ground before its planned touch-down.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Annotated, Literal
 
 import numpy as np
 
-from ..config import ConfigBase, NonNegative, Positive, Range
 from ..exceptions import ParameterError
-from ._kernels import level_positions_step as _level_compiled
-from ._kernels import level_positions_step_reference as _level_reference
-from .footsteps import SIDES
+from .footsteps import SIDES, FootstepPlan
 from .schedule import GaitSchedule, PhaseKind
 
 
@@ -139,6 +135,64 @@ def foot_trajectories(
     Raises:
         ParameterError: Negative or non-finite ``swing_height``.
     """
+    _check_profile(swing_height, horizontal_start, horizontal_end, rise_end, fall_start)
+    t = np.asarray(t, dtype=float)
+    n = t.shape[0]
+    plan = schedule.plan
+    transitions = plan.transitions()
+    ss = schedule.ss_phases()
+    lift, land = schedule.starts[ss], schedule.ends[ss]
+    contact = _planned_contacts(schedule, t)
+    if lift.size == 0:  # no step: both feet stand at their initial placements
+        pos, yaw = _standing(
+            plan, np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0), land, t
+        )
+        z = np.zeros((n, 2, 3))
+        return FootTrajectories(
+            t.copy(), pos, z, z.copy(), yaw, np.zeros((n, 2)), contact, np.zeros((n, 2))
+        )
+    swing_side = np.array([tr.touch_down.index for tr in transitions], dtype=np.int64)
+    p_from = np.array([tr.lift_off.position for tr in transitions]).reshape(-1, 3)
+    p_to = np.array([tr.touch_down.position for tr in transitions]).reshape(-1, 3)
+    y_from = np.array([tr.lift_off.yaw for tr in transitions], dtype=float)
+    y_to = np.array([tr.touch_down.yaw for tr in transitions], dtype=float)
+    pos, yaw = _standing(plan, swing_side, p_to, y_to, land, t)
+    # Swinging foot (at most one at a time): samples strictly inside a SS phase.
+    vel, acc = np.zeros((n, 2, 3)), np.zeros((n, 2, 3))
+    yaw_rate, phase = np.zeros((n, 2)), np.zeros((n, 2))
+    tol = 1e-9  # boundary samples up to rounding count as standing (s = 0 or 1)
+    last = np.searchsorted(lift, t, side="right") - 1
+    kk = np.maximum(last, 0)
+    idx = np.flatnonzero((last >= 0) & (t > lift[kk] + tol) & (t < land[kk] - tol))
+    if idx.size:
+        k = kk[idx]
+        foot = swing_side[k]
+        d = land[k] - lift[k]
+        s = (t[idx] - lift[k]) / d
+        q, dq, ddq = _window_quintic(s, horizontal_start, horizontal_end)
+        h, dh, ddh = _height_profile(s, swing_height, rise_end, fall_start)
+        delta = p_to[k] - p_from[k]
+        dy = _wrap(y_to[k] - y_from[k])
+        pos[idx, foot] = p_from[k] + delta * q[:, None]
+        pos[idx, foot, 2] += h
+        vel[idx, foot] = delta * (dq / d)[:, None]
+        vel[idx, foot, 2] += dh / d
+        acc[idx, foot] = delta * (ddq / (d * d))[:, None]
+        acc[idx, foot, 2] += ddh / (d * d)
+        yaw[idx, foot] = y_from[k] + dy * q
+        yaw_rate[idx, foot] = dy * dq / d
+        phase[idx, foot] = s
+    return FootTrajectories(t.copy(), pos, vel, acc, yaw, yaw_rate, contact, phase)
+
+
+def _check_profile(
+    swing_height: float,
+    horizontal_start: float,
+    horizontal_end: float,
+    rise_end: float | None,
+    fall_start: float | None,
+) -> None:
+    """Raise :class:`ParameterError` for a swing profile :func:`foot_trajectories` refuses."""
     if not math.isfinite(swing_height) or swing_height < 0:
         raise ParameterError("swing_height", swing_height, "must be finite and >= 0 [m]")
     if not 0.0 <= horizontal_start < horizontal_end <= 1.0:
@@ -149,510 +203,52 @@ def foot_trajectories(
         fs = rise_end if fall_start is None else fall_start
         if not 0.0 < rise_end <= fs < 1.0:
             raise ParameterError("fall_start", fall_start, "must satisfy 0 < rise_end <= it < 1")
-    t = np.asarray(t, dtype=float)
-    n = t.shape[0]
-    plan = schedule.plan
-    transitions = plan.transitions()
-    ss = schedule.ss_phases()
-    lift = schedule.starts[ss]
-    land = schedule.ends[ss]
-    if lift.size == 0:  # no step: both feet stand at their initial placements
-        initial0 = (plan.left_start, plan.right_start)
-        pos0 = np.broadcast_to(np.array([f.position for f in initial0]), (n, 2, 3)).copy()
-        yaw0 = np.broadcast_to(np.array([f.yaw for f in initial0], dtype=float), (n, 2)).copy()
-        zeros = np.zeros((n, 2, 3))
-        return FootTrajectories(
-            t.copy(),
-            pos0,
-            zeros,
-            zeros.copy(),
-            yaw0,
-            np.zeros((n, 2)),
-            np.ones((n, 2), dtype=bool),
-            np.zeros((n, 2)),
-        )
-    swing_side = np.array([tr.touch_down.index for tr in transitions], dtype=np.int64)
-    p_from = np.array([tr.lift_off.position for tr in transitions]).reshape(-1, 3)
-    p_to = np.array([tr.touch_down.position for tr in transitions]).reshape(-1, 3)
-    y_from = np.array([tr.lift_off.yaw for tr in transitions], dtype=float)
-    y_to = np.array([tr.touch_down.yaw for tr in transitions], dtype=float)
-    initial = (plan.left_start, plan.right_start)
 
-    # Standing feet: the placement after the foot's last touch-down (piecewise constant).
-    pos = np.empty((n, 2, 3))
-    yaw = np.empty((n, 2))
+
+def _standing(
+    plan: FootstepPlan,
+    swing_side: np.ndarray,
+    p_to: np.ndarray,
+    y_to: np.ndarray,
+    land: np.ndarray,
+    t: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each foot at its placement after its last touch-down (piecewise constant) [m, rad]."""
+    n = t.shape[0]
+    pos, yaw = np.empty((n, 2, 3)), np.empty((n, 2))
+    initial = (plan.left_start, plan.right_start)
     for foot in range(len(SIDES)):  # the two feet, not a per-tick loop
         mine = np.flatnonzero(swing_side == foot)
-        placed = np.concatenate([initial[foot].position[None], p_to[mine]])
+        placed = np.concatenate([np.asarray(initial[foot].position, dtype=float)[None], p_to[mine]])
         placed_yaw = np.concatenate([[initial[foot].yaw], y_to[mine]])
         j = np.searchsorted(land[mine], t + 1e-9, side="right")
         pos[:, foot] = placed[j]
         yaw[:, foot] = placed_yaw[j]
+    return pos, yaw
 
-    # Swinging foot (at most one at a time): samples strictly inside a SS phase.
-    vel = np.zeros((n, 2, 3))
-    acc = np.zeros((n, 2, 3))
-    yaw_rate = np.zeros((n, 2))
-    phase = np.zeros((n, 2))
-    tol = 1e-9  # boundary samples up to rounding count as standing (s = 0 or 1)
-    last = np.searchsorted(lift, t, side="right") - 1
-    kk = np.maximum(last, 0)
-    inside = (last >= 0) & (t > lift[kk] + tol) & (t < land[kk] - tol)
-    idx = np.flatnonzero(inside)
-    if idx.size:
-        k = kk[idx]
-        foot = swing_side[k]
-        d = land[k] - lift[k]
-        s = (t[idx] - lift[k]) / d
-        q, dq, ddq = _window_quintic(s, horizontal_start, horizontal_end)
-        if rise_end is None:
-            u = s * (1.0 - s)
-            du = 1.0 - 2.0 * s
-            h = 64.0 * swing_height * u**3
-            dh = 192.0 * swing_height * u * u * du
-            ddh = 384.0 * swing_height * u * (du * du - u)
-        else:
-            up, dup, ddup = _window_quintic(s, 0.0, rise_end)
-            dn, ddn, dddn = _window_quintic(s, rise_end if fall_start is None else fall_start, 1.0)
-            h = swing_height * (up - dn)
-            dh = swing_height * (dup - ddn)
-            ddh = swing_height * (ddup - dddn)
-        inv_d = 1.0 / d
-        delta = p_to[k] - p_from[k]
-        dy = _wrap(y_to[k] - y_from[k])
-        p = p_from[k] + delta * q[:, None]
-        p[:, 2] += h
-        v = delta * (dq * inv_d)[:, None]
-        v[:, 2] += dh * inv_d
-        a = delta * (ddq * inv_d * inv_d)[:, None]
-        a[:, 2] += ddh * inv_d * inv_d
-        pos[idx, foot] = p
-        vel[idx, foot] = v
-        acc[idx, foot] = a
-        yaw[idx, foot] = y_from[k] + dy * q
-        yaw_rate[idx, foot] = dy * dq * inv_d
-        phase[idx, foot] = s
 
+def _height_profile(
+    s: np.ndarray, swing_height: float, rise_end: float | None, fall_start: float | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Swing height above the lift-off/touch-down line and its s-derivatives [m].
+
+    ``rise_end`` ``None``: the bump ``h = 64 H (s (1 - s))³``; otherwise a quintic rise
+    over [0, rise_end], a hold at H and a quintic descent over [fall_start, 1].
+    """
+    if rise_end is None:
+        u, du = s * (1.0 - s), 1.0 - 2.0 * s
+        H = swing_height
+        return 64.0 * H * u**3, 192.0 * H * u * u * du, 384.0 * H * u * (du * du - u)
+    up, dup, ddup = _window_quintic(s, 0.0, rise_end)
+    dn, ddn, dddn = _window_quintic(s, rise_end if fall_start is None else fall_start, 1.0)
+    return swing_height * (up - dn), swing_height * (dup - ddn), swing_height * (ddup - dddn)
+
+
+def _planned_contacts(schedule: GaitSchedule, t: np.ndarray) -> np.ndarray:
+    """(n, 2) bool: every foot in contact but the swing foot of a single-support phase."""
     ph = schedule.phase_index(t)
     in_ss = schedule.kinds[ph] == PhaseKind.SS
-    contact = np.ones((n, 2), dtype=bool)
+    contact = np.ones((t.shape[0], 2), dtype=bool)
     swing_foot = 1 - schedule.support[ph][in_ss].astype(np.int64)
     contact[np.flatnonzero(in_ss), swing_foot] = False
-    return FootTrajectories(t.copy(), pos, vel, acc, yaw, yaw_rate, contact, phase)
-
-
-@dataclass(frozen=True)
-class LandingConfig(ConfigBase):
-    """Early-contact handling of the swing foot (:class:`LandingAdapter`).
-
-    Attributes:
-        enabled: Detect early contacts (``False``: the swing follows the plan blindly).
-        force_threshold: [N] measured vertical force on a swinging foot above which it
-            counts as landed.
-        confirm_samples: [-] consecutive samples above ``force_threshold`` needed (1: the
-            first one). With 1 a single noisy or spiking F/T sample is taken for a
-            touch-down (``walk_uneven`` fell under 1 % F/T noise, ±20 N bias and 1000 N
-            spikes); 3 (8 ms later) survives them. Until session 3 the default was 1,
-            because the foot then pushed on an unknown box 8 ms longer and the robot
-            bounced off it; ``AnkleComplianceConfig.landed_force_limit`` now absorbs that
-            impact.
-        min_swing_phase: [-] normalised swing time before which a force is not taken as a
-            landing (lift-off transients).
-        backoff: [m] the held height is this much above the commanded height at the
-            touching tick (compensates the position servos' lag: the commanded sole is
-            ahead of, i.e. below, the real one while it descends).
-        touch_height: Height a touching foot is held at: ``"commanded"`` (its commanded
-            height at the touching tick), ``"estimated"`` (its sole height estimated by
-            kinematics from the stance foot, :class:`~wbcomp.walking.estimator.
-            StateEstimator`'s per-foot CoP; at the touch the impact usually puts most of
-            the weight estimate on the touching foot itself, which then anchors the base
-            where it was planned) or ``"relative"`` (the other foot's commanded sole
-            height plus the real height difference of the two soles, by kinematics with
-            the IMU orientation: the IK's sole geometry then matches the terrain's, so a
-            robot leaning by θ with its feet d apart is not held leaning by the d sin θ
-            the lean moved the touching foot; see ``touch_rate`` and ``late_touch``).
-        touch_rate: [m/s] with ``touch_height: relative``, the held height moves from the
-            commanded height at the touch towards the relative estimate at most this fast
-            (the foot already stands where it touched; a step of the IK target would push
-            it into the terrain).
-        touch_deadband: [m] with ``touch_height: relative``, an estimate within this of
-            the commanded touch height is not used (the foot is held where it touched):
-            the kinematic estimate carries a few mm of sole deflection and servo lag, and
-            on low obstacles the commanded height already fits.
-        late_touch: With ``touch_height: relative``: a foot that met nothing before its
-            planned touch-down is still given a held height at its first confirmed
-            loading in its planned contact (a foot meeting an obstacle at or after its
-            planned touch-down, e.g. raised by the robot's lean, otherwise keeps the
-            obstacle's height out of the IK's world).
-        horizontal_end: [-] normalised swing time at which the swing's horizontal motion
-            ends (:func:`foot_trajectories`; 1 with ``horizontal_start: 0`` and
-            ``rise_end: null``: the pattern's plain swing). The defaults (horizontal motion
-            over [0.15, 0.75], rise over [0, 0.35], descent over [0.45, 1]) lift the toes
-            above a 2.5 cm edge right ahead before moving forward and come down over the
-            placement, so that an unknown obstacle is met from above, where it lies.
-        horizontal_start: [-] normalised swing time at which it starts.
-        rise_end: [-] ``None``: the plain height bump; otherwise the end of the rise of the
-            rise-hold-fall height profile (:func:`foot_trajectories`).
-        fall_start: [-] start of its descent.
-        support_shift_gain: [-] the CoM, DCM and VRP references are moved towards the
-            centre of pressure a foot measured between its early contact and its planned
-            touch-down (the part of the sole that actually found support), by this
-            fraction of the CoP's offset from the sole centre, weighted by the pattern's
-            share of the vertical force on that foot (0: off, the default since session 3:
-            with the foot damping term it no longer changes the sweep, and it made
-            ``walk_uneven`` fall under a 20 N F/T bias, which biases the measured CoP).
-        support_shift_limit: [m] clamp of that shift per horizontal axis.
-        support_shift_height: [m] only a foot held at least this high above its planned
-            sole (it found an obstacle) shifts the references.
-        decay_start: [-] normalised swing time until which a foot that stood on an
-            obstacle keeps its height offset; it then decays over the rest of the swing
-            (0: from lift-off). With ``decay_start`` at ``horizontal_end`` and
-            ``fall_start``, a foot stepping down from an unknown obstacle travels at the
-            swing height above it and comes down vertically over its placement.
-        seek_speed: [m/s] a foot that touched early and then measures no force (it
-            bounced off, or the robot rotated away from the obstacle) has its held height
-            lowered at this speed, down to its plan at most, until it measures a force
-            again (0: the held height stays).
-    """
-
-    enabled: bool = True
-    force_threshold: Annotated[float, Positive] = 40.0
-    confirm_samples: Annotated[int, Range(1, None)] = 3
-    min_swing_phase: Annotated[float, Range(0.0, 1.0)] = 0.5
-    backoff: Annotated[float, NonNegative] = 0.0
-    touch_height: Literal["commanded", "estimated", "relative"] = "commanded"
-    touch_rate: Annotated[float, Positive] = 0.1
-    touch_deadband: Annotated[float, NonNegative] = 0.0
-    late_touch: bool = True
-    horizontal_end: Annotated[float, Range(0.0, 1.0, lo_open=True)] = 0.75
-    horizontal_start: Annotated[float, Range(0.0, 1.0)] = 0.15
-    rise_end: Annotated[float, Range(0.0, 1.0, lo_open=True)] | None = 0.35
-    fall_start: Annotated[float, Range(0.0, 1.0)] | None = 0.45
-    support_shift_gain: Annotated[float, NonNegative] = 0.0
-    support_shift_limit: Annotated[float, NonNegative] = 0.06
-    support_shift_height: Annotated[float, NonNegative] = 0.005
-    decay_start: Annotated[float, Range(0.0, 1.0, hi_open=True)] = 0.0
-    seek_speed: Annotated[float, NonNegative] = 0.0
-
-
-class LandingAdapter:
-    """Height offsets of the soles from early contacts with unknown terrain.
-
-    A swinging foot that measures ``f_z > force_threshold`` after ``min_swing_phase`` of
-    its swing has met the ground (an obstacle) early: from that tick its sole is not
-    commanded lower than the height it touched at, ``z_cmd = max(z_plan, z_touch)``, i.e.
-    a height offset ``h = max(z_touch - z_plan, 0)`` that stays while the foot stands
-    (the foot is *treated as landed*; the ankle compliance, Eqs. (18)-(20), handles the
-    remaining force error about that height). The swing position leveling's displacement
-    (:meth:`SoleLeveler.level_positions`) is not part of that height: it decays after the
-    touch, so the sole target moves by the few millimetres it carried. During the foot's
-    next swing the offset decays to zero with the swing's quintic, ``h = h_0 (1 - q(s))``,
-    so that the next touch-down aims at the planned (flat) ground again.
-
-    Args:
-        config: Threshold and phase gate.
-        dt: [s] control period (> 0), the step of ``seek_speed``.
-
-    Example::
-
-        land = LandingAdapter(LandingConfig())
-        h = land.update(fz_meas, contact_planned, swing_phase, z_planned)
-        T_sole[:, 2, 3] += h
-    """
-
-    def __init__(self, config: LandingConfig | None = None, dt: float = 0.004) -> None:
-        if not math.isfinite(dt) or dt <= 0.0:
-            raise ParameterError("dt", dt, "must be finite and > 0 [s]")
-        self.config = config if config is not None else LandingConfig()
-        self._seek_step = self.config.seek_speed * dt
-        self._touch_step = self.config.touch_rate * dt
-        self._z_goal = np.zeros(2)  # relative touch height the held one moves towards
-        self._late = [False, False]  # planned contact after a swing without a touch
-        self.offset = np.zeros(2)
-        self.touched = np.zeros(2, dtype=bool)
-        self._above = [0, 0]  # consecutive samples above the threshold, per foot
-        self._h0 = np.zeros(2)
-        self._z_touch = np.zeros(2)
-        self._was_swinging = np.zeros(2, dtype=bool)
-
-    def reset(self) -> None:
-        """Forget every contact and offset."""
-        self.offset.fill(0.0)
-        self.touched.fill(False)
-        self._above = [0, 0]
-        self._h0.fill(0.0)
-        self._was_swinging.fill(False)
-        self._late = [False, False]
-
-    def update(
-        self,
-        fz: np.ndarray,
-        contact: np.ndarray,
-        swing_phase: np.ndarray,
-        z_planned: np.ndarray,
-        z_measured: np.ndarray | None = None,
-    ) -> np.ndarray:
-        """One tick: the sole height offsets (2,) [m] to add to the planned soles.
-
-        Args:
-            fz: Measured vertical force per foot (2,) [N].
-            contact: Planned contact per foot (2,) bool.
-            swing_phase: Normalised swing time per foot (2,) [-] (0 when standing).
-            z_planned: Planned sole height per foot (2,) [m].
-            z_measured: Estimated sole height per foot (2,) [m] (e.g. the height of its
-                measured CoP by kinematics from the stance foot); where given and finite
-                it is the height a new touch is held at instead of the commanded one
-                (the robot may lean, so the commanded and real soles differ).
-        """
-        cfg = self.config
-        if not cfg.enabled:
-            return self.offset
-        # Two feet on Python floats: ~30 numpy calls on 2-vectors cost more than the algebra.
-        offset, touched, h0, z_touch, was = (
-            self.offset,
-            self.touched,
-            self._h0,
-            self._z_touch,
-            self._was_swinging,
-        )
-        use_meas = z_measured is not None and cfg.touch_height == "estimated"
-        rel = z_measured is not None and cfg.touch_height == "relative"
-        late, goal, rate = self._late, self._z_goal, self._touch_step
-        s_min, f_min, backoff = cfg.min_swing_phase, cfg.force_threshold, cfg.backoff
-        n_min = cfg.confirm_samples
-        s_dec = cfg.decay_start
-        for i in (0, 1):
-            swing = not contact[i]
-            if swing and not was[i]:
-                h0[i] = offset[i]
-                touched[i] = False
-                late[i] = False
-            s = float(swing_phase[i])
-            if s_dec > 0.0:  # hold the start height until decay_start, then decay
-                s = (s - s_dec) / (1.0 - s_dec) if s > s_dec else 0.0
-            q = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
-            s = float(swing_phase[i])
-            decay = float(h0[i]) * (1.0 - q)
-            above = self._above[i] = self._above[i] + 1 if fz[i] > f_min else 0
-            if rel and not swing and was[i]:  # planned touch-down: late touches allowed
-                late[i] = cfg.late_touch and not touched[i]
-            if swing and not touched[i] and s >= s_min and above >= n_min:
-                z_touch[i] = z_planned[i] + decay + backoff
-                if use_meas and math.isfinite(z_measured[i]):  # type: ignore[index]
-                    z_touch[i] = z_measured[i] + backoff  # type: ignore[index]
-                goal[i] = z_touch[i]
-                zm = float(z_measured[i]) + backoff if rel else math.nan  # type: ignore[index]
-                if math.isfinite(zm) and abs(zm - goal[i]) > cfg.touch_deadband:
-                    goal[i] = zm
-                touched[i] = True
-            elif late[i] and above >= n_min:
-                late[i] = False
-                zm = float(z_measured[i]) if rel else math.nan  # type: ignore[index]
-                far = abs(zm - z_planned[i] - offset[i]) > cfg.touch_deadband
-                if math.isfinite(zm) and far:  # held from the plan (where it stands) towards it
-                    z_touch[i] = z_planned[i] + offset[i]
-                    goal[i] = zm + backoff
-                    h0[i] = offset[i]
-                    touched[i] = True
-            if rel and touched[i]:  # the held height approaches the relative estimate
-                zt, zg = float(z_touch[i]), float(goal[i])
-                z_touch[i] = min(max(zg, zt - rate), zt + rate)
-            if swing:
-                if touched[i]:
-                    if self._seek_step > 0.0 and above == 0:  # lost it: seek downwards
-                        z_touch[i] = max(z_touch[i] - self._seek_step, z_planned[i])
-                        goal[i] = min(goal[i], z_touch[i])
-                    d = float(z_touch[i] - z_planned[i])
-                    offset[i] = 0.0 if d < 0.0 else d  # np.maximum(d, 0): NaN kept
-                else:
-                    offset[i] = decay
-            elif touched[i] and rel:  # standing after a touch: the held height as it moves
-                d = float(z_touch[i] - z_planned[i])
-                offset[i] = 0.0 if d < 0.0 else d
-            was[i] = swing
-        return offset
-
-
-@dataclass(frozen=True)
-class LevelingConfig(ConfigBase):
-    """Swing-foot leveling by the measured torso tilt (:class:`SoleLeveler`).
-
-    Attributes:
-        enabled: Level the swinging soles (``False``: the soles follow the plan's
-            orientation in the IK's world, which is tilted with the robot when it leans).
-        gain: [-] fraction of the torso roll/pitch removed from a swinging sole's target.
-        limit: [rad] clamp of the leveling rotation per axis.
-        decay_time: [s] time constant with which a standing foot's leveling returns to
-            zero (the body is then rotated back over the flat foot).
-        rate_limit: [rad/s] largest rate of change of a swinging sole's correction (it
-            ramps in from the lift-off instead of stepping the IK target).
-        cutoff: [Hz] first-order low-pass on the measured tilt before it is used (the
-            IMU's sample noise would otherwise reach the swing-sole targets); ``None``:
-            unfiltered.
-        position_gain: [-] fraction of a sole's leveling rotation also applied to its
-            *position*, about the stance sole while it swings
-            (:meth:`SoleLeveler.level_positions`): a robot leaning forward by θ lowers a
-            foot d ahead of its stance foot by about d·sin θ in the real world, so the
-            levelled swing foot would still scuff the ground mid-swing. ``1``: the
-            position turned by the whole orientation correction (``gain`` times the
-            tilt, clamped to ``limit``, rate-limited); ``0``: orientation only (sessions
-            1-5). Not in the paper. 0.5: the best of 0.3, 0.5 and 1.0 over 300 sweep
-            runs (``docs/walking.md``, *Session 6*).
-        position_decay_time: [s] time constant with which the position correction of a
-            foot that stands returns to zero: fast, so that the two loaded feet are not
-            held in a bent geometry (0.3 s, the orientation's, gave 162 of 180 sweep runs
-            against 174 at 0.04 s; ``docs/walking.md``, *Session 6*), but continuous
-            (removing it at once at the touch-down steps a loaded foot's target).
-    """
-
-    enabled: bool = True
-    gain: Annotated[float, NonNegative] = 1.0
-    limit: Annotated[float, NonNegative] = math.radians(5.0)
-    decay_time: Annotated[float, Positive] = 0.3
-    rate_limit: Annotated[float, Positive] = 0.5
-    cutoff: Annotated[float, Positive] | None = 2.0
-    position_gain: Annotated[float, Range(0.0, 1.0)] = 0.5
-    position_decay_time: Annotated[float, Positive] = 0.04
-
-
-class SoleLeveler:
-    """Roll/pitch corrections that keep a swinging sole parallel to level ground.
-
-    The IK places the soles in its own world, in which the torso is upright. When the real
-    robot leans by (φ, θ) (torso roll and pitch from the IMU, in the heading frame), a sole
-    commanded flat in that world is tilted by about (φ, θ) in the real one and lands on its
-    edge or toes. While a foot swings its target is rotated by ``-gain·(φ, θ)`` (clamped
-    to ``limit``, approached at ``rate_limit``, turned from the heading frame into the
-    sole's own axes); once it stands (planned contact or an early touch) the correction is
-    held and decays to zero with ``decay_time``, so the foot stays flat while the body is
-    brought back over it. A non-finite tilt holds the corrections. The swinging sole's
-    position is turned about the stance sole in the same way (``position_gain``,
-    :meth:`level_positions`).
-
-    Args:
-        config: Gain, clamp and decay.
-        dt: [s] control period (> 0).
-    """
-
-    def __init__(self, config: LevelingConfig | None = None, dt: float = 0.004) -> None:
-        if isinstance(dt, bool) or not isinstance(dt, int | float) or not 0.0 < dt < math.inf:
-            raise ParameterError("dt", dt, "must be finite and > 0 [s]")
-        self.config = config if config is not None else LevelingConfig()
-        self._decay = math.exp(-dt / self.config.decay_time)
-        self._shift_decay = math.exp(-dt / self.config.position_decay_time)
-        self._step = self.config.rate_limit * dt
-        cut = self.config.cutoff
-        self._alpha = 1.0 if cut is None else -math.expm1(-2.0 * math.pi * cut * dt)
-        self._tilt = [0.0, 0.0]  # filtered tilt [rad]
-        self._started = False
-        #: Current ``[Δθ_r, Δθ_p]`` per foot (2, 2) [rad], in each sole's axes.
-        self.offset = np.zeros((2, 2))
-        #: World displacement of each sole target by :meth:`level_positions` (2, 3) [m].
-        self.shift = np.zeros((2, 3))
-
-    def reset(self) -> None:
-        """Zero both corrections and restart the tilt filter."""
-        self.offset.fill(0.0)
-        self.shift.fill(0.0)
-        self._started = False
-
-    def update(
-        self, tilt: np.ndarray, standing: np.ndarray, yaw: np.ndarray | None = None
-    ) -> np.ndarray:
-        """One tick: the corrections (2, 2) [rad] to add to the soles' roll/pitch offsets.
-
-        Args:
-            tilt: Torso ``[roll, pitch]`` in the heading frame (2,) [rad].
-            standing: Feet (2,) bool that stand (planned contact or touched early).
-            yaw: Heading of each sole target relative to the torso heading (2,) [rad]
-                (``None``: aligned); the correction is expressed in the sole's axes.
-        """
-        cfg = self.config
-        off = self.offset
-        if not cfg.enabled:
-            return off
-        lim, g, dec, step = cfg.limit, cfg.gain, self._decay, self._step
-        r, p = float(tilt[0]), float(tilt[1])
-        hold = not (math.isfinite(r) and math.isfinite(p))
-        if not hold:  # low-pass on the finite samples (a non-finite one is skipped)
-            a = self._alpha
-            if self._started and a < 1.0:
-                f = self._tilt
-                r = f[0] + a * (r - f[0])
-                p = f[1] + a * (p - f[1])
-            self._tilt = [r, p]
-            self._started = True
-        for i in (0, 1):
-            if standing[i]:
-                off[i, 0] *= dec
-                off[i, 1] *= dec
-                continue
-            if hold:
-                continue
-            tr, tp = -g * r, -g * p
-            if yaw is not None:  # heading-frame tilt vector into the sole's axes
-                c, s_ = math.cos(float(yaw[i])), math.sin(float(yaw[i]))
-                tr, tp = c * tr + s_ * tp, -s_ * tr + c * tp
-            tr = min(max(tr, -lim), lim)
-            tp = min(max(tp, -lim), lim)
-            r0, p0 = float(off[i, 0]), float(off[i, 1])
-            off[i, 0] = min(max(tr, r0 - step), r0 + step)
-            off[i, 1] = min(max(tp, p0 - step), p0 + step)
-        return off
-
-    def level_positions(
-        self, R_world_soles: np.ndarray, T_world_targets: np.ndarray, standing: np.ndarray
-    ) -> None:
-        """Move a swinging sole's target as if its path were turned about the stance sole.
-
-        While foot i swings and the other foot j stands, its target position is turned
-        about j's by ``position_gain`` times its current leveling correction
-        (:attr:`offset`, in the sole's axes, turned into the world frame by the sole's
-        planned orientation): ``p_i ← p_j + R_d (p_i - p_j)`` with ``R_d = R_plan
-        R_x(g·Δθ_r) R_y(g·Δθ_p) R_planᵀ`` (``p_j`` without j's own decaying shift). The
-        displacement this gives (:attr:`shift`) decays from the touch-down on with
-        ``position_decay_time`` (an exponential: continuous, though its first period moves
-        a just-landed foot by ``1 - e^(-dt/τ)`` ≈ 10 % of it at 0.04 s); it is held while
-        no foot stands. After an early touch the decay also moves the foot relative to the
-        stance foot by the shift it touched with (the :class:`LandingAdapter`'s held
-        height does not count it): as for the orientation, the body is turned back over
-        the foot. At a lift-off the shift is rebuilt from the foot's remaining leveling
-        correction (by then decayed for a whole stance; a step of ≲ 0.5 mm with the
-        defaults, on a foot that just unloaded). Does nothing with leveling disabled or
-        ``position_gain = 0``.
-
-        Args:
-            R_world_soles: Planned sole orientations (2, >=3, >=3) (only the 3×3 block
-                is read; e.g. the planned sole poses).
-            T_world_targets: Sole target poses (2, 4, 4), after the offsets of Eq. (21);
-                their positions are modified.
-            standing: Feet (2,) bool that stand (planned contact or touched early), as
-                given to :meth:`update`.
-        """
-        cfg = self.config
-        g = cfg.position_gain
-        if not cfg.enabled or g == 0.0:
-            return
-        R, T = R_world_soles, T_world_targets
-        kernel = _level_reference
-        if (  # the compiled kernel reads without bounds checks: exact types and shapes
-            _level_compiled is not None
-            and type(R) is np.ndarray
-            and R.dtype == _F64
-            and R.ndim == 3
-            and R.shape[0] == 2
-            and R.shape[1] >= 3
-            and R.shape[2] >= 3
-            and type(T) is np.ndarray
-            and T.dtype == _F64
-            and T.shape == (2, 4, 4)
-            and type(standing) is np.ndarray
-            and standing.dtype == _BOOL
-            and standing.shape == (2,)
-        ):
-            kernel = _level_compiled
-        kernel(R, T, self.offset, self.shift, standing, g, self._shift_decay)
-
-
-_F64 = np.dtype(np.float64)
-_BOOL = np.dtype(np.bool_)
+    return contact
