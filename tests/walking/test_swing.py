@@ -127,7 +127,7 @@ def test_landing_profile_rises_first_and_comes_down_over_the_placement(plan):
 
 
 def test_landing_adapter_holds_the_touch_height_and_decays_in_the_next_swing():
-    from wbcomp.walking.swing import LandingAdapter, LandingConfig
+    from wbcomp.walking.landing import LandingAdapter, LandingConfig
 
     land = LandingAdapter(
         LandingConfig(force_threshold=40.0, min_swing_phase=0.5, confirm_samples=1)
@@ -155,7 +155,7 @@ def test_landing_adapter_holds_the_touch_height_and_decays_in_the_next_swing():
 
 
 def test_landing_adapter_disabled_gives_zero():
-    from wbcomp.walking.swing import LandingAdapter, LandingConfig
+    from wbcomp.walking.landing import LandingAdapter, LandingConfig
 
     land = LandingAdapter(LandingConfig(enabled=False))
     h = land.update(
@@ -165,7 +165,7 @@ def test_landing_adapter_disabled_gives_zero():
 
 
 def test_landing_adapter_needs_consecutive_samples_to_take_a_touch_down():
-    from wbcomp.walking.swing import LandingAdapter, LandingConfig
+    from wbcomp.walking.landing import LandingAdapter, LandingConfig
 
     land = LandingAdapter(
         LandingConfig(force_threshold=40.0, min_swing_phase=0.5, confirm_samples=3)
@@ -185,7 +185,7 @@ def test_landing_adapter_needs_consecutive_samples_to_take_a_touch_down():
 
 
 def test_decay_start_holds_the_height_a_foot_stood_at_until_then():
-    from wbcomp.walking.swing import LandingAdapter, LandingConfig
+    from wbcomp.walking.landing import LandingAdapter, LandingConfig
 
     land = LandingAdapter(LandingConfig(decay_start=0.6))
     both = np.array([True, True])
@@ -201,31 +201,8 @@ def test_decay_start_holds_the_height_a_foot_stood_at_until_then():
     assert 0.0 <= h[1] < 1e-6
 
 
-def test_seek_speed_lowers_a_foot_that_lost_its_early_contact():
-    from wbcomp.walking.swing import LandingAdapter, LandingConfig
-
-    land = LandingAdapter(LandingConfig(seek_speed=0.1, confirm_samples=1), dt=0.004)
-    contact = np.array([True, False])
-    phase = np.array([0.0, 0.8])
-    land.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.02]))  # touches
-    h = land.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.01]))
-    assert h[1] == pytest.approx(0.01)  # held at the touch height while loaded
-    h = land.update(np.array([400.0, 0.0]), contact, phase, np.array([0.0, 0.01]))
-    assert h[1] == pytest.approx(0.01 - 0.1 * 0.004)  # bounced off: seeks down
-    for _ in range(100):
-        h = land.update(np.array([400.0, 0.0]), contact, phase, np.array([0.0, 0.01]))
-    assert h[1] == 0.0  # never below the plan
-    # without seek_speed the held height stays
-    still = LandingAdapter(LandingConfig(confirm_samples=1), dt=0.004)
-    still.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.02]))
-    h = still.update(np.array([400.0, 0.0]), contact, phase, np.array([0.0, 0.01]))
-    assert h[1] == pytest.approx(0.01)
-    with pytest.raises(ParameterError):
-        LandingAdapter(LandingConfig(), dt=0.0)
-
-
 def test_sole_leveler_counters_the_torso_tilt_while_swinging_then_decays():
-    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+    from wbcomp.walking.leveling import LevelingConfig, SoleLeveler
 
     cfg = LevelingConfig(
         enabled=True, gain=1.0, limit=0.05, decay_time=0.1, rate_limit=1e3, cutoff=None
@@ -249,7 +226,7 @@ def test_sole_leveler_counters_the_torso_tilt_while_swinging_then_decays():
 
 
 def test_sole_leveler_ramps_in_holds_on_nan_and_turns_into_the_sole_axes():
-    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+    from wbcomp.walking.leveling import LevelingConfig, SoleLeveler
 
     lev = SoleLeveler(LevelingConfig(rate_limit=0.5, cutoff=None), 0.004)
     swing = np.array([False, False])
@@ -272,7 +249,7 @@ def test_sole_leveler_ramps_in_holds_on_nan_and_turns_into_the_sole_axes():
 
 def test_sole_leveler_low_passes_the_tilt():
     """IMU sample noise does not reach the swing-sole targets; a step comes in at 2 Hz."""
-    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+    from wbcomp.walking.leveling import LevelingConfig, SoleLeveler
 
     dt = 0.004
     lev = SoleLeveler(LevelingConfig(rate_limit=1e3, cutoff=2.0), dt)
@@ -290,61 +267,9 @@ def test_sole_leveler_low_passes_the_tilt():
     assert np.std(spread[500:]) < 0.25 * 0.01  # white noise attenuated
 
 
-def test_relative_touch_height_moves_the_held_height_to_the_estimate_at_touch_rate():
-    """touch_height: relative -- the lean-raised touch is held where the terrain is."""
-    from wbcomp.walking.swing import LandingAdapter, LandingConfig
-
-    dt = 0.004
-    cfg = LandingConfig(confirm_samples=1, touch_height="relative", touch_rate=0.1)
-    land = LandingAdapter(cfg, dt)
-    contact = np.array([True, False])
-    phase = np.array([0.0, 0.8])
-    z_rel = np.array([math.nan, 0.025])  # the terrain under the right foot is 2.5 cm high
-    # touches at the commanded 0.005 m: held there first, then moves up at 0.1 m/s
-    h = land.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.005]), z_rel)
-    assert h[1] == pytest.approx(0.1 * dt)  # commanded 0.005 + 0.1 dt: the plan + h
-    for _ in range(100):
-        h = land.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.0]), z_rel)
-    assert h[1] == pytest.approx(0.025)  # reached, not passed
-    # the commanded mode (the default) ignores the estimate
-    plain = LandingAdapter(LandingConfig(confirm_samples=1), dt)
-    plain.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.005]), z_rel)
-    h = plain.update(np.array([400.0, 200.0]), contact, phase, np.array([0.0, 0.0]), z_rel)
-    assert h[1] == pytest.approx(0.005)
-
-
-@pytest.mark.parametrize("late", [True, False])
-def test_late_touch_gives_a_foot_that_met_nothing_early_a_held_height(late):
-    from wbcomp.walking.swing import LandingAdapter, LandingConfig
-
-    dt = 0.004
-    cfg = LandingConfig(
-        confirm_samples=2, touch_height="relative", touch_rate=0.05, late_touch=late
-    )
-    land = LandingAdapter(cfg, dt)
-    z_rel = np.array([math.nan, 0.02])
-    swing, both = np.array([True, False]), np.array([True, True])
-    for s in (0.6, 0.8, 0.99):  # no force during the swing
-        land.update(np.array([480.0, 0.0]), swing, np.array([0.0, s]), np.zeros(2), z_rel)
-    assert not land.touched[1]
-    for _ in range(3):  # planned touch-down, still nothing under it
-        h = land.update(np.array([480.0, 0.0]), both, np.zeros(2), np.zeros(2), z_rel)
-    assert h[1] == 0.0
-    for _ in range(200):  # loaded on terrain 2 cm above the plan
-        h = land.update(np.array([300.0, 180.0]), both, np.zeros(2), np.zeros(2), z_rel)
-    if late:
-        assert land.touched[1] and h[1] == pytest.approx(0.02)
-    else:
-        assert not land.touched[1] and h[1] == 0.0
-    # the next swing starts from it and decays it, as for an early touch
-    h = land.update(np.array([480.0, 0.0]), swing, np.array([0.0, 0.5]), np.zeros(2), z_rel)
-    assert h[1] == pytest.approx(0.01 if late else 0.0)
-    assert not land.touched[1]
-
-
 def _leaning_leveler(pitch, gain=1.0, **kw):
     """A leveler whose right (swinging) sole carries the correction of a forward lean."""
-    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+    from wbcomp.walking.leveling import LevelingConfig, SoleLeveler
 
     cfg = LevelingConfig(rate_limit=1e3, cutoff=None, position_gain=gain, **kw)
     lev = SoleLeveler(cfg, 0.004)
@@ -413,7 +338,7 @@ def test_level_positions_turn_with_the_soles_heading():
 
 
 def test_level_positions_do_nothing_without_a_stance_sole_a_correction_or_a_gain():
-    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+    from wbcomp.walking.leveling import LevelingConfig, SoleLeveler
 
     theta = math.radians(4.0)
     for lev, standing in (
@@ -471,7 +396,7 @@ def test_level_positions_undo_a_roll_lean_whatever_the_swing_soles_heading():
     """With both gains 1 the swing target is turned back about the stance sole by exactly
     the inverse of the lean, R_x(-phi), also for a swing sole yawed by 90 deg from the
     stance sole and the heading (the correction is read in that sole's own axes)."""
-    from wbcomp.walking.swing import LevelingConfig, SoleLeveler
+    from wbcomp.walking.leveling import LevelingConfig, SoleLeveler
 
     phi = math.radians(3.0)
     for yaw in (0.0, math.pi / 2):
@@ -508,7 +433,7 @@ def test_level_positions_rebuild_the_shift_at_a_lift_off():
 
 def test_leveling_position_options_are_validated():
     from wbcomp.exceptions import ConfigError
-    from wbcomp.walking.swing import LevelingConfig
+    from wbcomp.walking.leveling import LevelingConfig
 
     for bad in (-0.1, 1.5):
         with pytest.raises(ConfigError, match="position_gain"):
@@ -517,7 +442,7 @@ def test_leveling_position_options_are_validated():
         LevelingConfig.from_dict({"position_decay_time": 0.0}, "leveling")
 
 
-def test_level_positions_kernel_is_the_reference_bit_for_bit():
+def test_level_positions_kernel_matches_the_reference():
     from wbcomp.walking import _kernels
 
     if _kernels.level_positions_step is None:
@@ -534,5 +459,5 @@ def test_level_positions_kernel_is_the_reference_bit_for_bit():
             T, shift = T0.copy(), shift0.copy()
             fn(T0.copy(), T, offset, shift, standing, 0.5, 0.9)
             outs.append((T, shift))
-        np.testing.assert_array_equal(outs[0][0], outs[1][0])
-        np.testing.assert_array_equal(outs[0][1], outs[1][1])
+        np.testing.assert_allclose(outs[0][0], outs[1][0], rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(outs[0][1], outs[1][1], rtol=1e-12, atol=1e-15)

@@ -19,6 +19,7 @@ from ..exceptions import WbcompError
 #: Sub-command name -> "module:attribute" of its click command.
 COMMANDS: dict[str, str] = {
     "bench": "wbcomp.cli.bench:bench",
+    "compare": "wbcomp.cli.compare:compare",
     "config": "wbcomp.cli.config:config",
     "faults": "wbcomp.cli.faults:faults",
     "gains": "wbcomp.cli.gains:gains",
@@ -28,6 +29,7 @@ COMMANDS: dict[str, str] = {
     "report": "wbcomp.cli.report:report",
     "robot": "wbcomp.cli.robot:robot",
     "run": "wbcomp.cli.run:run",
+    "study": "wbcomp.cli.study:study",
 }
 
 

@@ -33,7 +33,7 @@ fraction of a degree. Limitation: a correction is held, not decayed, while its f
 loaded (a sole that conformed and then flattens again keeps it until it lifts off). The
 compliance's own offsets, its clamps and Eqs. (17)-(21) are unchanged: the correction is
 added to the IK's sole targets after them, like the landing heights of
-:class:`~wbcomp.walking.swing.LandingAdapter`.
+:class:`~wbcomp.walking.landing.LandingAdapter`.
 
 The sole angle α is the real sole's roll and pitch about its own axes: for
 R_world_sole = R_z(ψ) R_x(θ_r) R_y(θ_p) (the offset rotation of
@@ -46,8 +46,7 @@ the estimator's base orientation (IMU) and the encoders' kinematics. (The walkin
 soles are level; a plan with tilted soles would need α relative to them.)
 
 The period's arithmetic is one scalar function (:func:`wbcomp.walking._kernels.
-conformation_step`), compiled with numba when available, else run as plain Python: the
-same IEEE operations either way.
+conformation_step`), compiled with numba when available, else run as plain Python.
 """
 
 from __future__ import annotations

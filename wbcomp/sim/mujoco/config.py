@@ -1,0 +1,87 @@
+"""Settings of the MuJoCo plant (:class:`~wbcomp.sim.mujoco.MujocoBackend`).
+
+Importing this module does not import MuJoCo: a task file validates without it.
+
+Convergence of the default ``timestep`` against one 4× finer (the table in
+``docs/mujoco.md``): five of the seven shipped tasks agree within 10 % on verdict, maximum
+tilt and every peak contact force; ``arm_lowering`` agrees but for its hands' impact peak
+(14 %), and ``walk_uneven``'s verdict alternates with the step (it is marginal over the box
+on this plant). The contact time constant ``solref[0]`` is fixed in seconds, not tied to
+the step, and kept above two steps of 1 ms (MuJoCo would raise a smaller one to two
+steps, ``refsafe``, and the contact stiffness would then depend on the step).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Annotated, Literal
+
+from ...config import ConfigBase, NonNegative, Positive, Range, fail
+
+__all__ = ["MujocoConfig"]
+
+
+@dataclass(frozen=True)
+class MujocoConfig(ConfigBase):
+    """MuJoCo model and solver options.
+
+    Attributes:
+        timestep: [s] MuJoCo time step; divides ``sim.dt``. 0.25 ms: the shipped tasks'
+            verdicts, tilts and peak forces agree with 0.0625 ms; at 0.5 ms
+            ``walk_uneven`` falls where the finer steps hold (docs/mujoco.md).
+        integrator: MuJoCo integrator (``implicitfast``: actuator damping implicit).
+        cone: Friction cone, ``elliptic`` or ``pyramidal``.
+        solref: (time constant [s], damping ratio) of the contact constraints.
+        solimp: MuJoCo's impedance ``(d0, dwidth, width [m], midpoint, power)``. With
+            ``solref`` (wbcomp's estimate: 6.5 ms, critically damped, a constant
+            impedance 0.5) the standing BHR-6P sinks 0.21 mm into the ground, the
+            built-in's 0.25 mm (its sole cushions' 110 kN/m per point): the same contact
+            stiffness. MuJoCo's defaults (20 ms, 0.9-0.95) are softer and harder at once.
+        friction: Sliding friction coefficient (the built-in simulator's default 0.9).
+        torsional_friction: [m] torsional friction of a contact sphere (a length: the
+            torque per newton of normal force about the normal).
+        rolling_friction: [m] rolling friction of a contact sphere.
+        condim: Contact dimensionality: 3 (sliding), 4 (+ torsional), 6 (+ rolling).
+        sphere_radius: [m] radius of the contact spheres; a sphere's bottom lies on its
+            contact point, and the terrain boxes are shrunk by it (docs/mujoco.md).
+        armature: [kg·m²] rotor inertia added to every actuated joint (wbcomp's
+            estimate of a geared joint's reflected rotor inertia; it also enters the
+            servo gains through ``I_j``).
+        servo_inertia: Inertia ``I_j`` the servo's torque law scales with
+            (:func:`~wbcomp.sim.mujoco.model.joint_inertia`): ``joint`` (default: the
+            mass matrix's diagonal entry plus the armature, so a joint alone has the
+            servo's bandwidth; a stance joint, which moves more, is softer) or
+            ``whole_robot`` (the whole robot about the joint's axis: stiffer stance
+            joints, closer to the built-in's kinematic servo, but a foot chatters on
+            the box in ``stand_on_obstacle`` and the walks land 3-5 times harder).
+        joint_damping: [N·m·s/rad] viscous damping of every actuated joint (wbcomp's
+            estimate of a geared joint's friction: 5 N·m at 1 rad/s; the built-in's
+            kinematic servos have none). It damps a ~90 Hz foot mode of the
+            torque-source servos.
+        iterations: Solver iterations per step (MuJoCo's default 100).
+        tolerance: Solver tolerance (MuJoCo's default 1e-8).
+    """
+
+    timestep: Annotated[float, Range(0.0, 0.001, lo_open=True)] = 0.00025
+    integrator: Literal["implicitfast", "implicit", "Euler"] = "implicitfast"
+    cone: Literal["elliptic", "pyramidal"] = "elliptic"
+    solref: Annotated[tuple[float, float], Positive] = (0.0065, 1.0)
+    solimp: tuple[float, float, float, float, float] = (0.5, 0.5, 0.001, 0.5, 2.0)
+    friction: Annotated[float, Positive] = 0.9
+    torsional_friction: Annotated[float, NonNegative] = 0.005
+    rolling_friction: Annotated[float, NonNegative] = 0.0001
+    condim: Literal[3, 4, 6] = 4
+    sphere_radius: Annotated[float, Positive] = 0.003
+    armature: Annotated[float, NonNegative] = 0.2
+    servo_inertia: Literal["joint", "whole_robot"] = "joint"
+    joint_damping: Annotated[float, NonNegative] = 5.0
+    iterations: Annotated[int, Positive] = 100
+    tolerance: Annotated[float, Positive] = 1e-8
+
+    def _validate(self, path: str) -> None:
+        d0, dwidth, width, mid, power = self.solimp
+        where = f"{path}.solimp" if path else "solimp"
+        if not (0.0 < d0 < 1.0 and 0.0 < dwidth < 1.0 and width > 0.0):
+            fail(where, "needs 0 < d0 < 1, 0 < dwidth < 1 and width > 0")
+        if not (0.0 < mid < 1.0 and power >= 1.0):
+            fail(where, "needs 0 < midpoint < 1 and power >= 1")
