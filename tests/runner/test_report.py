@@ -51,11 +51,22 @@ def test_walking_verdict_follows_the_fall_and_reads_the_conditions():
     assert down["metrics"]["max_torso_tilt_deg"] is None
 
 
-def test_fall_verdict_needs_the_chest_off_the_ground():
+def test_fall_verdict_needs_the_chest_off_the_ground_and_the_robot_at_rest():
     exp = _BY_TASK["fall_forward"]
     good = {"fallen": True, "peak_chest_force_N": 0.0, "came_to_rest": True}
     assert run_entry(exp, _result(good))["verdict"] == "pass"
-    assert run_entry(exp, _result({**good, "peak_chest_force_N": 1745.0}))["verdict"] == "fail"
+    chest = run_entry(exp, _result({**good, "peak_chest_force_N": 1745.0}))
+    assert (chest["verdict"], chest["verdict_text"]) == ("fail", "chest hits the ground")
+    moving = run_entry(exp, _result({**good, "came_to_rest": False}))
+    assert moving["verdict_text"] == "chest off the ground, not at rest"
+
+
+def test_arm_lowering_verdict_needs_the_hands_off_the_ground():
+    exp = _BY_TASK["arm_lowering"]
+    good = {"fallen": False, "peak_hand_force_N": 0.0, "peak_chest_force_N": 0.0}
+    assert run_entry(exp, _result(good))["verdict"] == "pass"
+    touched = run_entry(exp, _result({**good, "peak_hand_force_N": 961.0, "fallen": True}))
+    assert (touched["verdict"], touched["verdict_text"]) == ("fail", "hands on the ground")
 
 
 def _results():

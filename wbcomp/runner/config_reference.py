@@ -27,7 +27,7 @@ __all__ = ["ROOTS", "FieldRow", "field_rows", "markdown", "root"]
 #: Section name -> "module:class" of its root configuration dataclass.
 ROOTS: dict[str, str] = {
     "task file": "wbcomp.runner.task:TaskConfig",
-    "controller.config of walking": "wbcomp.walking.controller:WalkingControllerConfig",
+    "controller.config of walking": "wbcomp.walking.controller_config:WalkingControllerConfig",
     "controller.config of arm_compliance": (
         "wbcomp.falling.controller_config:ArmComplianceControllerConfig"
     ),

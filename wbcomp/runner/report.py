@@ -85,8 +85,8 @@ class Experiment:
         source: Where the paper says so.
         values: The conditions the paper gives (``obstacle_height_m`` [m], ``speed_kmh``
             [km/h]), compared with those of the run.
-        passed: ``metrics -> bool``: the run did what the experiment shows.
-        verdicts: Words of the verdict, ``(passed, failed)``.
+        judge: ``metrics -> (passed, words)``: whether the run did what the experiment
+            shows, and the verdict in words.
         headlines: The metrics shown, first the headline.
     """
 
@@ -94,19 +94,35 @@ class Experiment:
     figure: str
     paper: str
     source: str
-    passed: Callable[[Mapping[str, Any]], bool]
-    verdicts: tuple[str, str]
+    judge: Callable[[Mapping[str, Any]], tuple[bool, str]]
     headlines: tuple[Headline, ...]
     values: tuple[tuple[str, float], ...] = ()
 
 
-def _upright(m: Mapping[str, Any]) -> bool:
-    return not m.get("fallen", True)
+def _stands(m: Mapping[str, Any]) -> tuple[bool, str]:
+    return (True, "stands") if not m.get("fallen", True) else (False, "falls")
 
 
-def _chest_off_ground(m: Mapping[str, Any]) -> bool:
-    chest = m.get("peak_chest_force_N")
-    return chest is not None and chest == 0.0 and bool(m.get("came_to_rest", False))
+def _walks(m: Mapping[str, Any]) -> tuple[bool, str]:
+    return (True, "walks the plan") if not m.get("fallen", True) else (False, "falls")
+
+
+def _arms_yield(m: Mapping[str, Any]) -> tuple[bool, str]:
+    """Fig. 8a: the hands, held by the yielding arms, and the chest stay off the ground."""
+    if m.get("peak_chest_force_N"):
+        return False, "chest on the ground"
+    if m.get("peak_hand_force_N") or m.get("fallen", True):
+        return False, "hands on the ground"
+    return True, "arms yield, hands and chest off the ground"
+
+
+def _lands_on_hands(m: Mapping[str, Any]) -> tuple[bool, str]:
+    """Fig. 8b: the robot comes to rest on knees and hands, the chest off the ground."""
+    if m.get("peak_chest_force_N") != 0.0:
+        return False, "chest hits the ground"
+    if not m.get("came_to_rest", False):
+        return False, "chest off the ground, not at rest"
+    return True, "lands on knees and hands, chest off the ground"
 
 
 _TILT = Headline("max_torso_tilt_deg", "max torso tilt", "°", 1.0, 2)
@@ -121,8 +137,7 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         "Fig. 7a",
         "lowered with one foot on an unknown box, stands; the foot recovers when lifted",
         "paper, Sec. V-B",
-        _upright,
-        ("stands", "falls"),
+        _stands,
         (_TILT, Headline("recovery_time_s", "foot offset recovery", "s", 1.0, 2)),
         (("obstacle_height_m", 0.025),),
     ),
@@ -131,8 +146,7 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         "Fig. 7b",
         "walks over an unknown obstacle",
         "paper, Sec. V-B",
-        _upright,
-        ("walks the plan", "falls"),
+        _walks,
         (_TILT, _DCM),
         (("obstacle_height_m", 0.025), ("speed_kmh", 1.35)),
     ),
@@ -141,8 +155,7 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         "",
         "the gait of Fig. 7b on flat ground",
         "paper, Sec. V-B, Fig. 7b",
-        _upright,
-        ("walks the plan", "falls"),
+        _walks,
         (_TILT, _DCM),
         (("speed_kmh", 1.35),),
     ),
@@ -151,8 +164,7 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         "Fig. 8a",
         "kneeling, lowered to the ground: the arms yield compliantly",
         "paper, Sec. V-B",
-        _chest_off_ground,
-        ("arms yield, chest off the ground", "chest on the ground"),
+        _arms_yield,
         (_HAND, Headline("max_arm_offset_rad", "max arm offset", "°", math.degrees(1.0), 1)),
     ),
     Experiment(
@@ -160,8 +172,7 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         "Fig. 8b",
         "pushed on the back, lands on the hands and lies on the ground without damage",
         "paper, Sec. V-B",
-        _chest_off_ground,
-        ("lands on knees and hands, chest off the ground", "chest hits the ground"),
+        _lands_on_hands,
         (_HAND, _CHEST),
     ),
 )
@@ -222,10 +233,10 @@ def _finite(x: Any) -> float | None:
 def run_entry(experiment: Experiment, result: Any) -> dict[str, Any]:
     """The results-file entry of one run (``result``: a :class:`~wbcomp.runner.RunResult`)."""
     m = result.metrics
-    ok = bool(experiment.passed(m))
+    ok, words = experiment.judge(m)
     return {
         "verdict": "pass" if ok else "fail",
-        "verdict_text": experiment.verdicts[0 if ok else 1],
+        "verdict_text": words,
         "fallen": bool(m.get("fallen")),
         "fall_time_s": _finite(m.get("fall_time_s")),
         "metrics": {h.key: _finite(m.get(h.key)) for h in experiment.headlines},
