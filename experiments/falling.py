@@ -30,7 +30,7 @@ Modes (overrides of the task's controller configuration):
     ``fall_forward`` only: ``arm_hold`` without its latch (the core's bounded offsets may
     move back before the freeze).
 ``windup``
-    ``fall_forward`` only: the session-2 stroke, clipped outside the compliance core
+    ``fall_forward`` only: an earlier stroke, clipped outside the compliance core
     (``limit_mode: clip``, no latch); the core winds up past the limit.
 ``none``
     ``fall_forward`` only: detection off, the robot keeps standing control while it falls.

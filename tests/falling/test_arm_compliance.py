@@ -16,6 +16,7 @@ from tests.utils import random_rotation
 from wbcomp.exceptions import ConfigError, ParameterError
 from wbcomp.falling.arm_compliance import (
     ARM_COMPLIANCE_PRESETS,
+    IDENTIFIED_ARM_MODEL,
     ArmCompliance,
     ArmComplianceConfig,
     offset_return_time,
@@ -75,9 +76,48 @@ def test_presets_and_overrides():
     assert not ArmComplianceConfig.from_dict({"preset": "rigid"}).enabled
 
 
+@pytest.mark.parametrize("name", ["printed", "printed_bhr"])
+def test_printed_presets_are_the_laws_as_printed(name):
+    cfg = ArmComplianceConfig.from_dict({"preset": name})
+    assert cfg.integration == "explicit" and cfg.torque_rate == "filter"
+    assert not cfg.impact.damping_gate
+    assert cfg.height_reference == "frames" and set(cfg.ground_bodies) == {"l_knee", "r_knee"}
+    paper = ARM_COMPLIANCE_PRESETS["paper"]
+    assert cfg.impact.stiffness == paper.impact.stiffness  # K, B, h0: BHR code base
+    assert cfg.impact.rest_height == paper.impact.rest_height
+    assert (cfg.axis.Q, cfg.axis.R) == (paper.axis.Q, paper.axis.R)  # Table I
+    assert cfg.axis.dp_dot_limit > 6.0  # no offset rate bound below the servos'
+    model = (cfg.axis.k1, cfg.axis.k2, cfg.axis.b)
+    expected = IDENTIFIED_ARM_MODEL if name == "printed" else (1000.0, 500.0, 100.0)
+    assert model == expected
+    # the default stays the paper's laws with wbcomp's additions
+    assert ArmComplianceConfig().integration == "implicit" and paper.impact.damping_gate
+
+
+def test_printed_preset_yields_to_a_fast_approach_far_above_h0(bhr6p, kneeling):
+    """No damping gate: a hand 18 cm above the knees moving down already drives Δq."""
+    robot = bhr6p
+    cfg = ArmComplianceConfig.from_dict({"preset": "printed"})
+    forces = {}
+    for gate in (False, True):
+        arms = ArmCompliance(
+            robot,
+            DT,
+            ArmComplianceConfig.from_dict({"preset": "printed", "impact": {"damping_gate": gate}}),
+        )
+        v = pitch_velocity(robot, kneeling, 1.0, np.zeros(6), arms)
+        state = arms.update(*sensors(robot, kneeling, v), kneeling[7:][arms.joint_indices])
+        assert np.all(state.hand_height > cfg.impact.rest_height)
+        assert np.all(state.hand_rate < -0.1)
+        forces[gate] = state.force
+    np.testing.assert_allclose(forces[True], 0.0)
+    np.testing.assert_allclose(forces[False], -cfg.impact.damping * state.hand_rate, rtol=1e-9)
+
+
 @pytest.mark.parametrize(
     ("data", "path"),
     [
+        ({"impact": {"damping_gate": "no"}}, "arm.impact.damping_gate"),
         ({"stifness": 1.0}, "arm.stifness"),
         ({"preset": "soft"}, "arm.preset"),
         ({"impact": {"stiffness": -1.0}}, "arm.impact.stiffness"),

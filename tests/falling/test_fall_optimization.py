@@ -65,3 +65,25 @@ def test_cached_optimisation_results(packaged_motion, bhr6p):
         assert sim.events.chest_time == pytest.approx(stored["chest_time"], rel=1e-12)
     assert two["knee_time"] < two["chest_time"]
     assert one["knee_time"] is None  # single model: no knee phase
+
+
+def test_single_tipf_problem_and_replay_on_the_two_phase_fall():
+    """The single TIPF model varies the leg but has no knee touchdown; replayed on the
+    two-phase model the same profiles meet the ground at the knees first."""
+    model = FallModel()
+    two = FallProblem(model, model.stand_angle + 0.2, 0.8)
+    tipf = replace(two, two_phase=False, telescopic=True)
+    ipf = replace(two, two_phase=False)
+    assert (two.n_variables, tipf.n_variables, ipf.n_variables) == (8, 8, 4)
+    assert tipf.leg_varies and not ipf.leg_varies
+    x = np.array([0.6, 0.3, 0.6, 0.3, 0.6, 0.3, 0.6, 0.3])
+    planned = tipf.simulate(x)
+    replayed = tipf.simulate(x, two_phase=True)
+    assert np.isnan(planned.events.knee_time) and planned.ended
+    assert np.isfinite(replayed.events.knee_time)
+    assert replayed.events.knee_time < replayed.events.chest_time
+    # the replay is the two-phase problem's own simulation of the same vector
+    assert replayed.events.chest_force == pytest.approx(two.simulate(x).events.chest_force)
+    # the phase-1 leg follows the profile in both
+    np.testing.assert_allclose(planned.length[:50], replayed.length[:50])
+    assert planned.knee_z.min() < 0.0  # the planned fall drives the knees through the ground

@@ -87,3 +87,19 @@ def test_hand_height_estimator_rejects_bad_shapes(bhr6p):
         estimator.estimate(np.eye(2), np.zeros(3), qj, np.zeros(bhr6p.n_joints))
     with pytest.raises(ParameterError):
         estimator.estimate(np.eye(3), np.zeros(2), qj, np.zeros(bhr6p.n_joints))
+
+
+@given(h=st.floats(0.0601, 5.0), hd=st.floats(-10.0, -1e-3))
+def test_printed_law_damps_any_downward_velocity(h, hd):
+    """Eq. (32) as printed (no gate): B·max(-ḣ, 0) at any height, spring zero above h0."""
+    printed = VirtualImpactModel(damping_gate=False)
+    assert printed.force(h, hd) == pytest.approx(1.0e5 * (-hd))
+    assert printed.force(h, -hd) == 0.0
+    assert MODEL.force(h, hd) == 0.0
+
+
+def test_printed_law_equals_the_gated_law_below_rest_height():
+    printed = VirtualImpactModel(damping_gate=False)
+    h = np.array([0.05, 0.0, -0.01])
+    hd = np.array([-0.3, 0.2, -1.0])
+    np.testing.assert_allclose(printed.force(h, hd), MODEL.force(h, hd))

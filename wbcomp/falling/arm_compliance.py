@@ -23,11 +23,12 @@ an environment, ``κ1 < 0`` makes ``Δq`` grow along ``τ``, and ``J_z Δq = -κ
 (h0 - h) ≥ 0``: the arms yield upwards whatever their posture.
 
 Stiff virtual spring. In joint space the virtual contact has the stiffness ``K·J_zᵀJ_z``
-(``K·|J_z|² ≈ 1.5e4-4e4 N·m/rad`` on the kneeling posture with the paper's K, 30-80x the
-Table I design model's ``k2 = 500``) and, on approach, the damping ``B·J_zᵀJ_z``. Through
-κ1 and κ2 they damp ``Δq̇`` by ``(|κ2|K + |κ1|B)·|J_z|²``, and the paper's explicit
-Eq. (16) is stable only if ``T`` times that is below 2; with the paper's values it is 4-12
-at 4 ms (a limit cycle: the hands are kicked far above h0 each time they enter it).
+(``K·|J_z|² ≈ 1.5e4-4e4 N·m/rad`` on the kneeling posture with the BHR code base's K,
+30-80x the design model's ``k2 = 500``) and, on approach, the damping ``B·J_zᵀJ_z``.
+Through κ1 and κ2 they damp ``Δq̇`` by ``(|κ2|K + |κ1|B)·|J_z|²``, and the paper's
+explicit Eq. (16) is stable only if ``T`` times that is below 2; with the BHR code base's
+K, B it is 4-12 at 4 ms on that model's gains, 6-16 on the identified model's (a limit
+cycle: the hands are kicked far above h0 each time they enter it).
 ``integration: implicit`` (default) therefore takes those hand-rate terms at the end of
 the period (:meth:`ArmCompliance._end_of_period_rate`, closed form per arm) and passes them
 to the unchanged compliance core: Eq. (17) is the same law, stepped stably.
@@ -42,6 +43,7 @@ only while it is compressed, as Eq. (32) does for its damping. See ``docs/fallin
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import typing
 from collections.abc import Mapping
@@ -80,6 +82,34 @@ def _arm_axis_default() -> ComplianceAxisConfig:
     return PRESETS["arm_joint"]
 
 
+#: Arm joint model identified on the built-in plant (``wbcomp identify -a arm``: a hand on
+#: the ground, shoulder pitch excited; NRMSE 1.8 %): k1 [N·m/rad], k2 [N·m/rad],
+#: b [N·m·s/rad].
+IDENTIFIED_ARM_MODEL: tuple[float, float, float] = (26087.7, 84310.4, 586.874)
+
+#: [rad/s] offset rate bound of the ``printed`` presets: Eq. (31) has no bound; this one is
+#: large enough never to act (the servos' own 6 rad/s limit does), wbcomp's estimate.
+UNBOUNDED_RATE = 100.0
+
+
+def _printed_axis(model: tuple[float, float, float]) -> ComplianceAxisConfig:
+    """Table I's arm axis (Q, R = 100) on ``model`` (k1, k2, b), without the rate bound."""
+    k1, k2, b = model
+    return dataclasses.replace(PRESETS["arm_joint"], k1=k1, k2=k2, b=b, dp_dot_limit=UNBOUNDED_RATE)
+
+
+def _printed(model: tuple[float, float, float]) -> ArmComplianceConfig:
+    """Eqs. (30)-(32) as printed (see :data:`ARM_COMPLIANCE_PRESETS`) on ``model``."""
+    return ArmComplianceConfig(
+        impact=ImpactConfig(damping_gate=False),
+        axis=_printed_axis(model),
+        height_reference="frames",
+        ground_bodies=("l_knee", "r_knee"),
+        torque_rate="filter",
+        integration="explicit",
+    )
+
+
 @dataclass(frozen=True)
 class ArmComplianceConfig(ConfigBase):
     """Configuration of :class:`ArmCompliance`.
@@ -88,6 +118,14 @@ class ArmComplianceConfig(ConfigBase):
     ``paper``: the field defaults) and changes to it; ``impact`` and ``axis`` are merged key
     by key into the preset's, e.g.
     ``{"preset": "paper", "impact": {"stiffness": 1e5}, "axis": {"R": 50}}``.
+
+    Sources of the defaults: the laws are the paper's (Eqs. (30)-(32), ``τ^d = 0``); K, B
+    and h0 come from the public BHR code base; the axis is Table I's Q and R (the paper) on
+    the torque-channel model k1 = 1000, k2 = 500 N·m/rad, b = 100 N·m·s/rad of the public
+    BHR code base, with wbcomp's estimates of its ``dp_limit`` (π/2 rad), ``dp_dot_limit``
+    (5 rad/s) and ``τ̇`` filter; ``joint_margin``, the pad-point height reference, the soles
+    as extra ground, ``torque_rate: approach``, ``integration: implicit`` and Eq. (32)'s
+    damping gate are wbcomp's additions (the ``printed`` presets drop them).
 
     Attributes:
         enabled: Whether the offsets are applied; when false :meth:`ArmCompliance.update`
@@ -144,21 +182,38 @@ class ArmComplianceConfig(ConfigBase):
 
 #: Named starting points of :class:`ArmComplianceConfig` (``from_dict``'s ``preset`` key):
 #:
-#: * ``paper``: the paper's Eq. (32) values, K = 2e5 N/m, B = 1e5 N·s/m, h0 = 0.06 m, the
-#:   Table I arm axis (R = 100), ``τ̇`` on approach only and the implicit stepping (the
-#:   defaults of :class:`ArmComplianceConfig`); ``arm_lowering`` uses it;
-#: * ``sim``: the session-1 setting of ``fall_forward``, K = 2e4 N/m, B = 1e5 N·s/m,
-#:   h0 = 0.10 m, same axis, with the session-1 stepping (``torque_rate: model``,
+#: * ``paper``: Eq. (32) with K = 2e5 N/m, B = 1e5 N·s/m, h0 = 0.06 m (values of the public
+#:   BHR code base, not printed in the paper), the Table I arm axis (R = 100) on the BHR
+#:   code base's model, ``τ̇`` on approach only, the damping gate and the implicit stepping
+#:   (the defaults of :class:`ArmComplianceConfig`: the paper's laws with wbcomp's
+#:   additions); ``arm_lowering`` uses it;
+#: * ``sim``: an earlier setting of ``fall_forward``, K = 2e4 N/m, B = 1e5 N·s/m,
+#:   h0 = 0.10 m (wbcomp's estimates), same axis, with its stepping (``torque_rate: model``,
 #:   ``integration: explicit``) kept so that the measured ``fall_forward`` tables stay
-#:   valid. K was lowered because the explicit stepping made the paper's values limit-cycle
+#:   valid. K was lowered because the explicit stepping made the BHR code base's values limit-cycle
 #:   (fixed by the implicit stepping, see the module docstring); h0 is larger because the
 #:   hands meet the ground at about 3 m/s in the simulated fall and the arms need about
 #:   30 ms (servo lag, 5 rad/s offset rate limit) to start yielding;
 #: * ``rigid``: the ``sim`` estimate with the offsets off (the rigid-arm baseline; the
-#:   estimate is only logged, the arms do not move).
+#:   estimate is only logged, the arms do not move);
+#: * ``printed``: Eqs. (30)-(32) as printed: Eq. (32) without the damping gate (its
+#:   ``B·min(ḣ, 0)`` acts at any height), the hand height measured from the knees
+#:   (hand frames above the mean of the knee frames), ``τ̇`` by the core's limited forward
+#:   difference, the explicit Eq. (16) stepping and no offset rate bound; K, B, h0 of the
+#:   public BHR code base; the gains are Table I's Q and R on the arm model identified on
+#:   the built-in plant (:data:`IDENTIFIED_ARM_MODEL`);
+#: * ``printed_bhr``: the same on the torque-channel model of the public BHR code base
+#:   (k1 = 1000, k2 = 500 N·m/rad, b = 100 N·m·s/rad, the ``arm_joint`` preset's).
+#:
+#: Kept in every preset (not laws of the paper): the joint range minus ``joint_margin``
+#: and the core's ``dp_limit`` (a quarter turn, wbcomp's estimate) on ``q^d + Δq``.
 ARM_COMPLIANCE_PRESETS: Mapping[str, ArmComplianceConfig] = MappingProxyType(
     {
         "paper": ArmComplianceConfig(),
+        "printed": _printed(IDENTIFIED_ARM_MODEL),
+        "printed_bhr": _printed(
+            (PRESETS["arm_joint"].k1, PRESETS["arm_joint"].k2, PRESETS["arm_joint"].b)
+        ),
         "sim": ArmComplianceConfig(
             impact=ImpactConfig(stiffness=2.0e4, damping=1.0e5, rest_height=0.10),
             torque_rate="model",
@@ -248,7 +303,7 @@ class ArmCompliance:
     Args:
         robot: The :class:`wbcomp.Robot`.
         dt: [s] control period.
-        config: Settings (defaults: the paper's, preset ``paper``).
+        config: Settings (defaults: preset ``paper``).
 
     Attributes:
         joint_names: The 6 arm joints (left shoulder pitch, roll, elbow, then right).
@@ -363,8 +418,9 @@ class ArmCompliance:
         c = self._g1 * u * spring[:, None] - back
         x = hd + dt * (u * c).sum(axis=1)
         approaching = inside & (x < 0.0)
+        damped = approaching if self.impact.config.damping_gate else x < 0.0
         uu = u * u
-        damping = (self.impact.damping * (self._g1 * uu).sum(axis=1)) * approaching
+        damping = (self.impact.damping * (self._g1 * uu).sum(axis=1)) * damped
         rate = self.config.torque_rate
         if rate == "filter":  # the core differentiates τ itself
             return x / (1.0 + dt * damping)

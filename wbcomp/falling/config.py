@@ -45,17 +45,26 @@ def check_built(obj: Any) -> None:
 class ImpactConfig(ConfigBase):
     """Virtual spring-damper between hand and ground, Eq. (32).
 
+    Sources: the paper prints the law but no values; K = 2e5 N/m, B = 1e5 N·s/m and
+    h0 = 0.06 m come from the public code base of the BHR robot line. The damping gate is
+    wbcomp's reading of the law (see :mod:`wbcomp.falling.impact`).
+
     Attributes:
-        stiffness: K [N/m], virtual spring stiffness.
-        damping: B [N·s/m], virtual damping, acting on downward hand velocity only and only
-            once the hand is within ``rest_height`` of the ground.
+        stiffness: K [N/m], virtual spring stiffness (public BHR code base).
+        damping: B [N·s/m], virtual damping, acting on downward hand velocity only
+            (public BHR code base).
         rest_height: h0 [m], rest length of the virtual spring: the estimated force is non-zero
-            once the hand is lower than h0 above the knees, so the arms yield before contact.
+            once the hand is lower than h0 above the knees, so the arms yield before contact
+            (public BHR code base).
+        damping_gate: True (wbcomp's reading, the default): the damping term acts only once
+            the hand is within ``rest_height`` of the ground. False: Eq. (32) as printed,
+            ``B·max(-ḣ, 0)`` at any height.
     """
 
     stiffness: Annotated[float, Positive] = 2.0e5
     damping: Annotated[float, Positive] = 1.0e5
     rest_height: Annotated[float, Positive] = 0.06
+    damping_gate: bool = True
 
     def __post_init__(self) -> None:
         check_built(self)
@@ -77,6 +86,9 @@ class FallDetectorConfig(ConfigBase):
     defaults therefore ask for 0.19 rad (10.9°) of tilt, about the tilt from which the
     protective motion is played (``ProtectiveMotionConfig.initial_tilt``, 0.2 rad), so
     detecting later than that would not start the motion any earlier.
+
+    Sources: the paper detects the fall with the IMU but gives no law or threshold; the
+    detector and every threshold here are wbcomp's estimates (tuned on the built-in plant).
 
     Attributes:
         tilt_threshold: [rad] predicted forward tilt that declares a fall (default 0.3 rad,
@@ -115,6 +127,10 @@ class FallDetectorConfig(ConfigBase):
 @dataclass(frozen=True)
 class OptimizerConfig(ConfigBase):
     """Settings of the deterministic SLSQP run of the protective-motion optimisation.
+
+    Sources: neither the paper nor its ref. [19] (as the paper describes it) gives the
+    optimiser or the cost; every value here, the cost weights included, is wbcomp's
+    estimate.
 
     Attributes:
         max_iterations: SLSQP iteration limit.
@@ -173,6 +189,13 @@ class ProtectiveMotionConfig(ConfigBase):
     Phase 1 is a telescopic inverted pendulum with flywheel pivoting on the toe edge until the
     knees touch; phase 2 an inverted pendulum with flywheel of fixed length pivoting on the
     knee until the chest touches. See :mod:`wbcomp.falling.pendulum` for the derivation.
+
+    Sources: the two models and their sequence are the paper's (Sec. IV-B, after its ref.
+    [19]); the reduced-model parameters (geometry, mass, inertia, joint ranges, rate and
+    torque limits, pad stiffnesses) are read off the robot description (for BHR-6P:
+    wbcomp's model built from the published figures; the 50 kg mass is the paper's);
+    every setting below (initial state, margins, arm posture, sampling) is wbcomp's
+    estimate.
 
     Attributes:
         initial_tilt: [rad] forward rotation of the whole (rigid, standing-posture) robot about

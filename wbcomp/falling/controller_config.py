@@ -77,6 +77,9 @@ class DetectionStageConfig(ConfigBase):
 class ProtectiveMotionStageConfig(ConfigBase):
     """Protective motion stage of ``fall_protection``.
 
+    Sources: the paper plays the off-line motion once the fall is detected; the blend,
+    the start condition and its times are wbcomp's additions (values: wbcomp's estimates).
+
     Attributes:
         enabled: Play the protective motion after a detection (false: freeze the last
             command of the inner controller).
@@ -128,6 +131,9 @@ class ArmHoldStageConfig(ConfigBase):
     rate is bounded by ``sqrt(2·a·(limit − |Δq|))``, so each arm decelerates at most at
     ``a`` before the end of its stroke instead of hitting it at full yield rate (a hard
     stop of the falling torso on the arm).
+
+    Sources: the whole stage is wbcomp's addition (the paper's arms comply until the robot
+    lies on the ground); every value is wbcomp's estimate, tuned on the built-in plant.
 
     Attributes:
         enabled: Freeze the offsets after the touchdown (false: the compliance acts until

@@ -27,12 +27,19 @@ class FallIntegrator:
     """
 
     def __init__(
-        self, model: FallModel, leg: ViaPointProfile, flywheel: ViaPointProfile, two_phase: bool
+        self,
+        model: FallModel,
+        leg: ViaPointProfile,
+        flywheel: ViaPointProfile,
+        two_phase: bool,
+        telescopic: bool | None = None,
     ) -> None:
         self.m = model
         self.leg = leg
         self.fly = flywheel
         self.two_phase = two_phase
+        # the leg follows its profile (TIPF); None: with the knee phase only
+        self.telescopic = two_phase if telescopic is None else telescopic
         self.phase = 1
         g = model.geometry
         self.toe = g.toe
@@ -47,8 +54,8 @@ class FallIntegrator:
         self._phi_s = model.stand_thigh_angle
 
     def inputs(self, t: float) -> tuple[float, float, float, float, float, float]:
-        """(l, l̇, l̈, ψ, ψ̇, ψ̈) at ``t`` [s] (l held at its start by the single model)."""
-        if self.two_phase:
+        """(l, l̇, l̈, ψ, ψ̇, ψ̈) at ``t`` [s] (l held at its start unless telescopic)."""
+        if self.telescopic:
             lv, ld, ldd = self.leg.at(t)
         else:
             lv, ld, ldd = self.leg.start, 0.0, 0.0

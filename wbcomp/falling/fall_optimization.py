@@ -56,7 +56,10 @@ class FallProblem:
         model: reduced-model parameters.
         initial_angle: θ(0) [rad], toe→mass line.
         initial_rate: θ̇(0) [rad/s].
-        two_phase: True for TIPF + knee + IPF (ref. [19]); False for the single IPF model.
+        two_phase: True for TIPF + knee + IPF (ref. [19]); False for a single model.
+        telescopic: the leg length is a decision (TIPF until the knees touch); None:
+            ``two_phase`` (the single model is then the fixed-length IPF). ``two_phase=False,
+            telescopic=True`` is the single TIPF model (no knee touchdown).
         min_duration: [s] shortest profile segment.
         max_duration: [s] longest profile segment.
         settings: optimiser and objective settings.
@@ -66,14 +69,20 @@ class FallProblem:
     initial_angle: float
     initial_rate: float
     two_phase: bool = True
+    telescopic: bool | None = None
     min_duration: float = 0.08
     max_duration: float = 1.0
     settings: OptimizerConfig = field(default_factory=OptimizerConfig)
 
     @property
+    def leg_varies(self) -> bool:
+        """Whether the leg length is a decision (TIPF)."""
+        return self.two_phase if self.telescopic is None else self.telescopic
+
+    @property
     def n_variables(self) -> int:
         """Number of decision variables."""
-        return 8 if self.two_phase else 4
+        return 8 if self.leg_varies else 4
 
     def bounds(self) -> list[tuple[float, float]]:
         """Box bounds of the decision vector."""
@@ -81,7 +90,7 @@ class FallProblem:
         fmin, fmax = self.model.flywheel_range
         dur = (self.min_duration, self.max_duration)
         fly = [(fmin, fmax), dur, (fmin, fmax), dur]
-        if not self.two_phase:
+        if not self.leg_varies:
             return fly
         return [(lmin, lmax), dur, (lmin, lmax), dur, *fly]
 
@@ -89,7 +98,7 @@ class FallProblem:
         """Leg-length and flywheel profiles of a decision vector."""
         x = np.asarray(x, dtype=float)
         l0 = self.model.stand_length
-        if self.two_phase:
+        if self.leg_varies:
             leg = ViaPointProfile(l0, (float(x[0]), float(x[2])), (float(x[1]), float(x[3])))
             f = x[4:]
         else:
@@ -98,13 +107,21 @@ class FallProblem:
         fly = ViaPointProfile(0.0, (float(f[0]), float(f[2])), (float(f[1]), float(f[3])))
         return leg, fly
 
-    def simulate(self, x: np.ndarray) -> FallSimulation:
-        """Simulate the fall for a decision vector."""
+    def simulate(self, x: np.ndarray, two_phase: bool | None = None) -> FallSimulation:
+        """Simulate the fall for a decision vector.
+
+        Args:
+            x: decision vector.
+            two_phase: the model to simulate it on (None: the problem's). ``True`` on a
+                single-model problem replays its profiles on the two-phase fall (the knees
+                touch and the robot pivots on them, whatever the plan assumed).
+        """
         leg, fly = self.profiles(x)
         s = self.settings
         return simulate(
             self.model, leg, fly, self.initial_angle, self.initial_rate,
-            two_phase=self.two_phase, dt=s.dt, horizon=s.horizon,
+            two_phase=self.two_phase if two_phase is None else two_phase,
+            telescopic=self.leg_varies, dt=s.dt, horizon=s.horizon,
         )  # fmt: skip
 
     def initial_guesses(self) -> list[np.ndarray]:
@@ -117,7 +134,7 @@ class FallProblem:
             lv = l0 - leg_frac * (l0 - lmin)
             fv = fly_frac * fmax if fmax > 0 else fly_frac * fmin
             fly = [fv, dur, fv, dur]
-            if self.two_phase:
+            if self.leg_varies:
                 guesses.append(np.array([lv, dur, lv, dur, *fly]))
             else:
                 guesses.append(np.array(fly))
@@ -141,7 +158,7 @@ def constraint_values(problem: FallProblem, sim: FallSimulation) -> np.ndarray:
     # unilateral toe contact while the leg telescopes (the leg cannot pull the body down
     # faster than gravity); a passive lift-off late in the fall is a limitation of both
     # models and is not constrained
-    toe = (sim.phase == 1) if problem.two_phase else np.zeros(sim.t.shape, dtype=bool)
+    toe = (sim.phase == 1) if problem.leg_varies else np.zeros(sim.t.shape, dtype=bool)
     before_knees = sim.phase == 1
     normal = float(np.min(sim.normal_force[toe])) / weight if np.any(toe) else 1.0
 
@@ -176,9 +193,7 @@ def objective_value(problem: FallProblem, x: np.ndarray, sim: FallSimulation) ->
     value = s.chest_weight * (ev.chest_force / fs) ** 2
     if problem.two_phase:
         value += s.knee_weight * (ev.knee_force / fs) ** 2
-        f = np.asarray(x)[4:]
-    else:
-        f = np.asarray(x)
+    f = np.asarray(x)[4:] if problem.leg_varies else np.asarray(x)
     value += s.regularization * float(f[0] ** 2 + f[2] ** 2)
     if not sim.ended:
         value += 100.0

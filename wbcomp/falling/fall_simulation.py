@@ -146,6 +146,7 @@ def simulate(
     initial_rate: float,
     *,
     two_phase: bool = True,
+    telescopic: bool | None = None,
     dt: float = 1e-3,
     horizon: float = 2.0,
 ) -> FallSimulation:
@@ -158,7 +159,9 @@ def simulate(
         flywheel: profile of the flywheel angle ψ(t) [rad].
         initial_angle: θ(0) [rad] of the toe→mass line.
         initial_rate: θ̇(0) [rad/s].
-        two_phase: model the knee touchdown and phase 2 (False: the single model).
+        two_phase: model the knee touchdown and phase 2 (False: a single model).
+        telescopic: the leg follows ``leg`` until the knees touch (TIPF); False holds it at
+            ``leg.start`` (the fixed-length IPF); None: ``two_phase``.
         dt: [s] RK4 step.
         horizon: [s] longest simulated time.
 
@@ -167,7 +170,8 @@ def simulate(
     """
     if not (dt > 0.0 and horizon > dt):
         raise ParameterError("dt/horizon", (dt, horizon), "need 0 < dt < horizon")
-    integ = FallIntegrator(model, leg, flywheel, two_phase)
+    telescopic = two_phase if telescopic is None else telescopic
+    integ = FallIntegrator(model, leg, flywheel, two_phase, telescopic)
     trace = Trace()
     knee, chest = integrate(
         integ, trace, float(initial_angle), float(initial_rate), dt, math.ceil(horizon / dt)
@@ -186,7 +190,8 @@ def simulate(
         lower_leg_angle=knee.lower_leg_angle,
     )
     return _sampled(
-        model, leg, flywheel, two_phase, np.array(trace.t), np.array(trace.phase, dtype=int),
+        model, leg, flywheel, (two_phase, telescopic), np.array(trace.t),
+        np.array(trace.phase, dtype=int),
         np.array(trace.angle), np.array(trace.rate), events,
     )  # fmt: skip
 
@@ -200,18 +205,22 @@ def _sampled(
     model: FallModel,
     leg: ViaPointProfile,
     flywheel: ViaPointProfile,
-    two_phase: bool,
+    flags: tuple[bool, bool],
     t: np.ndarray,
     phase: np.ndarray,
     th: np.ndarray,
     thd: np.ndarray,
     events: FallEvents,
 ) -> FallSimulation:
-    """Vectorised kinematics, ground reaction, torques and rates along a simulated fall."""
+    """Vectorised kinematics, ground reaction, torques and rates along a simulated fall.
+
+    ``flags``: (two_phase, telescopic) of :func:`simulate`.
+    """
+    two_phase, telescopic = flags
     m, g, inertia = model.mass, model.gravity, model.inertia
     a, b = model.lower_leg_length, model.thigh_length
     geo = model.geometry
-    if two_phase:
+    if telescopic:
         lv, ld, ldd = leg.evaluate(t)
     else:
         lv, ld, ldd = np.full(t.shape, leg.start), np.zeros(t.shape), np.zeros(t.shape)

@@ -20,7 +20,11 @@ compressed, i.e. once h < h0. We therefore gate the damping term by h < h0:
     F = K·max(h0 - h, 0) + B·max(-ḣ, 0)·[h < h0]
 
 which is zero above h0, never negative (no tension, as the paper requires), and whose
-damping acts only on downward velocity.
+damping acts only on downward velocity. ``ImpactConfig.damping_gate = False`` gives Eq. (32)
+as printed (the ``printed`` arm presets).
+
+Sources of the values: the paper gives none; K = 2e5 N/m, B = 1e5 N·s/m and h0 = 0.06 m
+are those of the public code base of the BHR robot line.
 """
 
 from __future__ import annotations
@@ -43,6 +47,7 @@ class VirtualImpactModel:
         stiffness: K [N/m] (> 0).
         damping: B [N·s/m] (> 0).
         rest_height: h0 [m] (> 0).
+        damping_gate: damping only while ``h < h0`` (wbcomp's reading); False: as printed.
 
     Example:
         >>> model = VirtualImpactModel()
@@ -51,14 +56,23 @@ class VirtualImpactModel:
     """
 
     def __init__(
-        self, stiffness: float = 2.0e5, damping: float = 1.0e5, rest_height: float = 0.06
+        self,
+        stiffness: float = 2.0e5,
+        damping: float = 1.0e5,
+        rest_height: float = 0.06,
+        damping_gate: bool = True,
     ) -> None:
-        self.config = ImpactConfig(stiffness=stiffness, damping=damping, rest_height=rest_height)
+        self.config = ImpactConfig(
+            stiffness=stiffness,
+            damping=damping,
+            rest_height=rest_height,
+            damping_gate=damping_gate,
+        )
 
     @classmethod
     def from_config(cls, config: ImpactConfig) -> VirtualImpactModel:
         """Build from an :class:`ImpactConfig`."""
-        return cls(config.stiffness, config.damping, config.rest_height)
+        return cls(config.stiffness, config.damping, config.rest_height, config.damping_gate)
 
     @property
     def stiffness(self) -> float:
@@ -90,7 +104,9 @@ class VirtualImpactModel:
         if not (np.all(np.isfinite(h)) and np.all(np.isfinite(hd))):
             raise ParameterError("height/velocity", (height, velocity), "must be finite")
         compression = np.maximum(self.config.rest_height - h, 0.0)
-        approach = np.where(compression > 0.0, np.maximum(-hd, 0.0), 0.0)
+        approach = np.maximum(-hd, 0.0)
+        if self.config.damping_gate:
+            approach = np.where(compression > 0.0, approach, 0.0)
         return self.config.stiffness * compression + self.config.damping * approach
 
     def force_vector(self, height: Any, velocity: Any) -> np.ndarray:

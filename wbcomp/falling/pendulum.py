@@ -127,6 +127,12 @@ def _rot(angle: float, x: float, z: float) -> tuple[float, float]:
 class FallModel:
     """Parameters of the reduced fall models (TIPF phase 1, IPF phase 2).
 
+    Sources: the two models are the paper's (after its ref. [19]). The defaults are those
+    :class:`~wbcomp.falling.wholebody.WholeBodyFallMap` reads off wbcomp's BHR-6P model
+    (``robots/bhr6p``: geometry, inertia, joint ranges, rate and torque limits, pad
+    stiffnesses; the 50 kg mass is the paper's); ``waist_share``, ``head_radius``,
+    ``hip_clearance`` and the limits' use as constraints are wbcomp's estimates.
+
     Attributes:
         geometry: standing-posture sagittal points.
         mass: m [kg].
