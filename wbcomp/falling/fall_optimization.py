@@ -146,7 +146,8 @@ class FallProblem:
 def constraint_values(problem: FallProblem, sim: FallSimulation) -> np.ndarray:
     """Inequality constraints (>= 0 when satisfied) of a simulated fall.
 
-    Order: fall ended, toe ground reaction (phase 1 of the two-phase model), flywheel
+    Order: fall ended, toe ground reaction (phase 1 of the two-phase model; while the leg
+    telescopes for the single TIPF model; none for the single IPF model), flywheel
     torque, flywheel rate, knee range, knee rate, knee torque, head clearance, hip
     clearance, shoulder clearance before the knees touch (two-phase model), and for the
     two-phase model knee before chest. Torques and rates are
@@ -158,7 +159,12 @@ def constraint_values(problem: FallProblem, sim: FallSimulation) -> np.ndarray:
     # unilateral toe contact while the leg telescopes (the leg cannot pull the body down
     # faster than gravity); a passive lift-off late in the fall is a limitation of both
     # models and is not constrained
-    toe = (sim.phase == 1) if problem.leg_varies else np.zeros(sim.t.shape, dtype=bool)
+    toe = np.zeros(sim.t.shape, dtype=bool)
+    if problem.two_phase:
+        toe = sim.phase == 1
+    elif problem.leg_varies:  # single TIPF: while its leg still telescopes
+        moving = np.flatnonzero(np.abs(sim.length - sim.length[-1]) > 1e-9)
+        toe = sim.t <= (sim.t[moving[-1]] if moving.size else -1.0)
     before_knees = sim.phase == 1
     normal = float(np.min(sim.normal_force[toe])) / weight if np.any(toe) else 1.0
 
