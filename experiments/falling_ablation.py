@@ -21,7 +21,8 @@ torque margin at rest (the smallest ``τ_max − |τ|`` of the 6 arm joints over
 
 Command line (prints one Markdown table per task)::
 
-    PYTHONPATH=. python -m experiments.falling_ablation [--task arm_lowering] [--cumulative-only]
+    PYTHONPATH=. python -m experiments.falling_ablation [--task fall_forward] [--cumulative-only]
+        [--push 350]
 """
 
 from __future__ import annotations
@@ -136,9 +137,16 @@ def row_metrics(
 
 
 def ablation_rows(
-    task: str, cumulative_only: bool = False, robot: Any = None
+    task: str, cumulative_only: bool = False, robot: Any = None, push: float | None = None
 ) -> dict[str, dict[str, Any]]:
-    """Row label → :func:`row_metrics` for ``task`` (``arm_lowering`` or ``fall_forward``)."""
+    """Row label → :func:`row_metrics` for ``task`` (``arm_lowering`` or ``fall_forward``).
+
+    Args:
+        task: Task name.
+        cumulative_only: Skip the one-at-a-time rows.
+        robot: Robot to reuse.
+        push: [N] peak of the push replacing the task's first action's (``fall_forward``).
+    """
     if robot is None:
         from wbcomp.robot import load_robot
 
@@ -152,12 +160,13 @@ def ablation_rows(
     if not cumulative_only:
         runs.update({f"+ {n}": ((n,), "printed") for n in names[1:]})
     runs.update({f"… + {n}": (names[: i + 1], "printed") for i, n in enumerate(names)})
+    extra = {} if push is None else {"actions.0.force": [float(push), 0.0, 0.0]}
     rows = {}
     for label, (added, preset) in runs.items():
-        result = run_task(task, overrides=_overrides(task, added, preset), robot=robot)
-        rows[label] = row_metrics(result, robot, lift)
-    rows["task as written"] = row_metrics(run_task(task, robot=robot), robot, lift)
-    rigid = run_task(task, overrides=_overrides(task, (), "rigid"), robot=robot)
+        ov = {**_overrides(task, added, preset), **extra}
+        rows[label] = row_metrics(run_task(task, overrides=ov, robot=robot), robot, lift)
+    rows["task as written"] = row_metrics(run_task(task, overrides=extra, robot=robot), robot, lift)
+    rigid = run_task(task, overrides={**_overrides(task, (), "rigid"), **extra}, robot=robot)
     rows["rigid arms (reference)"] = row_metrics(rigid, robot, lift)
     return rows
 
@@ -182,10 +191,12 @@ def main(argv: Sequence[str] | None = None) -> None:  # pragma: no cover - repor
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--task", action="append", choices=tuple(TASK_ADDITIONS))
     parser.add_argument("--cumulative-only", action="store_true")
+    parser.add_argument("--push", type=float, help="[N] push peak of fall_forward")
     args = parser.parse_args(argv)
     for task in args.task or tuple(TASK_ADDITIONS):
-        print(f"## {task}\n")
-        print(format_rows(ablation_rows(task, args.cumulative_only)))
+        push = args.push if task == "fall_forward" else None
+        print(f"## {task}" + ("" if push is None else f" (push {push:.0f} N)") + "\n")
+        print(format_rows(ablation_rows(task, args.cumulative_only, push=push)))
         print()
 
 

@@ -5,7 +5,13 @@ Decision variables (a small, bounded parameterisation, see
 
 * two-phase model: the leg length l(t) through 2 via points (values and segment durations)
   and the flywheel angle ψ(t) through 2 via points: 8 variables;
-* single model: the leg length is held at its standing value, only ψ(t): 4 variables.
+* single model: the leg length is held at its standing value, only ψ(t): 4 variables
+  (the fixed-length IPF); or, with ``telescopic=True``, the single TIPF model (8 variables,
+  no knee touchdown: its plan ignores the knees).
+
+:meth:`FallProblem.simulate` with ``two_phase=True`` replays a single-model plan on the
+two-phase fall (the open-loop profiles meet the knee touchdown the plan ignored), the
+comparison the paper's 24 % calls for (``experiments/falling_two_phase.py`` prints it).
 
 Because the via points are joined by monotone quintic smoothsteps, the bounds on the via
 values are the joint-range limits (leg length from the knee range, ψ from the hip and
