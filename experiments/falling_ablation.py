@@ -14,7 +14,8 @@ robot bounces on its arms), so read single differences there with care.
 
 Columns: the verdict (``pass``, or the first criterion that fails: ``chest`` the chest
 touches the ground, ``no rest`` the robot still moves at the end, ``no return`` the arm
-offsets do not settle after the lift of ``arm_lowering``); the peak chest force; the
+offsets do not settle after the lift of ``arm_lowering``, ``hands`` the hands of
+``arm_lowering`` take a higher peak than rigid arms do); the peak chest force; the
 median (over the ticks a hand carries load) and peak hand contact force; the arm joint
 torque margin at rest (the smallest ``τ_max − |τ|`` of the 6 arm joints over the last
 0.3 s); the largest arm offset.
@@ -96,7 +97,11 @@ def _overrides(task: str, names: Sequence[str], preset: str) -> dict[str, Any]:
 
 
 def row_metrics(
-    result: RunResult, robot: Any, lift: bool = False, rest_window: float = 0.3
+    result: RunResult,
+    robot: Any,
+    lift: bool = False,
+    hand_limit: float | None = None,
+    rest_window: float = 0.3,
 ) -> dict[str, Any]:
     """The table's metrics of one run (see the module docstring).
 
@@ -104,6 +109,8 @@ def row_metrics(
         result: The run.
         robot: Its robot.
         lift: The task lifts the robot (``arm_lowering``): the offsets must settle after it.
+        hand_limit: [N] peak hand force above which the arms fail (``arm_lowering``: the
+            rigid arms' peak), or ``None``.
         rest_window: [s] final window of the torque margin at rest.
     """
     m = result.metrics
@@ -126,6 +133,8 @@ def row_metrics(
         verdict = "no rest"
     elif lift and not np.isfinite(m.get("arm_return_after_lift_s") or np.inf):
         verdict = "no return"
+    elif hand_limit is not None and m["peak_hand_force_N"] > hand_limit:
+        verdict = "hands"
     return {
         "verdict": verdict,
         "chest_N": float(m["peak_chest_force_N"]),
@@ -161,13 +170,17 @@ def ablation_rows(
         runs.update({f"+ {n}": ((n,), "printed") for n in names[1:]})
     runs.update({f"… + {n}": (names[: i + 1], "printed") for i, n in enumerate(names)})
     extra = {} if push is None else {"actions.0.force": [float(push), 0.0, 0.0]}
+    rigid = run_task(task, overrides={**_overrides(task, (), "rigid"), **extra}, robot=robot)
+    reference = row_metrics(rigid, robot)
+    limit = reference["hand_peak_N"] if lift else None
     rows = {}
     for label, (added, preset) in runs.items():
         ov = {**_overrides(task, added, preset), **extra}
-        rows[label] = row_metrics(run_task(task, overrides=ov, robot=robot), robot, lift)
-    rows["task as written"] = row_metrics(run_task(task, overrides=extra, robot=robot), robot, lift)
-    rigid = run_task(task, overrides={**_overrides(task, (), "rigid"), **extra}, robot=robot)
-    rows["rigid arms (reference)"] = row_metrics(rigid, robot, lift)
+        result = run_task(task, overrides=ov, robot=robot)
+        rows[label] = row_metrics(result, robot, lift, limit)
+    result = run_task(task, overrides=extra, robot=robot)
+    rows["task as written"] = row_metrics(result, robot, lift, limit)
+    rows["rigid arms (reference)"] = reference
     return rows
 
 
