@@ -5,7 +5,8 @@ Eqs. (30)-(32) as printed: Eq. (32) without the damping gate, the hand height ab
 knee frames, ``τ̇`` by forward difference, the explicit Eq. (16) stepping, no offset rate
 bound, Table I's Q and R on the arm model identified on the built-in plant. wbcomp's
 additions (:data:`ADDITIONS`) are then added one at a time ("+ x": alone on top of the
-printed laws) and cumulatively ("… + x": every addition above it too). The last
+printed laws), cumulatively ("… + x": every addition above it too) and, with
+``--leave-one-out``, all but one ("all − x"). The last
 cumulative row of ``arm_lowering`` is the ``paper`` preset the task uses; the last one of
 ``fall_forward`` is the task as written. The ``rigid`` preset (same motion, no offsets) is
 the reference of the hand forces. Each row is one run of the task's single push or
@@ -23,7 +24,7 @@ torque margin at rest (the smallest ``τ_max − |τ|`` of the 6 arm joints over
 Command line (prints one Markdown table per task)::
 
     PYTHONPATH=. python -m experiments.falling_ablation [--task fall_forward] [--cumulative-only]
-        [--push 350]
+        [--push 350] [--leave-one-out]
 """
 
 from __future__ import annotations
@@ -146,7 +147,11 @@ def row_metrics(
 
 
 def ablation_rows(
-    task: str, cumulative_only: bool = False, robot: Any = None, push: float | None = None
+    task: str,
+    cumulative_only: bool = False,
+    robot: Any = None,
+    push: float | None = None,
+    leave_one_out: bool = False,
 ) -> dict[str, dict[str, Any]]:
     """Row label → :func:`row_metrics` for ``task`` (``arm_lowering`` or ``fall_forward``).
 
@@ -155,6 +160,7 @@ def ablation_rows(
         cumulative_only: Skip the one-at-a-time rows.
         robot: Robot to reuse.
         push: [N] peak of the push replacing the task's first action's (``fall_forward``).
+        leave_one_out: Also every addition but one ("all − x" rows).
     """
     if robot is None:
         from wbcomp.robot import load_robot
@@ -169,6 +175,8 @@ def ablation_rows(
     if not cumulative_only:
         runs.update({f"+ {n}": ((n,), "printed") for n in names[1:]})
     runs.update({f"… + {n}": (names[: i + 1], "printed") for i, n in enumerate(names)})
+    if leave_one_out:
+        runs.update({f"all − {n}": ([m for m in names if m != n], "printed") for n in names})
     extra = {} if push is None else {"actions.0.force": [float(push), 0.0, 0.0]}
     rigid = run_task(task, overrides={**_overrides(task, (), "rigid"), **extra}, robot=robot)
     reference = row_metrics(rigid, robot)
@@ -205,11 +213,15 @@ def main(argv: Sequence[str] | None = None) -> None:  # pragma: no cover - repor
     parser.add_argument("--task", action="append", choices=tuple(TASK_ADDITIONS))
     parser.add_argument("--cumulative-only", action="store_true")
     parser.add_argument("--push", type=float, help="[N] push peak of fall_forward")
+    parser.add_argument("--leave-one-out", action="store_true", help="also 'all - x' rows")
     args = parser.parse_args(argv)
     for task in args.task or tuple(TASK_ADDITIONS):
         push = args.push if task == "fall_forward" else None
         print(f"## {task}" + ("" if push is None else f" (push {push:.0f} N)") + "\n")
-        print(format_rows(ablation_rows(task, args.cumulative_only, push=push)))
+        rows = ablation_rows(
+            task, args.cumulative_only, push=push, leave_one_out=args.leave_one_out
+        )
+        print(format_rows(rows))
         print()
 
 

@@ -13,7 +13,10 @@ single-model optimisation. This script optimises the BHR-6P fall of
     the fixed-length inverted pendulum with flywheel, straight legs pivoting on the toes
     (what ``python -m wbcomp.falling`` compares against);
 ``single TIPF``
-    the telescopic pendulum alone: the legs fold, but the plan ignores the knee touchdown,
+    the telescopic pendulum alone: the legs fold, but the plan ignores the knee touchdown;
+``single TIPF, warm``
+    the same, with the single IPF optimum (legs held straight, a plan of the TIPF model
+    too) among its starts,
 
 and evaluates every plan on its own model and replayed on the two-phase fall (the open-loop
 profiles played on the model where the knees do touch, which is what the robot sees). It
@@ -30,6 +33,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from typing import Any
+
+import numpy as np
 
 from wbcomp.falling.config import ProtectiveMotionConfig
 from wbcomp.falling.fall_optimization import FallProblem, optimize_fall
@@ -78,13 +83,23 @@ def plans(robot: Any = None) -> dict[str, dict[str, Any]]:
     config = ProtectiveMotionConfig()
     base = fall_problem(WholeBodyFallMap(robot, config), config)
     out = {}
+    results = {}
     for name, problem in _problems(base).items():
-        result = optimize_fall(problem)
+        results[name] = result = optimize_fall(problem)
         out[name] = {
             "feasible": result.feasible,
             "own": chest_measures(result.simulation),
             "replayed": chest_measures(problem.simulate(result.x, two_phase=True)),
         }
+    tipf = _problems(base)["single TIPF"]
+    straight = results["single IPF"].x
+    l0 = base.model.stand_length
+    warm = optimize_fall(tipf, [np.array([l0, straight[1], l0, straight[3], *straight])])
+    out["single TIPF, warm"] = {
+        "feasible": warm.feasible,
+        "own": chest_measures(warm.simulation),
+        "replayed": chest_measures(tipf.simulate(warm.x, two_phase=True)),
+    }
     return out
 
 
@@ -92,7 +107,7 @@ def reductions(rows: Mapping[str, Mapping[str, Any]], plan: str) -> dict[str, di
     """1 − measure(plan) / measure(baseline) per baseline and evaluation, for ``plan``."""
     own = rows[plan]["own"]
     out = {}
-    for base in ("single IPF", "single TIPF"):
+    for base in ("single IPF", "single TIPF", "single TIPF, warm"):
         for where in ("own", "replayed"):
             ref = rows[base][where]
             out[f"{base} ({where})"] = {k: 1.0 - own[k] / ref[k] for k in MEASURES}

@@ -87,3 +87,20 @@ def test_single_tipf_problem_and_replay_on_the_two_phase_fall():
     # the phase-1 leg follows the profile in both
     np.testing.assert_allclose(planned.length[:50], replayed.length[:50])
     assert planned.knee_z.min() < 0.0  # the planned fall drives the knees through the ground
+
+
+def test_an_extra_start_bounds_the_result(packaged_motion, bhr6p):
+    """A feasible extra start is ranked with the others: the result is at least as good."""
+    config = ProtectiveMotionConfig()
+    problem = replace(
+        fall_problem(WholeBodyFallMap(bhr6p, config), config),
+        settings=replace(TINY, max_iterations=1, dt=1e-3),
+    )
+    x = np.array(packaged_motion.metadata["two_phase"]["x"])
+    start = problem.simulate(x)
+    assert np.all(constraint_values(problem, start) >= -1e-6)
+    plain = optimize_fall(problem)
+    warm = optimize_fall(problem, [x])
+    assert warm.feasible
+    assert warm.objective <= objective_value(problem, x, start) + 1e-12
+    assert warm.objective < plain.objective  # the few random starts alone do worse

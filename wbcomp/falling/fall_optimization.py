@@ -41,6 +41,7 @@ kept.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -245,11 +246,15 @@ class FallOptimizationResult:
     two_phase: bool
 
 
-def optimize_fall(problem: FallProblem) -> FallOptimizationResult:
+def optimize_fall(
+    problem: FallProblem, extra_starts: Sequence[np.ndarray] = ()
+) -> FallOptimizationResult:
     """Minimise the impact of the reduced-model fall (deterministic multi-start SLSQP).
 
     Args:
         problem: the fall, model and settings.
+        extra_starts: decision vectors ranked with the fixed guesses and the random
+            pre-samples (e.g. another model's optimum embedded in this problem's variables).
 
     Returns:
         The best feasible result over the fixed initial guesses (or the least infeasible).
@@ -284,7 +289,9 @@ def optimize_fall(problem: FallProblem) -> FallOptimizationResult:
 
     # deterministic starts: the fixed guesses and the best of a seeded random pre-sampling
     rng = np.random.default_rng(settings.seed)
-    candidates = [*problem.initial_guesses(), *rng.uniform(lo, hi, (settings.samples, lo.size))]
+    samples = rng.uniform(lo, hi, (settings.samples, lo.size))
+    extra = [np.clip(np.asarray(x, dtype=float), lo, hi) for x in extra_starts]
+    candidates = [*problem.initial_guesses(), *extra, *samples]
     ranked = sorted(candidates, key=lambda x: rank(x))
     best: tuple[tuple[float, float], np.ndarray, Any] | None = None
     for x0 in ranked[: settings.starts]:
