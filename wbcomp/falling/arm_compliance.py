@@ -142,7 +142,7 @@ class ArmComplianceConfig(ConfigBase):
             (lowest hand pad point above the lowest point of the ``ground_bodies`` pads) or
             ``"frames"`` (hand frame above the mean of the knee frames).
         ground_bodies: Contact bodies whose lowest point is the ground for
-            ``"contact_points"``; the paper takes the knees, we add the soles so that the
+            ``"contact_points"``; the paper takes the knees, wbcomp adds the soles so that the
             estimate holds while the knees are off the ground (before they touch, or
             bouncing), as long as a knee or a toe is down.
         torque_rate: How ``τ̇`` of Eq. (31) is obtained: ``"approach"`` (default,

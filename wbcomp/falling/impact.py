@@ -15,7 +15,7 @@ Reading of Eq. (32). Taken literally its damping term is non-zero whenever the h
 down, even a metre above the ground, which would make the arms yield during the whole
 fall. The paper's text defines K, B, h0 as "the stiffness, damping, and the original
 length of the virtual spring-damping model": the virtual element only exists once it is
-compressed, i.e. once h < h0. We therefore gate the damping term by h < h0:
+compressed, i.e. once h < h0. wbcomp therefore gates the damping term by h < h0:
 
     F = K·max(h0 - h, 0) + B·max(-ḣ, 0)·[h < h0]
 

@@ -85,6 +85,8 @@ KNEES = ("l_knee", "r_knee")
 class FallingMetricsConfig(ConfigBase):
     """Thresholds of :func:`falling_metrics`.
 
+    Sources: measurement thresholds, not parameters of the method; all wbcomp's choices.
+
     Attributes:
         contact_threshold: [N] force that counts as a contact (default: the task's
             ``metrics.contact_threshold``).

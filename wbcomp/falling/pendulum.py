@@ -2,7 +2,7 @@ r"""Reduced models of the forward fall: telescopic / fixed-length inverted pendu
 
 After the paper's ref. [19] (Li et al., ROMANSY 2018), the falling robot is modelled in the
 sagittal plane (x forward, z up; angles from the vertical, positive for a forward pitch,
-i.e. a rotation about +y; ``u(φ) = (sin φ, cos φ)``). Derivation (ours; ref. [19] gives the
+i.e. a rotation about +y; ``u(φ) = (sin φ, cos φ)``). Derivation (wbcomp's; ref. [19] gives the
 two models, not these equations):
 
 Phase 1, telescopic inverted pendulum with flywheel (TIPF), until the knees touch.
