@@ -5,7 +5,13 @@ Decision variables (a small, bounded parameterisation, see
 
 * two-phase model: the leg length l(t) through 2 via points (values and segment durations)
   and the flywheel angle ψ(t) through 2 via points: 8 variables;
-* single model: the leg length is held at its standing value, only ψ(t): 4 variables.
+* single model: the leg length is held at its standing value, only ψ(t): 4 variables
+  (the fixed-length IPF); or, with ``telescopic=True``, the single TIPF model (8 variables,
+  no knee touchdown: its plan ignores the knees).
+
+:meth:`FallProblem.simulate` with ``two_phase=True`` replays a single-model plan on the
+two-phase fall (the open-loop profiles meet the knee touchdown the plan ignored), the
+comparison the paper's 24 % calls for (``experiments/falling_two_phase.py`` prints it).
 
 Because the via points are joined by monotone quintic smoothsteps, the bounds on the via
 values are the joint-range limits (leg length from the knee range, ψ from the hip and
@@ -35,6 +41,7 @@ kept.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -56,7 +63,10 @@ class FallProblem:
         model: reduced-model parameters.
         initial_angle: θ(0) [rad], toe→mass line.
         initial_rate: θ̇(0) [rad/s].
-        two_phase: True for TIPF + knee + IPF (ref. [19]); False for the single IPF model.
+        two_phase: True for TIPF + knee + IPF (ref. [19]); False for a single model.
+        telescopic: the leg length is a decision (TIPF until the knees touch); None:
+            ``two_phase`` (the single model is then the fixed-length IPF). ``two_phase=False,
+            telescopic=True`` is the single TIPF model (no knee touchdown).
         min_duration: [s] shortest profile segment.
         max_duration: [s] longest profile segment.
         settings: optimiser and objective settings.
@@ -66,14 +76,20 @@ class FallProblem:
     initial_angle: float
     initial_rate: float
     two_phase: bool = True
+    telescopic: bool | None = None
     min_duration: float = 0.08
     max_duration: float = 1.0
     settings: OptimizerConfig = field(default_factory=OptimizerConfig)
 
     @property
+    def leg_varies(self) -> bool:
+        """Whether the leg length is a decision (TIPF)."""
+        return self.two_phase if self.telescopic is None else self.telescopic
+
+    @property
     def n_variables(self) -> int:
         """Number of decision variables."""
-        return 8 if self.two_phase else 4
+        return 8 if self.leg_varies else 4
 
     def bounds(self) -> list[tuple[float, float]]:
         """Box bounds of the decision vector."""
@@ -81,7 +97,7 @@ class FallProblem:
         fmin, fmax = self.model.flywheel_range
         dur = (self.min_duration, self.max_duration)
         fly = [(fmin, fmax), dur, (fmin, fmax), dur]
-        if not self.two_phase:
+        if not self.leg_varies:
             return fly
         return [(lmin, lmax), dur, (lmin, lmax), dur, *fly]
 
@@ -89,7 +105,7 @@ class FallProblem:
         """Leg-length and flywheel profiles of a decision vector."""
         x = np.asarray(x, dtype=float)
         l0 = self.model.stand_length
-        if self.two_phase:
+        if self.leg_varies:
             leg = ViaPointProfile(l0, (float(x[0]), float(x[2])), (float(x[1]), float(x[3])))
             f = x[4:]
         else:
@@ -98,13 +114,21 @@ class FallProblem:
         fly = ViaPointProfile(0.0, (float(f[0]), float(f[2])), (float(f[1]), float(f[3])))
         return leg, fly
 
-    def simulate(self, x: np.ndarray) -> FallSimulation:
-        """Simulate the fall for a decision vector."""
+    def simulate(self, x: np.ndarray, two_phase: bool | None = None) -> FallSimulation:
+        """Simulate the fall for a decision vector.
+
+        Args:
+            x: decision vector.
+            two_phase: the model to simulate it on (None: the problem's). ``True`` on a
+                single-model problem replays its profiles on the two-phase fall (the knees
+                touch and the robot pivots on them, whatever the plan assumed).
+        """
         leg, fly = self.profiles(x)
         s = self.settings
         return simulate(
             self.model, leg, fly, self.initial_angle, self.initial_rate,
-            two_phase=self.two_phase, dt=s.dt, horizon=s.horizon,
+            two_phase=self.two_phase if two_phase is None else two_phase,
+            telescopic=self.leg_varies, dt=s.dt, horizon=s.horizon,
         )  # fmt: skip
 
     def initial_guesses(self) -> list[np.ndarray]:
@@ -117,7 +141,7 @@ class FallProblem:
             lv = l0 - leg_frac * (l0 - lmin)
             fv = fly_frac * fmax if fmax > 0 else fly_frac * fmin
             fly = [fv, dur, fv, dur]
-            if self.two_phase:
+            if self.leg_varies:
                 guesses.append(np.array([lv, dur, lv, dur, *fly]))
             else:
                 guesses.append(np.array(fly))
@@ -129,7 +153,8 @@ class FallProblem:
 def constraint_values(problem: FallProblem, sim: FallSimulation) -> np.ndarray:
     """Inequality constraints (>= 0 when satisfied) of a simulated fall.
 
-    Order: fall ended, toe ground reaction (phase 1 of the two-phase model), flywheel
+    Order: fall ended, toe ground reaction (phase 1 of the two-phase model; while the leg
+    telescopes for the single TIPF model; none for the single IPF model), flywheel
     torque, flywheel rate, knee range, knee rate, knee torque, head clearance, hip
     clearance, shoulder clearance before the knees touch (two-phase model), and for the
     two-phase model knee before chest. Torques and rates are
@@ -141,7 +166,12 @@ def constraint_values(problem: FallProblem, sim: FallSimulation) -> np.ndarray:
     # unilateral toe contact while the leg telescopes (the leg cannot pull the body down
     # faster than gravity); a passive lift-off late in the fall is a limitation of both
     # models and is not constrained
-    toe = (sim.phase == 1) if problem.two_phase else np.zeros(sim.t.shape, dtype=bool)
+    toe = np.zeros(sim.t.shape, dtype=bool)
+    if problem.two_phase:
+        toe = sim.phase == 1
+    elif problem.leg_varies:  # single TIPF: while its leg still telescopes
+        moving = np.flatnonzero(np.abs(sim.length - sim.length[-1]) > 1e-9)
+        toe = sim.t <= (sim.t[moving[-1]] if moving.size else -1.0)
     before_knees = sim.phase == 1
     normal = float(np.min(sim.normal_force[toe])) / weight if np.any(toe) else 1.0
 
@@ -176,9 +206,7 @@ def objective_value(problem: FallProblem, x: np.ndarray, sim: FallSimulation) ->
     value = s.chest_weight * (ev.chest_force / fs) ** 2
     if problem.two_phase:
         value += s.knee_weight * (ev.knee_force / fs) ** 2
-        f = np.asarray(x)[4:]
-    else:
-        f = np.asarray(x)
+    f = np.asarray(x)[4:] if problem.leg_varies else np.asarray(x)
     value += s.regularization * float(f[0] ** 2 + f[2] ** 2)
     if not sim.ended:
         value += 100.0
@@ -218,11 +246,15 @@ class FallOptimizationResult:
     two_phase: bool
 
 
-def optimize_fall(problem: FallProblem) -> FallOptimizationResult:
+def optimize_fall(
+    problem: FallProblem, extra_starts: Sequence[np.ndarray] = ()
+) -> FallOptimizationResult:
     """Minimise the impact of the reduced-model fall (deterministic multi-start SLSQP).
 
     Args:
         problem: the fall, model and settings.
+        extra_starts: decision vectors ranked with the fixed guesses and the random
+            pre-samples (e.g. another model's optimum embedded in this problem's variables).
 
     Returns:
         The best feasible result over the fixed initial guesses (or the least infeasible).
@@ -257,7 +289,9 @@ def optimize_fall(problem: FallProblem) -> FallOptimizationResult:
 
     # deterministic starts: the fixed guesses and the best of a seeded random pre-sampling
     rng = np.random.default_rng(settings.seed)
-    candidates = [*problem.initial_guesses(), *rng.uniform(lo, hi, (settings.samples, lo.size))]
+    samples = rng.uniform(lo, hi, (settings.samples, lo.size))
+    extra = [np.clip(np.asarray(x, dtype=float), lo, hi) for x in extra_starts]
+    candidates = [*problem.initial_guesses(), *extra, *samples]
     ranked = sorted(candidates, key=lambda x: rank(x))
     best: tuple[tuple[float, float], np.ndarray, Any] | None = None
     for x0 in ranked[: settings.starts]:

@@ -2,7 +2,7 @@ r"""Reduced models of the forward fall: telescopic / fixed-length inverted pendu
 
 After the paper's ref. [19] (Li et al., ROMANSY 2018), the falling robot is modelled in the
 sagittal plane (x forward, z up; angles from the vertical, positive for a forward pitch,
-i.e. a rotation about +y; ``u(φ) = (sin φ, cos φ)``). Derivation (ours; ref. [19] gives the
+i.e. a rotation about +y; ``u(φ) = (sin φ, cos φ)``). Derivation (wbcomp's; ref. [19] gives the
 two models, not these equations):
 
 Phase 1, telescopic inverted pendulum with flywheel (TIPF), until the knees touch.
@@ -126,6 +126,12 @@ def _rot(angle: float, x: float, z: float) -> tuple[float, float]:
 @dataclass(frozen=True)
 class FallModel:
     """Parameters of the reduced fall models (TIPF phase 1, IPF phase 2).
+
+    Sources: the two models are the paper's (after its ref. [19]). The defaults are those
+    :class:`~wbcomp.falling.wholebody.WholeBodyFallMap` reads off wbcomp's BHR-6P model
+    (``robots/bhr6p``: geometry, inertia, joint ranges, rate and torque limits, pad
+    stiffnesses; the 50 kg mass is the paper's); ``waist_share``, ``head_radius``,
+    ``hip_clearance`` and the limits' use as constraints are wbcomp's estimates.
 
     Attributes:
         geometry: standing-posture sagittal points.
