@@ -21,7 +21,7 @@ from wbcomp.sim import (
     Terrain,
     TerrainConfig,
 )
-from wbcomp.sim.contact import cross_rows
+from wbcomp.sim import _kernels as K
 
 
 def test_terrain_ground_top_and_side_faces():
@@ -85,10 +85,22 @@ def test_contact_unknown_body_override():
         )
 
 
-def test_cross_rows_matches_numpy():
-    rng = np.random.default_rng(0)
-    a, b = rng.normal(size=(7, 3)), rng.normal(size=(7, 3))
-    np.testing.assert_allclose(cross_rows(a, b), np.cross(a, b), atol=1e-15)
+def _servo_run(servo, q, v, target, n_substeps, h=1e-3):
+    """The compiled servo law on its own: ``n_substeps`` substeps holding ``target``."""
+    ja = np.zeros((K.N_JROWS, q.size))
+    ja[K.QMIN], ja[K.QMAX], ja[K.VMAX] = servo.q_min, servo.q_max, servo.v_max
+    st = np.zeros(K.N_STATE)
+    st[K.S_H], st[K.S_DT] = h, 4 * h
+    st[K.S_KP], st[K.S_KD], st[K.S_FF] = servo.kp, servo.kd, servo.ff
+    qf, vf = np.zeros(7 + q.size), np.zeros(6 + q.size)
+    qf[7:], vf[6:] = q, v
+    K.begin_period(qf, target, target, ja, st, False)
+    vmax_seen = np.zeros(q.size)
+    for _ in range(n_substeps):
+        K._servo(qf, vf, ja, st, 0.0, servo.ideal, servo.limit_position, False, True)
+        qf[7:], vf[6:] = ja[K.QJ], ja[K.VJ]
+        vmax_seen = np.maximum(vmax_seen, np.abs(vf[6:]))
+    return qf[7:], vf[6:], vmax_seen
 
 
 def test_second_order_servo_tracks_with_limits():
@@ -96,18 +108,16 @@ def test_second_order_servo_tracks_with_limits():
     servo = Servo(
         ServoConfig(bandwidth=20.0), -np.ones(n), np.ones(n), np.array([1.0, 100.0]), np.ones(n)
     )
-    q, v = np.zeros(n), np.zeros(n)
     target = np.array([0.5, 0.5])
-    vmax_seen = np.zeros(n)
-    for _ in range(2000):
-        a = servo.acceleration(q, v, target, np.zeros(n))
-        q, v = servo.integrate(q, v, a, 1e-3)
-        vmax_seen = np.maximum(vmax_seen, np.abs(v))
+    q, _, vmax_seen = _servo_run(servo, np.zeros(n), np.zeros(n), target, 2000)
     np.testing.assert_allclose(q, target, atol=1e-6)
     assert vmax_seen[0] <= 1.0 + 1e-12  # velocity limited
     assert vmax_seen[1] > 1.0
-    q, v = servo.stop(np.array([1.2, 0.0]), np.array([2.0, 0.0]))
-    assert q[0] == 1.0 and v[0] == 0.0
+    qj, vj = np.array([1.2, 0.0]), np.array([2.0, 0.0])
+    ja = np.zeros((K.N_JROWS, n))
+    ja[K.QMIN], ja[K.QMAX] = servo.q_min, servo.q_max
+    K.hard_stops(qj, vj, ja)
+    assert qj[0] == 1.0 and vj[0] == 0.0
 
 
 def _reading(rng):
@@ -175,35 +185,45 @@ def test_flat_fast_path_matches_general_law():
     pts = np.vstack((rng.uniform(-0.1, 0.1, (2, n)), rng.uniform(-2e-3, 1e-3, (1, n))))
     vel = rng.normal(scale=0.05, size=(3, n))
     for model_name in ("anchor", "viscous"):
-        general = ContactModel(
+        model = ContactModel(
             [_Body("a", np.zeros((n, 3)))], ContactConfig(friction_model=model_name)
         )
-        fast = ContactModel(
-            [_Body("a", np.zeros((n, 3)))], ContactConfig(friction_model=model_name)
-        )
-        start = pts + rng.normal(scale=2e-4, size=(3, n))
-        general.reset(start)
-        fast.reset(start)
+        model.reset(pts + rng.normal(scale=2e-4, size=(3, n)))
+        flat = model.point_array(1e-3)
+        flat[K.PTS : K.PTS + 3], flat[K.VEL : K.VEL + 3] = pts, vel
         for _ in range(3):  # anchors evolve identically
-            f1, fn1, a1, b1 = general.forces(pts, vel, -pts[2], None, 1e-3)
-            f2, fn2, gains = fast.forces_flat(pts, vel, 0.0, 1e-3)
-            np.testing.assert_allclose(f2, f1, atol=1e-9)
-            np.testing.assert_allclose(fn2, fn1, atol=1e-9)
-            np.testing.assert_allclose(gains, np.stack((b1, b1, a1)), atol=1e-9)
-            np.testing.assert_allclose(fast.anchors[:2], general.anchors[:2], atol=1e-15)
+            f1, fn1, a1, b1 = model.forces(pts, vel, -pts[2], None, 1e-3)
+            K._forces_flat(flat, 0.0, model_name == "anchor", 0.01, True)
+            np.testing.assert_allclose(flat[K.FSTAR : K.FSTAR + 3], f1, atol=1e-9)
+            np.testing.assert_allclose(flat[K.FN], fn1, atol=1e-9)
+            np.testing.assert_allclose(
+                flat[K.GAINS : K.GAINS + 3], np.stack((b1, b1, a1)), atol=1e-9
+            )
+            np.testing.assert_allclose(flat[K.ANC : K.ANC + 2], model.anchors[:2], atol=1e-15)
+
+
+def _project(model, f, points, normal):
+    """The compiled cone projection on given forces: the projected forces, or ``None``."""
+    P = model.point_array(0.0)
+    P[K.FORCE : K.FORCE + 3], P[K.PTS : K.PTS + 3] = f, points
+    if normal is not None:
+        P[K.NORMAL : K.NORMAL + 3] = normal
+    mom = np.zeros(6)
+    if not K.project_cone(P, np.zeros((6, 3, f.shape[1])), normal is None, 1e-3, mom):
+        return None
+    model.anchors[:] = P[K.ANC : K.ANC + 3]
+    return P[K.FORCE : K.FORCE + 3].copy()
 
 
 def test_project_cone_puts_corrected_forces_back_on_the_cone():
     from types import SimpleNamespace
-
-    from wbcomp.sim.contact import ContactConfig, ContactModel
 
     body = SimpleNamespace(name="foot", points=np.zeros((3, 3)), stiffness=1e5, damping=1e3)
     model = ContactModel([body], ContactConfig(friction=0.5, project_cone=True))
     points = np.array([[0.0, 0.1, 0.2], [0.0, 0.0, 0.0], [-0.001, -0.001, -0.001]])
     model.reset(points)
     f = np.array([[10.0, 400.0, 5.0], [0.0, 300.0, 0.0], [100.0, 100.0, -20.0]])
-    out = model.project_cone(f, points, None)
+    out = _project(model, f, points, None)
     assert out is not None
     np.testing.assert_allclose(out[:, 0], f[:, 0])  # inside: untouched
     assert np.hypot(out[0, 1], out[1, 1]) == pytest.approx(0.5 * 100.0)  # on the cone
@@ -212,13 +232,13 @@ def test_project_cone_puts_corrected_forces_back_on_the_cone():
     # the projected points' anchors slide so that the stick spring gives the cone force
     np.testing.assert_allclose(1e5 * (model.anchors[:2, 1] - points[:2, 1]), out[:2, 1])
     np.testing.assert_allclose(model.anchors[:, 0], points[:, 0])
-    assert model.project_cone(out, points, None) is None  # idempotent
+    assert _project(model, out, points, None) is None  # idempotent
     # a tilted normal: the same projection in the normal's frame
     n = np.tile(np.array([[0.0], [0.6], [0.8]]), (1, 3))
     g = np.array([[80.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
     g[:, 1] = 100.0 * n[:, 1]
     g[:, 0] += 100.0 * n[:, 0]
-    out = model.project_cone(g, points, n)
+    out = _project(model, g, points, n)
     assert out is not None
     fn = (out * n).sum(axis=0)
     ft = out - fn * n

@@ -10,7 +10,6 @@ ground, ``[4050, 37, -1632] N``, at 1.664 s: the projection had set every point 
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from wbcomp.falling.experiments import MODES
 from wbcomp.runner import run_task
@@ -18,11 +17,9 @@ from wbcomp.runner import run_task
 BODIES = ("l_sole", "r_sole", "l_knee", "r_knee", "l_hand", "r_hand", "chest")
 
 
-@pytest.mark.parametrize("kernel", ["numpy", "numba"])
-def test_reported_contact_forces_lie_in_the_friction_cone(bhr6p, kernel):
+def test_reported_contact_forces_lie_in_the_friction_cone(bhr6p):
     overrides = {
         "duration": 1.7,
-        "sim.kernel": kernel,
         "sim.contact.project_cone": True,
         **MODES["rigid"],
     }

@@ -1,295 +1,64 @@
-"""The numba kernels of the simulator against the numpy reference (``sim.kernel``).
+"""The simulator's compiled kernels against the same functions run as plain Python.
 
-Both kernels integrate the same equations with a different summation order, so the runs
-are not bit-identical; they must stay together to rounding over the short runs below.
+The kernels are the one implementation of the simulator's laws; numba compiles them, and
+``NUMBA_DISABLE_JIT=1`` (or a missing numba) runs them interpreted. Both must give the
+same runs to rounding (compiled code may contract or reorder floating-point operations).
 """
 
 from __future__ import annotations
 
-import dataclasses
-import warnings
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
-from wbcomp.exceptions import ConfigError
-from wbcomp.sim import (
-    BoxConfig,
-    ContactConfig,
-    ContactSimulator,
-    HoistConfig,
-    PushConfig,
-    ServoConfig,
-    SimConfig,
-    TerrainConfig,
-    _kernels,
-)
+from wbcomp.sim import ContactSimulator, SimConfig, _kernels
 
-pytestmark = pytest.mark.skipif(
-    not _kernels.AVAILABLE, reason="numba is not installed (or NUMBA_DISABLE_JIT is set)"
-)
+from .scenarios import trajectory
+
+ROOT = Path(__file__).resolve().parents[2]
+#: Absolute tolerances by quantity: states ~1e-9, forces and torques (hundreds of N) ~1e-6.
+TOL = {"q": 1e-9, "v": 1e-8, "gt": 1e-8, "obs": 1e-6, "f": 1e-6, "tau": 1e-6}
 
 
-def _pair(robot, config=None, **kwargs):
-    config = config if config is not None else SimConfig()
-    sims = []
-    for kernel in ("numpy", "numba"):
-        sim = ContactSimulator(robot, dataclasses.replace(config, kernel=kernel), **kwargs)
-        assert sim.kernel == kernel
-        sims.append(sim)
-    return sims
+def _interpreted(tmp_path, names, n):
+    """The scenarios run in a fresh process with the kernels interpreted."""
+    out = tmp_path / "interpreted.npz"
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1", PYTHONPATH=str(ROOT))
+    cmd = [sys.executable, "-m", "tests.sim.scenarios", str(out), str(n), *names]
+    subprocess.run(cmd, check=True, cwd=ROOT, env=env, timeout=600)
+    return np.load(out)
 
 
-def _run(robot, sims, commands, q0=None, v0=None):
-    """Step both simulators with the same commands; the largest differences seen."""
-    for sim in sims:
-        sim.reset(q0, v0)
-    worst = dict.fromkeys(("q", "v", "f", "ft", "imu", "tau", "gt"), 0.0)
-    for cmd in commands:
-        obs = [sim.step(cmd) for sim in sims]
-        a, b = sims
-        worst["q"] = max(worst["q"], np.abs(a.q - b.q).max())
-        worst["v"] = max(worst["v"], np.abs(a.v - b.v).max())
-        fa, fb = a.contact_state()[1], b.contact_state()[1]
-        worst["f"] = max(worst["f"], np.abs(fa - fb).max())
-        for name in ("l_ft", "r_ft"):
-            for part in ("force", "torque"):
-                x = getattr(obs[0].ft[name], part)
-                y = getattr(obs[1].ft[name], part)
-                worst["ft"] = max(worst["ft"], np.abs(x - y).max())
-        for part in ("orientation", "angular_velocity", "linear_acceleration"):
-            x = getattr(obs[0].imu, part)
-            y = getattr(obs[1].imu, part)
-            worst["imu"] = max(worst["imu"], np.abs(x - y).max())
-        ga, gb = a.ground_truth(), b.ground_truth()
-        worst["tau"] = max(worst["tau"], np.abs(ga.joint_torques - gb.joint_torques).max())
-        for field in (
-            "momentum",
-            "com",
-            "com_velocity",
-            "torso_orientation",
-            "base_orientation",
-            "base_linear_velocity",
-            "base_angular_velocity",
-        ):
-            x, y = getattr(ga, field), getattr(gb, field)
-            worst["gt"] = max(worst["gt"], np.abs(x - y).max())
-        for name in ga.contact_forces:
-            x, y = ga.contact_forces[name], gb.contact_forces[name]
-            worst["f"] = max(worst["f"], np.abs(x - y).max())
-            ca, cb = ga.contact_cops[name], gb.contact_cops[name]
-            assert np.array_equal(np.isnan(ca), np.isnan(cb))
-            if not np.isnan(ca).any() and x[2] > 1.0:  # (a CoP under a few mN is noise)
-                worst["gt"] = max(worst["gt"], np.abs(ca - cb).max())
-            pa, pb = ga.penetration_by_body[name], gb.penetration_by_body[name]
-            worst["gt"] = max(worst["gt"], abs(pa - pb))
-        for role in ga.frames:
-            worst["gt"] = max(worst["gt"], np.abs(ga.frames[role] - gb.frames[role]).max())
-        assert obs[0].t == obs[1].t
-    return worst
+def _compare(bhr6p, tmp_path, names, n, scale=1.0):
+    ref = _interpreted(tmp_path, names, n)
+    for name in names:
+        run = trajectory(bhr6p, name, n)
+        for key, tol in TOL.items():
+            np.testing.assert_allclose(
+                run[key], ref[f"{name}/{key}"], rtol=0.0, atol=tol * scale, err_msg=f"{name}/{key}"
+            )
+        np.testing.assert_array_equal(run["saturated"], ref[f"{name}/saturated"])
 
 
-def _check(worst, scale=1.0):
-    """Tolerances: states ~1e-9, forces and torques (hundreds of N) ~1e-6."""
-    assert worst["q"] < 1e-9 * scale, worst
-    assert worst["v"] < 1e-8 * scale, worst
-    assert worst["gt"] < 1e-8 * scale, worst
-    assert worst["imu"] < 1e-6 * scale, worst
-    assert worst["f"] < 1e-6 * scale, worst
-    assert worst["ft"] < 1e-6 * scale, worst
-    assert worst["tau"] < 1e-6 * scale, worst
+def test_compiled_equals_interpreted_standing_and_moving(bhr6p, tmp_path):
+    _compare(bhr6p, tmp_path, ["stand", "scripted"], 10)
 
 
-def _stand_commands(robot, n):
-    return [np.asarray(robot.q_stand[7:], dtype=float)] * n
-
-
-def _scripted_commands(robot, n, amplitude=0.1):
-    """Every joint on its own sine (a scripted whole-body motion)."""
-    q = np.asarray(robot.q_stand[7:], dtype=float)
-    phases = np.linspace(0.0, np.pi, q.size)
-    return [q + amplitude * np.sin(2 * np.pi * 1.5 * 0.004 * k + phases) for k in range(n)]
-
-
-def test_one_period_agrees_to_rounding(bhr6p):
-    sims = _pair(bhr6p)
-    worst = _run(bhr6p, sims, _scripted_commands(bhr6p, 1))
-    assert worst["q"] < 1e-14 and worst["v"] < 1e-12, worst
-    assert worst["f"] < 1e-9 and worst["ft"] < 1e-9, worst
-
-
-def test_standing(bhr6p):
-    _check(_run(bhr6p, _pair(bhr6p), _stand_commands(bhr6p, 125)))
-
-
-@pytest.mark.parametrize("servo", ["second_order", "ideal"])
-def test_scripted_joint_motion(bhr6p, servo):
-    sims = _pair(bhr6p, SimConfig(servo=ServoConfig(model=servo)))
-    _check(_run(bhr6p, sims, _scripted_commands(bhr6p, 125)))
-
-
-def test_viscous_friction_and_cone_projection(bhr6p):
-    contact = ContactConfig(friction_model="viscous", project_cone=True)
-    sims = _pair(bhr6p, SimConfig(contact=contact))
-    _check(_run(bhr6p, sims, _scripted_commands(bhr6p, 100)))
-
-
-def test_anchor_friction_with_cone_projection_on_an_impact(bhr6p):
-    q0 = np.array(bhr6p.q_stand, dtype=float)
-    q0[2] += 0.03  # dropped from 3 cm: impact forces leave the cone without projection
-    sims = _pair(bhr6p, SimConfig(contact=ContactConfig(project_cone=True)))
-    _check(_run(bhr6p, sims, _stand_commands(bhr6p, 100), q0=q0))
-    # the projection did act: without it the run differs
-    plain = ContactSimulator(bhr6p, SimConfig(kernel="numba"))
-    plain.reset(q0)
-    for cmd in _stand_commands(bhr6p, 100):
-        plain.step(cmd)
-    assert np.abs(plain.q - sims[1].q).max() > 1e-6
-
-
-def test_box_terrain_sole_on_an_edge(bhr6p):
-    sole = bhr6p.frame_position(bhr6p.q_stand, "l_sole")
-    # a 1 cm box whose back edge runs under the middle of the left sole
-    box = BoxConfig(center=(sole[0] + 0.2, sole[1]), size=(0.4, 0.25), height=0.01)
-    sims = _pair(bhr6p, terrain=TerrainConfig(boxes=(box,)))
-    for sim in sims:
-        sim.reset()
-    worst = _run(bhr6p, sims, _scripted_commands(bhr6p, 125, 0.05))
-    depth = sims[1].contact_state()[2]
-    assert np.any(depth > 0.0)
-    _check(worst)
-
-
-def test_box_side_faces_and_viscous(bhr6p):
-    sole = bhr6p.frame_position(bhr6p.q_stand, "r_sole")
-    # the front of the right sole inside a box (pushed out by its side face)
-    box = BoxConfig(center=(sole[0] + 0.3, sole[1]), size=(0.4, 0.25), height=0.05)
-    contact = ContactConfig(friction_model="viscous", project_cone=True)
-    sims = _pair(bhr6p, SimConfig(contact=contact), terrain=TerrainConfig(boxes=(box,)))
-    _check(_run(bhr6p, sims, _stand_commands(bhr6p, 75)))
-
-
-def test_push_and_hoist(bhr6p):
-    actions = (
-        PushConfig(name="push", frame="torso", force=(120.0, 40.0, 0.0), start=0.05, duration=0.2),
-        HoistConfig(
-            name="hoist",
-            frame="torso",
-            offset=(0.0, 0.0, 0.3),
-            keyframes=((0.0, 0.0), (0.4, -0.02)),
-        ),
-    )
-    sims = _pair(bhr6p, actions=actions)
-    worst = _run(bhr6p, sims, _stand_commands(bhr6p, 100))
-    assert np.any(sims[1].ground_truth().action_forces["hoist"] != 0.0)
-    _check(worst)
-
-
-def test_fall_with_saturated_torques(bhr6p):
-    """A deep squat commanded at once: the knees and hips hit their torque limits."""
-    q = np.asarray(bhr6p.q_stand[7:], dtype=float).copy()
-    names = list(bhr6p.joint_names)
-    for name, dq in (("knee_pitch", 1.6), ("hip_pitch", -0.8), ("ankle_pitch", -0.8)):
-        for side in ("l_", "r_"):
-            if side + name in names:
-                q[names.index(side + name)] += dq
-    sims = _pair(bhr6p)
-    worst = _run(bhr6p, sims, [q] * 100)
-    assert sims[0].saturated.any() and sims[1].saturated.any()
-    assert np.array_equal(sims[0].saturated, sims[1].saturated)
-    # contacts and active sets switch: differences may grow, but stay tiny
-    _check(worst, scale=100.0)
-
-
-def test_unwatched_command_jump_in_free_flight(bhr6p):
-    """The first-substep torque check saturates an arm jump the same way in both kernels."""
-    q0 = bhr6p.q_stand.copy()
-    q0[2] += 5.0
-    cmd = np.asarray(bhr6p.q_stand[7:], dtype=float).copy()
-    jump = cmd.copy()
-    names = list(bhr6p.joint_names)
-    for name in ("l_shoulder_pitch", "r_shoulder_pitch", "l_elbow_pitch", "r_elbow_pitch"):
-        jump[names.index(name)] -= 0.6
-    sims = _pair(bhr6p)
-    worst = _run(bhr6p, sims, [cmd] * 5 + [jump] * 20, q0=q0)
-    assert sims[0].saturated.any()
-    assert np.array_equal(sims[0].saturated, sims[1].saturated)
-    _check(worst, scale=100.0)
-
-
-def test_numpy_fallback_without_numba(bhr6p, monkeypatch):
-    import wbcomp.sim.simulator as simulator
-
-    monkeypatch.setattr(_kernels, "AVAILABLE", False)
-    monkeypatch.setattr(simulator, "_NUMBA_WARNED", False)
-    with pytest.warns(RuntimeWarning, match="numba"):
-        sim = ContactSimulator(bhr6p)
-    assert sim.kernel == "numpy"
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        ContactSimulator(bhr6p)  # one warning per process, not per simulator
-    sim.step(np.asarray(bhr6p.q_stand[7:], dtype=float))
-
-
-def test_kernel_from_task_dict():
-    assert SimConfig.from_dict({"kernel": "numpy"}, path="sim").kernel == "numpy"
-    with pytest.raises(ConfigError, match=r"sim\.kernel"):
-        SimConfig.from_dict({"kernel": "fortran"}, path="sim")
-
-
-def test_sensor_faults_see_the_same_readings(bhr6p):
-    """Noise, bias, delay and a dropout applied to the kernel's read-only readings."""
-    from wbcomp.sim import (
-        ChannelFaults,
-        DropoutWindow,
-        EncoderFaults,
-        FtFaults,
-        ImuFaults,
-        SensorsConfig,
-    )
-
-    sensors = SensorsConfig(
-        l_ft=FtFaults(force=ChannelFaults(noise_std=2.0, bias=(0.0, 0.0, 20.0)), delay=0.008),
-        imu=ImuFaults(
-            orientation=ChannelFaults(noise_std=0.01),
-            dropout=(DropoutWindow(start=0.1, duration=0.02, mode="stale"),),
-        ),
-        encoders=EncoderFaults(velocity=ChannelFaults(noise_std=0.01)),
-    )
-    sims = _pair(bhr6p, sensors=sensors, seed=3)
-    _check(_run(bhr6p, sims, _scripted_commands(bhr6p, 60)))
-    obs = [sim.step(np.asarray(bhr6p.q_stand[7:], dtype=float)) for sim in sims]
-    for a, b in (
-        (obs[0].ft["l_ft"].force, obs[1].ft["l_ft"].force),
-        (obs[0].v_joints, obs[1].v_joints),
-    ):
-        np.testing.assert_allclose(a, b, atol=1e-6)
-        assert not b.flags.writeable
-    ideal = ContactSimulator(bhr6p, SimConfig(kernel="numba"), seed=3)
-    ideal.reset()
-    plain = ideal.step(np.asarray(bhr6p.q_stand[7:], dtype=float))
-    assert not np.allclose(plain.ft["l_ft"].force, obs[1].ft["l_ft"].force, atol=1.0)
-
-
-def test_observation_arrays_are_read_only_and_fresh(bhr6p):
-    sim = ContactSimulator(bhr6p)
-    assert sim.kernel == "numba"
-    cmd = np.asarray(bhr6p.q_stand[7:], dtype=float)
-    first = sim.step(cmd)
-    gt = sim.ground_truth()
-    kept = (first.q_joints.copy(), first.ft["r_ft"].torque.copy(), gt.com.copy())
-    for x in (first.q_joints, first.imu.orientation, first.ft["l_ft"].force, gt.q, gt.com):
-        assert not x.flags.writeable
-    for _ in range(5):
-        sim.step(cmd + 0.05)
-    assert np.array_equal(first.q_joints, kept[0])
-    assert np.array_equal(first.ft["r_ft"].torque, kept[1])
-    assert np.array_equal(gt.com, kept[2])
+@pytest.mark.slow
+def test_compiled_equals_interpreted_every_feature(bhr6p, tmp_path):
+    """Servo models, friction models, cone projection, boxes, actions, torque saturation."""
+    names = ["ideal", "viscous_cone", "box_edge", "push_hoist", "drop_cone"]
+    _compare(bhr6p, tmp_path, names, 40)
+    # contacts and active sets switch during the squat: differences may grow, but stay tiny
+    _compare(bhr6p, tmp_path, ["squat"], 40, scale=100.0)
 
 
 def test_free_flyer_integration_matches_pinocchio(bhr6p):
-    import pinocchio as pin
-
     rng = np.random.default_rng(0)
     model = bhr6p.model
     for _ in range(300):
@@ -303,29 +72,95 @@ def test_free_flyer_integration_matches_pinocchio(bhr6p):
         expected = pin.integrate(model, q, 0.001 * v)
         expected[7:] = qj
         out = np.empty(model.nq)
-        _kernels._integrate(q, v, 0.001, qj, out)
-        np.testing.assert_allclose(out, expected, rtol=0.0, atol=1e-15)
+        _kernels.integrate(q, v, 0.001, qj, out)
+        np.testing.assert_allclose(out, expected, rtol=0.0, atol=1e-14)
+
+
+def test_placements_follow_pinocchio(bhr6p):
+    """The placement arrays the kernels read are Pinocchio's, at every configuration."""
+    sim = ContactSimulator(bhr6p)
+    sim.reset()
+    q_cmd = np.asarray(bhr6p.q_stand[7:], dtype=float) + 0.05
+    for _ in range(3):
+        sim.step(q_cmd)
+    data = sim.model.createData()
+    pin.forwardKinematics(sim.model, data, sim.q)
+    for joint, u in sim._placement_index.items():
+        np.testing.assert_allclose(sim._rots[u], data.oMi[joint].rotation, atol=1e-15)
+        np.testing.assert_allclose(sim._trans[u], data.oMi[joint].translation, atol=1e-15)
+    sim._joint_jacobians()  # the kinematics of the next substep, at sim.q
+    sim._update_active()  # every contact point from the placements
+    points, _, _ = sim.contact_state()
+    pin.updateFramePlacements(sim.model, data)
+    for b, body in enumerate(bhr6p.contact_bodies):
+        oMf = data.oMf[sim._body_fids[b]]
+        expected = oMf.rotation @ np.asarray(body.points, dtype=float).reshape(-1, 3).T
+        expected = expected.T + oMf.translation
+        rows = sim.contact.body_index == b
+        np.testing.assert_allclose(points[rows], expected, atol=1e-12, err_msg=body.name)
+
+
+def test_jacobians_without_second_placement_pass_give_the_same_run(bhr6p):
+    """The Jacobian pass that reuses ccrba's placements changes nothing in a run."""
+    fast = ContactSimulator(bhr6p)
+    full = ContactSimulator(bhr6p)
+
+    def always_full() -> None:  # the two-pass call, every time
+        pin.computeJointJacobians(full.model, full.data, full._q)
+
+    full._joint_jacobians = always_full  # type: ignore[method-assign]
+    fast.reset()
+    full.reset()
+    rng = np.random.default_rng(3)
+    q_cmd = np.asarray(bhr6p.q_stand[7:], dtype=float)
+    for _ in range(25):
+        q_cmd = q_cmd + rng.normal(0.0, 2e-3, q_cmd.shape)
+        a, b = fast.step(q_cmd), full.step(q_cmd)
+        np.testing.assert_allclose(a.q_joints, b.q_joints, rtol=0.0, atol=1e-14)
+        np.testing.assert_allclose(a.ft["l_ft"].force, b.ft["l_ft"].force, rtol=0.0, atol=1e-9)
+    np.testing.assert_allclose(fast.q, full.q, rtol=0.0, atol=1e-14)
+    _, fa, _ = fast.contact_state()
+    _, fb, _ = full.contact_state()
+    np.testing.assert_allclose(fa, fb, rtol=0.0, atol=1e-9)
+    assert np.abs(fa).sum() > 0.0  # the robot stands on the ground: contacts did work
+
+
+def test_runs_are_deterministic(bhr6p):
+    """Same inputs, same machine: the same run."""
+    runs = [trajectory(bhr6p, "scripted", 20) for _ in range(2)]
+    for key in runs[0]:
+        np.testing.assert_array_equal(runs[0][key], runs[1][key])
+
+
+def test_observation_arrays_are_read_only_and_fresh(bhr6p):
+    sim = ContactSimulator(bhr6p)
+    cmd = np.asarray(bhr6p.q_stand[7:], dtype=float)
+    first = sim.step(cmd)
+    gt = sim.ground_truth()
+    kept = (first.q_joints.copy(), first.ft["r_ft"].torque.copy(), gt.com.copy())
+    for x in (first.q_joints, first.imu.orientation, first.ft["l_ft"].force, gt.q, gt.com):
+        assert not x.flags.writeable
+    for _ in range(5):
+        sim.step(cmd + 0.05)
+    np.testing.assert_array_equal(first.q_joints, kept[0])
+    np.testing.assert_array_equal(first.ft["r_ft"].torque, kept[1])
+    np.testing.assert_array_equal(gt.com, kept[2])
 
 
 def test_hard_stops_velocity_limits_and_command_delay(bhr6p):
     """Arm joints commanded past their range at once: velocity limits, then hard stops."""
     names = list(bhr6p.joint_names)
     arm = [i for i, n in enumerate(names) if "shoulder" in n or "elbow" in n]
-    assert arm
     cmd = np.asarray(bhr6p.q_stand[7:], dtype=float).copy()
     cmd[arm] = np.asarray(bhr6p.q_max)[arm] + 0.3
-    sims = _pair(bhr6p, SimConfig(command_delay=2))
-    _check(_run(bhr6p, sims, [cmd] * 150))
-    q_arm = sims[1].q[7:][arm]
+    sim = ContactSimulator(bhr6p, SimConfig(command_delay=2))
+    sim.reset()
+    q_prev = sim.q[7:]
+    for k in range(150):
+        obs = sim.step(cmd)
+        if k < 2:  # the command delay: the reset posture is held meanwhile
+            np.testing.assert_allclose(obs.q_joints[arm], q_prev[arm], atol=1e-6)
+        assert np.all(np.abs(obs.v_joints) <= np.asarray(bhr6p.v_max) * (1 + 1e-9) + 1e-9)
+    q_arm = sim.q[7:][arm]
     assert np.all(q_arm <= np.asarray(bhr6p.q_max)[arm] + 1e-12)
     assert np.any(q_arm >= np.asarray(bhr6p.q_max)[arm] - 1e-9)  # at the stop
-
-
-def test_numpy_fallback_on_an_unexpected_pinocchio_layout(bhr6p, monkeypatch):
-    import wbcomp.sim.simulator as simulator
-
-    monkeypatch.setattr(simulator, "_placements_view", lambda data, njoints: None)
-    monkeypatch.setattr(simulator, "_NUMBA_WARNED", False)
-    with pytest.warns(RuntimeWarning, match="layout"):
-        sim = ContactSimulator(bhr6p)
-    assert sim.kernel == "numpy"

@@ -105,8 +105,7 @@ def test_free_flight_momentum_while_joints_move(bhr6p, servo):
     assert acc == pytest.approx([0.0, 0.0, -G], abs=0.03)
 
 
-@pytest.mark.parametrize("kernel", ["numpy", "numba"])
-def test_unwatched_command_jump_is_torque_limited(bhr6p, kernel):
+def test_unwatched_command_jump_is_torque_limited(bhr6p):
     """An arm command jump in free flight (no impact, nothing near its limit before)."""
     names = list(bhr6p.joint_names)
     arms = [names.index(n) for n in ("l_shoulder_pitch", "r_shoulder_pitch")]
@@ -115,7 +114,7 @@ def test_unwatched_command_jump_is_torque_limited(bhr6p, kernel):
     rates = []
     for limits in (True, False):
         servo = ServoConfig(model="second_order", torque_limits=limits)
-        sim = ContactSimulator(bhr6p, SimConfig(servo=servo, kernel=kernel))
+        sim = ContactSimulator(bhr6p, SimConfig(servo=servo))
         sim.reset(q)
         cmd = np.asarray(bhr6p.q_stand[7:], dtype=float).copy()
         settle(sim, cmd, 5)

@@ -16,8 +16,6 @@ from wbcomp.falling.experiments import MODES
 from wbcomp.runner import run_task
 from wbcomp.sim import ContactSimulator, SimConfig
 
-from .test_kernel import _check, _pair, _run
-
 TOL = 1e-9  # relative
 
 
@@ -38,33 +36,22 @@ def _dropped(robot, height):
     return q
 
 
-@pytest.mark.parametrize("kernel", ["numpy", "numba"])
 @pytest.mark.parametrize("height", [0.2, 0.3])
-def test_landing_torques_stay_within_the_limits(bhr6p, kernel, height):
+def test_landing_torques_stay_within_the_limits(bhr6p, height):
     """Dropped from 20-30 cm onto stiff legs: the landing overloads them, they yield.
 
     (Before the consistent active set: 3x and 36x the limits at the touchdown.)
     """
-    sim = ContactSimulator(bhr6p, SimConfig(kernel=kernel))
+    sim = ContactSimulator(bhr6p, SimConfig())
     sim.reset(_dropped(bhr6p, height))
     worst = _worst_ratio(sim, [bhr6p.q_stand[7:]] * 100)
     assert sim.saturated.any()  # the limits did act
     assert worst <= 1.0 + TOL, worst
 
 
-def test_landing_kernels_agree(bhr6p):
-    sims = _pair(bhr6p)
-    worst = _run(
-        bhr6p, sims, [np.asarray(bhr6p.q_stand[7:], dtype=float)] * 100, _dropped(bhr6p, 0.2)
-    )
-    assert np.array_equal(sims[0].saturated, sims[1].saturated)
-    _check(worst, scale=100.0)  # (as test_kernel.py's saturated fall)
-
-
-@pytest.mark.parametrize("kernel", ["numpy", "numba"])
-def test_grow_only_fallback_respects_the_limits(bhr6p, kernel):
+def test_grow_only_fallback_respects_the_limits(bhr6p):
     """With no pivoting iterations at all every saturated substep takes the fallback."""
-    sim = ContactSimulator(bhr6p, SimConfig(kernel=kernel))
+    sim = ContactSimulator(bhr6p, SimConfig())
     sim.ACTIVE_SET_ITERATIONS = 0  # (an instance override: the grow-only phase at once)
     sim.reset(_dropped(bhr6p, 0.3))
     worst = _worst_ratio(sim, [bhr6p.q_stand[7:]] * 100)
@@ -84,13 +71,12 @@ def test_fall_forward_torques_stay_within_the_limits(bhr6p, mode):
     assert ratio.max() <= 1.0 + TOL, (ratio.max(), result.log["t"][ratio.max(axis=1).argmax()])
 
 
-@pytest.mark.parametrize("kernel", ["numpy", "numba"])
-def test_torques_are_those_of_the_full_equations_of_motion(bhr6p, kernel):
+def test_torques_are_those_of_the_full_equations_of_motion(bhr6p):
     """In free flight, with the base velocity from the momentum at ``q`` (the unsaturated
     substep), the torques include the base's velocity-product terms (the centroidal
     ``Ȧ_G v`` that the next configuration's ``A_G`` brings back): they are the joint rows of
     ``M v̇ + n = Sᵀτ`` with the base rows satisfied, not the rows at the momentum's base."""
-    sim = ContactSimulator(bhr6p, SimConfig(kernel=kernel))
+    sim = ContactSimulator(bhr6p, SimConfig())
     rng = np.random.default_rng(3)
     q = bhr6p.q_stand.copy()
     q[2] += 5.0  # no contact

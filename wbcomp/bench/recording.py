@@ -157,20 +157,16 @@ def make_controller(recording: Recording, robot: Any) -> Any:
     return controller
 
 
-def make_simulator(recording: Recording, robot: Any, kernel: str | None = None) -> Any:
+def make_simulator(recording: Recording, robot: Any) -> Any:
     """A fresh :class:`~wbcomp.sim.ContactSimulator` of the recorded task, reset to its start.
 
     Args:
         recording: The recorded run.
         robot: The loaded robot.
-        kernel: ``sim.kernel`` to use instead of the task's (``"numba"``, ``"numpy"``).
     """
-    import dataclasses
-
     from ..sim import ContactSimulator
 
     cfg = recording.task.config
-    sim_cfg = cfg.sim if kernel is None else dataclasses.replace(cfg.sim, kernel=kernel)
-    sim = ContactSimulator(robot, sim_cfg, cfg.terrain, cfg.actions, cfg.sensors, cfg.seed)
+    sim = ContactSimulator(robot, cfg.sim, cfg.terrain, cfg.actions, cfg.sensors, cfg.seed)
     sim.reset(recording.q0, recording.v0)
     return sim

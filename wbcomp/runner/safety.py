@@ -72,9 +72,10 @@ from dataclasses import dataclass, field
 from typing import Annotated, Any, Literal
 
 import numpy as np
+from numpy import all as all_true
+from numpy import any as any_true
 
 from ..exceptions import ConfigError, ControlError
-from ..sim._fast import all_true, any_true
 from ..sim.observation import Observation
 from ._kernels import limit_command as _limit_kernel
 from .controller import Command, Controller

@@ -1,15 +1,17 @@
-"""Compiled (numba) kernels of the contact simulator's substep.
+"""Compiled (numba) kernels of the contact simulator: the one implementation of its laws.
 
-The numpy implementation of :class:`~wbcomp.sim.ContactSimulator` costs what its ~100
-small numpy calls per substep cost (dispatch, not arithmetic). These kernels fuse the
-work *between* the Pinocchio calls into a few compiled calls on preallocated arrays:
+Each kernel is a plain Python function on preallocated arrays, compiled with
+``numba.njit`` when numba is available and run as Python otherwise (or with
+``NUMBA_DISABLE_JIT=1``): the compiled function is the reference. The simulator
+(:class:`~wbcomp.sim.ContactSimulator`) calls them between its Pinocchio calls:
 
-* :func:`substep`: the servo law and limits, the contact points from the joint
-  placements, ``G_i = [I; [r_i]x]``, the frame twists and point velocities from the joint
-  Jacobians, the terrain penetration (flat ground or axis-aligned boxes), the penalty
-  forces with anchor or viscous friction, the contact wrench (phase 1); the linearly
-  implicit 6×6 momentum step, the force correction, the optional cone projection and the
-  base velocity (phase 2);
+* :func:`substep`: the servo law and its limits (:func:`_servo`), the contact points
+  from the joint placements, ``G_i = [I; [r_i]x]``, the frame twists and point
+  velocities from the joint Jacobians, the terrain penetration (flat ground or
+  axis-aligned boxes), the penalty forces with anchor or viscous friction and the
+  contact wrench (:func:`contact_forces`, phase 1); the linearly implicit 6×6 momentum
+  step, the force correction, the optional cone projection, the base velocity and the
+  free-flyer integration (:func:`_implicit_step`, phase 2);
 * :func:`finish`: the centroidal quantities after ``ccrba`` (Λ, CoM, X_c) and the base
   velocity consistent with the momentum at the new configuration;
 * :func:`aggregate`: per-body wrenches and the generalized contact forces ``Jᵀ w``;
@@ -21,11 +23,12 @@ work *between* the Pinocchio calls into a few compiled calls on preallocated arr
 * :func:`observe`: the role frames, F/T wrenches and IMU readings of the observation;
 * :func:`ground_truth`: the ground-truth vectors, per-body CoPs and penetrations.
 
-They implement exactly the equations of the numpy path (same operations, same NaN
-behaviour of min/max), in a different summation order: results agree to rounding.
-Everything is passed in arrays laid out by the row constants below; the simulator owns
-them (:class:`KernelState`). Compiled with ``cache=True`` (no fastmath) into the
-package's ``__pycache__`` (or ``NUMBA_CACHE_DIR``).
+Joint placements come in as two tuples, ``rots`` and ``trans``: the ``rotation`` and
+``translation`` arrays of ``data.oMi[j]`` for the joints the simulator reads (the base
+first), which Pinocchio's Python bindings return as arrays on its own storage and which
+therefore follow every kinematics call. Everything else is passed in arrays laid out by
+the row constants below. Every kernel and every helper it calls live in this file, so
+numba's on-disk cache (``cache=True``, keyed on this file) cannot go stale.
 """
 
 from __future__ import annotations
@@ -38,24 +41,24 @@ import numpy as np
 numba: Any
 try:
     import numba
-
-    AVAILABLE = not numba.config.DISABLE_JIT  # (interpreted kernels: slower than numpy)
-    IMPORT_ERROR = "" if AVAILABLE else "NUMBA_DISABLE_JIT is set"
-except ImportError as _exc:  # pragma: no cover - numba is a dependency
+except ImportError:  # pragma: no cover - numba is a dependency
     numba = None
-    AVAILABLE = False
-    IMPORT_ERROR = str(_exc)
 
 __all__ = [
-    "AVAILABLE",
-    "IMPORT_ERROR",
     "aggregate",
     "base_coupling",
     "begin_period",
+    "centroidal",
+    "contact_forces",
     "end_period",
     "finish",
     "ground_truth",
+    "hard_stops",
+    "integrate",
     "observe",
+    "penetration",
+    "point_forces",
+    "project_cone",
     "substep",
     "update_active",
 ]
@@ -73,10 +76,10 @@ FN = 29  # normal force [N]
 DEPTH = 30  # penetration [m]
 NORMAL = 31  # 31..33: outward unit normal
 N_PROWS = 34
-# Rows of the per-point int array PI (3, n_points).
+# Rows of the per-point int array PI (3, n_points): body, placement (index into rots), active.
 BODY, JOINT, ACTIVE = range(3)
 # Rows of the per-joint array JA (n_rows, n_joints).
-QMIN, QMAX, VMAX, PREV, SLOPE, QJ, VJ, ACC = range(8)
+QMIN, QMAX, VMAX, PREV, SLOPE, QJ, VJ, CMD = range(8)
 N_JROWS = 8
 # Entries of the state vector ST.
 S_MOM = 0  # 0..5 centroidal momentum (committed)
@@ -166,7 +169,8 @@ def _base_velocity(
 
 @_njit
 def base_coupling(
-    omi: np.ndarray,
+    rot: np.ndarray,
+    pos: np.ndarray,
     com: np.ndarray,
     ag: np.ndarray,
     r_b: np.ndarray,
@@ -176,16 +180,12 @@ def base_coupling(
     """``out = M_jb M_bb⁻¹ r_b`` from the centroidal map (ContactSimulator._base_coupling).
 
     ``u = X* r_b`` (the base-frame wrench ``r_b`` at the CoM, world axes), ``δ = A_Gb⁻¹ u``,
-    the twist ``δ`` carried to the CoM in world axes, then ``A_Gjᵀ`` of it. ``omi[1]`` is
-    the base placement (rotation column-major, translation).
+    the twist ``δ`` carried to the CoM in world axes, then ``A_Gjᵀ`` of it. ``rot``, ``pos``:
+    the base placement ``R_world_base`` and its origin [m].
     """
-    rot = np.empty((3, 3))
-    for r in range(3):
-        for c in range(3):
-            rot[r, c] = omi[1, r + 3 * c]
-    a0 = omi[1, 9] - com[0]
-    a1 = omi[1, 10] - com[1]
-    a2 = omi[1, 11] - com[2]
+    a0 = pos[0] - com[0]
+    a1 = pos[1] - com[1]
+    a2 = pos[2] - com[2]
     u = np.empty(6)
     for r in range(3):
         u[r] = rot[r, 0] * r_b[0] + rot[r, 1] * r_b[1] + rot[r, 2] * r_b[2]
@@ -215,28 +215,27 @@ def base_coupling(
 
 @_njit
 def _points(
-    P: np.ndarray, PI: np.ndarray, omi: np.ndarray, all_points: bool
+    P: np.ndarray, PI: np.ndarray, rots: Any, trans: Any, all_points: bool
 ) -> None:  # pragma: no cover
     """World positions of the active (or all) points from their joints' placements."""
     n = P.shape[1]
     for i in range(n):
         if all_points or PI[ACTIVE, i]:
-            j = PI[JOINT, i]
+            rot = rots[PI[JOINT, i]]
+            pos = trans[PI[JOINT, i]]
             lx = P[LOC, i]
             ly = P[LOC + 1, i]
             lz = P[LOC + 2, i]
             for r in range(3):
-                P[PTS + r, i] = (omi[j, r] * lx + omi[j, r + 3] * ly + omi[j, r + 6] * lz) + omi[
-                    j, 9 + r
-                ]
+                P[PTS + r, i] = rot[r, 0] * lx + rot[r, 1] * ly + rot[r, 2] * lz + pos[r]
 
 
 @_njit
 def update_active(
-    P: np.ndarray, PI: np.ndarray, omi: np.ndarray, starts: np.ndarray, threshold: float
+    P: np.ndarray, PI: np.ndarray, rots: Any, trans: Any, starts: np.ndarray, threshold: float
 ) -> None:  # pragma: no cover
     """Every point from the placements; bodies whose lowest point is below ``threshold`` active."""
-    _points(P, PI, omi, True)
+    _points(P, PI, rots, trans, True)
     n = P.shape[1]
     nb = starts.shape[0]
     for b in range(nb):
@@ -419,6 +418,20 @@ def _forces_general(P: np.ndarray, anchor: bool, v_eps: float) -> None:  # pragm
 
 
 @_njit
+def point_forces(P: np.ndarray, anchor: bool, v_eps: float) -> None:  # pragma: no cover
+    """:func:`_forces_general` as an entry point (points, velocities, depths, normals given)."""
+    _forces_general(P, anchor, v_eps)
+
+
+@_njit
+def penetration(
+    P: np.ndarray, BX: np.ndarray, ground: float, side: bool
+) -> None:  # pragma: no cover
+    """:func:`_terrain` as an entry point: ``DEPTH`` and ``NORMAL`` of the points ``PTS``."""
+    _terrain(P, BX, ground, side)
+
+
+@_njit
 def _cone_parts(
     P: np.ndarray, i: int, flat: bool
 ) -> tuple[float, float, float, float, float, float, float]:  # pragma: no cover
@@ -447,10 +460,14 @@ def _cone_check(
 
 
 @_njit
-def _project(
+def project_cone(
     P: np.ndarray, G3: np.ndarray, flat: bool, h: float, mom: np.ndarray
-) -> None:  # pragma: no cover
-    """ContactModel.project_cone on FORCE, with the momentum correction h Σ G_i Δf_i."""
+) -> bool:  # pragma: no cover
+    """Put the corrected forces ``FORCE`` back onto the friction cone (no pulling normal force).
+
+    The anchors of the projected points slide; ``mom`` gets the momentum change
+    ``h Σ G_i Δf_i``. Returns whether any point was projected.
+    """
     n = P.shape[1]
     any_bad = False
     for i in range(n):
@@ -459,7 +476,7 @@ def _project(
             any_bad = True
             break
     if not any_bad:
-        return
+        return False
     d = np.zeros(6)
     for i in range(n):
         f0 = P[FORCE, i]
@@ -484,27 +501,33 @@ def _project(
                 P[ANC, i] = P[PTS, i] + P[INV_KT, i] * t0
                 P[ANC + 1, i] = P[PTS + 1, i] + P[INV_KT, i] * t1
                 P[ANC + 2, i] = P[PTS + 2, i] + P[INV_KT, i] * t2
-        d0 = o0 - f0
-        d1 = o1 - f1
-        d2 = o2 - f2
-        r0 = -G3[4, 2, i]  # r_i from G_i: [r]x[1, 2] = -r0, [r]x[0, 2] = r1, [r]x[1, 0] = r2
-        r1 = G3[3, 2, i]
-        r2 = G3[4, 0, i]
-        d[0] += d0
-        d[1] += d1
-        d[2] += d2
-        d[3] += r1 * d2 - r2 * d1
-        d[4] += r2 * d0 - r0 * d2
-        d[5] += r0 * d1 - r1 * d0
+        _add_point_wrench(d, G3, i, o0 - f0, o1 - f1, o2 - f2)
         P[FORCE, i] = o0
         P[FORCE + 1, i] = o1
         P[FORCE + 2, i] = o2
     for k in range(6):
         mom[k] = mom[k] + h * d[k]
+    return True
+
+
+@_njit
+def _add_point_wrench(
+    w: np.ndarray, G3: np.ndarray, i: int, f0: float, f1: float, f2: float
+) -> None:  # pragma: no cover
+    """``w += G_i f``: force and moment about the CoM of a force ``f`` [N] on point ``i``."""
+    r0 = -G3[4, 2, i]  # r_i from G_i: [r]x[1, 2] = -r0, [r]x[0, 2] = r1, [r]x[1, 0] = r2
+    r1 = G3[3, 2, i]
+    r2 = G3[4, 0, i]
+    w[0] += f0
+    w[1] += f1
+    w[2] += f2
+    w[3] += r1 * f2 - r2 * f1
+    w[4] += r2 * f0 - r0 * f2
+    w[5] += r0 * f1 - r1 * f0
 
 
 _EPS = float(np.finfo(np.float64).eps)
-_TS_PREC = _EPS ** (1.0 / 4.0)  # Pinocchio's TaylorSeriesExpansion<double>::precision<3>()
+_TS_PREC = _EPS ** (1.0 / 4.0)  # Pinocchio's Taylor-series threshold of exp3 / exp6
 
 
 @_njit
@@ -579,6 +602,270 @@ def _integrate(
 
 
 @_njit
+def _stop(k: int, qn: float, vn: float, JA: np.ndarray) -> tuple[float, float]:  # pragma: no cover
+    """Hard stop of joint ``k``: clamp ``qn`` [rad] to its range, zero a rate ``vn`` into it."""
+    if qn < JA[QMIN, k]:
+        qn = JA[QMIN, k]
+        if vn < 0.0:
+            vn = 0.0
+    elif qn > JA[QMAX, k]:
+        qn = JA[QMAX, k]
+        if vn > 0.0:
+            vn = 0.0
+    return qn, vn
+
+
+@_njit
+def hard_stops(qj: np.ndarray, vj: np.ndarray, JA: np.ndarray) -> None:  # pragma: no cover
+    """:func:`_stop` on every joint, in place (positions [rad], rates [rad/s])."""
+    for k in range(qj.shape[0]):
+        qj[k], vj[k] = _stop(k, qj[k], vj[k], JA)
+
+
+@_njit
+def _servo(
+    q: np.ndarray,
+    v: np.ndarray,
+    JA: np.ndarray,
+    ST: np.ndarray,
+    ih: float,
+    ideal: bool,
+    check_pos: bool,
+    last: bool,
+    limvel: bool,
+) -> None:  # pragma: no cover
+    """The servos over one substep from ``ih`` [s] into the period: ``JA[QJ]``, ``JA[VJ]``.
+
+    Second order: ``q̈ = ω²(r − q) + 2ζω(ṙ − q̇)`` on the commanded line ``r`` at the
+    substep's start, semi-implicit Euler, rates clamped to ``±v_max``, hard stops.
+    Ideal: on the line at the substep's end (the command itself at the period's end).
+    """
+    h = ST[S_H]
+    kp = ST[S_KP]
+    kd = ST[S_KD]
+    ff = ST[S_FF]
+    for k in range(JA.shape[1]):
+        qk = q[7 + k]
+        vk = v[6 + k]
+        if ideal:
+            qn = JA[CMD, k] if last else JA[PREV, k] + (ih + h) * JA[SLOPE, k]
+            if check_pos:
+                qn = min(max(qn, JA[QMIN, k]), JA[QMAX, k])
+            vn = (qn - qk) / h
+        else:
+            r = JA[PREV, k] + ih * JA[SLOPE, k]
+            a = kp * (r - qk) + kd * (ff * JA[SLOPE, k] - vk)
+            vn = vk + h * a
+            if limvel:
+                vn = min(max(vn, -JA[VMAX, k]), JA[VMAX, k])
+            qn = qk + h * vn
+            if check_pos:
+                qn, vn = _stop(k, qn, vn, JA)
+        JA[QJ, k] = qn
+        JA[VJ, k] = vn
+
+
+@_njit
+def _frame_twists(
+    jac: np.ndarray,
+    xc: np.ndarray,
+    JC: np.ndarray,
+    TW: np.ndarray,
+    MASK: np.ndarray,
+    vel: np.ndarray,
+) -> None:  # pragma: no cover
+    """``JC = X_c J`` (twists at the CoM per unit rate) and every frame's twist ``TW``."""
+    nv = vel.shape[0]
+    for k in range(nv):
+        j3 = jac[3, k]
+        j4 = jac[4, k]
+        j5 = jac[5, k]
+        for r in range(3):
+            JC[r, k] = jac[r, k] + (xc[r, 3] * j3 + xc[r, 4] * j4 + xc[r, 5] * j5)
+        JC[3, k] = j3
+        JC[4, k] = j4
+        JC[5, k] = j5
+    for f in range(TW.shape[1]):
+        for r in range(6):
+            s = 0.0
+            for k in range(nv):
+                if MASK[k, f] != 0.0:
+                    s += JC[r, k] * vel[k]
+            TW[r, f] = s
+
+
+@_njit
+def _point_velocities(
+    P: np.ndarray, PI: np.ndarray, G3: np.ndarray, TW: np.ndarray, com: np.ndarray
+) -> None:  # pragma: no cover
+    """``G_i = [I; [r_i]x]`` (``r_i`` from the CoM) and ``v_i = v_c + ω × r_i`` [m/s]."""
+    for i in range(P.shape[1]):
+        r0 = P[PTS, i] - com[0]
+        r1 = P[PTS + 1, i] - com[1]
+        r2 = P[PTS + 2, i] - com[2]
+        for a in range(3):
+            for b in range(3):
+                G3[a, b, i] = 1.0 if a == b else 0.0
+        G3[3, 0, i] = 0.0
+        G3[3, 1, i] = -r2
+        G3[3, 2, i] = r1
+        G3[4, 0, i] = r2
+        G3[4, 1, i] = 0.0
+        G3[4, 2, i] = -r0
+        G3[5, 0, i] = -r1
+        G3[5, 1, i] = r0
+        G3[5, 2, i] = 0.0
+        b = PI[BODY, i]
+        w0 = TW[3, b]
+        w1 = TW[4, b]
+        w2 = TW[5, b]
+        P[VEL, i] = TW[0, b] + (w1 * r2 - w2 * r1)
+        P[VEL + 1, i] = TW[1, b] + (w2 * r0 - w0 * r2)
+        P[VEL + 2, i] = TW[2, b] + (w0 * r1 - w1 * r0)
+
+
+@_njit
+def contact_forces(
+    P: np.ndarray,
+    PI: np.ndarray,
+    G3: np.ndarray,
+    JC: np.ndarray,
+    TW: np.ndarray,
+    MASK: np.ndarray,
+    ST: np.ndarray,
+    MATS: np.ndarray,
+    rots: Any,
+    trans: Any,
+    jac: np.ndarray,
+    BX: np.ndarray,
+    FL: np.ndarray,
+    vel: np.ndarray,
+    last: bool,
+) -> None:  # pragma: no cover
+    """Points, their velocities at the generalized velocity ``vel``, trial forces, wrench.
+
+    The joint Jacobians and placements must be at the current configuration. Writes the
+    trial forces ``FSTAR``, the gains, the normal forces and ``ST[S_WRENCH]`` (contact
+    wrench about the CoM plus the weight).
+    """
+    _points(P, PI, rots, trans, False)
+    _frame_twists(jac, MATS[M_XC], JC, TW, MASK, vel)
+    _point_velocities(P, PI, G3, TW, ST[S_COM : S_COM + 3])
+    anchor = FL[F_ANCHOR] != 0
+    if FL[F_FLAT] != 0:
+        _forces_flat(P, ST[S_GROUND], anchor, ST[S_VEPS], last)
+    else:
+        _terrain(P, BX, ST[S_GROUND], FL[F_SIDE] != 0)
+        _forces_general(P, anchor, ST[S_VEPS])
+    w = np.zeros(6)
+    for i in range(P.shape[1]):
+        _add_point_wrench(w, G3, i, P[FSTAR, i], P[FSTAR + 1, i], P[FSTAR + 2, i])
+    for k in range(6):
+        ST[S_WRENCH + k] = w[k] + (ST[S_WEIGHT + k] if k < 3 else 0.0)
+
+
+@_njit
+def _gain_matrix(
+    P: np.ndarray, G3: np.ndarray, flat: bool, kmat: np.ndarray
+) -> None:  # pragma: no cover
+    """``K = Σ_i G_i C_i G_iᵀ`` [N·s/m, N·s, N·m·s] of the points' velocity gains ``C_i``."""
+    for i in range(P.shape[1]):
+        bt = P[GAINS, i]
+        wn = P[GAINS + 2, i] - bt
+        if bt == 0.0 and P[GAINS + 2, i] == 0.0:
+            continue
+        if flat:
+            n0, n1, n2 = 0.0, 0.0, 1.0
+        else:
+            n0, n1, n2 = P[NORMAL, i], P[NORMAL + 1, i], P[NORMAL + 2, i]
+        for k in range(6):
+            gk = G3[k, 0, i] * n0 + G3[k, 1, i] * n1 + G3[k, 2, i] * n2
+            for m in range(6):
+                gm = G3[m, 0, i] * n0 + G3[m, 1, i] * n1 + G3[m, 2, i] * n2
+                gg = (
+                    G3[k, 0, i] * G3[m, 0, i]
+                    + G3[k, 1, i] * G3[m, 1, i]
+                    + G3[k, 2, i] * G3[m, 2, i]
+                )
+                kmat[k, m] += bt * gg + wn * gk * gm
+
+
+@_njit
+def _correct_forces(
+    P: np.ndarray, G3: np.ndarray, flat: bool, dnu: np.ndarray
+) -> None:  # pragma: no cover
+    """``f_i = f*_i − C_i G_iᵀ Δν``: the trial forces corrected by the implicit step."""
+    for i in range(P.shape[1]):
+        r0 = -G3[4, 2, i]
+        r1 = G3[3, 2, i]
+        r2 = G3[4, 0, i]
+        dv0 = dnu[0] + (dnu[4] * r2 - dnu[5] * r1)
+        dv1 = dnu[1] + (dnu[5] * r0 - dnu[3] * r2)
+        dv2 = dnu[2] + (dnu[3] * r1 - dnu[4] * r0)
+        bt = P[GAINS, i]
+        wn = P[GAINS + 2, i] - bt
+        if flat:
+            n0, n1, n2 = 0.0, 0.0, 1.0
+        else:
+            n0, n1, n2 = P[NORMAL, i], P[NORMAL + 1, i], P[NORMAL + 2, i]
+        dn = wn * (dv0 * n0 + dv1 * n1 + dv2 * n2)
+        P[FORCE, i] = P[FSTAR, i] - (bt * dv0 + dn * n0)
+        P[FORCE + 1, i] = P[FSTAR + 1, i] - (bt * dv1 + dn * n1)
+        P[FORCE + 2, i] = P[FSTAR + 2, i] - (bt * dv2 + dn * n2)
+
+
+@_njit
+def _implicit_step(
+    P: np.ndarray,
+    G3: np.ndarray,
+    JA: np.ndarray,
+    ST: np.ndarray,
+    MATS: np.ndarray,
+    ag: np.ndarray,
+    FL: np.ndarray,
+    q: np.ndarray,
+    vnew: np.ndarray,
+    qnew: np.ndarray,
+) -> None:  # pragma: no cover
+    """Linearly implicit momentum step ``(Λ + h K) Δν = h W − A_Gj Δv_j`` and what follows.
+
+    The forces are corrected, optionally projected onto the cone, the momentum after the
+    substep goes to ``ST[S_MOMNEW]``, the base velocity follows from it at ``q`` and
+    ``qnew`` is the configuration after the substep (joints from ``JA[QJ]``).
+    """
+    h = ST[S_H]
+    flat = FL[F_FLAT] != 0
+    lam = MATS[M_LAM]
+    work = MATS[M_WORK]
+    loaded = False
+    for i in range(P.shape[1]):
+        if P[FN, i] != 0.0:
+            loaded = True
+            break
+    kmat = np.zeros((6, 6))
+    if loaded:
+        _gain_matrix(P, G3, flat, kmat)
+    rhs = np.empty(6)
+    for k in range(6):
+        rhs[k] = h * ST[S_WRENCH + k] - ST[S_AGJDVJ + k]
+        for m in range(6):
+            work[k, m] = lam[k, m] + h * kmat[k, m]
+    dnu = np.empty(6)
+    _solve6(work, rhs, dnu)
+    _correct_forces(P, G3, flat, dnu)
+    mom = ST[S_MOMNEW : S_MOMNEW + 6]
+    for k in range(6):
+        s = 0.0
+        for m in range(6):
+            s += lam[k, m] * dnu[m]
+        mom[k] = ST[S_MOM + k] + s + ST[S_AGJDVJ + k]
+    if loaded and FL[F_PROJECT] != 0:
+        project_cone(P, G3, flat, h, mom)
+    _base_velocity(ag, mom, vnew, work)
+    _integrate(q, vnew, h, JA[QJ], qnew)
+
+
+@_njit
 def substep(
     P: np.ndarray,
     PI: np.ndarray,
@@ -589,7 +876,8 @@ def substep(
     JA: np.ndarray,
     ST: np.ndarray,
     MATS: np.ndarray,
-    omi: np.ndarray,
+    rots: Any,
+    trans: Any,
     jac: np.ndarray,
     ag: np.ndarray,
     BX: np.ndarray,
@@ -606,218 +894,58 @@ def substep(
 ) -> None:  # pragma: no cover
     """One substep's work between the Pinocchio calls (see the module docstring).
 
-    ``phase & 1``: servo, kinematics of the points, forces, wrench (into ``ST``);
-    ``phase & 2``: implicit momentum step, correction, projection, base velocity, and the
-    new configuration ``qnew`` (:func:`_integrate`). The joint Jacobians and placements
-    (``jac``, ``omi``) must be at ``q``.
+    ``phase & 1``: servo (``ih`` [s] into the period), kinematics of the points, forces,
+    wrench (into ``ST``); ``phase & 2``: implicit momentum step, correction, projection,
+    base velocity and the new configuration ``qnew``. The joint Jacobians and placements
+    (``jac``, ``rots``, ``trans``) must be at ``q``.
     """
-    n = P.shape[1]
-    nv = v.shape[0]
-    nj = nv - 6
-    nf = TW.shape[1]
-    h = ST[S_H]
-    flat = FL[F_FLAT] != 0
     if phase & 1:
-        # 1. Servo (second order: law, velocity limits, integration, hard stops).
-        kp = ST[S_KP]
-        kd = ST[S_KD]
-        ff = ST[S_FF]
-        limvel = FL[F_LIMIT_VEL] != 0
-        for k in range(nj):
-            qk = q[7 + k]
-            vk = v[6 + k]
-            if not ideal:
-                r = JA[PREV, k] + ih * JA[SLOPE, k]
-                a = kp * (r - qk) + kd * (ff * JA[SLOPE, k] - vk)
-                vn = vk + h * a
-                if limvel:
-                    if vn < -JA[VMAX, k]:
-                        vn = -JA[VMAX, k]
-                    if vn > JA[VMAX, k]:
-                        vn = JA[VMAX, k]
-                qn = qk + h * vn
-                if check_pos:
-                    if qn < JA[QMIN, k]:
-                        qn = JA[QMIN, k]
-                        if vn < 0.0:
-                            vn = 0.0
-                    elif qn > JA[QMAX, k]:
-                        qn = JA[QMAX, k]
-                        if vn > 0.0:
-                            vn = 0.0
-                JA[ACC, k] = a
-                JA[QJ, k] = qn
-                JA[VJ, k] = vn
-            vnew[6 + k] = JA[VJ, k]
+        _servo(q, v, JA, ST, ih, ideal, check_pos, last, FL[F_LIMIT_VEL] != 0)
+        nj = JA.shape[1]
         for k in range(6):
             vnew[k] = v[k]
+        for k in range(nj):
+            vnew[6 + k] = JA[VJ, k]
         for r in range(6):
             s = 0.0
             for k in range(nj):
                 s += ag[r, 6 + k] * (vnew[6 + k] - v[6 + k])
             ST[S_AGJDVJ + r] = s
-        # 2. Points, twists at the CoM per unit joint velocity, frame twists.
-        _points(P, PI, omi, False)
-        c0 = ST[S_COM]
-        c1 = ST[S_COM + 1]
-        c2 = ST[S_COM + 2]
-        xc = MATS[M_XC]
-        for k in range(nv):
-            j3 = jac[3, k]
-            j4 = jac[4, k]
-            j5 = jac[5, k]
-            for r in range(3):
-                JC[r, k] = jac[r, k] + (xc[r, 3] * j3 + xc[r, 4] * j4 + xc[r, 5] * j5)
-            JC[3, k] = j3
-            JC[4, k] = j4
-            JC[5, k] = j5
-        for f in range(nf):
-            for r in range(6):
-                s = 0.0
-                for k in range(nv):
-                    if MASK[k, f] != 0.0:
-                        s += JC[r, k] * vnew[k]
-                TW[r, f] = s
-        # 3. G_i = [I; [r_i]x] and point velocities v_i = v_c + w x r_i.
-        for i in range(n):
-            r0 = P[PTS, i] - c0
-            r1 = P[PTS + 1, i] - c1
-            r2 = P[PTS + 2, i] - c2
-            for a in range(3):
-                for b in range(3):
-                    G3[a, b, i] = 1.0 if a == b else 0.0
-            G3[3, 0, i] = 0.0
-            G3[3, 1, i] = -r2
-            G3[3, 2, i] = r1
-            G3[4, 0, i] = r2
-            G3[4, 1, i] = 0.0
-            G3[4, 2, i] = -r0
-            G3[5, 0, i] = -r1
-            G3[5, 1, i] = r0
-            G3[5, 2, i] = 0.0
-            b = PI[BODY, i]
-            w0 = TW[3, b]
-            w1 = TW[4, b]
-            w2 = TW[5, b]
-            P[VEL, i] = TW[0, b] + (w1 * r2 - w2 * r1)
-            P[VEL + 1, i] = TW[1, b] + (w2 * r0 - w0 * r2)
-            P[VEL + 2, i] = TW[2, b] + (w0 * r1 - w1 * r0)
-        # 4. Terrain and penalty forces.
-        anchor = FL[F_ANCHOR] != 0
-        if flat:
-            _forces_flat(P, ST[S_GROUND], anchor, ST[S_VEPS], last)
-        else:
-            _terrain(P, BX, ST[S_GROUND], FL[F_SIDE] != 0)
-            _forces_general(P, anchor, ST[S_VEPS])
-        # 5. Wrench about the CoM: sum of G_i f_i, plus the weight.
-        w = np.zeros(6)
-        for i in range(n):
-            f0 = P[FSTAR, i]
-            f1 = P[FSTAR + 1, i]
-            f2 = P[FSTAR + 2, i]
-            r0 = P[PTS, i] - c0
-            r1 = P[PTS + 1, i] - c1
-            r2 = P[PTS + 2, i] - c2
-            w[0] += f0
-            w[1] += f1
-            w[2] += f2
-            w[3] += r1 * f2 - r2 * f1
-            w[4] += r2 * f0 - r0 * f2
-            w[5] += r0 * f1 - r1 * f0
-        for k in range(6):
-            ST[S_WRENCH + k] = w[k]
-        for k in range(3):
-            ST[S_WRENCH + k] += ST[S_WEIGHT + k]
+        contact_forces(P, PI, G3, JC, TW, MASK, ST, MATS, rots, trans, jac, BX, FL, vnew, last)
     if phase & 2:
-        # 6. Linearly implicit momentum step (Λ + h K) Δν = h W − A_Gj Δv_j.
-        lam = MATS[M_LAM]
-        work = MATS[M_WORK]
-        rhs = np.empty(6)
-        for k in range(6):
-            rhs[k] = h * ST[S_WRENCH + k] - ST[S_AGJDVJ + k]
-        loaded = False
-        for i in range(n):
-            if P[FN, i] != 0.0:
-                loaded = True
-                break
-        kmat = np.zeros((6, 6))
-        if loaded:
-            for i in range(n):
-                ga = P[GAINS, i]
-                gb = P[GAINS + 1, i]
-                gc = P[GAINS + 2, i]
-                if flat:
-                    if ga == 0.0 and gb == 0.0 and gc == 0.0:
-                        continue
-                    for k in range(6):
-                        x0 = G3[k, 0, i] * ga
-                        x1 = G3[k, 1, i] * gb
-                        x2 = G3[k, 2, i] * gc
-                        for m in range(6):
-                            kmat[k, m] += x0 * G3[m, 0, i] + x1 * G3[m, 1, i] + x2 * G3[m, 2, i]
-                else:
-                    bt = ga
-                    wn = gc - ga
-                    if bt == 0.0 and wn == 0.0:
-                        continue
-                    n0 = P[NORMAL, i]
-                    n1 = P[NORMAL + 1, i]
-                    n2 = P[NORMAL + 2, i]
-                    for k in range(6):
-                        x0 = G3[k, 0, i] * bt
-                        x1 = G3[k, 1, i] * bt
-                        x2 = G3[k, 2, i] * bt
-                        gk = G3[k, 0, i] * n0 + G3[k, 1, i] * n1 + G3[k, 2, i] * n2
-                        for m in range(6):
-                            gm = G3[m, 0, i] * n0 + G3[m, 1, i] * n1 + G3[m, 2, i] * n2
-                            kmat[k, m] += (
-                                x0 * G3[m, 0, i] + x1 * G3[m, 1, i] + x2 * G3[m, 2, i]
-                            ) + gk * (gm * wn)
-        for k in range(6):
-            for m in range(6):
-                work[k, m] = lam[k, m] + h * kmat[k, m] if loaded else lam[k, m]
-        dnu = np.empty(6)
-        _solve6(work, rhs, dnu)
-        # 7. Force correction f_i = f*_i − C_i G_iᵀ Δν.
-        for i in range(n):
-            f0 = P[FSTAR, i]
-            f1 = P[FSTAR + 1, i]
-            f2 = P[FSTAR + 2, i]
-            if loaded:
-                r0 = -G3[4, 2, i]
-                r1 = G3[3, 2, i]
-                r2 = G3[4, 0, i]
-                dv0 = dnu[0] + (dnu[4] * r2 - dnu[5] * r1)
-                dv1 = dnu[1] + (dnu[5] * r0 - dnu[3] * r2)
-                dv2 = dnu[2] + (dnu[3] * r1 - dnu[4] * r0)
-                if flat:
-                    f0 = f0 - P[GAINS, i] * dv0
-                    f1 = f1 - P[GAINS + 1, i] * dv1
-                    f2 = f2 - P[GAINS + 2, i] * dv2
-                else:
-                    bt = P[GAINS, i]
-                    wn = P[GAINS + 2, i] - bt
-                    n0 = P[NORMAL, i]
-                    n1 = P[NORMAL + 1, i]
-                    n2 = P[NORMAL + 2, i]
-                    dn = wn * (dv0 * n0 + dv1 * n1 + dv2 * n2)
-                    f0 = f0 - (bt * dv0 + dn * n0)
-                    f1 = f1 - (bt * dv1 + dn * n1)
-                    f2 = f2 - (bt * dv2 + dn * n2)
-            P[FORCE, i] = f0
-            P[FORCE + 1, i] = f1
-            P[FORCE + 2, i] = f2
-        mom = ST[S_MOMNEW : S_MOMNEW + 6]
-        for k in range(6):
-            s = 0.0
-            for m in range(6):
-                s += lam[k, m] * dnu[m]
-            mom[k] = ST[S_MOM + k] + s + ST[S_AGJDVJ + k]
-        if loaded and FL[F_PROJECT] != 0:
-            _project(P, G3, flat, h, mom)
-        # 8. Base velocity from the momentum (at q); positions with the new velocities.
-        _base_velocity(ag, mom, vnew, work)
-        _integrate(q, vnew, h, JA[QJ], qnew)
+        _implicit_step(P, G3, JA, ST, MATS, ag, FL, q, vnew, qnew)
+
+
+@_njit
+def integrate(
+    q: np.ndarray, vnew: np.ndarray, h: float, qj: np.ndarray, out: np.ndarray
+) -> None:  # pragma: no cover
+    """:func:`_integrate` as an entry point (the torque-saturated substep's positions)."""
+    _integrate(q, vnew, h, qj, out)
+
+
+@_njit
+def centroidal(
+    inertia: np.ndarray, com: np.ndarray, MATS: np.ndarray, ST: np.ndarray
+) -> None:  # pragma: no cover
+    """After ``ccrba``: the locked inertia Λ, the CoM [m] and the transport ``X_c``."""
+    lam = MATS[M_LAM]
+    for r in range(3):
+        for c in range(3):
+            lam[3 + r, 3 + c] = inertia[r, c]
+    c0 = com[0]
+    c1 = com[1]
+    c2 = com[2]
+    ST[S_COM] = c0
+    ST[S_COM + 1] = c1
+    ST[S_COM + 2] = c2
+    xc = MATS[M_XC]  # spatial velocity at the origin -> at the CoM: v_c = v_o - [c]x w
+    xc[0, 4] = c2
+    xc[0, 5] = -c1
+    xc[1, 3] = -c2
+    xc[1, 5] = c0
+    xc[2, 3] = c1
+    xc[2, 4] = -c0
 
 
 @_njit
@@ -829,24 +957,8 @@ def finish(
     ag: np.ndarray,
     vnew: np.ndarray,
 ) -> None:  # pragma: no cover
-    """After ``ccrba`` at the new q: Λ, CoM, X_c, momentum committed, base velocity."""
-    lam = MATS[M_LAM]
-    for r in range(3):
-        for c in range(3):
-            lam[3 + r, 3 + c] = inertia[r, c]
-    c0 = com[0]
-    c1 = com[1]
-    c2 = com[2]
-    ST[S_COM] = c0
-    ST[S_COM + 1] = c1
-    ST[S_COM + 2] = c2
-    xc = MATS[M_XC]
-    xc[0, 4] = c2
-    xc[0, 5] = -c1
-    xc[1, 3] = -c2
-    xc[1, 5] = c0
-    xc[2, 3] = c1
-    xc[2, 4] = -c0
+    """After ``ccrba`` at the new q: :func:`centroidal`, momentum committed, base velocity."""
+    centroidal(inertia, com, MATS, ST)
     for k in range(6):
         ST[S_MOM + k] = ST[S_MOMNEW + k]
     _base_velocity(ag, ST[S_MOM : S_MOM + 6], vnew, MATS[M_WORK])
@@ -914,8 +1026,10 @@ def aggregate(
 
 @_njit
 def observe(
-    omi: np.ndarray,
-    vel: np.ndarray,
+    rots: Any,
+    trans: Any,
+    imu_lin: np.ndarray,
+    imu_ang: np.ndarray,
     role_joint: np.ndarray,
     role_rot: np.ndarray,
     role_trans: np.ndarray,
@@ -927,7 +1041,6 @@ def observe(
     ft_body: np.ndarray,
     ft_role: np.ndarray,
     imu: int,
-    base_rot: np.ndarray,
     q: np.ndarray,
     v: np.ndarray,
     out: np.ndarray,
@@ -937,58 +1050,82 @@ def observe(
     ``out`` = ``[q_joints, v_joints, (force, torque) of each F/T sensor in its frame
     (moment transported from the CoM to the sensor), R_world_imu (row-major), gyro (imu
     frame), specific force (imu frame)]``. ``rot_out[r]`` is ``R_world_role``, ``role_pos``
-    the role positions, ``base_rot`` ``R_world_base``. ``vel`` is a view of ``data.v``
-    (joint twists in joint frames, linear then angular).
+    the role positions. ``imu_lin``, ``imu_ang``: the twist of the IMU's parent joint in its
+    own frame (``data.v``).
     """
-    for r in range(3):
-        for c in range(3):
-            base_rot[r, c] = omi[1, r + 3 * c]
-    nr = role_joint.shape[0]
-    for u in range(nr):
-        j = role_joint[u]
+    for u in range(role_joint.shape[0]):
+        rot = rots[role_joint[u]]
+        pos = trans[role_joint[u]]
         for r in range(3):
-            s = omi[j, 9 + r]
+            role_pos[r, u] = pos[r] + (
+                rot[r, 0] * role_trans[u, 0]
+                + rot[r, 1] * role_trans[u, 1]
+                + rot[r, 2] * role_trans[u, 2]
+            )
             for c in range(3):
-                s += omi[j, r + 3 * c] * role_trans[u, c]
-            role_pos[r, u] = s
-            for c in range(3):
-                x = 0.0
-                for m in range(3):
-                    x += omi[j, r + 3 * m] * role_rot[u, m, c]
-                rot_out[u, r, c] = x
+                rot_out[u, r, c] = (
+                    rot[r, 0] * role_rot[u, 0, c]
+                    + rot[r, 1] * role_rot[u, 1, c]
+                    + rot[r, 2] * role_rot[u, 2, c]
+                )
     nj = v.shape[0] - 6
     for k in range(nj):
         out[k] = q[7 + k]
         out[nj + k] = v[6 + k]
     o = 2 * nj
     for s in range(ft_body.shape[0]):
-        b = ft_body[s]
-        u = ft_role[s]
-        f0 = body_force[0, b]
-        f1 = body_force[1, b]
-        f2 = body_force[2, b]
-        a0 = ST[S_BCOM] - role_pos[0, u]
-        a1 = ST[S_BCOM + 1] - role_pos[1, u]
-        a2 = ST[S_BCOM + 2] - role_pos[2, u]
-        t0 = body_moment[0, b] + (a1 * f2 - a2 * f1)
-        t1 = body_moment[1, b] + (a2 * f0 - a0 * f2)
-        t2 = body_moment[2, b] + (a0 * f1 - a1 * f0)
-        for c in range(3):
-            out[o + c] = rot_out[u, 0, c] * f0 + rot_out[u, 1, c] * f1 + rot_out[u, 2, c] * f2
-            out[o + 3 + c] = rot_out[u, 0, c] * t0 + rot_out[u, 1, c] * t1 + rot_out[u, 2, c] * t2
+        _ft_reading(body_force, body_moment, ST, role_pos, rot_out, ft_body[s], ft_role[s], out, o)
         o += 6
-    # IMU: the frame's twist in its own frame from its joint's (Pinocchio's LOCAL velocity).
-    rot = rot_out[imu]
-    j = role_joint[imu]
-    p0 = role_trans[imu, 0]
-    p1 = role_trans[imu, 1]
-    p2 = role_trans[imu, 2]
-    v0, v1, v2 = vel[j, 0], vel[j, 1], vel[j, 2]
-    w0, w1, w2 = vel[j, 3], vel[j, 4], vel[j, 5]
-    l0 = v0 + (w1 * p2 - w2 * p1)
-    l1 = v1 + (w2 * p0 - w0 * p2)
-    l2 = v2 + (w0 * p1 - w1 * p0)
-    loc = role_rot[imu]
+    _imu_reading(imu_lin, imu_ang, role_trans[imu], role_rot[imu], rot_out[imu], ST, out, o)
+
+
+@_njit
+def _ft_reading(
+    body_force: np.ndarray,
+    body_moment: np.ndarray,
+    ST: np.ndarray,
+    role_pos: np.ndarray,
+    rot_out: np.ndarray,
+    b: int,
+    u: int,
+    out: np.ndarray,
+    o: int,
+) -> None:  # pragma: no cover
+    """Contact wrench of body ``b`` at sensor frame ``u``, in that frame, into ``out[o:o+6]``."""
+    f0 = body_force[0, b]
+    f1 = body_force[1, b]
+    f2 = body_force[2, b]
+    a0 = ST[S_BCOM] - role_pos[0, u]
+    a1 = ST[S_BCOM + 1] - role_pos[1, u]
+    a2 = ST[S_BCOM + 2] - role_pos[2, u]
+    t0 = body_moment[0, b] + (a1 * f2 - a2 * f1)
+    t1 = body_moment[1, b] + (a2 * f0 - a0 * f2)
+    t2 = body_moment[2, b] + (a0 * f1 - a1 * f0)
+    for c in range(3):
+        out[o + c] = rot_out[u, 0, c] * f0 + rot_out[u, 1, c] * f1 + rot_out[u, 2, c] * f2
+        out[o + 3 + c] = rot_out[u, 0, c] * t0 + rot_out[u, 1, c] * t1 + rot_out[u, 2, c] * t2
+
+
+@_njit
+def _imu_reading(
+    lin_j: np.ndarray,
+    ang_j: np.ndarray,
+    p_local: np.ndarray,
+    loc: np.ndarray,
+    rot: np.ndarray,
+    ST: np.ndarray,
+    out: np.ndarray,
+    o: int,
+) -> None:  # pragma: no cover
+    """``R_world_imu``, gyro [rad/s] and specific force [m/s²] (IMU frame) into ``out[o:o+15]``.
+
+    The IMU point's acceleration is the finite difference of its world velocity over the
+    control period (an accelerometer's anti-aliasing average).
+    """
+    w0, w1, w2 = ang_j[0], ang_j[1], ang_j[2]
+    l0 = lin_j[0] + (w1 * p_local[2] - w2 * p_local[1])
+    l1 = lin_j[1] + (w2 * p_local[0] - w0 * p_local[2])
+    l2 = lin_j[2] + (w0 * p_local[1] - w1 * p_local[0])
     lin = np.empty(3)
     for c in range(3):
         lin[c] = loc[0, c] * l0 + loc[1, c] * l1 + loc[2, c] * l2
@@ -1108,7 +1245,7 @@ def ground_truth(
 def begin_period(
     q: np.ndarray, prev: np.ndarray, cmd: np.ndarray, JA: np.ndarray, ST: np.ndarray, limits: bool
 ) -> bool:  # pragma: no cover
-    """The commanded line (PREV, SLOPE) and Servo.begin_period's position-limit check."""
+    """The commanded line (PREV, SLOPE, CMD); whether a joint can reach a stop this period."""
     nj = cmd.shape[0]
     dt = ST[S_DT]
     check = False
@@ -1117,14 +1254,11 @@ def begin_period(
         b = cmd[k]
         JA[PREV, k] = a
         JA[SLOPE, k] = (b - a) / dt
+        JA[CMD, k] = b
         if limits and not check:
             x = q[7 + k]
-            lo = x if x < a else a
-            lo = lo if lo < b else b
-            hi = x if x > a else a
-            hi = hi if hi > b else b
             reach = JA[VMAX, k] * dt
-            if lo - reach <= JA[QMIN, k] or hi + reach >= JA[QMAX, k]:
+            if min(x, a, b) - reach <= JA[QMIN, k] or max(x, a, b) + reach >= JA[QMAX, k]:
                 check = True
     return check
 

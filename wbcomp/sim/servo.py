@@ -27,7 +27,6 @@ import numpy as np
 
 from ..exceptions import ParameterError
 from ..runner.schema import ConfigBase, Positive
-from ._fast import count_nonzero as _count_nonzero
 
 __all__ = ["Servo", "ServoConfig"]
 
@@ -66,9 +65,15 @@ class Servo:
         v_max: (n,) [rad/s] velocity limits.
         tau_max: (n,) [N·m] torque limits.
 
+    The law itself (one substep of every joint) is compiled: ``_servo`` in
+    :mod:`wbcomp.sim._kernels`; this object holds its gains and limits.
+
     Attributes:
         ideal: Whether joints track their command exactly.
         omega: [rad/s] natural frequency ``2π·bandwidth``.
+        kp: [1/s²] position gain ``ω²``.
+        kd: [1/s] rate gain ``2ζω``.
+        ff: 1.0 with velocity feed-forward, else 0.0.
     """
 
     def __init__(
@@ -82,15 +87,9 @@ class Servo:
         self.config = config
         self.ideal = config.model == "ideal"
         self.omega = 2.0 * np.pi * config.bandwidth
-        self._kp = self.omega**2
-        self._kd = 2.0 * config.damping_ratio * self.omega
-        self._ff = 1.0 if config.velocity_feedforward else 0.0
-        # The gains as 0-d arrays: array * 0-d array is the same IEEE product as with a
-        # Python float, dispatched ~0.3 µs faster by numpy.
-        self._kp0 = np.array(self._kp)
-        self._kd0 = np.array(self._kd)
-        self._dt = -1.0
-        self._dt0 = np.array(0.0)
+        self.kp = self.omega**2
+        self.kd = 2.0 * config.damping_ratio * self.omega
+        self.ff = 1.0 if config.velocity_feedforward else 0.0
         self.q_min = np.asarray(q_min, dtype=float).copy()
         self.q_max = np.asarray(q_max, dtype=float).copy()
         self.v_max = np.asarray(v_max, dtype=float).copy()
@@ -103,77 +102,5 @@ class Servo:
         self.limit_velocity = config.velocity_limits and not self.ideal
         self.limit_position = config.position_limits
         self.limit_torque = config.torque_limits and not self.ideal
-        self._v_low = -self.v_max
-        #: Whether the position limits are checked this period (see begin_period).
+        #: Whether a joint can reach a hard stop this period (set at each period's start).
         self.check_position = self.limit_position
-        self._reach_dt = 0.0
-        self._reach = np.zeros_like(self.v_max)  # v_max * dt of the last begin_period dt
-
-    def acceleration(
-        self, q: np.ndarray, v: np.ndarray, r: np.ndarray, r_dot: np.ndarray
-    ) -> np.ndarray:
-        """Second-order servo law ``ω²(r − q) + 2ζω(ṙ − v)`` [rad/s²]."""
-        if self._ff == 1.0:  # velocity feed-forward on: 1.0 * ṙ is ṙ, skip the product
-            return self._kp0 * (r - q) + self._kd0 * (r_dot - v)
-        return self._kp0 * (r - q) + self._kd0 * (self._ff * r_dot - v)
-
-    def integrate(
-        self, q: np.ndarray, v: np.ndarray, a: np.ndarray, dt: float
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Semi-implicit Euler step with velocity and position limits.
-
-        Returns:
-            ``(q_new, v_new)``.
-        """
-        if dt != self._dt:
-            self._dt, self._dt0 = dt, np.array(float(dt))
-        dt0 = self._dt0
-        v_new = v + dt0 * a
-        if self.limit_velocity:
-            v_new = np.minimum(np.maximum(v_new, self._v_low), self.v_max)
-        q_new = q + dt0 * v_new
-        if self.limit_position and self.check_position:
-            q_new, v_new = self.stop(q_new, v_new)
-        return q_new, v_new
-
-    def begin_period(self, q: np.ndarray, start: np.ndarray, end: np.ndarray, dt: float) -> None:
-        """Decide whether position limits can be reached during the coming period.
-
-        Args:
-            q: (n,) [rad] joint positions now.
-            start: (n,) [rad] commanded line start.
-            end: (n,) [rad] commanded line end.
-            dt: [s] period length.
-        """
-        if not self.limit_position:
-            self.check_position = False
-            return
-        if dt != self._reach_dt:
-            self._reach_dt, self._reach = dt, self.v_max * dt
-        reach = self._reach
-        low = np.minimum(np.minimum(q, start), end)
-        high = np.maximum(np.maximum(q, start), end)
-        self.check_position = bool(
-            _count_nonzero((low - reach) <= self.q_min)
-            or _count_nonzero((high + reach) >= self.q_max)
-        )
-
-    def track(self, q: np.ndarray, r_next: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """Ideal servo: reach ``r_next`` at the end of the substep.
-
-        Returns:
-            ``(q_new, v_new)`` with ``v_new = (q_new − q) / dt``.
-        """
-        q_new = r_next.copy()
-        if self.limit_position and self.check_position:
-            q_new = np.minimum(np.maximum(q_new, self.q_min), self.q_max)
-        return q_new, (q_new - q) / dt
-
-    def stop(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Hard stops: clamp ``q`` to the joint range, zero the velocity into a stop."""
-        low = q < self.q_min
-        high = q > self.q_max
-        if _count_nonzero(low) or _count_nonzero(high):
-            q = np.minimum(np.maximum(q, self.q_min), self.q_max)
-            v = np.where((low & (v < 0)) | (high & (v > 0)), 0.0, v)
-        return q, v

@@ -41,18 +41,15 @@ Physics (one substep of length ``h = config.substep`` <= 1 ms):
   friction damping on the sole points (effective mass ~5 kg through the robot's pitch
   inertia) is unstable at 1 ms; the implicit step is stable for any stiffness/damping.
 
-Layout and cost: every contact point is a column of (3, n) arrays. Two implementations
-of the substep, chosen by ``SimConfig.kernel``: ``"numba"`` (default) runs the work
-between the Pinocchio calls in compiled kernels (:mod:`wbcomp.sim._kernels`: servo,
-points, twists, terrain, forces, implicit step, free-flyer integration, sensors) reading
-Pinocchio's joint placements and twists through numpy views of ``data.oMi``/``data.v``;
-``"numpy"`` is the reference, one numpy call per operation on all points (no Python loop
-over points or axes) and one frame placement per contact body near the ground. The
-Pinocchio calls per substep are one ``computeJointJacobians`` and one ``ccrba`` (numpy:
-and ``integrate``), plus ``rnea`` when torques are checked. Bodies whose lowest point is
-more than ``activation_margin`` above the terrain are not refreshed (their points cannot
-touch it before the next check, two periods later). The torque-saturated active-set
-solve (rare: falls, overloads) is numpy in both.
+Layout and cost: every contact point is a column of the kernels' arrays; the work
+between the Pinocchio calls runs in the compiled kernels of :mod:`wbcomp.sim._kernels`
+(servo, points, twists, terrain, forces, implicit step, free-flyer integration,
+sensors), which read the joint placements through the arrays Pinocchio's bindings return
+for ``data.oMi[j].rotation`` / ``.translation``. The Pinocchio calls per substep are one
+``computeJointJacobians`` and one ``ccrba``, plus ``rnea`` when torques are checked.
+Bodies whose lowest point is more than ``activation_margin`` above the terrain are not
+refreshed (their points cannot touch it before the next check, two periods later). The
+torque-saturated active-set solve (rare: falls, overloads) is numpy.
 
 Sensors (sampled once per control period, then passed through
 :mod:`wbcomp.sim.sensors`):
@@ -70,12 +67,10 @@ Sensors (sampled once per control period, then passed through
 
 from __future__ import annotations
 
-import ctypes
-import warnings
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any
 
 import numpy as np
 import pinocchio as pin
@@ -83,10 +78,6 @@ import pinocchio as pin
 from ..exceptions import FrameError, ParameterError, SimulationError
 from ..runner.schema import ConfigBase, NonNegative, Positive, Range, fail
 from . import _kernels as _k
-from ._fast import MINUS_ONE, NAN, ONE, TINY, ZERO, all_true, any_true
-from ._fast import count_nonzero as _count_nonzero
-from ._fast import scalar as _scalar
-from ._fast import solve as _solve
 from .actions import Action, ActionConfig, make_action
 from .backend import Backend
 from .contact import ContactConfig, ContactModel
@@ -97,67 +88,12 @@ from .terrain import Terrain, TerrainConfig
 
 __all__ = ["ContactSimulator", "SimConfig", "resolve_frame"]
 
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-_LOCAL = pin.ReferenceFrame.LOCAL
-
 
 def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Cross product of two 3-vectors, written out (np.cross is slow on 3-vectors)."""
     a0, a1, a2 = a.tolist()
     b0, b1, b2 = b.tolist()
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
-
-
-def _frozen(x: np.ndarray) -> np.ndarray:
-    """Mark an array this module just created (and shares with nobody) read-only."""
-    x.flags.writeable = False
-    return x
-
-
-_NUMBA_WARNED = False  # one warning per process when numba cannot be used
-
-
-def _address(x: np.ndarray) -> int:
-    return int(x.__array_interface__["data"][0])
-
-
-def _placements_view(data: Any, njoints: int) -> np.ndarray | None:
-    """A (njoints, 12) float view of ``data.oMi`` (rotation column-major, translation).
-
-    Pinocchio stores the joint placements as one contiguous vector of SE3 (9 + 3
-    doubles each); the view lets the kernels read them without a Python call per joint.
-    Returns ``None`` if the memory layout is not that one (checked joint by joint).
-    """
-    base = _address(data.oMi[0].rotation)
-    for j in range(njoints):
-        rot, trans = data.oMi[j].rotation, data.oMi[j].translation
-        if (
-            _address(rot) != base + 96 * j
-            or _address(trans) != base + 96 * j + 72
-            or rot.strides != (8, 24)
-            or trans.strides != (8,)
-        ):
-            return None
-    view = np.ctypeslib.as_array((ctypes.c_double * (12 * njoints)).from_address(base))
-    view = view.reshape(njoints, 12)
-    for j in range(njoints):
-        if not (
-            np.array_equal(view[j, :9].reshape(3, 3, order="F"), data.oMi[j].rotation)
-            and np.array_equal(view[j, 9:], data.oMi[j].translation)
-        ):
-            return None  # pragma: no cover
-    return view
-
-
-def _velocities_view(data: Any, njoints: int) -> np.ndarray | None:
-    """A (njoints, 6) float view of ``data.v`` (joint twists: linear, angular), or ``None``."""
-    base = _address(data.v[0].linear)
-    for j in range(njoints):
-        lin, ang = data.v[j].linear, data.v[j].angular
-        if _address(lin) != base + 48 * j or _address(ang) != base + 48 * j + 24:
-            return None
-    view = np.ctypeslib.as_array((ctypes.c_double * (6 * njoints)).from_address(base))
-    return view.reshape(njoints, 6)
 
 
 #: Which contact body lies below which F/T sensor role.
@@ -180,13 +116,6 @@ class SimConfig(ConfigBase):
         activation_margin: [m] a contact body whose lowest point is higher than this
             above the highest terrain point is skipped for the next two control periods
             (a speed-up; it would need a speed > margin / (2 dt) to hit the ground).
-        kernel: Implementation of the substep: ``"numba"`` (default; compiled kernels of
-            :mod:`wbcomp.sim._kernels`, several times faster) or ``"numpy"`` (the
-            reference implementation). Both integrate the same equations; they differ by
-            rounding (summation order), about 1e-12 relative after one period. Without
-            numba installed (or with ``NUMBA_DISABLE_JIT=1``, which would interpret the
-            kernels, slower than numpy), ``"numba"`` falls back to ``"numpy"`` with one
-            warning.
     """
 
     dt: Annotated[float, Positive] = 0.004
@@ -197,7 +126,6 @@ class SimConfig(ConfigBase):
     command_delay: Annotated[int, NonNegative] = 0
     max_speed: Annotated[float, Positive] = 50.0
     activation_margin: Annotated[float, Positive] = 0.05
-    kernel: Literal["numba", "numpy"] = "numba"
 
     @property
     def n_substeps(self) -> int:
@@ -266,43 +194,24 @@ class ContactSimulator(Backend):
         seed: int = 0,
     ) -> None:
         self.robot = robot
-        self.config = config if config is not None else SimConfig()
-        cfg = self.config
+        self.config = cfg = config if config is not None else SimConfig()
         self.dt = cfg.dt
         self._h = cfg.substep
-        self._h0 = _scalar(cfg.substep)  # the substep as a 0-d array (see _scalar)
-        self._dt0 = _scalar(cfg.dt)
         self._n_sub = cfg.n_substeps
-        # Offsets i h of the substeps along the commanded line (i = 0..n), as 0-d arrays
-        # holding exactly the Python products i * h.
-        self._ih = [_scalar(i * cfg.substep) for i in range(self._n_sub + 1)]
-        self._ih_f = [i * cfg.substep for i in range(self._n_sub + 1)]
         self.seed = int(seed)
         self.terrain = terrain if isinstance(terrain, Terrain) else Terrain(terrain)
         self._flat = self.terrain.flat
-        self._ground = float(self.terrain.config.ground_height)
-
         self.model = pin.Model(robot.model)
         self.model.gravity.linear = np.array([0.0, 0.0, -cfg.gravity])
         self.data = self.model.createData()
-        model = self.model
-        self.nq, self.nv, self.nj = model.nq, model.nv, model.nv - 6
-        self.mass = float(pin.computeTotalMass(model))
-        self._mass0 = _scalar(self.mass)
+        self.nq, self.nv, self.nj = self.model.nq, self.model.nv, self.model.nv - 6
+        self.mass = float(pin.computeTotalMass(self.model))
         self._g = np.array([0.0, 0.0, -cfg.gravity])
         self._impact_force = 0.5 * self.mass * cfg.gravity  # net upward force of 1.5 m g
-        self._weight = self.mass * self._g
-
         self.servo = Servo(cfg.servo, robot.q_min, robot.q_max, robot.v_max, robot.tau_max)
         self._tau_watch = self.TORQUE_WATCH * self.servo.tau_max
         self._tau_limit_tol = self.servo.tau_max * (1.0 + 1e-9)
-        self._base_dofs = np.arange(6)
-        self._upper = np.triu(np.ones((self.nv, self.nv), dtype=bool))
-        self._strict_lower = ~self._upper
-
-        # Contact bodies, then the frames external actions hook onto.
-        bodies = tuple(robot.contact_bodies)
-        self.contact = ContactModel(bodies, cfg.contact)
+        self.contact = ContactModel(tuple(robot.contact_bodies), cfg.contact)
         self._project_cone = bool(cfg.contact.project_cone)
         self.actions: tuple[Action, ...] = tuple(
             a if isinstance(a, Action) else make_action(a, resolve_frame(robot, a.frame))
@@ -311,156 +220,171 @@ class ContactSimulator(Backend):
         names = [a.name for a in self.actions]
         if len(set(names)) != len(names):
             raise ParameterError("actions", names, "action names must be unique")
-        self._body_names = tuple(b.name for b in bodies)
-        self._body_fids = [self._frame_id(b.frame) for b in bodies]
-        self._action_fids = [self._frame_id(a.frame) for a in self.actions]
-        fids = self._body_fids + self._action_fids
-        n_b, n_f = len(bodies), len(fids)
-        n_pts = self.contact.n_points
-        self._n_b = n_b
-        # Block matrix: world points (3, n) = [R_b | p_b] stack (3, 4 n_b) @ _pblk.
-        self._pblk = np.zeros((4 * n_b, n_pts))
-        starts = []
-        start = 0
-        for b, body in enumerate(bodies):
-            pts = np.asarray(body.points, dtype=float).reshape(-1, 3)
-            sl = slice(start, start + pts.shape[0])
-            self._pblk[4 * b : 4 * b + 3, sl] = pts.T
-            self._pblk[4 * b + 3, sl] = 1.0
-            starts.append(start)
-            start = sl.stop
-        self._body_starts = np.array(starts)
-        self._stack = np.zeros((3, 4 * n_b))
-        # Frame -> point selection (n_frames, n) and dof support mask (n_joints, n_frames).
-        self._select = np.zeros((n_f, n_pts))
-        self._select[self.contact.body_index, np.arange(n_pts)] = 1.0
-        mask = np.zeros((self.nv, n_f))
-        for b, fid in enumerate(fids):
-            joint = model.frames[fid].parentJoint
-            for j in model.supports[joint]:
-                if j == 0:
-                    continue
-                jm = model.joints[j]
-                mask[jm.idx_v : jm.idx_v + jm.nv, b] = 1.0
-        self._mask = mask
-        # G_i = [I; [r_i]x] (6 x 3) of every point, as one matmul: G (18, n) = L @ [r; 1].
-        lmat = np.zeros((18, 4))
-        for k in range(3):
-            lmat[k * 3 + k, 3] = 1.0  # rows 0..2: identity
-        skew_terms = {  # [r]x[row, k] = sign * r[axis]
-            (0, 1): (-1.0, 2), (0, 2): (1.0, 1),
-            (1, 0): (1.0, 2), (1, 2): (-1.0, 0),
-            (2, 0): (-1.0, 1), (2, 1): (1.0, 0),
-        }  # fmt: skip
-        for (row, k), (sign, axis) in skew_terms.items():
-            lmat[(3 + row) * 3 + k, axis] = sign
-        self._lmat = lmat
-        self._rh = np.ones((4, n_pts))
-        self._gt_buf = np.empty((6, 3, n_pts))
-        self._vel_buf = np.empty((3, n_pts))
-        self._wrenches = np.zeros((6, n_f))
-        self._action_wrench_com = np.zeros((6, len(self.actions)))
-        # Λ, X_c and a work matrix in one (3, 6, 6) array (the kernels' MATS).
-        self._mats = np.zeros((_k.N_MATS, 6, 6))
-        self._lam = self._mats[_k.M_LAM]
-        self._lam[:3, :3] = self.mass * np.eye(3)
-        self._xc = self._mats[_k.M_XC]
-        self._xc[...] = np.eye(6)
-        self._active = list(range(n_b))
-
-        frames = robot.frames.as_dict()
-        self._role_fids = {role: self._frame_id(name) for role, name in frames.items()}
-        # Role frames from their parent joints' placements in one matmul:
-        # positions (3, n_roles) = [R_j | p_j] stack (3, 4 n_joints) @ _role_blk.
-        self._roles = tuple(self._role_fids)
-        parents: list[int] = [1]  # the floating base first
-        for fid in self._role_fids.values():
-            joint = int(model.frames[fid].parentJoint)
-            if joint not in parents:
-                parents.append(joint)
-        self._role_joints = parents
-        self._jstack = np.zeros((3, 4 * len(parents)))
-        self._role_blk = np.zeros((4 * len(parents), len(self._roles)))
-        # role -> (R_world_parent, a (3, 3) view into the stack; R_parent_frame)
-        self._role_rot: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-        for r, (role, fid) in enumerate(self._role_fids.items()):
-            frame = model.frames[fid]
-            u = parents.index(int(frame.parentJoint))
-            self._role_blk[4 * u : 4 * u + 3, r] = frame.placement.translation
-            self._role_blk[4 * u + 3, r] = 1.0
-            rot_parent = self._jstack[:, 4 * u : 4 * u + 3]
-            self._role_rot[role] = (rot_parent, frame.placement.rotation.copy())
-        self._role_pos = np.zeros((3, len(self._roles)))
-        self._ft_role = {sensor: self._roles.index(sensor) for sensor in FT_BODIES}
-        self._ft_fids = {s: self._frame_id(frames[s]) for s in FT_BODIES}
-        self._ft_body = {}
-        for sensor, body in FT_BODIES.items():
-            if body not in self._body_names:
-                raise ParameterError("robot.contact_bodies", self._body_names, f"needs {body!r}")
-            self._ft_body[sensor] = self._body_names.index(body)
-        self._imu_fid = self._frame_id(frames["imu"])
-        self._torso_fid = self._frame_id(frames["torso"])
-
+        self._setup_frames()
+        self._setup_placements()
+        self._setup_points()
+        self._setup_state_arrays()
+        self._setup_readout()
         self._sensor_config = sensors
         self.sensors = SensorModel(sensors, cfg.dt, self.nj, self.seed)
-        # Views of the centroidal map in self.data (Pinocchio updates them in place).
-        self._ag: np.ndarray = self.data.Ag
-        self._agj: np.ndarray = self._ag[:, 6:]
-        self._agb: np.ndarray = self._ag[:, :6]
-        # References into self.data that Pinocchio updates in place: the CoM (a view of
-        # data.com[0]) and the centroidal composite inertia (data.Ig); reading them
-        # through these saves the per-call conversions of ``data.com[0]`` / ``data.Ig``.
-        self._com_view: np.ndarray = self.data.com[0]
-        self._ig = self.data.Ig
-        self._jac: np.ndarray = self.data.J  # (a view, updated in place like Ag)
-        self._lam_inertia = self._lam[3:, 3:]  # the I_G block of Λ (a view)
-        # Placements without SE3 objects: Pinocchio updates data.oMf / data.oMi in place,
-        # and numpy views of their rotations and translations follow (a .homogeneous
-        # per body costs ~3x more). Per contact body: (stack R block, stack p column,
-        # R_world_body view, p_world_body view, frame id).
-        data = self.data
-        self._body_views = [
-            (
-                self._stack[:, 4 * b : 4 * b + 3],
-                self._stack[:, 4 * b + 3],
-                data.oMf[fid].rotation,
-                data.oMf[fid].translation,
-                fid,
-            )
-            for b, fid in enumerate(self._body_fids)
-        ]
-        # The role joints' [R | p] blocks, concatenated into _jstack in one call.
-        self._joint_pieces: list[np.ndarray] = []
-        for joint in self._role_joints:
-            self._joint_pieces += [data.oMi[joint].rotation, data.oMi[joint].translation[:, None]]
-        # Whether data.oMi holds the joint placements at self._q (ccrba at the end of each
-        # substep computes them; computeJointJacobians then needs no second pass).
-        self._placements_at_q = False
         # State (set by reset).
         self._q: np.ndarray = np.zeros(self.nq)
         self._v: np.ndarray = np.zeros(self.nv)
-        self._momentum: np.ndarray = np.zeros(6)
-        self._f: np.ndarray = np.zeros((3, n_pts))
-        self._g3: np.ndarray = np.zeros((6, 3, n_pts))
-        self._watch: bool = False
-        self._sat: np.ndarray = np.zeros(self.nj, dtype=bool)
-        self._tau_sign: np.ndarray = np.ones(self.nj)
+        self._k = 0
         self._cmd: np.ndarray = np.zeros(self.nj)
+        self._sat: np.ndarray = np.zeros(self.nj, dtype=bool)
         self._any_sat = False
-        self._saturated: np.ndarray = np.zeros(self.nj, dtype=bool)
-        self.active_set_fallbacks = 0
-        self._reset_done = False
+        self._watch = False
         self._kinematics_done = False
-        self._use_numba = cfg.kernel == "numba" and self._init_kernels()
+        self._placements_at_q = False
         self.reset()
         self._reset_done = False
 
-    # ------------------------------------------------------------------ helpers
+    # ------------------------------------------------------------------ set-up
     def _frame_id(self, name: str) -> int:
         if not self.model.existFrame(name):
             raise FrameError(name, [f.name for f in self.model.frames])
         return int(self.model.getFrameId(name))
 
+    def _setup_frames(self) -> None:
+        """Frame ids of the contact bodies, actions and roles; the frames' dof masks."""
+        model, robot = self.model, self.robot
+        self._body_names = tuple(b.name for b in robot.contact_bodies)
+        self._n_b = len(self._body_names)
+        self._body_fids = [self._frame_id(b.frame) for b in robot.contact_bodies]
+        self._action_fids = [self._frame_id(a.frame) for a in self.actions]
+        frames = robot.frames.as_dict()
+        self._role_fids = {role: self._frame_id(name) for role, name in frames.items()}
+        self._roles = tuple(self._role_fids)
+        for body in FT_BODIES.values():
+            if body not in self._body_names:
+                raise ParameterError("robot.contact_bodies", self._body_names, f"needs {body!r}")
+        # dof support mask (nv, n_frames): which dofs move each body / action frame
+        fids = self._body_fids + self._action_fids
+        mask = np.zeros((self.nv, len(fids)))
+        for b, fid in enumerate(fids):
+            for j in model.supports[model.frames[fid].parentJoint]:
+                if j != 0:
+                    jm = model.joints[j]
+                    mask[jm.idx_v : jm.idx_v + jm.nv, b] = 1.0
+        self._mask = mask
+
+    def _setup_placements(self) -> None:
+        """The placements the kernels read: ``data.oMi[j]`` arrays of the joints used.
+
+        Pinocchio's bindings return ``rotation`` and ``translation`` as arrays on the
+        placement's own storage, updated in place by every kinematics call on
+        ``self.data``; the base comes first.
+        """
+        model, data = self.model, self.data
+        used = [1]
+        for fid in self._body_fids + list(self._role_fids.values()):
+            joint = int(model.frames[fid].parentJoint)
+            if joint not in used:
+                used.append(joint)
+        self._placement_index = {j: u for u, j in enumerate(used)}
+        self._rots = tuple(data.oMi[j].rotation for j in used)
+        self._trans = tuple(data.oMi[j].translation for j in used)
+        imu_joint = int(model.frames[self._role_fids["imu"]].parentJoint)
+        self._imu_twist = (data.v[imu_joint].linear, data.v[imu_joint].angular)
+        # Views of the centroidal map, CoM, inertia and Jacobians (updated in place).
+        self._ag: np.ndarray = data.Ag
+        self._agj: np.ndarray = self._ag[:, 6:]
+        self._agb: np.ndarray = self._ag[:, :6]
+        self._com_view: np.ndarray = data.com[0]
+        self._ig = data.Ig
+        self._jac: np.ndarray = data.J
+
+    def _setup_points(self) -> None:
+        """The per-point array ``P`` (parameters, state) and its integer companion ``PI``."""
+        contact, model, h = self.contact, self.model, self._h
+        n = contact.n_points
+        P = contact.point_array(h)
+        PI = np.zeros((3, n), dtype=np.int64)
+        PI[_k.BODY] = contact.body_index
+        PI[_k.ACTIVE] = 1
+        for b, body in enumerate(self.robot.contact_bodies):
+            frame = model.frames[self._body_fids[b]]
+            sel = contact.body_index == b
+            pts = np.asarray(body.points, dtype=float).reshape(-1, 3).T
+            rot, pos = frame.placement.rotation, frame.placement.translation
+            P[_k.LOC : _k.LOC + 3, sel] = rot @ pts + pos[:, None]  # in the parent joint
+            PI[_k.JOINT, sel] = self._placement_index[int(frame.parentJoint)]
+        starts = np.flatnonzero(np.diff(contact.body_index, prepend=-1))
+        self._body_starts = np.ascontiguousarray(starts, dtype=np.int64)
+        self._kP, self._kPI = P, PI
+        contact.anchors = P[_k.ANC : _k.ANC + 3]  # (the model's anchors are the kernel's)
+        self._f = P[_k.FORCE : _k.FORCE + 3]
+        self._points = P[_k.PTS : _k.PTS + 3]
+        self._fn = P[_k.FN]
+        self._depth = P[_k.DEPTH]
+        self._normal = None if self._flat else P[_k.NORMAL : _k.NORMAL + 3]
+        self._threshold = float(self.terrain.max_height + self.config.activation_margin)
+
+    def _setup_state_arrays(self) -> None:
+        """Joint rows ``JA``, state ``ST``, boxes ``BX``, flags ``FL``, matrices, buffers."""
+        cfg, servo, contact, terrain = self.config, self.servo, self.contact, self.terrain
+        JA = np.zeros((_k.N_JROWS, self.nj))
+        JA[_k.QMIN], JA[_k.QMAX], JA[_k.VMAX] = servo.q_min, servo.q_max, servo.v_max
+        ST = np.zeros(_k.N_STATE)
+        ST[_k.S_WEIGHT : _k.S_WEIGHT + 3] = self.mass * self._g
+        ST[_k.S_GRAV : _k.S_GRAV + 3] = self._g
+        ST[_k.S_H] = cfg.substep
+        ST[_k.S_GROUND] = terrain.config.ground_height
+        ST[_k.S_VEPS] = contact.config.slip_velocity
+        ST[_k.S_KP], ST[_k.S_KD], ST[_k.S_FF] = servo.kp, servo.kd, servo.ff
+        ST[_k.S_DT] = cfg.dt
+        ST[_k.S_MASS] = self.mass
+        FL = np.zeros(_k.N_FLAGS, dtype=np.int64)
+        FL[_k.F_FLAT] = self._flat
+        FL[_k.F_ANCHOR] = contact.config.friction_model == "anchor"
+        FL[_k.F_PROJECT] = self._project_cone
+        FL[_k.F_LIMIT_VEL] = servo.limit_velocity
+        FL[_k.F_SIDE] = terrain.config.side_faces
+        self._mats = np.zeros((_k.N_MATS, 6, 6))
+        self._mats[_k.M_LAM, :3, :3] = self.mass * np.eye(3)
+        self._mats[_k.M_XC] = np.eye(6)
+        n, n_f = self.contact.n_points, self._mask.shape[1]
+        self._g3 = np.zeros((6, 3, n))
+        self._gf = self._g3.reshape(6, 3 * n)
+        self._jc = np.zeros((6, self.nv))
+        self._twists = np.zeros((6, n_f))
+        self._kJA, self._kST, self._kFL = JA, ST, FL
+        self._momentum = ST[_k.S_MOM : _k.S_MOM + 6]
+        self._com = ST[_k.S_COM : _k.S_COM + 3]
+        self._wrenches = np.zeros((6, n_f))
+        self._action_wrench_com = np.zeros((6, len(self.actions)))
+        self._body_force = np.zeros((3, self._n_b))
+        self._body_moment = np.zeros((3, self._n_b))
+        self._body_com = ST[_k.S_BCOM : _k.S_BCOM + 3]
+        self._gen_force = np.zeros(self.nv)
+        self._vbufs = (np.zeros(self.nv), np.zeros(self.nv))
+        # The kernels' leading arguments: the same objects every substep.
+        self._kargs = (
+            self._kP, self._kPI, self._g3, self._jc, self._twists, self._mask, JA, ST,
+            self._mats, self._rots, self._trans, self._jac, self._ag, terrain.boxes, FL,
+        )  # fmt: skip
+
+    def _setup_readout(self) -> None:
+        """The role frames and F/T sensors the observation and the ground truth read."""
+        model, roles = self.model, self._roles
+        frames = [model.frames[self._role_fids[r]] for r in roles]
+        self._role_joint = np.array(
+            [self._placement_index[int(f.parentJoint)] for f in frames], dtype=np.int64
+        )
+        self._role_rot_local = np.array([f.placement.rotation for f in frames])
+        self._role_trans_local = np.array([f.placement.translation for f in frames])
+        self._role_rot = np.zeros((len(roles), 3, 3))
+        self._role_pos = np.zeros((3, len(roles)))
+        self._ft_names = tuple(FT_BODIES)
+        self._ft_body = np.array([self._body_names.index(FT_BODIES[s]) for s in FT_BODIES])
+        self._ft_role = np.array([roles.index(s) for s in FT_BODIES])
+        self._imu = roles.index("imu")
+        self._torso = roles.index("torso")
+        self._obs_size = 2 * self.nj + 6 * len(FT_BODIES) + 15
+        self._gt_size = self.nq + self.nv + 36 + self.nj + 7 * self._n_b + 3 * len(roles)
+
+    # ------------------------------------------------------------------ properties
     @property
     def t(self) -> float:
         """Simulated time [s]."""
@@ -477,11 +401,6 @@ class ContactSimulator(Backend):
         return self._v.copy()
 
     @property
-    def kernel(self) -> str:
-        """The substep implementation in use: ``"numba"`` or ``"numpy"`` (see SimConfig)."""
-        return "numba" if self._use_numba else "numpy"
-
-    @property
     def body_names(self) -> tuple[str, ...]:
         """Contact body names, in the order of the per-body outputs."""
         return self._body_names
@@ -492,19 +411,6 @@ class ContactSimulator(Backend):
         return self._saturated.copy()
 
     # ------------------------------------------------------------------ dynamics core
-    def _centroidal(self, q: np.ndarray, v: np.ndarray) -> None:
-        """Centroidal quantities at ``q``: A_G, locked inertia Λ, CoM, transport X_c."""
-        data = self.data
-        pin.ccrba(self.model, data, q, v)  # updates the views self._ag, self._agj in place
-        self._lam_inertia[...] = self._ig.inertia
-        c = self._com_view.copy()
-        self._com = c
-        # Spatial velocity at the origin -> at the CoM (v_c = v_o - [c]x w).
-        c0, c1, c2 = c.tolist()
-        xc = self._xc
-        xc[0, 4], xc[0, 5], xc[1, 3] = c2, -c1, -c2
-        xc[1, 5], xc[2, 3], xc[2, 4] = c0, c1, -c0
-
     def _joint_jacobians(self) -> None:
         """``computeJointJacobians`` at ``self._q`` (data.J and the joint placements).
 
@@ -519,32 +425,14 @@ class ContactSimulator(Backend):
         else:
             pin.computeJointJacobians(self.model, self.data, self._q)
 
-    def _refresh_bodies(self, bodies: Sequence[int]) -> None:
-        """Placements of the listed contact bodies into the stack (kinematics done)."""
-        model, data, views = self.model, self.data, self._body_views
-        for b in bodies:
-            rot, pos, R_world_body, p_world_body, fid = views[b]
-            pin.updateFramePlacement(model, data, fid)  # into data.oMf[fid], seen by the views
-            rot[...] = R_world_body
-            pos[...] = p_world_body
-
     def _update_active(self) -> None:
-        """Choose the contact bodies close enough to the terrain to touch it this period."""
-        if self._use_numba:
-            _k.update_active(self._kP, self._kPI, self._omi, self._kstarts, self._kthreshold)
-        else:
-            self._update_active_numpy()
-
-    def _update_active_numpy(self) -> None:
-        """:meth:`_update_active` in numpy (refreshes every body's placement)."""
-        self._refresh_bodies(range(self._n_b))
-        z = self._stack[2] @ self._pblk
-        lowest = np.minimum.reduceat(z, self._body_starts)
-        near = lowest < self.terrain.max_height + self.config.activation_margin
-        self._active = [int(b) for b in np.flatnonzero(near)]
+        """Every contact point at q; the bodies close enough to the terrain to touch it."""
+        _k.update_active(
+            self._kP, self._kPI, self._rots, self._trans, self._body_starts, self._threshold
+        )
 
     def _actions_wrench(self, t: float, twists: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Force and moment about the CoM of the actions; their columns in _wrenches."""
+        """Force [N] and moment about the CoM [N·m] of the actions; their columns in _wrenches."""
         model, data = self.model, self.data
         force = np.zeros(3)
         moment = np.zeros(3)
@@ -564,44 +452,23 @@ class ContactSimulator(Backend):
             vp = twists[:3, col] + _cross3(omega, p - c)  # twists are at the CoM
             fa, ta = action.wrench(t, p, rot, vp, omega)
             fa = np.asarray(fa, dtype=float)
-            m_origin = ta + _cross3(p, fa)
-            force = force + fa
-            moment = moment + ta + _cross3(p - c, fa)
+            moment_com = ta + _cross3(p - c, fa)
+            force += fa
+            moment += moment_com
             w[:3, col] = fa
-            w[3:, col] = m_origin
+            w[3:, col] = ta + _cross3(p, fa)  # about the origin
             self._action_wrench_com[:3, a] = fa
-            self._action_wrench_com[3:, a] = ta + _cross3(p - c, fa)
+            self._action_wrench_com[3:, a] = moment_com
             self._action_force[action.name] = fa.copy()
         return force, moment
 
     def _aggregate(self, generalized: bool) -> None:
         """Per-body wrenches of the point forces; generalized forces J^T w if asked."""
-        if self._use_numba:
-            _k.aggregate(
-                self._f, self._kG3, self._kPI, self._kST, self._mats, self._kbody_force,
-                self._kbody_moment, self._wrenches, self._jac, self._kmask, self._kgen,
-                generalized,
-            )  # fmt: skip
-            self._body_force, self._body_moment = self._kbody_force, self._kbody_moment
-            self._body_com = self._kST[_k.S_BCOM : _k.S_BCOM + 3]
-            self._gen_force = self._kgen
-        else:
-            self._aggregate_numpy(generalized)
-
-    def _aggregate_numpy(self, generalized: bool) -> None:
-        """:meth:`_aggregate` in numpy."""
-        f = self._f
-        sel = self.contact.sum_by_body
-        body_force = f @ sel  # (3, n_b)
-        g3 = self._g3
-        body_moment = np.add.reduce(g3[3:] * f[None], axis=1) @ sel  # about the CoM
-        self._body_force, self._body_moment, self._body_com = body_force, body_moment, self._com
-        if generalized:
-            n_b = self._n_b
-            w = self._wrenches
-            w[:3, :n_b] = body_force
-            w[3:, :n_b] = body_moment - self._xc[:3, 3:] @ body_force  # + c x F: about origin
-            self._gen_force = np.add.reduce((self._jac.T @ w) * self._mask, axis=1)
+        _k.aggregate(
+            self._f, self._g3, self._kPI, self._kST, self._mats, self._body_force,
+            self._body_moment, self._wrenches, self._jac, self._mask, self._gen_force,
+            generalized,
+        )  # fmt: skip
 
     def _joint_torques(self, v_new: np.ndarray, momentum_base: bool = True) -> np.ndarray:
         """Joint torques [N·m] of the substep from ``self._v`` to ``v_new``: inverse dynamics.
@@ -621,7 +488,7 @@ class ContactSimulator(Backend):
         saturated solve).
         """
         self._aggregate(generalized=True)
-        vdot = (v_new - self._v) / self._h0
+        vdot = (v_new - self._v) / self._h
         tau = pin.rnea(self.model, self.data, self._q, self._v, vdot)
         gen = self._gen_force
         if momentum_base:
@@ -635,19 +502,11 @@ class ContactSimulator(Backend):
         transform from the base frame to the CoM, world axes): ``δ = A_Gb⁻¹ X* r_b`` is
         ``M_bb⁻¹ r_b`` and ``M_jb δ = A_Gjᵀ X*⁻ᵀ δ`` (``X*⁻ᵀ`` the twist transform).
         """
-        if self._use_numba:
-            out = np.empty(self.nj)
-            _k.base_coupling(self._omi, self._com, self._ag, r_b, self._mats[_k.M_WORK], out)
-            return out
-        oMb = self.data.oMi[1]  # the base placement at q (the substep's kinematics)
-        rot = oMb.rotation
-        arm = oMb.translation - self._com  # base origin - CoM
-        f = rot @ r_b[:3]
-        u = np.concatenate((f, rot @ r_b[3:] + _cross3(arm, f)))
-        delta = _solve(self._agb, u)
-        omega = rot @ delta[3:]
-        twist = np.concatenate((rot @ delta[:3] + _cross3(arm, omega), omega))
-        return np.asarray(twist @ self._agj)
+        out = np.empty(self.nj)
+        _k.base_coupling(
+            self._rots[0], self._trans[0], self._com, self._ag, r_b, self._mats[_k.M_WORK], out
+        )
+        return out
 
     def _check_torques(
         self, v_new: np.ndarray, check: bool, watch: bool
@@ -670,17 +529,18 @@ class ContactSimulator(Backend):
         tau = None
         if check and not watch and servo.limit_torque:
             tau = self._joint_torques(v_new)
-            watch = self._watch = bool(_count_nonzero(np.abs(tau) > self._tau_watch))
+            watch = self._watch = bool((np.abs(tau) > self._tau_watch).any())
         if not watch:
             return tau, None
         if tau is None:
             tau = self._joint_torques(v_new)
         over = np.abs(tau) > servo.tau_max
-        if not _count_nonzero(over):
+        if not over.any():
             return tau, None
-        self._tau_sign = np.where(tau > ZERO, ONE, MINUS_ONE)
+        self._tau_sign = np.where(tau > 0.0, 1.0, -1.0)
         return tau, over
 
+    # ------------------------------------------------------------------ torque limits
     def _saturated_setup(
         self,
         f: np.ndarray,
@@ -696,20 +556,16 @@ class ContactSimulator(Backend):
         """
         data = self.data
         pin.crba(self.model, data, self._q)  # fills the upper triangle
-        # np.triu(M) + np.triu(M, 1).T (the same where()s, with masks made once)
-        m_full = data.M
-        mass = np.where(self._upper, m_full, ZERO)
-        mass += np.where(self._strict_lower, m_full.T, ZERO)
+        mass = np.triu(data.M) + np.triu(data.M, 1).T
         g3 = self._g3
         n_pts = g3.shape[2]
         sel = self.contact.sum_by_body
         body_force = f @ sel
-        body_moment = np.add.reduce(g3[3:] * f[None], axis=1) @ sel
+        body_moment = (g3[3:] * f[None]).sum(axis=1) @ sel
         wn = gain_n - gain_t
-        gn = g3[:, 2, :] if normal is None else np.add.reduce(g3 * normal[None], axis=1)
+        gn = g3[:, 2, :] if normal is None else (g3 * normal[None]).sum(axis=1)
         kpts = np.einsum("rki,ski->rsi", g3 * gain_t, g3) + gn[:, None] * (gn * wn)[None]
-        kbody = kpts.reshape(36, n_pts) @ sel
-        kbody = np.ascontiguousarray(kbody.T).reshape(-1, 6, 6)  # (n_b, 6, 6), per body
+        kbody = np.ascontiguousarray((kpts.reshape(36, n_pts) @ sel).T).reshape(-1, 6, 6)
         loaded = np.flatnonzero(body_force.any(axis=0)).tolist()  # NaN counts as loaded
         wrenches = [np.concatenate((body_force[:, b], body_moment[:, b])) for b in loaded]
         return mass, wn, kbody, loaded, wrenches
@@ -719,7 +575,6 @@ class ContactSimulator(Backend):
         sat: np.ndarray,
         v_star: np.ndarray,
         a0: np.ndarray,
-        jc: np.ndarray,
         f: np.ndarray,
         gain_t: np.ndarray,
         normal: np.ndarray | None,
@@ -741,23 +596,19 @@ class ContactSimulator(Backend):
         A saturated joint whose solved rate passes its velocity limit is stopped at it:
         its row is replaced by that prescribed acceleration and the rest re-solved
         (joints only added, at most once each); the stop's reaction is not an actuator
-        torque (the servo's velocity limit holds like the hard stops hold the range, as
-        before; without it, torque-driven arms under hand impacts were back-driven at
-        over 100 rad/s and the fall simulation blew up).
-        ``setup`` is :meth:`_saturated_setup` of this substep.
+        torque. ``setup`` is :meth:`_saturated_setup` of this substep.
 
         Returns:
             ``(v_new (nv,), corrected point forces (3, n))``.
         """
         mass, wn, kbody, loaded, wrenches = setup
-        q, v = self._q, self._v
+        q, v, h = self._q, self._v, self._h
         idx_s = np.flatnonzero(sat)
-        x = np.concatenate((self._base_dofs, 6 + idx_s))
+        x = np.concatenate((np.arange(6), 6 + idx_s))
         a_u = a0.copy()
         a_u[6 + idx_s] = 0.0
         bias = pin.rnea(self.model, self.data, q, v, a_u)
-        g3 = self._g3
-        jx = jc[:, x]
+        jx = self._jc[:, x]
         mask_x = self._mask[x]  # (x, n_frames)
         kx = np.zeros((x.size, x.size))
         rhs = -bias[x]
@@ -770,10 +621,10 @@ class ContactSimulator(Backend):
             rhs += (jx * mask_x[:, self._n_b + a]).T @ self._action_wrench_com[:, a]
         v_x = v[x]
         rhs += kx @ (v_star[x] - v_x)
-        mat = mass.take(x, 0).take(x, 1) + self._h0 * kx
-        xdd = _solve(mat, rhs)
+        mat = mass.take(x, 0).take(x, 1) + h * kx
+        xdd = np.linalg.solve(mat, rhs)
         v_new = v_star.copy()
-        v_new[x] = v_x + self._h0 * xdd
+        v_new[x] = v_x + h * xdd
         if self.servo.limit_velocity and idx_s.size:
             # A saturated joint driven past its velocity limit stops at the limit (like a
             # hard stop, on the rate): its row becomes that prescribed acceleration and
@@ -782,41 +633,30 @@ class ContactSimulator(Backend):
             v_s = v_new[6 + idx_s]
             fast = np.abs(v_s) > vmax
             clamped = np.zeros(idx_s.size, dtype=bool)
-            while _count_nonzero(fast):
+            while fast.any():
                 rows = 6 + np.flatnonzero(fast)
                 clamped |= fast
-                target = np.where(v_s[fast] > ZERO, vmax[fast], -vmax[fast])
+                target = np.where(v_s[fast] > 0.0, vmax[fast], -vmax[fast])
                 mat[rows] = 0.0
                 mat[rows, rows] = 1.0
-                rhs[rows] = (target - v_x[rows]) / self._h0
-                xdd = _solve(mat, rhs)
-                v_new[x] = v_x + self._h0 * xdd
+                rhs[rows] = (target - v_x[rows]) / h
+                xdd = np.linalg.solve(mat, rhs)
+                v_new[x] = v_x + h * xdd
                 v_s = v_new[6 + idx_s]
                 fast = (np.abs(v_s) > vmax * (1.0 + 1e-12)) & ~clamped
         dtw = (jx * (v_new[x] - v_star[x])) @ mask_x  # twist change of every frame at the CoM
-        dv = np.add.reduce(g3 * (dtw @ self._select)[:, None, :], axis=0)
+        dv = (self._g3 * dtw[:, self.contact.body_index][:, None, :]).sum(axis=0)
         f = f - gain_t * dv
         if normal is None:
             f[2] -= wn * dv[2]
         else:
-            f -= (wn * np.add.reduce(dv * normal, axis=0)) * normal
+            f -= (wn * (dv * normal).sum(axis=0)) * normal
         return v_new, f
 
     def _saturated_solve(
-        self,
-        sat: np.ndarray,
-        v_star: np.ndarray,
-        jc: np.ndarray,
-        f_star: np.ndarray,
-        gain_n: np.ndarray,
-        gain_t: np.ndarray,
-        normal: np.ndarray | None,
-        points: np.ndarray,
-        fn: np.ndarray,
-        wrench: np.ndarray,
-        gf: np.ndarray,
+        self, sat: np.ndarray, v_star: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool, np.ndarray]:
-        """The torque-saturated substep (numpy, both kernels): active set on ``sat``.
+        """The torque-saturated substep (numpy): active set on ``sat``.
 
         The torque limits are a complementarity problem on the linearised substep
         (:meth:`_saturated_step`): a free joint follows the servo's demand ``a0`` with
@@ -845,363 +685,79 @@ class ContactSimulator(Backend):
         joints, inverse dynamics on the free ones), never above the limits; the impulse
         of a hard stop or of the rate stop is not an actuator torque.
 
-        Sets ``self._f`` (the corrected forces), ``self._tau_sign`` and ``self._saturated``.
+        Sets the corrected forces, ``self._tau_sign`` and ``self._saturated``.
 
         Returns:
-            ``(v_new, q_joints_new, momentum, sat, any_sat, tau)``.
+            ``(v_new, q_new, momentum, sat, any_sat, tau)``.
         """
-        q, v, servo = self._q, self._v, self.servo
+        q, v, h, P = self._q, self._v, self._h, self._kP
+        f_star, gain_n, gain_t = P[_k.FSTAR : _k.FSTAR + 3], P[_k.GAINS + 2], P[_k.GAINS]
         v_star = v_star.copy()
         v_star[:6] = v[:6]  # the trial forces' linearisation point (not a base re-solve)
-        a0 = (v_star - v) / self._h0  # the servo's demand after its velocity limits, stops
+        a0 = (v_star - v) / h  # the servo's demand after its velocity limits, stops
         a0[:6] = 0.0
-        a0_j = a0[6:]
-        tol = self._tau_limit_tol
-        setup = self._saturated_setup(f_star, gain_n, gain_t, normal)
+        setup = self._saturated_setup(f_star, gain_n, gain_t, self._normal)
         pivots = self.ACTIVE_SET_ITERATIONS
-        no_release = np.zeros(self.nj, dtype=bool)
         for it in range(pivots + self.nj + 1):
             if it == pivots:
                 self.active_set_fallbacks += 1  # from now on the set only grows
-            v_new, f = self._saturated_step(sat, v_star, a0, jc, f_star, gain_t, normal, setup)
-            self._f = f
+            v_new, f = self._saturated_step(sat, v_star, a0, f_star, gain_t, self._normal, setup)
+            self._f[...] = f
             tau = self._joint_torques(v_new, momentum_base=False)
-            over = (np.abs(tau) > tol) & ~sat
+            over = (np.abs(tau) > self._tau_limit_tol) & ~sat
+            release = np.zeros(self.nj, dtype=bool)
             if it < pivots:
-                a_sat = (v_new[6:] - v[6:]) / self._h0
-                release = sat & (self._tau_sign * (a_sat - a0_j) > ZERO)
-            else:
-                release = no_release
-            if not (_count_nonzero(over) or _count_nonzero(release)):
+                a_sat = (v_new[6:] - v[6:]) / h
+                release = sat & (self._tau_sign * (a_sat - a0[6:]) > 0.0)
+            if not (over.any() or release.any()):
                 break
-            sign = np.where(tau > ZERO, ONE, MINUS_ONE)
-            self._tau_sign = np.where(over, sign, self._tau_sign)
+            self._tau_sign = np.where(over, np.where(tau > 0.0, 1.0, -1.0), self._tau_sign)
             sat = (sat | over) & ~release
         else:  # pragma: no cover - the grow-only phase ends by n_joints additions
             raise SimulationError(f"torque-limit active set did not end at t={self.t:.4f} s")
-        any_sat = bool(_count_nonzero(sat))
-        tau[sat] = self._tau_sign[sat] * servo.tau_max[sat]  # (the solve's, exactly)
+        tau[sat] = self._tau_sign[sat] * self.servo.tau_max[sat]  # (the solve's, exactly)
         self._saturated |= sat
-        if self._project_cone and _count_nonzero(fn):
-            projected = self.contact.project_cone(self._f, points, normal)
-            if projected is not None:  # (the joint rates keep the unprojected solve)
-                self._f = projected
-                # The body wrenches (ground truth, F/T sensors) of the forces that act: the
-                # last aggregation (in _joint_torques) was of the unprojected ones.
-                self._aggregate(generalized=False)
-        # Momentum by Newton-Euler with the corrected forces (exact, as above); the
-        # base velocity follows from it and the joint rates.
-        momentum = wrench - gf @ f_star.ravel() + gf @ self._f.ravel()
-        momentum = self._momentum + self._h0 * momentum
+        if self._project_cone and self._fn.any():
+            # (the joint rates keep the unprojected solve; the momentum below sees it)
+            if _k.project_cone(P, self._g3, self._flat, h, np.zeros(6)):
+                self._aggregate(generalized=False)  # the wrenches of the forces that act
+        # Momentum by Newton-Euler with the corrected forces; the base velocity follows.
+        gf = self._gf
+        wrench = self._kST[_k.S_WRENCH : _k.S_WRENCH + 6]
+        momentum = self._momentum + h * (wrench - gf @ f_star.ravel() + gf @ self._f.ravel())
         vj = v_new[6:]
-        qj = q[7:] + self._h0 * vj
-        if servo.limit_position:  # the stops first: the base moves with the joints' final rates
-            qj, vj = servo.stop(qj, vj)
-            v_new[6:] = vj
-        v_new[:6] = _solve(self._agb, momentum - self._agj @ v_new[6:])
-        return v_new, qj, momentum, sat, any_sat, tau
+        qj = q[7:] + h * vj
+        if self.servo.limit_position:  # the stops first: the base moves with the final rates
+            _k.hard_stops(qj, vj, self._kJA)
+        v_new[:6] = np.linalg.solve(self._agb, momentum - self._agj @ vj)
+        q_new = np.empty(self.nq)
+        _k.integrate(q, v_new, h, qj, q_new)
+        return v_new, q_new, momentum, sat, bool(sat.any()), tau
 
-    def _substep(
-        self,
-        r: np.ndarray,
-        r_dot: np.ndarray,
-        r_next: np.ndarray,
-        t: float,
-        last: bool,
-        first: bool = False,
-    ) -> None:
-        h = self._h
-        model = self.model
+    # ------------------------------------------------------------------ stepping
+    def _substep(self, ih: float, t: float, last: bool) -> None:
+        """One substep ``ih`` [s] into the period starting at ``t - ih`` (see the module)."""
+        model, data, servo = self.model, self.data, self.servo
         q, v = self._q, self._v
-        servo = self.servo
         watch = self._watch
-        # 1. Joints follow the servo (what it would do without torque limits).
-        q_j, v_j = q[7:], v[6:]
-        if servo.ideal:
-            qj, vj = servo.track(q_j, r_next, h)
-            acc = None
-        else:
-            acc = servo.acceleration(q_j, v_j, r, r_dot)
-            qj, vj = servo.integrate(q_j, v_j, acc, h)
-        v_star = np.concatenate((v[:6], vj))
-        dvj = vj - v_j
-        agj_dvj = self._agj @ dvj
-        # 2. Kinematics at q: contact points, their velocities with the new joint rates.
-        if self._kinematics_done:  # step() just computed them at this q
-            self._kinematics_done = False
-        else:
-            self._joint_jacobians()
-            self._refresh_bodies(self._active)
-        points = self._stack @ self._pblk
-        c = self._com
-        rh = self._rh
-        np.subtract(points, c[:, None], out=rh[:3])
-        g18 = self._lmat @ rh
-        n_pts = points.shape[1]
-        g3 = g18.reshape(6, 3, n_pts)
-        gf = g18.reshape(6, 3 * n_pts)
-        self._g3 = g3
-        jc = self._xc @ self._jac  # twists at the CoM per unit joint velocity
-        twists = (jc * v_star) @ self._mask  # of every frame, at the CoM
-        # point velocities v_i = G_iᵀ twist (into buffers: vel is read by the contact model only)
-        np.multiply(g3, (twists @ self._select)[:, None, :], out=self._gt_buf)
-        vel = np.add.reduce(self._gt_buf, axis=0, out=self._vel_buf)
-        if self._flat:
-            f_star, fn, gains = self.contact.forces_flat(points, vel, self._ground, h)
-            normal = None
-            if last:  # only the observation and the ground truth read it
-                self._depth = self._ground - points[2]
-            gain_t, gain_n = gains[0], gains[2]
-        else:
-            depth, normal = self.terrain.penetration_columns(points)
-            f_star, fn, gain_n, gain_t = self.contact.forces(points, vel, depth, normal, h)
-            self._depth = depth
-        self._fn, self._points, self._normal = fn, points, normal
-        wrench = gf @ f_star.ravel()
-        wrench[:3] += self._weight
-        if self.actions:  # evaluated mid-substep, held over it
-            fa, ma = self._actions_wrench(t + 0.5 * h, twists)
-            wrench[:3] += fa
-            wrench[3:] += ma
-        if not watch and servo.limit_torque and wrench[2] > self._impact_force:
-            # An impact (contact force > 1.5 m g): watch the torques from now on.
-            watch = self._watch = True
-        sat = self._sat
-        any_sat = self._any_sat
-        tau = None
-        if not any_sat:
-            # 3. Linearly implicit momentum step: (Λ + h K) Δν = h W − A_Gj Δv_j.
-            rhs = self._h0 * wrench - agj_dvj
-            f = f_star  # (f_star is this substep's fresh array; the corrections make new ones)
-            loaded = _count_nonzero(fn) > 0
-            if normal is None and loaded:
-                # C_i = diag(b, b, a) in world axes: K = Σ G_i C_i G_iᵀ in one product.
-                kmat = (g3 * gains).reshape(6, 3 * n_pts) @ gf.T
-                dnu = _solve(self._lam + self._h0 * kmat, rhs)
-                f = f_star - gains * (dnu @ gf).reshape(3, n_pts)
-            elif loaded:
-                wn = gain_n - gain_t
-                kmat = (g3 * gain_t).reshape(6, 3 * n_pts) @ gf.T
-                gn = g3[:, 2, :] if normal is None else np.add.reduce(g3 * normal[None], axis=1)
-                kmat += (gn * wn) @ gn.T
-                dnu = _solve(self._lam + self._h0 * kmat, rhs)
-                f = f_star - (gain_t * (dnu @ gf).reshape(3, n_pts) + (wn * (dnu @ gn)) * normal)
-            else:
-                dnu = _solve(self._lam, rhs)
-            momentum = self._momentum + self._lam @ dnu + agj_dvj
-            if loaded and self._project_cone:
-                projected = self.contact.project_cone(f, points, normal)
-                if projected is not None:  # momentum from the projected forces
-                    momentum = momentum + self._h0 * (gf @ (projected - f).ravel())
-                    f = projected
-            v_new = v_star
-            v_new[:6] = _solve(self._agb, momentum - self._agj @ vj)
-            self._f = f
-            tau, over = self._check_torques(v_new, first or last, watch)
-            if over is not None:
-                sat, any_sat = over, True
-        if any_sat and acc is not None:
-            # 3'. Torque-limited joints solved with the base (active set on S).
-            v_new, qj, momentum, sat, any_sat, tau = self._saturated_solve(
-                sat, v_star, jc, f_star, gain_n, gain_t, normal, points, fn, wrench, gf
-            )
-        self._sat = sat
-        self._any_sat = any_sat
-        self._momentum = momentum
-        if last:
-            self._tau = self._joint_torques(v_new) if tau is None else tau
-        # 4. Positions with the new velocities; centroidal quantities at the new q.
-        q_new = pin.integrate(model, q, self._h0 * v_new)
-        q_new[7:] = qj
-        self._centroidal(q_new, v_new)
-        # Base velocity exactly consistent with the momentum at the new q.
-        v_new[:6] = _solve(self._agb, self._momentum - self._agj @ v_new[6:])
-        self._q, self._v = q_new, v_new
-        self._placements_at_q = True
-
-    # ------------------------------------------------------------------ numba kernels
-    def _init_kernels(self) -> bool:
-        """Arrays of the compiled kernels (:mod:`wbcomp.sim._kernels`); False: use numpy."""
-        global _NUMBA_WARNED
-        if not _k.AVAILABLE:
-            if not _NUMBA_WARNED:
-                warnings.warn(
-                    f"numba is not available ({_k.IMPORT_ERROR}): the simulator uses its "
-                    "numpy kernel (sim.kernel: numpy), several times slower",
-                    RuntimeWarning,
-                    stacklevel=3,
-                )
-                _NUMBA_WARNED = True
-            return False
-        omi = _placements_view(self.data, self.model.njoints)
-        vel = _velocities_view(self.data, self.model.njoints)
-        if omi is None or vel is None:  # pragma: no cover - another Pinocchio memory layout
-            if not _NUMBA_WARNED:
-                warnings.warn(
-                    "unexpected layout of pinocchio Data.oMi / Data.v: the simulator uses its "
-                    "numpy "
-                    "kernel (sim.kernel: numpy)",
-                    RuntimeWarning,
-                    stacklevel=3,
-                )
-                _NUMBA_WARNED = True
-            return False
-        model, cfg, contact, servo = self.model, self.config, self.contact, self.servo
-        n, nv, nj = contact.n_points, self.nv, self.nj
-        h = cfg.substep
-        P = np.zeros((_k.N_PROWS, n))
-        P[_k.K_N] = contact.stiffness
-        P[_k.C_N] = contact.damping
-        P[_k.K_T] = contact._kt
-        P[_k.C_T] = contact._ct
-        P[_k.MU] = contact.friction
-        P[_k.INV_KT] = contact._inv_kt
-        P[_k.GAIN_N] = contact.damping + h * contact.stiffness  # as ContactModel._set_gains
-        P[_k.GAIN_T] = contact._ct + h * contact._kt
-        PI = np.zeros((3, n), dtype=np.int64)
-        PI[_k.BODY] = contact.body_index
-        PI[_k.ACTIVE] = 1
-        for b, body in enumerate(self.robot.contact_bodies):
-            frame = model.frames[self._body_fids[b]]
-            sl = contact.body_index == b
-            pts = np.asarray(body.points, dtype=float).reshape(-1, 3).T
-            rot, pos = frame.placement.rotation, frame.placement.translation
-            P[_k.LOC : _k.LOC + 3, sl] = rot @ pts + pos[:, None]  # in the parent joint
-            PI[_k.JOINT, sl] = int(frame.parentJoint)
-        JA = np.zeros((_k.N_JROWS, nj))
-        JA[_k.QMIN], JA[_k.QMAX], JA[_k.VMAX] = servo.q_min, servo.q_max, servo.v_max
-        ST = np.zeros(_k.N_STATE)
-        ST[_k.S_WEIGHT : _k.S_WEIGHT + 3] = self._weight
-        ST[_k.S_GRAV : _k.S_GRAV + 3] = self._g
-        ST[_k.S_H] = h
-        ST[_k.S_GROUND] = self._ground
-        ST[_k.S_VEPS] = contact._v_eps
-        ST[_k.S_KP], ST[_k.S_KD], ST[_k.S_FF] = servo._kp, servo._kd, servo._ff
-        ST[_k.S_DT] = cfg.dt
-        ST[_k.S_MASS] = self.mass
-        terrain = self.terrain
-        BX = np.zeros((5, max(terrain._n_boxes, 1)))[:, : terrain._n_boxes].copy()
-        BX[_k.B_CX], BX[_k.B_CY] = terrain._cx, terrain._cy
-        BX[_k.B_HX], BX[_k.B_HY], BX[_k.B_TOP] = terrain._hx, terrain._hy, terrain._top
-        FL = np.zeros(_k.N_FLAGS, dtype=np.int64)
-        FL[_k.F_FLAT] = self._flat
-        FL[_k.F_ANCHOR] = contact._anchor_model
-        FL[_k.F_PROJECT] = self._project_cone
-        FL[_k.F_LIMIT_VEL] = servo.limit_velocity
-        FL[_k.F_SIDE] = terrain._side
-        n_f = self._wrenches.shape[1]
-        self._kP, self._kPI, self._kJA, self._kST, self._kBX, self._kFL = P, PI, JA, ST, BX, FL
-        self._kG3 = np.zeros((6, 3, n))
-        self._kJC = np.zeros((6, nv))
-        self._kTW = np.zeros((6, n_f))
-        self._kmask = np.ascontiguousarray(self._mask)
-        self._omi = omi
-        self._kvel = vel
-        self._kvbufs = (np.zeros(nv), np.zeros(nv))
-        self._kbody_force = np.zeros((3, self._n_b))
-        self._kbody_moment = np.zeros((3, self._n_b))
-        self._kgen = np.zeros(nv)
-        self._kthreshold = float(terrain.max_height + cfg.activation_margin)
-        self._kstarts = np.ascontiguousarray(self._body_starts, dtype=np.int64)
-        # Observation: the role frames from their parent joints, the F/T sensors.
-        roles = self._roles
-        self._krole_joint = np.array(
-            [int(model.frames[self._role_fids[r]].parentJoint) for r in roles], dtype=np.int64
-        )
-        self._krole_rot_local = np.array(
-            [model.frames[self._role_fids[r]].placement.rotation for r in roles]
-        )
-        self._krole_trans_local = np.array(
-            [model.frames[self._role_fids[r]].placement.translation for r in roles]
-        )
-        self._krole_rot = np.zeros((len(roles), 3, 3))
-        self._kbase_rot = np.zeros((3, 3))
-        sensors = tuple(FT_BODIES)
-        self._kft_names = sensors
-        self._kft_body = np.array([self._ft_body[s] for s in sensors], dtype=np.int64)
-        self._kft_role = np.array([self._ft_role[s] for s in sensors], dtype=np.int64)
-        self._kimu = roles.index("imu")
-        self._ktorso = roles.index("torso")
-        self._kobs_size = 2 * nj + 6 * len(sensors) + 15
-        n_roles, n_b = len(roles), self._n_b
-        self._kgt_size = self.nq + nv + 18 + nj + 18 + 7 * n_b + 3 * n_roles
-        # Views the rest of the simulator reads (kept bound; see _sync_kernel_state).
-        contact.anchors = P[_k.ANC : _k.ANC + 3]
-        self._kf = P[_k.FORCE : _k.FORCE + 3]
-        self._kargs = (
-            P,
-            PI,
-            self._kG3,
-            self._kJC,
-            self._kTW,
-            self._kmask,
-            JA,
-            ST,
-            self._mats,
-            omi,
-            self._jac,
-            self._ag,
-            BX,
-            FL,
-        )  # fmt: skip  (the kernel's leading arguments, the same objects every substep)
-        self._kgf = self._kG3.reshape(6, 3 * n)
-        return True
-
-    def _sync_kernel_state(self) -> None:
-        """Copy the state :meth:`reset` computed (numpy) into the kernels' arrays."""
-        P, ST = self._kP, self._kST
-        P[_k.PTS : _k.PTS + 3] = self._points
-        P[_k.FORCE : _k.FORCE + 3] = self._f
-        P[_k.FN] = self._fn
-        P[_k.DEPTH] = self._depth
-        if self._normal is not None:
-            P[_k.NORMAL : _k.NORMAL + 3] = self._normal
-        self._points = P[_k.PTS : _k.PTS + 3]
-        self._f = self._kf
-        self._fn = P[_k.FN]
-        self._depth = P[_k.DEPTH]
-        self._normal = None if self._flat else P[_k.NORMAL : _k.NORMAL + 3]
-        self._kG3[...] = self._g3
-        self._g3 = self._kG3
-        ST[_k.S_MOM : _k.S_MOM + 6] = self._momentum
-        ST[_k.S_MOMNEW : _k.S_MOMNEW + 6] = self._momentum
-        self._momentum = ST[_k.S_MOM : _k.S_MOM + 6]
-        ST[_k.S_COM : _k.S_COM + 3] = self._com
-        self._com = ST[_k.S_COM : _k.S_COM + 3]
-        ST[_k.S_HASPREV] = 0.0  # (the IMU has no previous velocity yet)
-        active = np.zeros(self._n_b, dtype=np.int64)
-        active[self._active] = 1
-        self._kPI[_k.ACTIVE] = active[self.contact.body_index]
-        self._aggregate(generalized=True)
-
-    def _substep_numba(self, ih: float, t: float, last: bool) -> None:
-        """:meth:`_substep` with the compiled kernels (the servo line is in ``_kJA``)."""
-        h = self._h
-        model, data = self.model, self.data
-        q, v = self._q, self._v
-        servo = self.servo
-        watch = self._watch
-        P, ST = self._kP, self._kST
-        bufs = self._kvbufs
-        v_new = bufs[0] if bufs[0] is not v else bufs[1]
+        v_new = self._vbufs[0] if self._vbufs[0] is not v else self._vbufs[1]
         if self._kinematics_done:  # step() just computed them at this q
             self._kinematics_done = False
         else:
             self._joint_jacobians()
         any_sat = self._any_sat
-        self._f = self._kf
         phase = 1 if (self.actions or any_sat) else 3
         q_new = np.empty(self.nq)  # (written by phase 2)
         args = (q, v, v_new, ih)
         flags = (servo.ideal, servo.limit_position and servo.check_position, last, q_new)
         _k.substep(*self._kargs, *args, phase, *flags)
-        wrench = ST[_k.S_WRENCH : _k.S_WRENCH + 6]
+        wrench = self._kST[_k.S_WRENCH : _k.S_WRENCH + 6]
         if self.actions:  # evaluated mid-substep, held over it
-            fa, ma = self._actions_wrench(t + 0.5 * h, self._kTW)
+            fa, ma = self._actions_wrench(t + 0.5 * self._h, self._twists)
             wrench[:3] += fa
             wrench[3:] += ma
         if not watch and servo.limit_torque and wrench[2] > self._impact_force:
-            watch = self._watch = True
+            watch = self._watch = True  # an impact (contact force > 1.5 m g)
         sat = self._sat
         tau = None
         if not any_sat:
@@ -1211,20 +767,14 @@ class ContactSimulator(Backend):
             if over is not None:
                 sat, any_sat = over, True
         if any_sat and not servo.ideal:
-            normal = None if self._flat else P[_k.NORMAL : _k.NORMAL + 3]
-            v_new, qj, momentum, sat, any_sat, tau = self._saturated_solve(
-                sat, v_new, self._kJC, P[_k.FSTAR : _k.FSTAR + 3], P[_k.GAINS + 2],
-                P[_k.GAINS], normal, P[_k.PTS : _k.PTS + 3], P[_k.FN], wrench, self._kgf,
-            )  # fmt: skip
-            ST[_k.S_MOMNEW : _k.S_MOMNEW + 6] = momentum
-            q_new = pin.integrate(model, q, self._h0 * v_new)
-            q_new[7:] = qj
+            v_new, q_new, momentum, sat, any_sat, tau = self._saturated_solve(sat, v_new)
+            self._kST[_k.S_MOMNEW : _k.S_MOMNEW + 6] = momentum
         self._sat = sat
         self._any_sat = any_sat
         if last:
             self._tau = self._joint_torques(v_new) if tau is None else tau
         pin.ccrba(model, data, q_new, v_new)
-        _k.finish(self._ig.inertia, self._com_view, self._mats, ST, self._ag, v_new)
+        _k.finish(self._ig.inertia, self._com_view, self._mats, self._kST, self._ag, v_new)
         self._q, self._v = q_new, v_new
         self._placements_at_q = True
 
@@ -1237,42 +787,46 @@ class ContactSimulator(Backend):
         cmd = np.array(q_cmd, dtype=float)
         if cmd.shape != (self.nj,):
             raise SimulationError(f"q_cmd must have shape ({self.nj},), got {cmd.shape}")
-        if not all_true(np.isfinite(cmd)):
-            bad = [self.robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(cmd))]
+        finite = np.isfinite(cmd)
+        if not finite.all():
+            bad = [self.robot.joint_names[i] for i in np.flatnonzero(~finite)]
             raise SimulationError(f"q_cmd is not finite at t={self.t:.4f} s for {bad}")
         if self.config.command_delay:
             self._cmd_queue.append(cmd)
             cmd = self._cmd_queue.popleft()
         return cmd
 
-    def _step_numba(self, q_cmd: np.ndarray) -> Observation:
-        """:meth:`step` with the compiled kernels (same checks and errors)."""
+    def step(self, q_cmd: np.ndarray) -> Observation:
+        """Apply joint position command ``q_cmd`` (n_joints,) [rad] for one period.
+
+        Raises:
+            SimulationError: Command of the wrong shape or not finite, or the
+                simulation diverged.
+        """
+        if not self._reset_done:
+            self.reset()
         cmd = self._take_command(q_cmd)
-        prev = self._cmd
-        JA = self._kJA
         servo = self.servo
         servo.check_position = _k.begin_period(
-            self._q, prev, cmd, JA, self._kST, servo.limit_position
+            self._q, self._cmd, cmd, self._kJA, self._kST, servo.limit_position
         )
         if self._k % 2 == 0:  # bodies far from the ground cannot reach it in 2 periods
             self._joint_jacobians()
             self._update_active()  # every point at q: the first substep needs no more
             self._kinematics_done = True
-        h = self._h
         t0 = self._k * self.dt
-        n = self._n_sub
+        n, h = self._n_sub, self._h
         for i in range(n):
-            last = i == n - 1
-            if servo.ideal:  # the line's point at the end of the substep
-                r = cmd if last else prev + self._ih[i + 1] * JA[_k.SLOPE]
-                qj, vj = servo.track(self._q[7:], r, h)
-                JA[_k.QJ] = qj
-                JA[_k.VJ] = vj
-            self._substep_numba(self._ih_f[i], t0 + i * h, last)
+            self._substep(i * h, t0 + i * h, i == n - 1)
         self._cmd = cmd
         self._k += 1
+        self._end_period()
+        return self._observe()
+
+    def _end_period(self) -> None:
+        """The torque watch of the next period; divergence checks."""
         finite, speed, over = _k.end_period(self._q, self._v, self._tau, self._tau_watch)
-        if servo.limit_torque:
+        if self.servo.limit_torque:
             self._watch = bool(self._any_sat or over)
             if not self._watch:
                 self._sat = np.zeros(self.nj, dtype=bool)
@@ -1284,41 +838,6 @@ class ContactSimulator(Backend):
                 f"simulation diverged at t={self.t:.4f} s: base speed {speed:.1f} m/s "
                 f"> max_speed {self.config.max_speed:g}"
             )
-        return self._observe_numba()
-
-    def _observe_numba(self) -> Observation:
-        """:meth:`_observe` with the compiled kernel: one fresh buffer, read-only views."""
-        pin.forwardKinematics(self.model, self.data, self._q, self._v)
-        buf = np.empty(self._kobs_size)
-        _k.observe(
-            self._omi, self._kvel, self._krole_joint, self._krole_rot_local,
-            self._krole_trans_local, self._role_pos, self._krole_rot, self._kbody_force,
-            self._kbody_moment, self._kST, self._kft_body, self._kft_role, self._kimu,
-            self._kbase_rot, self._q, self._v, buf,
-        )  # fmt: skip
-        buf.flags.writeable = False  # (the views below inherit it)
-        nj = self.nj
-        o = 2 * nj
-        ft = {}
-        for name in self._kft_names:
-            ft[name] = (buf[o : o + 3], buf[o + 3 : o + 6])
-            o += 6
-        rot, gyro, specific = (
-            buf[o : o + 9].reshape(3, 3),
-            buf[o + 9 : o + 12],
-            buf[o + 12 : o + 15],
-        )
-        if self.sensors.enabled:
-            return self._faulty_observation(
-                self.t, buf[:nj], buf[nj : 2 * nj], ft, rot, gyro, specific
-            )
-        return Observation(
-            t=self.t,
-            q_joints=buf[:nj],
-            v_joints=buf[nj : 2 * nj],
-            ft={k: Wrench(f, m) for k, (f, m) in ft.items()},
-            imu=ImuReading(rot, gyro, specific),
-        )
 
     # ------------------------------------------------------------------ Backend API
     def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> Observation:
@@ -1331,17 +850,7 @@ class ContactSimulator(Backend):
         Returns:
             The observation at t = 0.
         """
-        q = np.array(self.robot.q_stand if q is None else q, dtype=float)
-        if q.shape != (self.nq,) or not np.all(np.isfinite(q)):
-            raise ParameterError("q", q, f"must be a finite array of shape ({self.nq},)")
-        quat = q[3:7]
-        norm = float(np.sqrt(quat @ quat))
-        if not norm > 0:
-            raise ParameterError("q", q, "base quaternion q[3:7] must be non-zero")
-        q[3:7] = quat / norm
-        v = np.zeros(self.nv) if v is None else np.array(v, dtype=float)
-        if v.shape != (self.nv,) or not np.all(np.isfinite(v)):
-            raise ParameterError("v", v, f"must be a finite array of shape ({self.nv},)")
+        q, v = self._checked_state(q, v)
         model, data = self.model, self.data
         self._q, self._v = q, v
         self._placements_at_q = False
@@ -1352,149 +861,82 @@ class ContactSimulator(Backend):
         self._saturated = np.zeros(self.nj, dtype=bool)
         self.active_set_fallbacks = 0
         self._tau = np.zeros(self.nj)
-        self._gen_force = np.zeros(self.nv)
         self._any_sat = False
         self._tau_sign = np.ones(self.nj)
         self._sat = np.zeros(self.nj, dtype=bool)
         self._watch = self.servo.limit_torque
-        self._centroidal(q, v)
-        self._momentum = self._ag @ v
+        pin.ccrba(model, data, q, v)
+        _k.centroidal(self._ig.inertia, self._com_view, self._mats, self._kST)
+        self._momentum[:] = self._ag @ v
+        self._kST[_k.S_MOMNEW : _k.S_MOMNEW + 6] = self._momentum
+        self._kST[_k.S_HASPREV] = 0.0  # (the IMU has no previous velocity yet)
         # Anchors start under the points; forces of the initial state (no step).
         pin.computeJointJacobians(model, data, q)
-        self._update_active_numpy()
-        points = self._stack @ self._pblk
-        self.contact.reset(points)
+        self._update_active()
+        self.contact.reset(self._points)
+        P, PI, G3, JC, TW, MASK, _, ST, MATS, rots, trans, jac, _, BX, FL = self._kargs
+        _k.contact_forces(P, PI, G3, JC, TW, MASK, ST, MATS, rots, trans, jac, BX, FL, v, True)
+        self.contact.reset(self._points)
+        self._f[...] = self._kP[_k.FSTAR : _k.FSTAR + 3]
         for action, fid in zip(self.actions, self._action_fids, strict=True):
             oMf = pin.updateFramePlacement(model, data, fid)
             action.reset(oMf.translation + oMf.rotation @ action.offset, oMf.rotation)
-        self._rh[:3] = points - self._com[:, None]
-        g18 = self._lmat @ self._rh
-        self._g3 = g18.reshape(6, 3, -1)
-        twists = self._xc @ ((data.J * v) @ self._mask)
-        vel = np.add.reduce(self._g3 * (twists @ self._select)[:, None, :], axis=0)
-        depth, normal = self.terrain.penetration_columns(points)
-        f, fn, _, _ = self.contact.forces(points, vel, depth, normal, 0.0)
-        self.contact.reset(points)
-        self._f, self._fn, self._points, self._depth, self._normal = f, fn, points, depth, normal
         if self.actions:
-            self._actions_wrench(0.0, twists)
-        self._aggregate_numpy(generalized=True)
-        if self._use_numba:
-            self._sync_kernel_state()
+            self._actions_wrench(0.0, self._twists)
+        self._aggregate(generalized=True)
         self._cmd = q[7:].copy()
         self._cmd_queue: deque[np.ndarray] = deque(
             [q[7:].copy() for _ in range(self.config.command_delay)]
         )
         self.sensors = SensorModel(self._sensor_config, self.dt, self.nj, self.seed)
-        self._imu_velocity_prev: np.ndarray | None = None
         return self._observe()
 
-    def step(self, q_cmd: np.ndarray) -> Observation:
-        """Apply joint position command ``q_cmd`` (n_joints,) [rad] for one period.
-
-        Raises:
-            SimulationError: Command of the wrong shape or not finite, or the
-                simulation diverged.
-        """
-        if not self._reset_done:
-            self.reset()
-        if self._use_numba:
-            return self._step_numba(q_cmd)
-        cmd = self._take_command(q_cmd)
-        prev = self._cmd
-        slope = (cmd - prev) / self._dt0
-        h = self._h
-        ih = self._ih
-        t0 = self._k * self.dt
-        n = self._n_sub
-        self.servo.begin_period(self._q[7:], prev, cmd, self.dt)
-        if self._k % 2 == 0:  # bodies far from the ground cannot reach it in 2 periods
-            self._joint_jacobians()
-            self._update_active()  # refreshes every body: the first substep needs no more
-            self._kinematics_done = True
-        ideal = self.servo.ideal
-        for i in range(n):
-            last = i == n - 1
-            if ideal:  # the line's point at the end of the substep
-                r = cmd if last else prev + ih[i + 1] * slope
-            else:  # at its start
-                r = prev + ih[i] * slope
-            self._substep(r, slope, r, t0 + i * h, last, i == 0)
-        self._cmd = cmd
-        self._k += 1
-        if self.servo.limit_torque:
-            self._watch = bool(self._any_sat or any_true(np.abs(self._tau) > self._tau_watch))
-            if not self._watch:
-                self._sat = np.zeros(self.nj, dtype=bool)
-                self._any_sat = False
-        if not (all_true(np.isfinite(self._q)) and all_true(np.isfinite(self._v))):
-            raise SimulationError(f"simulation diverged (non-finite state) at t={self.t:.4f} s")
-        speed = float(np.sqrt(self._v[:3] @ self._v[:3]))
-        if speed > self.config.max_speed:
-            raise SimulationError(
-                f"simulation diverged at t={self.t:.4f} s: base speed {speed:.1f} m/s "
-                f"> max_speed {self.config.max_speed:g}"
-            )
-        return self._observe()
+    def _checked_state(
+        self, q: np.ndarray | None, v: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(q, v)`` of :meth:`reset` validated, the quaternion normalised (copies)."""
+        q = np.array(self.robot.q_stand if q is None else q, dtype=float)
+        if q.shape != (self.nq,) or not np.all(np.isfinite(q)):
+            raise ParameterError("q", q, f"must be a finite array of shape ({self.nq},)")
+        norm = float(np.linalg.norm(q[3:7]))
+        if not norm > 0:
+            raise ParameterError("q", q, "base quaternion q[3:7] must be non-zero")
+        q[3:7] /= norm
+        v = np.zeros(self.nv) if v is None else np.array(v, dtype=float)
+        if v.shape != (self.nv,) or not np.all(np.isfinite(v)):
+            raise ParameterError("v", v, f"must be a finite array of shape ({self.nv},)")
+        return q, v
 
     # ------------------------------------------------------------------ sensors
-    def _role_rotation(self, role: str) -> np.ndarray:
-        """``R_world_frame`` of a frame role (after :meth:`_observe`'s kinematics)."""
-        if self._use_numba:
-            return self._krole_rot[self._roles.index(role)]
-        rot_parent, rot_local = self._role_rot[role]
-        return rot_parent @ rot_local
-
-    def _ft_wrenches(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        """Contact wrench of each sole body at its F/T sensor, in the sensor frame."""
-        out = {}
-        c0, c1, c2 = self._body_com.tolist()
-        forces, moments = self._body_force.T.tolist(), self._body_moment.T.tolist()
-        positions = self._role_pos.T.tolist()
-        for sensor, b in self._ft_body.items():
-            rot_t = self._role_rotation(sensor).T
-            # moment about the sensor: m_b + (c - p_sensor) x f, on Python floats
-            f0, f1, f2 = forces[b]
-            m0, m1, m2 = moments[b]
-            p0, p1, p2 = positions[self._ft_role[sensor]]
-            a0, a1, a2 = c0 - p0, c1 - p1, c2 - p2
-            torque = np.array(
-                (m0 + (a1 * f2 - a2 * f1), m1 + (a2 * f0 - a0 * f2), m2 + (a0 * f1 - a1 * f0))
-            )
-            out[sensor] = (rot_t @ self._body_force[:, b], rot_t @ torque)
-        return out
-
     def _observe(self) -> Observation:
-        model, data = self.model, self.data
-        if self._use_numba:
-            return self._observe_numba()
-        t = self.t
-        pin.forwardKinematics(model, data, self._q, self._v)
-        np.concatenate(self._joint_pieces, axis=1, out=self._jstack)  # [R | p] per joint
-        self._role_pos = self._jstack @ self._role_blk
-        ft = self._ft_wrenches()
-        rot = self._role_rotation("imu")
-        twist = pin.getFrameVelocity(model, data, self._imu_fid, _LOCAL)
-        gyro = twist.angular
-        vel = rot @ twist.linear
-        prev = self._imu_velocity_prev
-        acc = np.zeros(3) if prev is None else (vel - prev) / self._dt0
-        self._imu_velocity_prev = vel
-        specific = rot.T @ (acc - self._g)
-        qj = self._q[7:]
-        vj = self._v[6:]
-        sensors = self.sensors
-        if not sensors.enabled:
-            # rot, specific and the wrenches are fresh arrays of this call: frozen in
-            # place; q, v (state views) and gyro (a view into a Pinocchio Motion) copied.
-            return Observation(
-                t=t,
-                q_joints=frozen_array(qj),
-                v_joints=frozen_array(vj),
-                ft={k: Wrench(_frozen(f), _frozen(m)) for k, (f, m) in ft.items()},
-                imu=ImuReading(_frozen(rot), frozen_array(gyro), _frozen(specific)),
+        """The observation now: one fresh buffer filled by the kernel, read-only views."""
+        pin.forwardKinematics(self.model, self.data, self._q, self._v)
+        buf = np.empty(self._obs_size)
+        _k.observe(
+            self._rots, self._trans, *self._imu_twist, self._role_joint, self._role_rot_local,
+            self._role_trans_local, self._role_pos, self._role_rot, self._body_force,
+            self._body_moment, self._kST, self._ft_body, self._ft_role, self._imu, self._q,
+            self._v, buf,
+        )  # fmt: skip
+        buf.flags.writeable = False  # (the views below inherit it)
+        nj = self.nj
+        o = 2 * nj
+        ft = {}
+        for name in self._ft_names:
+            ft[name] = (buf[o : o + 3], buf[o + 3 : o + 6])
+            o += 6
+        rot, gyro, specific = buf[o : o + 9].reshape(3, 3), buf[o + 9 : o + 12], buf[o + 12 :]
+        if self.sensors.enabled:
+            return self._faulty_observation(
+                self.t, buf[:nj], buf[nj : 2 * nj], ft, rot, gyro, specific
             )
-        return self._faulty_observation(t, qj, vj, ft, rot, gyro, specific)
+        return Observation(
+            t=self.t,
+            q_joints=buf[:nj],
+            v_joints=buf[nj : 2 * nj],
+            ft={k: Wrench(f, m) for k, (f, m) in ft.items()},
+            imu=ImuReading(rot, gyro, specific),
+        )
 
     def _faulty_observation(
         self,
@@ -1538,54 +980,19 @@ class ContactSimulator(Backend):
         return force, moment
 
     def ground_truth(self) -> GroundTruth:
-        """The true state at the time of the last observation."""
-        if self._use_numba:
-            return self._ground_truth_numba()
-        q, v = self._q, self._v
-        rot = self._jstack[:, 0:3]
-        f = self._f
-        fz = f[2] if self._normal is None else np.add.reduce(f * self._normal, axis=0)
-        fz = np.maximum(fz, ZERO)
-        sel = self.contact.sum_by_body
-        total = fz @ sel
-        weighted = (self._points * fz) @ sel
-        cop = np.where(total > ZERO, weighted / np.maximum(total, TINY), NAN).T
-        cop.flags.writeable = False
-        forces = frozen_array(self._body_force.T)
-        depth_body = np.maximum(np.maximum.reduceat(self._depth, self._body_starts), ZERO).tolist()
-        positions = frozen_array(self._role_pos.T)
-        # One read-only buffer, viewed by the vector fields.
-        momentum = self._momentum
-        buf = _frozen(
-            np.concatenate(
-                (
-                    q,
-                    v,
-                    rot @ v[:3],
-                    rot @ v[3:6],
-                    self._com,
-                    momentum[:3] / self._mass0,
-                    momentum,
-                    self._tau,
-                    rot.ravel(),
-                    self._role_rotation("torso").ravel(),
-                )
-            )
-        )
-        return self._ground_truth_from(buf, forces, cop, depth_body, positions)
-
-    def _ground_truth_from(
-        self,
-        buf: np.ndarray,
-        forces: np.ndarray,
-        cops: np.ndarray,
-        depth_body: list[float],
-        frames: np.ndarray,
-    ) -> GroundTruth:
-        """The :class:`GroundTruth` viewing ``buf`` (both kernels' layout) and the per-body rows."""
-        nq, nv, nj = self.nq, self.nv, self.nj
+        """The true state at the time of the last observation (one read-only buffer)."""
+        nq, nv, nj, n_b = self.nq, self.nv, self.nj, self._n_b
+        buf = np.empty(self._gt_size)
+        _k.ground_truth(
+            self._kP, self._f, self._body_starts, self._flat, self._body_force, self._kST,
+            self._rots[0], self._role_rot[self._torso], self._role_pos, self._q, self._v,
+            self._tau, buf,
+        )  # fmt: skip
+        buf.flags.writeable = False
         o = nq + nv
+        b = o + 36 + nj  # per-body blocks
         names = self._body_names
+        depth_body = buf[b + 6 * n_b : b + 7 * n_b].tolist()
         return GroundTruth(
             t=self.t,
             q=buf[:nq],
@@ -1598,28 +1005,13 @@ class ContactSimulator(Backend):
             com_velocity=buf[o + 9 : o + 12],
             momentum=buf[o + 12 : o + 18],
             torso_orientation=buf[o + 27 + nj : o + 36 + nj].reshape(3, 3),
-            contact_forces=dict(zip(names, forces, strict=True)),
-            contact_cops=dict(zip(names, cops, strict=True)),
+            contact_forces=dict(zip(names, buf[b : b + 3 * n_b].reshape(n_b, 3), strict=True)),
+            contact_cops=dict(
+                zip(names, buf[b + 3 * n_b : b + 6 * n_b].reshape(n_b, 3), strict=True)
+            ),
             penetration=max(depth_body),
             penetration_by_body=dict(zip(names, depth_body, strict=True)),
             joint_torques=buf[o + 18 : o + 18 + nj],
-            frames=dict(zip(self._roles, frames, strict=True)),
+            frames=dict(zip(self._roles, buf[b + 7 * n_b :].reshape(-1, 3), strict=True)),
             action_forces={k: frozen_array(f) for k, f in self._action_force.items()},
         )
-
-    def _ground_truth_numba(self) -> GroundTruth:
-        """:meth:`ground_truth` from one buffer filled by the compiled kernel."""
-        nq, nv, nj, n_b = self.nq, self.nv, self.nj, self._n_b
-        buf = np.empty(self._kgt_size)
-        _k.ground_truth(
-            self._kP, self._f, self._kstarts, self._flat, self._body_force, self._kST,
-            self._kbase_rot, self._krole_rot[self._ktorso], self._role_pos, self._q, self._v,
-            self._tau, buf,
-        )  # fmt: skip
-        buf.flags.writeable = False
-        b = nq + nv + 36 + nj  # per-body blocks
-        forces = buf[b : b + 3 * n_b].reshape(n_b, 3)
-        cops = buf[b + 3 * n_b : b + 6 * n_b].reshape(n_b, 3)
-        depth_body = buf[b + 6 * n_b : b + 7 * n_b].tolist()
-        frames = buf[b + 7 * n_b :].reshape(-1, 3)
-        return self._ground_truth_from(buf, forces, cops, depth_body, frames)

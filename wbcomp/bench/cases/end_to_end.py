@@ -22,8 +22,8 @@ from ..recording import _require_task
 from ..registry import BenchCase, Unavailable, Workload, register_case
 
 
-def _end_to_end(task: str, kernel: str | None = None) -> Callable[[BenchContext, int], Workload]:
-    """The setup of the end-to-end case of ``task`` (``kernel``: ``sim.kernel`` override)."""
+def _end_to_end(task: str) -> Callable[[BenchContext, int], Workload]:
+    """The setup of the end-to-end case of ``task``."""
 
     def setup(ctx: BenchContext, n: int) -> Workload:
         _require_task(task)
@@ -31,8 +31,6 @@ def _end_to_end(task: str, kernel: str | None = None) -> Callable[[BenchContext,
         from ...runner import load_task, run_task
 
         overrides = [f"duration={ctx.quick_duration!r}"] if ctx.quick else []
-        if kernel is not None:
-            overrides.append(f"sim.kernel={kernel}")
         try:
             duration = float(load_task(task, overrides).config.duration)
         except (NameLookupError, ConfigError) as exc:
@@ -58,7 +56,6 @@ def _end_to_end(task: str, kernel: str | None = None) -> Callable[[BenchContext,
                 "task": task,
                 "duration_s": duration,
                 "quick": ctx.quick,
-                "sim_kernel": kernel if kernel is not None else "task default",
             },
             summary=summary,
         )
@@ -77,13 +74,3 @@ for _task in ("walk_uneven", "walk_flat"):
             max_repeat=1,
         )
     )
-register_case(
-    BenchCase(
-        "e2e.walk_uneven_numpy",
-        "walk_uneven with the simulator's numpy reference kernel (sim.kernel: numpy)",
-        _end_to_end("walk_uneven", "numpy"),
-        repeat=1,
-        warmup=0,
-        max_repeat=1,
-    )
-)

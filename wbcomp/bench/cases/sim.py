@@ -11,23 +11,19 @@ touch, single or double support — would no longer be that of walking. Started 
 same states, both engines see the same contacts; the reports give the mean number of
 touching points to check it. Standing (``sim.stand`` /
 ``sim.mujoco_stand``): both hold ``robot.q_stand`` on flat ground, both soles in contact.
-``sim.period_numpy`` and ``sim.stand_numpy`` are the same two workloads on the
-simulator's numpy reference kernel (``sim.kernel: numpy``; the default is ``numba``): the
-speed-up of the compiled kernels. The numpy replay of a run recorded with numba is not
-bit-identical (rounding), its summary says by how much.
 
 Same in both: 27 DoF (free base + 21 joints), the same contact points (every point of
 ``robot.contact_bodies``, 43 on BHR-6P), the same substep (``sim.substep``, MuJoCo's
 timestep) and simulated time per call (one control period, ``sim.dt``). Different: our
-simulator is a penalty-contact model with kinematic servos and anchor friction written in
-numpy + Pinocchio; MuJoCo solves soft constrained contacts (pyramidal friction cones)
-with torque-source position actuators in C. A call of ours includes the sensor model and
+simulator is a penalty-contact model with kinematic servos and anchor friction in numba
+kernels around Pinocchio; MuJoCo solves soft constrained contacts (pyramidal friction
+cones) with torque-source position actuators in C. A call of ours includes the sensor model and
 the observation it returns; MuJoCo's is ``mj_step`` only.
 """
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
@@ -116,9 +112,9 @@ def _walk_warning(rec: Any) -> dict[str, str]:
     return {"warning": f"the recorded {rec.task.name} run fell (t={t} s): not a walk"}
 
 
-def _sim_walk(ctx: BenchContext, n: int, kernel: str | None = None) -> Workload:
+def _sim_walk(ctx: BenchContext, n: int) -> Workload:
     rec = ctx.walk
-    sim = make_simulator(rec, ctx.robot, kernel)
+    sim = make_simulator(rec, ctx.robot)
     out: list[tuple[int, Any]] = []
 
     def before(i: int) -> None:
@@ -155,7 +151,6 @@ def _sim_walk(ctx: BenchContext, n: int, kernel: str | None = None) -> Workload:
             "substep_s": cfg.substep,
             "substeps_per_call": cfg.n_substeps,
             "servo": cfg.servo.model,
-            "kernel": sim.kernel,
             **_walk_warning(rec),
         },
         before=before,
@@ -194,11 +189,11 @@ def _mujoco_walk(ctx: BenchContext, n: int) -> Workload:
     )
 
 
-def _sim_stand(ctx: BenchContext, n: int, kernel: Literal["numba", "numpy"] = "numba") -> Workload:
+def _sim_stand(ctx: BenchContext, n: int) -> Workload:
     from ...sim import ContactSimulator, SimConfig
 
     robot = ctx.robot
-    sim = ContactSimulator(robot, SimConfig(kernel=kernel))
+    sim = ContactSimulator(robot, SimConfig())
     sim.reset(robot.q_stand)
     cmd = np.array(robot.q_stand[7:], dtype=float)
 
@@ -217,7 +212,6 @@ def _sim_stand(ctx: BenchContext, n: int, kernel: Literal["numba", "numpy"] = "n
             "nv": int(robot.nv),
             "contact_points": sum(len(b.points) for b in robot.contact_bodies),
             "substeps_per_call": sim.config.n_substeps,
-            "kernel": sim.kernel,
         },
         summary=summary,
     )
@@ -266,25 +260,7 @@ register_case(
         warmup=100,
     )
 )
-register_case(
-    BenchCase(
-        "sim.period_numpy",
-        "our simulator with its numpy reference kernel (sim.kernel: numpy), same replay",
-        lambda ctx, n: _sim_walk(ctx, n, "numpy"),
-        repeat=1000,
-        warmup=100,
-    )
-)
 register_case(BenchCase("sim.stand", "our simulator, one period, standing", _sim_stand, 1000, 100))
-register_case(
-    BenchCase(
-        "sim.stand_numpy",
-        "our simulator, numpy reference kernel, one period, standing",
-        lambda ctx, n: _sim_stand(ctx, n, "numpy"),
-        1000,
-        100,
-    )
-)
 register_case(
     BenchCase("sim.mujoco_stand", "MuJoCo, one period, standing", _mujoco_stand, 1000, 100)
 )
