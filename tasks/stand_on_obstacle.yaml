@@ -6,7 +6,7 @@ initial:
   base_offset: [0.0, 0.0, 0.06]       # soles 6 cm above the ground at t = 0 (hanging)
 terrain:
   boxes:
-    - {center: [0.0, 0.095], size: [0.36, 0.22], height: 0.025}   # under the whole left sole
+    - {center: [0.0, 0.105], size: [0.36, 0.21], height: 0.025}   # under the whole left sole; its inner edge (y = 0) midway between the soles, 15 mm from each
 actions:
   - type: hoist                       # a rope on the pelvis: pulls up only, no lateral or angular hold
     name: hoist

@@ -209,7 +209,7 @@ def _project(model, f, points, normal):
     if normal is not None:
         P[K.NORMAL : K.NORMAL + 3] = normal
     mom = np.zeros(6)
-    if not K.project_cone(P, np.zeros((6, 3, f.shape[1])), normal is None, 1e-3, mom):
+    if not K.project_cone(P, np.zeros((6, 3, f.shape[1])), normal is None, 1e-3, mom, True):
         return None
     model.anchors[:] = P[K.ANC : K.ANC + 3]
     return P[K.FORCE : K.FORCE + 3].copy()

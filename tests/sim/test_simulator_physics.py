@@ -179,13 +179,17 @@ def test_box_under_one_foot_raises_that_sole(bhr6p):
     box = BoxConfig(center=(float(sole[0]), float(sole[1])), size=(0.4, 0.25), height=height)
     sim = ContactSimulator(bhr6p, SimConfig(), terrain=TerrainConfig(boxes=(box,)))
     sim.reset(q)
-    settle(sim, q[7:], 250)
+    settle(sim, q[7:], 150)
+    total = 0.0
+    for _ in range(100):  # the mean over 0.4 s: the soles jitter by a few % on the box
+        sim.step(q[7:])
+        total += sum(f[2] for f in sim.ground_truth().contact_forces.values()) / 100
+    assert total == pytest.approx(bhr6p.mass * G, rel=5e-3)
     gt = sim.ground_truth()
     assert gt.frames["l_sole"][2] == pytest.approx(height, abs=1e-3)
     assert gt.frames["r_sole"][2] == pytest.approx(0.0, abs=1e-3)
     assert gt.frames["l_sole"][2] - gt.frames["r_sole"][2] == pytest.approx(height, abs=5e-4)
     fz = {n: gt.contact_forces[n][2] for n in ("l_sole", "r_sole")}
-    assert sum(fz.values()) == pytest.approx(bhr6p.mass * G, rel=5e-3)
     assert min(fz.values()) > 0.2 * bhr6p.mass * G  # both feet carry the robot
 
 

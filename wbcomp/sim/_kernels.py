@@ -10,8 +10,9 @@ Each kernel is a plain Python function on preallocated arrays, compiled with
   velocities from the joint Jacobians, the terrain penetration (flat ground or
   axis-aligned boxes), the penalty forces with anchor or viscous friction and the
   contact wrench (:func:`contact_forces`, phase 1); the linearly implicit 6×6 momentum
-  step, the force correction, the optional cone projection, the base velocity and the
-  free-flyer integration (:func:`_implicit_step`, phase 2);
+  step, the force correction, the release of pulling points (and the optional cone
+  projection), the base velocity and the free-flyer integration (:func:`_implicit_step`,
+  phase 2);
 * :func:`finish`: the centroidal quantities after ``ccrba`` (Λ, CoM, X_c) and the base
   velocity consistent with the momentum at the new configuration;
 * :func:`aggregate`: per-body wrenches and the generalized contact forces ``Jᵀ w``;
@@ -218,11 +219,13 @@ def _points(
     P: np.ndarray, PI: np.ndarray, rots: Any, trans: Any, all_points: bool
 ) -> None:  # pragma: no cover
     """World positions of the active (or all) points from their joints' placements."""
-    n = P.shape[1]
-    for i in range(n):
-        if all_points or PI[ACTIVE, i]:
+    rot = rots[0]
+    pos = trans[0]
+    for i in range(P.shape[1]):
+        if i == 0 or PI[JOINT, i] != PI[JOINT, i - 1]:  # (points are stacked by body)
             rot = rots[PI[JOINT, i]]
             pos = trans[PI[JOINT, i]]
+        if all_points or PI[ACTIVE, i]:
             lx = P[LOC, i]
             ly = P[LOC + 1, i]
             lz = P[LOC + 2, i]
@@ -450,21 +453,27 @@ def _cone_parts(
 
 @_njit
 def _cone_check(
-    P: np.ndarray, i: int, fn: float, t0: float, t1: float, t2: float
+    P: np.ndarray, i: int, fn: float, t0: float, t1: float, t2: float, cone: bool
 ) -> tuple[float, float, float, bool]:  # pragma: no cover
-    """``(|f_t|, max(f_n, 0), μ max(f_n, 0), outside the cone or pulling)`` of point ``i``."""
+    """``(|f_t|, max(f_n, 0), μ max(f_n, 0), to project)`` of point ``i``.
+
+    A point is projected when it pulls (``f_n < 0``) or, with ``cone``, when its
+    tangential force leaves the friction cone.
+    """
     mag = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
     fp = fn if fn > 0.0 or fn != fn else 0.0
     limit = P[MU, i] * fp
-    return mag, fp, limit, mag > limit * (1.0 + 1e-9) + 1e-9 or fn < 0.0
+    return mag, fp, limit, fn < 0.0 or (cone and mag > limit * (1.0 + 1e-9) + 1e-9)
 
 
 @_njit
 def project_cone(
-    P: np.ndarray, G3: np.ndarray, flat: bool, h: float, mom: np.ndarray
+    P: np.ndarray, G3: np.ndarray, flat: bool, h: float, mom: np.ndarray, cone: bool
 ) -> bool:  # pragma: no cover
-    """Put the corrected forces ``FORCE`` back onto the friction cone (no pulling normal force).
+    """Release the pulling points of ``FORCE``; with ``cone``, project onto the cone.
 
+    With ``cone`` every corrected force is put back onto its friction cone. The linearly implicit correction can turn a point's normal force negative (a point
+    leaving the ground faster than its damper relaxes): such a point carries no force.
     The anchors of the projected points slide; ``mom`` gets the momentum change
     ``h Σ G_i Δf_i``. Returns whether any point was projected.
     """
@@ -472,7 +481,7 @@ def project_cone(
     any_bad = False
     for i in range(n):
         fn, t0, t1, t2, _, _, _ = _cone_parts(P, i, flat)
-        if _cone_check(P, i, fn, t0, t1, t2)[3]:
+        if _cone_check(P, i, fn, t0, t1, t2, cone)[3]:
             any_bad = True
             break
     if not any_bad:
@@ -483,7 +492,7 @@ def project_cone(
         f1 = P[FORCE + 1, i]
         f2 = P[FORCE + 2, i]
         fn, t0, t1, t2, n0, n1, n2 = _cone_parts(P, i, flat)
-        mag, fp, limit, bad = _cone_check(P, i, fn, t0, t1, t2)
+        mag, fp, limit, bad = _cone_check(P, i, fn, t0, t1, t2, cone)
         scale = limit / (mag + 1e-300) if bad else 1.0
         t0 *= scale
         t1 *= scale
@@ -768,7 +777,11 @@ def contact_forces(
 def _gain_matrix(
     P: np.ndarray, G3: np.ndarray, flat: bool, kmat: np.ndarray
 ) -> None:  # pragma: no cover
-    """``K = Σ_i G_i C_i G_iᵀ`` [N·s/m, N·s, N·m·s] of the points' velocity gains ``C_i``."""
+    """``K = Σ_i G_i C_i G_iᵀ`` [N·s/m, N·s, N·m·s] of the points' velocity gains.
+
+    ``C_i = b_i I + (a_i − b_i) n_i n_iᵀ`` (tangential gain ``b_i``, normal gain ``a_i``).
+    """
+    gc = np.empty((6, 3))
     for i in range(P.shape[1]):
         bt = P[GAINS, i]
         wn = P[GAINS + 2, i] - bt
@@ -778,16 +791,19 @@ def _gain_matrix(
             n0, n1, n2 = 0.0, 0.0, 1.0
         else:
             n0, n1, n2 = P[NORMAL, i], P[NORMAL + 1, i], P[NORMAL + 2, i]
-        for k in range(6):
-            gk = G3[k, 0, i] * n0 + G3[k, 1, i] * n1 + G3[k, 2, i] * n2
-            for m in range(6):
-                gm = G3[m, 0, i] * n0 + G3[m, 1, i] * n1 + G3[m, 2, i] * n2
-                gg = (
-                    G3[k, 0, i] * G3[m, 0, i]
-                    + G3[k, 1, i] * G3[m, 1, i]
-                    + G3[k, 2, i] * G3[m, 2, i]
+        for k in range(6):  # G_i C_i, row by row
+            gn = wn * (G3[k, 0, i] * n0 + G3[k, 1, i] * n1 + G3[k, 2, i] * n2)
+            gc[k, 0] = bt * G3[k, 0, i] + gn * n0
+            gc[k, 1] = bt * G3[k, 1, i] + gn * n1
+            gc[k, 2] = bt * G3[k, 2, i] + gn * n2
+        for k in range(6):  # (G_i C_i) G_iᵀ, upper triangle
+            for m in range(k, 6):
+                kmat[k, m] += (
+                    gc[k, 0] * G3[m, 0, i] + gc[k, 1] * G3[m, 1, i] + gc[k, 2] * G3[m, 2, i]
                 )
-                kmat[k, m] += bt * gg + wn * gk * gm
+    for k in range(6):
+        for m in range(k):
+            kmat[k, m] = kmat[m, k]
 
 
 @_njit
@@ -829,7 +845,8 @@ def _implicit_step(
 ) -> None:  # pragma: no cover
     """Linearly implicit momentum step ``(Λ + h K) Δν = h W − A_Gj Δv_j`` and what follows.
 
-    The forces are corrected, optionally projected onto the cone, the momentum after the
+    The forces are corrected, pulling points released (with ``F_PROJECT`` every force
+    projected onto its cone), the momentum after the
     substep goes to ``ST[S_MOMNEW]``, the base velocity follows from it at ``q`` and
     ``qnew`` is the configuration after the substep (joints from ``JA[QJ]``).
     """
@@ -859,8 +876,8 @@ def _implicit_step(
         for m in range(6):
             s += lam[k, m] * dnu[m]
         mom[k] = ST[S_MOM + k] + s + ST[S_AGJDVJ + k]
-    if loaded and FL[F_PROJECT] != 0:
-        project_cone(P, G3, flat, h, mom)
+    if loaded:
+        project_cone(P, G3, flat, h, mom, FL[F_PROJECT] != 0)
     _base_velocity(ag, mom, vnew, work)
     _integrate(q, vnew, h, JA[QJ], qnew)
 
@@ -956,8 +973,20 @@ def finish(
     ST: np.ndarray,
     ag: np.ndarray,
     vnew: np.ndarray,
+    F: np.ndarray,
+    PI: np.ndarray,
+    impulse: np.ndarray,
 ) -> None:  # pragma: no cover
-    """After ``ccrba`` at the new q: :func:`centroidal`, momentum committed, base velocity."""
+    """After ``ccrba`` at the new q: :func:`centroidal`, momentum committed, base velocity.
+
+    ``impulse`` (3, n_bodies) accumulates ``h`` times the substep's contact force ``F``
+    [N] on each body: the contact impulse of the period [N·s].
+    """
+    h = ST[S_H]
+    for i in range(F.shape[1]):
+        b = PI[BODY, i]
+        for r in range(3):
+            impulse[r, b] += h * F[r, i]
     centroidal(inertia, com, MATS, ST)
     for k in range(6):
         ST[S_MOM + k] = ST[S_MOMNEW + k]

@@ -69,9 +69,10 @@ class ContactConfig(ConfigBase):
         slip_velocity: [m/s] regularisation velocity v_ε of the ``viscous`` model.
         bodies: Contact body name -> overrides.
         project_cone: Project the point forces the linearly implicit step corrected back
-            onto the friction cone (and drop pulling normal forces); the stick anchors of
-            the projected points slide. Without it a sticking point's corrected force can
-            leave the cone at impacts (seen: 4.3 kN tangential on a 139 N normal force).
+            onto the friction cone; the stick anchors of the projected points slide.
+            Without it a sticking point's corrected force can leave the cone at impacts
+            (seen: 4.3 kN tangential on a 139 N normal force). Pulling points are released
+            (no force) either way: a contact never pulls.
     """
 
     friction: Annotated[float, NonNegative] = 0.8

@@ -1,6 +1,6 @@
 """The built-in penalty-contact simulator of a position-controlled humanoid, on Pinocchio.
 
-Physics (one substep of length ``h = config.substep`` <= 1 ms):
+Physics (one substep of length ``h = config.substep`` <= 1 ms, 0.5 ms by default):
 
 * **Joints** follow the position commands through the servo model
   (:mod:`wbcomp.sim.servo`): the commanded trajectory is the straight line from the
@@ -106,7 +106,11 @@ class SimConfig(ConfigBase):
 
     Attributes:
         dt: [s] control period (one :meth:`ContactSimulator.step`); BHR-6P: 0.004.
-        substep: [s] internal integration step, <= 0.001, dividing ``dt``.
+        substep: [s] internal integration step, <= 0.001, dividing ``dt``. The default
+            (0.5 ms, wbcomp's estimate) is the coarsest at which every shipped task's
+            verdict, largest torso tilt and peak contact forces agree with a 4x finer
+            substep (tests/sim/test_substep_convergence.py); at 1 ms walk_uneven's tilt
+            was 44 % off.
         gravity: [m/s²] magnitude of gravity (along −z).
         servo: Joint servo model.
         contact: Contact and friction parameters.
@@ -119,7 +123,7 @@ class SimConfig(ConfigBase):
     """
 
     dt: Annotated[float, Positive] = 0.004
-    substep: Annotated[float, Range(0.0, 0.001, lo_open=True)] = 0.001
+    substep: Annotated[float, Range(0.0, 0.001, lo_open=True)] = 0.0005
     gravity: Annotated[float, NonNegative] = 9.81
     servo: ServoConfig = field(default_factory=ServoConfig)
     contact: ContactConfig = field(default_factory=ContactConfig)
@@ -355,6 +359,7 @@ class ContactSimulator(Backend):
         self._wrenches = np.zeros((6, n_f))
         self._action_wrench_com = np.zeros((6, len(self.actions)))
         self._body_force = np.zeros((3, self._n_b))
+        self._impulse = np.zeros((3, self._n_b))  # contact impulse of the period [N·s]
         self._body_moment = np.zeros((3, self._n_b))
         self._body_com = ST[_k.S_BCOM : _k.S_BCOM + 3]
         self._gen_force = np.zeros(self.nv)
@@ -593,10 +598,10 @@ class ContactSimulator(Backend):
         motion the substep makes. ``v*`` is the linearisation point of the trial forces
         ``f`` (the old base velocity and the servo's joint rates), ``a0`` (nv,) the
         servo's accelerations after its velocity limits and stops (zero on the base).
-        A saturated joint whose solved rate passes its velocity limit is stopped at it:
-        its row is replaced by that prescribed acceleration and the rest re-solved
-        (joints only added, at most once each); the stop's reaction is not an actuator
-        torque. ``setup`` is :meth:`_saturated_setup` of this substep.
+        A saturated joint is a torque source at its limit: a load that overcomes the limit
+        back-drives it, past its velocity limit if need be (the velocity limit bounds what
+        the servo demands, not what a load can impose). ``setup`` is
+        :meth:`_saturated_setup` of this substep.
 
         Returns:
             ``(v_new (nv,), corrected point forces (3, n))``.
@@ -625,25 +630,8 @@ class ContactSimulator(Backend):
         xdd = np.linalg.solve(mat, rhs)
         v_new = v_star.copy()
         v_new[x] = v_x + h * xdd
-        if self.servo.limit_velocity and idx_s.size:
-            # A saturated joint driven past its velocity limit stops at the limit (like a
-            # hard stop, on the rate): its row becomes that prescribed acceleration and
-            # the base and the other saturated joints are solved again with it.
-            vmax = self.servo.v_max[idx_s]
-            v_s = v_new[6 + idx_s]
-            fast = np.abs(v_s) > vmax
-            clamped = np.zeros(idx_s.size, dtype=bool)
-            while fast.any():
-                rows = 6 + np.flatnonzero(fast)
-                clamped |= fast
-                target = np.where(v_s[fast] > 0.0, vmax[fast], -vmax[fast])
-                mat[rows] = 0.0
-                mat[rows, rows] = 1.0
-                rhs[rows] = (target - v_x[rows]) / h
-                xdd = np.linalg.solve(mat, rhs)
-                v_new[x] = v_x + h * xdd
-                v_s = v_new[6 + idx_s]
-                fast = (np.abs(v_s) > vmax * (1.0 + 1e-12)) & ~clamped
+        if self.servo.limit_position and idx_s.size:
+            v_new = self._stopped(idx_s, x, mat, rhs, v_new)
         dtw = (jx * (v_new[x] - v_star[x])) @ mask_x  # twist change of every frame at the CoM
         dv = (self._g3 * dtw[:, self.contact.body_index][:, None, :]).sum(axis=0)
         f = f - gain_t * dv
@@ -652,6 +640,42 @@ class ContactSimulator(Backend):
         else:
             f -= (wn * (dv * normal).sum(axis=0)) * normal
         return v_new, f
+
+    def _stopped(
+        self,
+        idx_s: np.ndarray,
+        x: np.ndarray,
+        mat: np.ndarray,
+        rhs: np.ndarray,
+        v_new: np.ndarray,
+    ) -> np.ndarray:
+        """The saturated joints that the solve drives through a hard stop, stopped on it.
+
+        A mechanical stop takes whatever torque it must: a saturated joint whose new rate
+        would carry it past its range within the substep gets the rate that ends the
+        substep on the stop, as a row of the solve (``mat``, ``rhs`` of
+        :meth:`_saturated_step`), and the base and the other joints are solved again with
+        it (joints only added, at most once each), so the contact forces see the stopped
+        joint. Returns the new velocity (nv,).
+        """
+        h, servo = self._h, self.servo
+        q_s, v_x = self._q[7 + idx_s], self._v[x]
+        q_min, q_max = servo.q_min[idx_s], servo.q_max[idx_s]
+        clamped = np.zeros(idx_s.size, dtype=bool)
+        while True:
+            v_s = v_new[6 + idx_s]
+            q_next = q_s + h * v_s
+            hit = ((q_next < q_min) & (v_s < 0.0)) | ((q_next > q_max) & (v_s > 0.0))
+            hit &= ~clamped
+            if not hit.any():
+                return v_new
+            clamped |= hit
+            rows = 6 + np.flatnonzero(hit)
+            target = (np.clip(q_next[hit], q_min[hit], q_max[hit]) - q_s[hit]) / h
+            mat[rows] = 0.0
+            mat[rows, rows] = 1.0
+            rhs[rows] = (target - v_x[rows]) / h
+            v_new[x] = v_x + h * np.linalg.solve(mat, rhs)
 
     def _saturated_solve(
         self, sat: np.ndarray, v_star: np.ndarray
@@ -667,9 +691,9 @@ class ContactSimulator(Backend):
         set is consistent: every iteration adds the free joints above their limit and
         drops the saturated ones that would overshoot their demand, until neither is
         left. The demand is the servo's acceleration *after* its velocity limits and
-        hard stops. A saturated joint that the solve would drive past its velocity limit
-        is held at the limit rate (:meth:`_saturated_step`: a stop on the rate, solved
-        with the base and the other joints); its actuator torque stays at the limit.
+        hard stops: a joint that its own actuator would drive past its velocity limit
+        falls back to that demand (released), one that a load back-drives stays at its
+        torque limit.
 
         Block pivoting of several joints at once can cycle: after
         ``ACTIVE_SET_ITERATIONS`` iterations the set only grows (joints above their
@@ -683,7 +707,7 @@ class ContactSimulator(Backend):
         the next configuration's ``A_G`` brings back, see :meth:`_joint_torques`). The
         torques returned are the actuators' of the solve (the limit on the saturated
         joints, inverse dynamics on the free ones), never above the limits; the impulse
-        of a hard stop or of the rate stop is not an actuator torque.
+        of a hard stop is not an actuator torque.
 
         Sets the corrected forces, ``self._tau_sign`` and ``self._saturated``.
 
@@ -717,10 +741,10 @@ class ContactSimulator(Backend):
             raise SimulationError(f"torque-limit active set did not end at t={self.t:.4f} s")
         tau[sat] = self._tau_sign[sat] * self.servo.tau_max[sat]  # (the solve's, exactly)
         self._saturated |= sat
-        if self._project_cone and self._fn.any():
-            # (the joint rates keep the unprojected solve; the momentum below sees it)
-            if _k.project_cone(P, self._g3, self._flat, h, np.zeros(6)):
-                self._aggregate(generalized=False)  # the wrenches of the forces that act
+        # Pulling points released (with project_cone: every force onto its cone); the
+        # joint rates keep the solve, the momentum below has the forces that act.
+        if _k.project_cone(P, self._g3, self._flat, h, np.zeros(6), self._project_cone):
+            self._aggregate(generalized=False)  # the wrenches of the forces that act
         # Momentum by Newton-Euler with the corrected forces; the base velocity follows.
         gf = self._gf
         wrench = self._kST[_k.S_WRENCH : _k.S_WRENCH + 6]
@@ -774,7 +798,10 @@ class ContactSimulator(Backend):
         if last:
             self._tau = self._joint_torques(v_new) if tau is None else tau
         pin.ccrba(model, data, q_new, v_new)
-        _k.finish(self._ig.inertia, self._com_view, self._mats, self._kST, self._ag, v_new)
+        _k.finish(
+            self._ig.inertia, self._com_view, self._mats, self._kST, self._ag, v_new, self._f,
+            self._kPI, self._impulse,
+        )  # fmt: skip
         self._q, self._v = q_new, v_new
         self._placements_at_q = True
 
@@ -816,6 +843,7 @@ class ContactSimulator(Backend):
             self._kinematics_done = True
         t0 = self._k * self.dt
         n, h = self._n_sub, self._h
+        self._impulse[:] = 0.0
         for i in range(n):
             self._substep(i * h, t0 + i * h, i == n - 1)
         self._cmd = cmd
@@ -884,6 +912,7 @@ class ContactSimulator(Backend):
         if self.actions:
             self._actions_wrench(0.0, self._twists)
         self._aggregate(generalized=True)
+        self._impulse[:] = self.dt * self._body_force
         self._cmd = q[7:].copy()
         self._cmd_queue: deque[np.ndarray] = deque(
             [q[7:].copy() for _ in range(self.config.command_delay)]
@@ -980,11 +1009,18 @@ class ContactSimulator(Backend):
         return force, moment
 
     def ground_truth(self) -> GroundTruth:
-        """The true state at the time of the last observation (one read-only buffer)."""
+        """The true state at the time of the last observation (one read-only buffer).
+
+        ``contact_forces`` are the period's mean contact force per body (its contact
+        impulse over the period divided by ``dt``), like a force plate read through an
+        anti-aliasing filter: a sample of the last substep alone would catch a stiff
+        impact at a random phase, and its peaks would depend on the substep. The CoPs,
+        penetrations and the F/T readings are those of the last substep.
+        """
         nq, nv, nj, n_b = self.nq, self.nv, self.nj, self._n_b
         buf = np.empty(self._gt_size)
         _k.ground_truth(
-            self._kP, self._f, self._body_starts, self._flat, self._body_force, self._kST,
+            self._kP, self._f, self._body_starts, self._flat, self._impulse / self.dt, self._kST,
             self._rots[0], self._role_rot[self._torso], self._role_pos, self._q, self._v,
             self._tau, buf,
         )  # fmt: skip

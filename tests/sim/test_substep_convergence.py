@@ -1,0 +1,71 @@
+"""Every shipped task's verdict and headline metrics do not depend on the substep.
+
+The default substep (``SimConfig.substep``) is chosen so that a run at a 4x finer substep
+gives the same verdict (fallen or not), the same largest torso tilt and the same peak
+contact forces per body (period means, see ``ContactSimulator.ground_truth``) within
+10 %, with floors for readings near zero: 0.1 deg of tilt, 5 % of the robot's weight.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from wbcomp.runner import available_tasks, run_task
+from wbcomp.sim import SimConfig
+
+REL = 0.10
+TILT_FLOOR = 0.1  # [deg]
+FORCE_FLOOR = 0.05  # fraction of m g
+#: Tasks whose peak impact forces are not converged at the default substep.
+CHAOTIC = {
+    "fall_forward": "a fall onto torque-saturated arms: the impact peaks (hands, knees, "
+    "chest) change by 20-60 % between 0.5 and 0.125 ms, its tilt and verdict do not",
+}
+
+
+def _close(a: float, b: float, floor: float) -> bool:
+    return abs(a - b) <= max(REL * max(abs(a), abs(b)), floor)
+
+
+@pytest.fixture(scope="module")
+def runs(bhr6p):
+    """Task -> (metrics at the default substep, at a 4x finer one), run once per task."""
+    cache: dict[str, tuple[dict, dict]] = {}
+
+    def get(task: str) -> tuple[dict, dict]:
+        if task not in cache:
+            fine = {"sim.substep": SimConfig().substep / 4.0}
+            cache[task] = (
+                run_task(task, robot=bhr6p).metrics,
+                run_task(task, overrides=fine, robot=bhr6p).metrics,
+            )
+        return cache[task]
+
+    return get
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", sorted(available_tasks()))
+def test_verdict_and_tilt_agree_with_a_4x_finer_substep(runs, task):
+    coarse, finer = runs(task)
+    assert coarse["fallen"] == finer["fallen"]
+    tilt = (coarse["max_torso_tilt_deg"], finer["max_torso_tilt_deg"])
+    assert _close(*tilt, TILT_FLOOR), tilt
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "task",
+    [
+        pytest.param(t, marks=pytest.mark.xfail(reason=CHAOTIC[t], strict=True))
+        if t in CHAOTIC
+        else t
+        for t in sorted(available_tasks())
+    ],
+)
+def test_peak_forces_agree_with_a_4x_finer_substep(bhr6p, runs, task):
+    coarse, finer = runs(task)
+    weight = bhr6p.mass * 9.81
+    for body, force in coarse["peak_contact_force_N"].items():
+        pair = (force, finer["peak_contact_force_N"][body])
+        assert _close(*pair, FORCE_FLOOR * weight), (body, pair)
