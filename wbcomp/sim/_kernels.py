@@ -472,10 +472,11 @@ def project_cone(
 ) -> bool:  # pragma: no cover
     """Release the pulling points of ``FORCE``; with ``cone``, project onto the cone.
 
-    With ``cone`` every corrected force is put back onto its friction cone. The linearly implicit correction can turn a point's normal force negative (a point
-    leaving the ground faster than its damper relaxes): such a point carries no force.
-    The anchors of the projected points slide; ``mom`` gets the momentum change
-    ``h Σ G_i Δf_i``. Returns whether any point was projected.
+    With ``cone`` every corrected force is put back onto its friction cone. The linearly
+    implicit correction can turn a point's normal force negative (a point leaving the
+    ground faster than its damper relaxes): such a point carries no force. The anchors
+    of the projected points slide; ``mom`` gets the momentum change ``h Σ G_i Δf_i``.
+    Returns whether any point was projected.
     """
     n = P.shape[1]
     any_bad = False
