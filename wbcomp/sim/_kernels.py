@@ -56,6 +56,7 @@ __all__ = [
     "ground_truth",
     "hard_stops",
     "integrate",
+    "joint_torques",
     "observe",
     "penetration",
     "point_forces",
@@ -1052,6 +1053,47 @@ def aggregate(
                     t += jac[r, k] * wrenches[r, f]
                 s += t
         gen[k] = s
+
+
+@_njit
+def joint_torques(
+    F: np.ndarray,
+    G3: np.ndarray,
+    PI: np.ndarray,
+    ST: np.ndarray,
+    MATS: np.ndarray,
+    body_force: np.ndarray,
+    body_moment: np.ndarray,
+    wrenches: np.ndarray,
+    jac: np.ndarray,
+    MASK: np.ndarray,
+    gen: np.ndarray,
+    rnea: np.ndarray,
+    rot: np.ndarray,
+    pos: np.ndarray,
+    ag: np.ndarray,
+    momentum_base: bool,
+    out: np.ndarray,
+) -> None:  # pragma: no cover
+    """Joint torques [N·m] ``out`` from ``rnea`` (inverse dynamics of the substep).
+
+    ``out = rnea_j − (Jᵀ w)_j``, minus with ``momentum_base`` the coupling
+    ``M_jb M_bb⁻¹ r_b`` of the base-row residual ``r_b = rnea_b − (Jᵀ w)_b``
+    (:func:`base_coupling`; see ``ContactSimulator._joint_torques``). Aggregates the
+    body wrenches on the way (:func:`aggregate`).
+    """
+    aggregate(F, G3, PI, ST, MATS, body_force, body_moment, wrenches, jac, MASK, gen, True)
+    nj = out.shape[0]
+    for k in range(nj):
+        out[k] = rnea[6 + k] - gen[6 + k]
+    if momentum_base:
+        r_b = np.empty(6)
+        for k in range(6):
+            r_b[k] = rnea[k] - gen[k]
+        coupling = np.empty(nj)
+        base_coupling(rot, pos, ST[S_COM : S_COM + 3], ag, r_b, MATS[M_WORK], coupling)
+        for k in range(nj):
+            out[k] -= coupling[k]
 
 
 @_njit

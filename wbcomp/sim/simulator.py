@@ -487,30 +487,20 @@ class ContactSimulator(Backend):
         than the base rows at ``q``. The joint torques of that motion are the joint rows
         at the full base acceleration: the rows of ``rnea`` at ``v̇ = (v_new − v) / h``
         minus the coupling ``M_jb M_bb⁻¹ c_b``, where ``c_b`` is the base-row residual of
-        that same ``rnea`` call (:meth:`_base_coupling`). Without it the torques are off
-        by up to half an actuator limit in walk_uneven and a third in fall_forward.
+        that same ``rnea`` call (``base_coupling`` in :mod:`wbcomp.sim._kernels`). Without
+        it the torques are off by up to half an actuator limit in walk_uneven and a third
+        in fall_forward.
         ``momentum_base=False``: ``v_new`` already satisfies the full base rows (the
         saturated solve).
         """
-        self._aggregate(generalized=True)
         vdot = (v_new - self._v) / self._h
-        tau = pin.rnea(self.model, self.data, self._q, self._v, vdot)
-        gen = self._gen_force
-        if momentum_base:
-            return np.asarray(tau[6:] - gen[6:] - self._base_coupling(tau[:6] - gen[:6]))
-        return np.asarray(tau[6:] - gen[6:])
-
-    def _base_coupling(self, r_b: np.ndarray) -> np.ndarray:
-        """``M_jb M_bb⁻¹ r_b`` (n_joints,) for a base-row residual ``r_b`` (base frame) at ``q``.
-
-        From the centroidal map at ``q`` (``A_G = X* M_b·`` with ``X*`` the wrench
-        transform from the base frame to the CoM, world axes): ``δ = A_Gb⁻¹ X* r_b`` is
-        ``M_bb⁻¹ r_b`` and ``M_jb δ = A_Gjᵀ X*⁻ᵀ δ`` (``X*⁻ᵀ`` the twist transform).
-        """
+        rnea = pin.rnea(self.model, self.data, self._q, self._v, vdot)
         out = np.empty(self.nj)
-        _k.base_coupling(
-            self._rots[0], self._trans[0], self._com, self._ag, r_b, self._mats[_k.M_WORK], out
-        )
+        _k.joint_torques(
+            self._f, self._g3, self._kPI, self._kST, self._mats, self._body_force,
+            self._body_moment, self._wrenches, self._jac, self._mask, self._gen_force, rnea,
+            self._rots[0], self._trans[0], self._ag, momentum_base, out,
+        )  # fmt: skip
         return out
 
     def _check_torques(
