@@ -901,6 +901,9 @@ def substep(
     ag: np.ndarray,
     BX: np.ndarray,
     FL: np.ndarray,
+    impulse: np.ndarray,
+    starts: np.ndarray,
+    threshold: float,
     q: np.ndarray,
     v: np.ndarray,
     vnew: np.ndarray,
@@ -909,15 +912,23 @@ def substep(
     ideal: bool,
     check_pos: bool,
     last: bool,
+    inertia: np.ndarray,
+    com: np.ndarray,
     qnew: np.ndarray,
 ) -> None:  # pragma: no cover
     """One substep's work between the Pinocchio calls (see the module docstring).
 
+    ``phase & 4``: first :func:`finish` the previous substep (``inertia``, ``com`` of its
+    ``ccrba``; the base velocity of ``v``); ``phase & 8``: first :func:`update_active`;
     ``phase & 1``: servo (``ih`` [s] into the period), kinematics of the points, forces,
     wrench (into ``ST``); ``phase & 2``: implicit momentum step, correction, projection,
     base velocity and the new configuration ``qnew``. The joint Jacobians and placements
     (``jac``, ``rots``, ``trans``) must be at ``q``.
     """
+    if phase & 4:
+        finish(inertia, com, MATS, ST, ag, v, P[FORCE : FORCE + 3], PI, impulse)
+    if phase & 8:
+        update_active(P, PI, rots, trans, starts, threshold)
     if phase & 1:
         _servo(q, v, JA, ST, ih, ideal, check_pos, last, FL[F_LIMIT_VEL] != 0)
         nj = JA.shape[1]

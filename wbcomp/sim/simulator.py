@@ -239,7 +239,7 @@ class ContactSimulator(Backend):
         self._sat: np.ndarray = np.zeros(self.nj, dtype=bool)
         self._any_sat = False
         self._watch = False
-        self._kinematics_done = False
+        self._finish_pending = False
         self._placements_at_q = False
         self.reset()
         self._reset_done = False
@@ -368,7 +368,9 @@ class ContactSimulator(Backend):
         self._kargs = (
             self._kP, self._kPI, self._g3, self._jc, self._twists, self._mask, JA, ST,
             self._mats, self._rots, self._trans, self._jac, self._ag, terrain.boxes, FL,
+            self._impulse, self._body_starts, self._threshold,
         )  # fmt: skip
+        self._wrench = ST[_k.S_WRENCH : _k.S_WRENCH + 6]
 
     def _setup_readout(self) -> None:
         """The role frames and F/T sensors the observation and the ground truth read."""
@@ -749,23 +751,26 @@ class ContactSimulator(Backend):
         return v_new, q_new, momentum, sat, bool(sat.any()), tau
 
     # ------------------------------------------------------------------ stepping
-    def _substep(self, ih: float, t: float, last: bool) -> None:
-        """One substep ``ih`` [s] into the period starting at ``t - ih`` (see the module)."""
+    def _substep(self, ih: float, t: float, last: bool, refresh: bool) -> None:
+        """One substep ``ih`` [s] into the period starting at ``t - ih`` (see the module).
+
+        ``refresh``: every contact point and the bodies near the terrain first.
+        """
         model, data, servo = self.model, self.data, self.servo
         q, v = self._q, self._v
         watch = self._watch
         v_new = self._vbufs[0] if self._vbufs[0] is not v else self._vbufs[1]
-        if self._kinematics_done:  # step() just computed them at this q
-            self._kinematics_done = False
-        else:
-            self._joint_jacobians()
+        self._joint_jacobians()
         any_sat = self._any_sat
+        first = (4 if self._finish_pending else 0) | (8 if refresh else 0)
+        self._finish_pending = False
         phase = 1 if (self.actions or any_sat) else 3
         q_new = np.empty(self.nq)  # (written by phase 2)
         args = (q, v, v_new, ih)
-        flags = (servo.ideal, servo.limit_position and servo.check_position, last, q_new)
-        _k.substep(*self._kargs, *args, phase, *flags)
-        wrench = self._kST[_k.S_WRENCH : _k.S_WRENCH + 6]
+        flags = (servo.ideal, servo.limit_position and servo.check_position, last)
+        ig = (self._ig.inertia, self._com_view, q_new)
+        _k.substep(*self._kargs, *args, phase | first, *flags, *ig)
+        wrench = self._wrench
         if self.actions:  # evaluated mid-substep, held over it
             fa, ma = self._actions_wrench(t + 0.5 * self._h, self._twists)
             wrench[:3] += fa
@@ -776,7 +781,7 @@ class ContactSimulator(Backend):
         tau = None
         if not any_sat:
             if phase == 1:
-                _k.substep(*self._kargs, *args, 2, *flags)
+                _k.substep(*self._kargs, *args, 2, *flags, *ig)
             tau, over = self._check_torques(v_new, ih == 0.0 or last, watch)
             if over is not None:
                 sat, any_sat = over, True
@@ -788,12 +793,15 @@ class ContactSimulator(Backend):
         if last:
             self._tau = self._joint_torques(v_new) if tau is None else tau
         pin.ccrba(model, data, q_new, v_new)
-        _k.finish(
-            self._ig.inertia, self._com_view, self._mats, self._kST, self._ag, v_new, self._f,
-            self._kPI, self._impulse,
-        )  # fmt: skip
         self._q, self._v = q_new, v_new
         self._placements_at_q = True
+        if last:  # (else the next substep's kernel call finishes this one)
+            _k.finish(
+                self._ig.inertia, self._com_view, self._mats, self._kST, self._ag, v_new,
+                self._f, self._kPI, self._impulse,
+            )  # fmt: skip
+        else:
+            self._finish_pending = True
 
     def _take_command(self, q_cmd: np.ndarray) -> np.ndarray:
         """The validated command of this period (after the configured command delay).
@@ -827,15 +835,12 @@ class ContactSimulator(Backend):
         servo.check_position = _k.begin_period(
             self._q, self._cmd, cmd, self._kJA, self._kST, servo.limit_position
         )
-        if self._k % 2 == 0:  # bodies far from the ground cannot reach it in 2 periods
-            self._joint_jacobians()
-            self._update_active()  # every point at q: the first substep needs no more
-            self._kinematics_done = True
+        refresh = self._k % 2 == 0  # bodies far from the ground cannot reach it in 2 periods
         t0 = self._k * self.dt
         n, h = self._n_sub, self._h
         self._impulse[:] = 0.0
         for i in range(n):
-            self._substep(i * h, t0 + i * h, i == n - 1)
+            self._substep(i * h, t0 + i * h, i == n - 1, refresh and i == 0)
         self._cmd = cmd
         self._k += 1
         self._end_period()
@@ -874,7 +879,7 @@ class ContactSimulator(Backend):
         self._placements_at_q = False
         self._k = 0
         self._reset_done = True
-        self._kinematics_done = False
+        self._finish_pending = False
         self._action_force: dict[str, np.ndarray] = {a.name: np.zeros(3) for a in self.actions}
         self._saturated = np.zeros(self.nj, dtype=bool)
         self.active_set_fallbacks = 0
@@ -892,7 +897,7 @@ class ContactSimulator(Backend):
         pin.computeJointJacobians(model, data, q)
         self._update_active()
         self.contact.reset(self._points)
-        P, PI, G3, JC, TW, MASK, _, ST, MATS, rots, trans, jac, _, BX, FL = self._kargs
+        P, PI, G3, JC, TW, MASK, _, ST, MATS, rots, trans, jac, _, BX, FL = self._kargs[:15]
         _k.contact_forces(P, PI, G3, JC, TW, MASK, ST, MATS, rots, trans, jac, BX, FL, v, True)
         self.contact.reset(self._points)
         self._f[...] = self._kP[_k.FSTAR : _k.FSTAR + 3]
