@@ -7,8 +7,10 @@ initial:
 terrain:
   boxes:
     # under the whole left sole of the standing robot, reaching 4.5 cm beyond its front
-    # and back and 3 cm beyond its sides (BHR-6P: to the right sole's inner edge)
-    - {under: l_sole, margin: {front: 0.045, back: 0.045, inside: 0.03, outside: 0.03}, height: 0.025}
+    # and back, 3.5 cm beyond its outer side and 1.5 cm beyond its inner side (BHR-6P: the
+    # box's inner edge midway between the soles, 15 mm from each, so no sole edge lies on
+    # a box edge)
+    - {under: l_sole, margin: {front: 0.045, back: 0.045, inside: 0.015, outside: 0.035}, height: 0.025}
 actions:
   - type: hoist                       # a rope on the pelvis: pulls up only, no lateral or angular hold
     name: hoist

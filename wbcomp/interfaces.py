@@ -113,7 +113,9 @@ class GroundTruth:
         momentum: (6,) centroidal momentum ``[linear [kg·m/s], angular about the CoM
             [kg·m²/s]]``, world axes.
         torso_orientation: (3, 3) ``R_world_torso``.
-        contact_forces: Contact body name -> (3,) [N] total contact force on it, world.
+        contact_forces: Contact body name -> (3,) [N] total contact force on it, world:
+            the mean over the last control period (its impulse / dt), so that a peak does
+            not depend on the plant's integration step.
         contact_cops: Contact body name -> (3,) [m] normal-force-weighted mean contact
             point (NaN when the body carries no force).
         penetration: Largest penetration of any contact point into the terrain [m].

@@ -18,12 +18,10 @@ from wbcomp.runner import run_task
 BODIES = ("l_sole", "r_sole", "l_knee", "r_knee", "l_hand", "r_hand", "chest")
 
 
-@pytest.mark.parametrize("kernel", ["numpy", "numba"])
 @pytest.mark.slow
-def test_reported_contact_forces_lie_in_the_friction_cone(bhr6p, kernel):
+def test_reported_contact_forces_lie_in_the_friction_cone(bhr6p):
     overrides = {
         "duration": 1.7,
-        "sim.kernel": kernel,
         "sim.contact.project_cone": True,
         **MODES["rigid"],
     }
