@@ -42,7 +42,7 @@ BAD_OVERRIDES = [
     ("stand_flat", "duration=0", "duration", "> 0"),
     ("stand_flat", "sim.servo.bandwidth=.nan", "sim.servo.bandwidth", "finite number > 0"),
     ("stand_flat", "sim.command_delay=-1", "sim.command_delay", ">= 0"),
-    ("stand_flat", "sim.dt=0.0035", "sim.substep", "must divide dt"),
+    ("stand_flat", "sim.dt=0.00375", "sim.substep", "must divide dt"),
     ("stand_flat", "metrics.fall_tilt_deg=200", "metrics.fall_tilt_deg", "in (0, 180]"),
     ("stand_flat", "sensors.l_ft.force.noise_std=-1", "sensors.l_ft.force.noise_std", ">= 0"),
     ("stand_flat", "sensors.l_ft.force.spike_axis=3", "sensors.l_ft.force.spike_axis", "[0, 2]"),

@@ -20,11 +20,12 @@ def _hoist(task):
     return next(a for a in task.actions if a.type == "hoist")
 
 
-def test_sole_box_of_bhr6p_is_the_absolute_box_of_before(bhr6p):
+def test_sole_box_of_bhr6p_is_midway_between_the_soles(bhr6p):
+    """BHR-6P's box: its inner edge at y = 0, 15 mm from each sole's inner edge."""
     task = load_task("stand_on_obstacle").config
     (box,) = task.terrain.boxes
-    np.testing.assert_allclose(box.center, [0.0, 0.095], atol=1e-9)
-    np.testing.assert_allclose(box.size, [0.36, 0.22], atol=1e-9)
+    np.testing.assert_allclose(box.center, [0.0, 0.105], atol=1e-9)
+    np.testing.assert_allclose(box.size, [0.36, 0.21], atol=1e-9)
     assert box.height == 0.025
 
 
@@ -58,8 +59,8 @@ def test_sole_box_on_talos_covers_its_sole_with_the_margins(talos):
     sole = talos.sole  # left sole: inside is -y
     lo = np.array(box.center) - 0.5 * np.array(box.size)
     hi = np.array(box.center) + 0.5 * np.array(box.size)
-    np.testing.assert_allclose(lo, [p[0] - sole.back - 0.045, p[1] - sole.inside - 0.03])
-    np.testing.assert_allclose(hi, [p[0] + sole.front + 0.045, p[1] + sole.outside + 0.03])
+    np.testing.assert_allclose(lo, [p[0] - sole.back - 0.045, p[1] - sole.inside - 0.015])
+    np.testing.assert_allclose(hi, [p[0] + sole.front + 0.045, p[1] + sole.outside + 0.035])
     # the box stays clear of the right sole
     r = talos.frame_position(talos.q_stand, talos.frames.r_sole)
     assert lo[1] > r[1] + sole.inside
