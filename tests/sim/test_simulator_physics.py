@@ -105,8 +105,7 @@ def test_free_flight_momentum_while_joints_move(bhr6p, servo):
     assert acc == pytest.approx([0.0, 0.0, -G], abs=0.03)
 
 
-@pytest.mark.parametrize("kernel", ["numpy", "numba"])
-def test_unwatched_command_jump_is_torque_limited(bhr6p, kernel):
+def test_unwatched_command_jump_is_torque_limited(bhr6p):
     """An arm command jump in free flight (no impact, nothing near its limit before)."""
     names = list(bhr6p.joint_names)
     arms = [names.index(n) for n in ("l_shoulder_pitch", "r_shoulder_pitch")]
@@ -115,7 +114,7 @@ def test_unwatched_command_jump_is_torque_limited(bhr6p, kernel):
     rates = []
     for limits in (True, False):
         servo = ServoConfig(model="second_order", torque_limits=limits)
-        sim = ContactSimulator(bhr6p, SimConfig(servo=servo, kernel=kernel))
+        sim = ContactSimulator(bhr6p, SimConfig(servo=servo))
         sim.reset(q)
         cmd = np.asarray(bhr6p.q_stand[7:], dtype=float).copy()
         settle(sim, cmd, 5)
@@ -180,13 +179,17 @@ def test_box_under_one_foot_raises_that_sole(bhr6p):
     box = BoxConfig(center=(float(sole[0]), float(sole[1])), size=(0.4, 0.25), height=height)
     sim = ContactSimulator(bhr6p, SimConfig(), terrain=TerrainConfig(boxes=(box,)))
     sim.reset(q)
-    settle(sim, q[7:], 250)
+    settle(sim, q[7:], 150)
+    total = 0.0
+    for _ in range(100):  # the mean over 0.4 s: the soles jitter by a few % on the box
+        sim.step(q[7:])
+        total += sum(f[2] for f in sim.ground_truth().contact_forces.values()) / 100
+    assert total == pytest.approx(bhr6p.mass * G, rel=5e-3)
     gt = sim.ground_truth()
     assert gt.frames["l_sole"][2] == pytest.approx(height, abs=1e-3)
     assert gt.frames["r_sole"][2] == pytest.approx(0.0, abs=1e-3)
     assert gt.frames["l_sole"][2] - gt.frames["r_sole"][2] == pytest.approx(height, abs=5e-4)
     fz = {n: gt.contact_forces[n][2] for n in ("l_sole", "r_sole")}
-    assert sum(fz.values()) == pytest.approx(bhr6p.mass * G, rel=5e-3)
     assert min(fz.values()) > 0.2 * bhr6p.mass * G  # both feet carry the robot
 
 

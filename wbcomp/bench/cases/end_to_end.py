@@ -25,10 +25,8 @@ from ..recording import _require_task
 from ..registry import BenchCase, Unavailable, Workload, register_case
 
 
-def _end_to_end(
-    task: str, kernel: str | None = None, backend: str | None = None
-) -> Callable[[BenchContext, int], Workload]:
-    """The setup of the end-to-end case of ``task`` (``sim.kernel``, ``sim.backend`` overrides)."""
+def _end_to_end(task: str, backend: str | None = None) -> Callable[[BenchContext, int], Workload]:
+    """The setup of the end-to-end case of ``task`` (a ``sim.backend`` override)."""
 
     def setup(ctx: BenchContext, n: int) -> Workload:
         _require_task(task)
@@ -36,8 +34,6 @@ def _end_to_end(
         from ...runner import load_task, run_task
 
         overrides = [f"duration={ctx.quick_duration!r}"] if ctx.quick else []
-        if kernel is not None:
-            overrides.append(f"sim.kernel={kernel}")
         if backend is not None:
             if backend == "mujoco" and importlib.util.find_spec("mujoco") is None:
                 raise Unavailable("needs the 'mujoco' extra")
@@ -67,7 +63,6 @@ def _end_to_end(
                 "task": task,
                 "duration_s": duration,
                 "quick": ctx.quick,
-                "sim_kernel": kernel if kernel is not None else "task default",
                 "sim_backend": backend if backend is not None else "task default",
             },
             summary=summary,
@@ -87,16 +82,6 @@ for _task in ("walk_uneven", "walk_flat"):
             max_repeat=1,
         )
     )
-register_case(
-    BenchCase(
-        "e2e.walk_uneven_numpy",
-        "walk_uneven with the simulator's numpy reference kernel (sim.kernel: numpy)",
-        _end_to_end("walk_uneven", "numpy"),
-        repeat=1,
-        warmup=0,
-        max_repeat=1,
-    )
-)
 register_case(
     BenchCase(
         "e2e.walk_uneven_mujoco",
