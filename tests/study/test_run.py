@@ -22,9 +22,9 @@ STUDY = {
     "tasks": ["walk_flat"],
     "overrides": {"duration": 0.5},
     "grid": {"sim.max_speed": [50.0, 1.0e-6]},
-    "plants": {"sim.servo.bandwidth": [20.0, 30.0]},
+    "plants": {"sim.backend": ["builtin", "mujoco"]},
     "metrics": ["max_torso_tilt_deg", "peak_contact_force_N.l_sole", "final_base_position_m"],
-    "heatmaps": [{"x": "sim.servo.bandwidth", "y": "sim.max_speed"}],
+    "heatmaps": [{"x": "sim.max_speed", "y": "sim.max_speed", "by": "sim.backend"}],
 }
 
 
@@ -55,7 +55,7 @@ def test_study_on_a_local_cluster(first_run):
     assert bad["error"].str.contains("diverged").all()
     summary = (out / "summary.md").read_text()
     assert "**2/4 (50.0 %)**" in summary and "failing runs: 2" in summary
-    assert "### per sim.servo.bandwidth" in summary and "SimulationError" in summary
+    assert "mujoco" in summary and "builtin" in summary and "SimulationError" in summary
     assert (out / "heatmap.png").stat().st_size > 1000
     assert len(list((out / "cache").glob("??/*.json"))) == 4
 
@@ -76,13 +76,17 @@ def test_dry_run_of_a_grown_study_on_a_running_scheduler(first_run):
     from dask.distributed import LocalCluster
 
     path, out, _, _ = first_run
-    grown = dict(STUDY, plants={"sim.servo.bandwidth": [20.0, 30.0, 40.0]})
+    grown = dict(
+        STUDY, plants={"sim.backend": ["builtin", "mujoco"], "sim.servo.bandwidth": [20.0, 30.0]}
+    )
     path.write_text(yaml.safe_dump(grown))
     args = ["study", str(path), "-o", str(out), "--dry-run"]
     with LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None) as cluster:
         result = CliRunner().invoke(cli, [*args, "--scheduler", cluster.scheduler_address])
     assert result.exit_code == 0, result.output
-    assert "6 cells: 4 cached, 2 distinct to run on 1 workers" in result.output
+    assert (
+        "8 cells: 4 cached, 4 distinct to run on 1 workers" in result.output
+    )  # bandwidth 20 is the default
     assert re.search(r"costs from walk_flat(/builtin)?: cache", result.output)
     assert "estimated wall time" in result.output
     assert not list(out.glob("cache/??/*.json"))[4:]  # nothing ran
