@@ -10,32 +10,45 @@ Table I (LQR weights used on BHR-6P)
 -------------------------------------
 Table I prints ``Q = diag(1, 1, 4, 1, 1)`` for all controllers, five weights, while the
 compliance state ``x = [f, ḟ, p, ṗ]`` of Eq. (7) has four (the five-entry output
-``Y = [γ, ξ, x_c, ẋ_c, ẍ_c]`` belongs to the CoM stabilizer, Eq. (28)). We read the
+``Y = [γ, ξ, x_c, ẋ_c, ẍ_c]`` belongs to the CoM stabilizer, Eq. (28)). wbcomp reads the
 compliance weight as its first four entries, ``Q = diag(w_Δf, w_Δḟ, w_Δp, w_Δṗ) =
 diag(1, 1, 4, 1)`` (:data:`TABLE_I_Q`); it stays configurable. ``R`` is 500 for the
 ankle position (z), 20 for ankle pitch and roll, 100 for every arm joint.
 
-Design models (the paper gives one set of numbers)
---------------------------------------------------
-The paper gives ``k1 = 1000``, ``b = 100``, ``k2 = 500`` for BHR-6P's torque channels
-([N·m/rad], [N·m·s/rad]); they are used for ankle roll/pitch and the arm joints. For the
-ankle z (force) channel no value is given: **our estimate** is ``k1 = 1500 N/m``,
-``b = 300 N·s/m``, ``k2 = 750 N/m``. With ``R = 500`` this gives a static compliance
-``-κ1/κ3 ≈ 2.1e-4 m/N``: two feet sharing a 50 kg robot with one of them on a 2.5 cm
-obstacle settle with ±1.25 cm of foot offset at about ±60 N of force error, inside the
-±0.02 m clamp (the behaviour of the paper's Fig. 7(a)), and a foot that stops carrying
-load returns to its nominal height with the free poles ``-4.2 ± 1.6j`` rad/s (from
-12 mm to within 1 mm in about 0.8 s after a lift-off). The first estimate, the torque
-channel's numbers in linear units (``k1 = 1000, b = 100, k2 = 500``), gives 1.1e-4 m/N
-but free poles of -2.7 and -5.3 rad/s (1.1-1.2 s to recover, measured 1.13 s in
-``stand_on_obstacle``); it also made blind walking over boxes fall more often
-(docs/walking.md, *Session 3*). A model 10x stiffer gives ``≈ 2.6e-5 m/N`` and cannot
-absorb the obstacle within the clamp. Change ``k1, k2, b`` to retune.
+Design models (the paper gives none)
+------------------------------------
+The paper prints no design model: it gives the LQR weights of Table I only. The models
+used here come from elsewhere, each labelled:
 
-Limits: ``Δp_z`` ±0.02 m and roll/pitch ±5° (in radians) are the paper's clamps. The
-velocity limits, the arm's ``Δq`` limit (a quarter turn; narrow it at run time to the
-joint range with ``ComplianceController.set_dp_bounds``) and the derivative filter
-settings are our estimates.
+* **roll/pitch and arm joints** (:data:`BHR6P_TORQUE_MODEL`): ``k1 = 1000``, ``b = 100``,
+  ``k2 = 500`` ([N·m/rad], [N·m·s/rad]) are the torque-channel model of **the public BHR
+  code base** (a public code base of the BHR robot line), not numbers of the paper.
+* **ankle z** (:data:`ANKLE_Z_MODEL`): no source gives one; **wbcomp's estimate** is
+  ``k1 = 1500 N/m``, ``b = 300 N·s/m``, ``k2 = 750 N/m``. With ``R = 500`` this gives a
+  static compliance ``-κ1/κ3 ≈ 2.1e-4 m/N``: two feet sharing a 50 kg robot with one of
+  them on a 2.5 cm obstacle settle with ±1.25 cm of foot offset at about ±60 N of force
+  error, inside the ±0.02 m clamp (the behaviour of the paper's Fig. 7(a)), and a foot
+  that stops carrying load returns to its nominal height with the free poles
+  ``-4.2 ± 1.6j`` rad/s (from 12 mm to within 1 mm in about 0.8 s after a lift-off). The
+  torque channel's numbers in linear units (``k1 = 1000, b = 100, k2 = 500``) give
+  1.1e-4 m/N but free poles of -2.7 and -5.3 rad/s (1.1-1.2 s to recover); a model 10x
+  stiffer gives ``≈ 2.6e-5 m/N`` and cannot absorb the obstacle within the clamp.
+* **identified**: ``wbcomp identify`` fits ``(k1, k2, b)`` on a plant (built-in plant:
+  z 1.705e6 / 2.185e6 N/m, 2.384e4 N·s/m; roll 6999 / 9815 N·m/rad, 93.5 N·m·s/rad; pitch
+  2.01e4 / 2.73e4 N·m/rad, 273 N·m·s/rad). These are the sole's contact, 12-1900x stiffer
+  than the models above; with Table I's R the sampled loop of Eq. (18) with its ḟ term
+  is unstable at T = 4 ms on them (spectral radius 286, 5.2, 16.5). The walking
+  controller's ``paper`` preset (:mod:`wbcomp.walking.paper_preset`) designs on them.
+
+The design models set the compliance: the static compliance ``-κ1/κ3`` of the LQR design
+scales roughly with the inverse of the model's stiffness, so a model of the real contact
+gives a controller that hardly yields (4e-9 m/N on the identified z model).
+
+Limits: ``Δp_z`` ±0.02 m and roll/pitch ±5° (in radians) are the clamps of **the public
+BHR code base** (the paper prints none). The velocity limits, the arm's ``Δq`` limit (a
+quarter turn; narrow it at run time to the joint range with
+``ComplianceController.set_dp_bounds``) and the derivative filter settings (cutoff 30 Hz,
+amplitude, rate and derivative clamps) are **wbcomp's estimates**.
 """
 
 from __future__ import annotations
@@ -54,15 +67,16 @@ from ..exceptions import ConfigError, NameLookupError, ParameterError
 from .gains import Gains, lqr_gains
 from .viscoelastic import ViscoelasticModel
 
-#: Table I state weight read as the 4-state ``diag(w_Δf, w_Δḟ, w_Δp, w_Δṗ)``.
+#: Table I (the paper) state weight read as the 4-state ``diag(w_Δf, w_Δḟ, w_Δp, w_Δṗ)``.
 TABLE_I_Q: tuple[float, float, float, float] = (1.0, 1.0, 4.0, 1.0)
-#: Table I input weights.
+#: Table I (the paper) input weights.
 TABLE_I_R: Mapping[str, float] = MappingProxyType(
     {"ankle_z": 500.0, "ankle_roll": 20.0, "ankle_pitch": 20.0, "arm_joint": 100.0}
 )
-#: BHR-6P torque-channel model: k1 [N·m/rad], k2 [N·m/rad], b [N·m·s/rad].
+#: Torque-channel design model of the public BHR code base (not in the paper):
+#: k1 [N·m/rad], k2 [N·m/rad], b [N·m·s/rad].
 BHR6P_TORQUE_MODEL = ViscoelasticModel(k1=1000.0, k2=500.0, b=100.0)
-#: Ankle z design model, our estimate: k1 [N/m], k2 [N/m], b [N·s/m].
+#: Ankle z design model, wbcomp's estimate: k1 [N/m], k2 [N/m], b [N·s/m].
 ANKLE_Z_MODEL = ViscoelasticModel(k1=1500.0, k2=750.0, b=300.0)
 
 
@@ -272,7 +286,9 @@ def _torque_axis(
 
 
 #: Table I presets: ``ankle_z`` (foot height, N/m), ``ankle_roll`` and ``ankle_pitch``
-#: (foot orientation, rad), ``arm_joint`` (one arm joint, rad). See the module docstring.
+#: (foot orientation, rad), ``arm_joint`` (one arm joint, rad): R from Table I (the paper),
+#: models and ±0.02 m / ±5° clamps from the public BHR code base (z model: wbcomp's
+#: estimate), velocity limits and ḟ filters wbcomp's estimates. See the module docstring.
 PRESETS: Mapping[str, ComplianceAxisConfig] = MappingProxyType(
     {
         "ankle_z": ComplianceAxisConfig(

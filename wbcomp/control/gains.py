@@ -10,6 +10,12 @@ controllable. The residual of the constitutive relation, ``z = (k1+k2)/b f + ḟ
 k1 k2/b p + k2 ṗ``, obeys ``ż = -(k1+k2)/b z`` whatever ``p̈`` does, so
 ``-(k1+k2)/b`` (:attr:`ViscoelasticModel.relaxation_rate`) is a closed-loop pole of
 every gain. Only the three other poles can be chosen.
+
+Provenance of the inputs: the design (Eqs. (7), (12)-(14)) and the weights of Table I
+(``Q = diag(1, 1, 4, 1)``, R per axis) are the paper's; the paper prints no design model
+``(k1, k2, b)``. The models the presets design on are the public BHR code base's torque
+model, wbcomp's estimate for the ankle z axis, or models identified on a plant
+(``wbcomp identify``); see :mod:`wbcomp.control.config`.
 """
 
 from __future__ import annotations

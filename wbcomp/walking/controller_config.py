@@ -17,11 +17,13 @@ from .estimator import EstimatorConfig
 from .landing import LandingConfig
 from .leveling import LevelingConfig
 from .metrics import WalkingMetricsConfig
+from .paper_preset import PAPER_PRESETS, apply_paper_preset
 from .step_adjustment import StepAdjustmentConfig
 
 __all__ = ["WalkingControllerConfig"]
 
 Mode = Literal["walk", "stand"]
+Preset = Literal["wbcomp", "paper", "paper_table_i"]
 
 
 #: Sections switched by a YAML ``on``/``off`` (their ``enabled`` field).
@@ -45,6 +47,11 @@ class WalkingControllerConfig(ConfigBase):
     is short for ``stage: {enabled: true/false}``.
 
     Attributes:
+        preset: ``"wbcomp"`` (default: every stage as configured below) or a preset of the
+            printed laws alone (:mod:`~wbcomp.walking.paper_preset`): ``"paper"`` (design
+            models identified on the built-in plant) or ``"paper_table_i"`` (Table I's
+            weights on the public BHR code base's torque model and wbcomp's z estimate).
+            The preset is applied first; the other keys of the mapping change it.
         mode: ``"walk"`` (the plan of ``walking``) or ``"stand"`` (a plan of 0 steps: stand
             on the initial feet, e.g. for ``stand_on_obstacle``).
         start_time: [s] delay between the reset and the pattern's time 0.
@@ -77,6 +84,7 @@ class WalkingControllerConfig(ConfigBase):
         log: Fill ``Command.info`` every tick.
     """
 
+    preset: Preset = "wbcomp"
     mode: Mode = "walk"
     start_time: Annotated[float, NonNegative] = 0.0
     torque_reference: Literal["sole", "sensor"] = "sole"
@@ -125,4 +133,11 @@ class WalkingControllerConfig(ConfigBase):
             for key, value in (data or {}).items()
         }
         base = cls(walking=WalkingConfig.from_dict(dict(walking_defaults or {}), f"{path}.walking"))
+        preset = d.pop("preset", "wbcomp")
+        if preset != "wbcomp":
+            if preset not in PAPER_PRESETS:
+                valid = ", ".join(("wbcomp", *PAPER_PRESETS))
+                rule = f"expected one of {valid}, got {preset!r}"
+                raise ConfigError(f"{path}.preset", rule, source)
+            base = apply_paper_preset(base, preset)
         return from_dict(cls, d, path, source, base=base)

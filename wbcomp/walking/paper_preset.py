@@ -1,0 +1,124 @@
+"""The ``paper`` presets of the walking controller: the printed laws of Sec. III alone.
+
+With ``preset: paper`` (or ``paper_table_i``) in the walking controller's configuration, the
+controller runs Eqs. (16)-(29) as printed and nothing else:
+
+* Eq. (18) with its ḟ term, no rate deadband and no rate-error clamp
+  (``rate_deadband: [0, 0, 0]``, ``rate_error_limit: inf``);
+* f^d and τ^d from the pattern (``desired_force: pattern``), plus the posture feedback's
+  Δτ^d split by Eq. (19);
+* no foot damping, no DCM term in the desired CoP (``damping: null``,
+  ``dcm_cop_gain: [0, 0]``);
+* the plain polynomial swing of the pattern (Sec. III-B; ``landing: {horizontal_end: 1,
+  horizontal_start: 0, rise_end: null, fall_start: null}``), not the rise-hold-fall profile;
+* no landing adapter, swing leveling, sole conformation, step adjustment or multi-body
+  correction of the CoM reference (all ``off``).
+
+The CoM stabilizer (Eq. (27)) and the posture feedback (Eq. (19) with ref. [15]) stay: they
+are the paper's. Their clamps, the ḟ filters of the axes and the estimator's thresholds are
+wbcomp's estimates the printed laws need to run at all, and are not changed.
+
+Design models (the two presets differ only there):
+
+* ``paper``: the contact models **identified** on the built-in plant (``wbcomp identify``:
+  z k1 = 1.705e6, k2 = 2.185e6 N/m, b = 2.384e4 N·s/m; roll 6999 / 9815 N·m/rad, 93.5
+  N·m·s/rad; pitch 2.010e4 / 2.731e4 N·m/rad, 272.8 N·m·s/rad), Table I's Q and R scaled
+  by the smallest power of ten for which the sampled loop of Eq. (18) with its ḟ term is
+  stable at T = 4 ms on that model (:func:`wbcomp.control.analysis.discrete_loop_matrix`):
+  R = 500 x 1e5 (z), 20 x 10 (roll), 20 x 100 (pitch). With Table I's R itself the loop's
+  spectral radius is 286 (z), 5.2 (roll) and 16.5 (pitch), and the z gains are refused
+  by the controller (Eq. (16) alone diverges: T κ4 = 2.67 > 2). Scaling R is the design
+  choice of wbcomp; the paper gives R for its (unpublished) models only.
+* ``paper_table_i``: Table I's Q and R on the design models wbcomp uses by default: the
+  torque-channel model of the public BHR code base (k1 = 1000, k2 = 500 N·m/rad, b = 100
+  N·m·s/rad) for roll and pitch, and wbcomp's estimate for z (k1 = 1500, k2 = 750 N/m,
+  b = 300 N·s/m).
+
+Every field stays settable after the preset (``{preset: paper, ankle_compliance:
+{desired_force: measured_total}}`` is the preset plus the f^d scaling).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from types import MappingProxyType
+from typing import TYPE_CHECKING
+
+from ..control.viscoelastic import ViscoelasticModel
+from ..exceptions import ParameterError
+from .ankle import AnkleComplianceConfig
+
+if TYPE_CHECKING:
+    from .controller_config import WalkingControllerConfig
+
+__all__ = ["IDENTIFIED_BUILTIN", "PAPER_PRESETS", "PAPER_R_SCALE", "apply_paper_preset"]
+
+#: Contact models identified on the built-in plant by ``wbcomp identify`` (chirp 0.2-20 Hz,
+#: 8 s, left foot; fit NRMSE 0.22 % z, 0.52 % roll, 0.44 % pitch): [N/m, N·s/m] for z,
+#: [N·m/rad, N·m·s/rad] for roll and pitch (identified).
+IDENTIFIED_BUILTIN: Mapping[str, ViscoelasticModel] = MappingProxyType(
+    {
+        "z": ViscoelasticModel(k1=1.70531e6, k2=2.185493e6, b=2.383984e4),
+        "roll": ViscoelasticModel(k1=6999.03, k2=9815.14, b=93.4778),
+        "pitch": ViscoelasticModel(k1=20096.08, k2=27305.61, b=272.7986),
+    }
+)
+
+#: Factor on Table I's R per axis of the ``paper`` preset: the smallest power of ten for
+#: which Eq. (18) with its ḟ term is stable at T = 4 ms on the identified model (wbcomp's
+#: design; spectral radius 0.996 for each).
+PAPER_R_SCALE: Mapping[str, float] = MappingProxyType({"z": 1e5, "roll": 10.0, "pitch": 100.0})
+
+#: Preset names accepted by ``controller.config.preset``.
+PAPER_PRESETS = ("paper", "paper_table_i")
+
+
+def _printed_ankle(ankle: AnkleComplianceConfig, identified: bool) -> AnkleComplianceConfig:
+    """The ankle compliance of the printed Eq. (18) (see the module docstring)."""
+    axes = {}
+    for name in ("z", "roll", "pitch"):
+        axis = getattr(ankle, name)
+        if identified:
+            m = IDENTIFIED_BUILTIN[name]
+            axis = dataclasses.replace(
+                axis, k1=m.k1, k2=m.k2, b=m.b, R=axis.R * PAPER_R_SCALE[name]
+            )
+        axes[name] = axis
+    return dataclasses.replace(
+        ankle,
+        rate_deadband=(0.0, 0.0, 0.0),
+        rate_error_limit=(math.inf, math.inf, math.inf),
+        desired_force="pattern",
+        damping=None,
+        dcm_cop_gain=(0.0, 0.0),
+        **axes,
+    )
+
+
+def apply_paper_preset(config: WalkingControllerConfig, name: str) -> WalkingControllerConfig:
+    """``config`` with the printed laws only (``name``: one of :data:`PAPER_PRESETS`).
+
+    Raises:
+        ParameterError: ``name`` is not a paper preset.
+    """
+    if name not in PAPER_PRESETS:
+        raise ParameterError("preset", name, f"must be one of {', '.join(PAPER_PRESETS)}")
+    return dataclasses.replace(
+        config,
+        preset=name,
+        ankle_compliance=_printed_ankle(config.ankle_compliance, name == "paper"),
+        landing=dataclasses.replace(
+            config.landing,
+            enabled=False,
+            horizontal_end=1.0,
+            horizontal_start=0.0,
+            rise_end=None,
+            fall_start=None,
+        ),
+        leveling=dataclasses.replace(config.leveling, enabled=False),
+        conformation=dataclasses.replace(config.conformation, enabled=False),
+        step_adjustment=dataclasses.replace(config.step_adjustment, enabled=False),
+        dynamics_filter=dataclasses.replace(config.dynamics_filter, enabled=False),
+    )
