@@ -97,19 +97,23 @@ class AnkleComplianceConfig(ConfigBase):
 
     Attributes:
         enabled: Run the compliance (``False``: offsets stay zero; the ablation switch).
-        z: Vertical axis, force f_z [N] -> sole height Δp_z [m] (Table I ``ankle_z``:
-            R = 500, ±0.02 m; see :func:`default_axes`).
-        roll: Roll axis, torque τ_r [N·m] -> Δθ_r [rad] (Table I ``ankle_roll``: R = 20, ±5°).
-        pitch: Pitch axis, torque τ_p [N·m] -> Δθ_p [rad] (Table I ``ankle_pitch``).
+        z: Vertical axis, force f_z [N] -> sole height Δp_z [m] (preset ``ankle_z``: Q and
+            R = 500 from Table I, the paper; the design model k1 = 1500, k2 = 750 N/m,
+            b = 300 N·s/m, wbcomp's estimate; the ±0.02 m clamp from the public BHR code
+            base; see :func:`default_axes`).
+        roll: Roll axis, torque τ_r [N·m] -> Δθ_r [rad] (preset ``ankle_roll``: R = 20 from
+            Table I; the model k1 = 1000, k2 = 500 N·m/rad, b = 100 N·m·s/rad and the ±5°
+            clamp from the public BHR code base).
+        pitch: Pitch axis, torque τ_p [N·m] -> Δθ_p [rad] (preset ``ankle_pitch``: as roll).
         rate_deadband: Deadband of the force-rate error ḟ - ḟ^d per axis ``[z, roll,
             pitch]`` [N/s, N·m/s, N·m/s] (see the module docstring, *force-rate term*;
             wbcomp's estimate).
         rate_error_limit: Clamp of the force-rate error after the deadband, per axis
             [N/s, N·m/s, N·m/s] (wbcomp's estimate; ``inf`` in code: none).
-        desired_force: ``"measured_total"`` or ``"pattern"`` (the paper's; see the module
-            docstring).
+        desired_force: ``"measured_total"`` (not in the paper, wbcomp's addition) or
+            ``"pattern"`` (the paper's; see the module docstring).
         min_total_force: [N] below this total measured vertical force the Eq. (19) split
-            is half-half, and the ``measured_total`` reference is zero.
+            is half-half, and the ``measured_total`` reference is zero (wbcomp's estimate).
         landed_force_limit: [N] a foot that touched the ground before its planned
             touch-down has its desired f_z follow its measured one only up to this value.
             Above it the z axis of Eq. (18) sees the excess, so the impact of a swing foot
@@ -130,8 +134,9 @@ class AnkleComplianceConfig(ConfigBase):
             sole's rotational contact stiffness, is about 6e3 N·m/rad for BHR-6P:
             damping above ~15).
         damping_leak_time: [s] time constant with which that extra rotation returns to
-            zero (always, and alone on an unloaded foot).
-        damping_min_force: [N] measured f_z above which a foot counts as loaded for it.
+            zero (always, and alone on an unloaded foot; wbcomp's estimate).
+        damping_min_force: [N] measured f_z above which a foot counts as loaded for it
+            (wbcomp's estimate).
         dcm_cop_gain: ``(along, across)`` [-] the desired centre of pressure of the feet is
             moved by this gain times the estimated DCM error ξ - ξ^d (in the heading frame:
             along the walking direction, and to its left), as the torque ``Δτ = (F Δc_y,
@@ -146,7 +151,10 @@ class AnkleComplianceConfig(ConfigBase):
             DCM estimate carries the stance-foot slip on an edge. Not in the paper
             (wbcomp's estimate).
         dcm_cop_limit: [m] clamp of each component of that CoP shift Δc (0.1 m: inside the
-            0.135 m from the sole centre to its heel and toe edges).
+            0.135 m from the sole centre to its heel and toe edges; wbcomp's estimate).
+
+    The printed Eq. (18) alone (no rate deadband, pattern f^d, no damping, no CoP term) is
+    the walking controller's ``preset: paper`` (:mod:`~wbcomp.walking.paper_preset`).
 
     YAML (``ankle_compliance:`` in the walking controller's configuration; an axis mapping
     changes fields of the default axis, its ``derivative`` mapping fields of the default

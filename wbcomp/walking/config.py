@@ -42,8 +42,13 @@ def _at(path: str, name: str) -> str:
 class WalkingConfig(ConfigBase):
     """Gait timing, geometry and robot constants of the DCM/VRP pattern generator.
 
-    Defaults are the BHR-6P figures of the paper: 0.8 s steps with 20 % double support,
-    CoM height 0.80 m, 0.05 m swing height, 0.30 m steps (1.35 km/h = 0.375 m/s x 0.8 s).
+    Sources of the defaults: the paper gives the robot's mass (50 kg, Sec. V-A) and the
+    walking speed of Fig. 7(b) (1.35 km/h); the 0.8 s steps with 20 % double support and
+    0.30 m length that give that speed (0.375 m/s x 0.8 s), the CoM height 0.80 m, the
+    0.05 m swing height, the 0.18 m step width, the rest/shift/settle times and the 4 ms
+    control period are wbcomp's estimates; the sole size and the F/T sensor height are
+    those of wbcomp's BHR-6P model (the robot description). The DS interpolation
+    polynomial is wbcomp's choice (the paper: "polynomial interpolation").
 
     Attributes:
         dt: Sampling period of the generated pattern (the control period) [s].
@@ -130,14 +135,17 @@ class StabilizerConfig(ConfigBase):
     Attributes:
         enabled: Run the stabilizer (YAML ``stabilizer: off`` is ``enabled: false``).
         q_weights: Diagonal of the output weight Q on Y = [γ, ξ, x_c, ẋ_c, ẍ_c]
-            (Table I: diag(1, 1, 4, 1, 1)) [1/m², 1/m², 1/m², s²/m², s⁴/m²].
-        r: Weight R of the jerk input in the LQR cost [s⁶/m²]. Not given in the paper; 0.01
-            puts the fast closed-loop pole near -10 rad/s (see
+            (Table I, the paper: diag(1, 1, 4, 1, 1), its five entries read as the
+            stabilizer's output weight, wbcomp's reading) [1/m², 1/m², 1/m², s²/m², s⁴/m²].
+        r: Weight R of the jerk input in the LQR cost [s⁶/m²]. Not given in the paper
+            (wbcomp's estimate); 0.01 puts the fast closed-loop pole near -10 rad/s (see
             :func:`~wbcomp.walking.stabilizer.design_stabilizer_gains`).
         gain_mapping: How the 3 state-feedback gains are spread over the 5 output gains
             K1..K5: ``"q_weighted"`` (the Q-weighted pseudo-inverse of C, default) or
-            ``"min_norm"`` (the plain Moore-Penrose pseudo-inverse).
-        offset_limit: Clamp of the CoM offset |Δx_c| per axis [m].
+            ``"min_norm"`` (the plain Moore-Penrose pseudo-inverse); the paper does not say
+            how K1..K5 follow from Eq. (28) (wbcomp's choice).
+        offset_limit: Clamp of the CoM offset |Δx_c| per axis [m]. This and the two
+            clamps below are wbcomp's estimates (the paper prints none).
         velocity_limit: Clamp of |Δẋ_c| per axis [m/s].
         acceleration_limit: Clamp of |Δẍ_c| per axis [m/s²].
     """
@@ -165,6 +173,10 @@ class StabilizerConfig(ConfigBase):
 @dataclass(frozen=True)
 class PostureConfig(ConfigBase):
     """PD posture feedback on the torso giving the ankle torque modifications Δτ^d.
+
+    The feedback is the paper's (Sec. III-A, after its ref. [15]); its law there is an
+    inverted-pendulum posture controller without printed gains: the PD form and every
+    number here are wbcomp's estimates.
 
     Attributes:
         enabled: Run the posture feedback (YAML ``posture: off`` is ``enabled: false``).

@@ -69,6 +69,8 @@ __all__ = ["SoleConformation", "SoleConformationConfig"]
 class SoleConformationConfig(ConfigBase):
     """Sole conformation (module docstring); an addition, not in the paper.
 
+    Every number here is wbcomp's estimate.
+
     Attributes:
         enabled: Run it (``False``: the corrections stay zero).
         activation: [-] fraction of the compliance's roll/pitch clamp the offset of an

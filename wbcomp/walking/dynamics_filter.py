@@ -46,6 +46,9 @@ __all__ = ["CoMCorrection", "DynamicsFilterConfig", "multibody_correction"]
 class DynamicsFilterConfig(ConfigBase):
     """Settings of :func:`multibody_correction`.
 
+    Not in the paper (its CoM reference is the point-mass one of Eq. (24)): an addition;
+    every number here is wbcomp's estimate.
+
     Attributes:
         enabled: Correct the CoM reference (``False``: the point-mass pattern as is).
         iterations: Rollout/correction passes (>= 1 when enabled).

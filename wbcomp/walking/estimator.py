@@ -57,6 +57,8 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 class EstimatorConfig(ConfigBase):
     """Settings of :class:`StateEstimator`.
 
+    The paper gives no estimator thresholds: every number here is wbcomp's estimate.
+
     Attributes:
         contact_force: [N] vertical force above which a foot counts as loaded (it then
             enters the measured ZMP and anchors the base position).

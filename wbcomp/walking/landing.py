@@ -16,6 +16,10 @@ __all__ = ["LandingAdapter", "LandingConfig"]
 class LandingConfig(ConfigBase):
     """Early-contact handling of the swing foot (:class:`LandingAdapter`).
 
+    Not in the paper: the adapter and its swing profile are additions, and every number
+    here is wbcomp's estimate (the ``paper`` preset switches the adapter off and swings
+    on the plain polynomial of the pattern).
+
     Attributes:
         enabled: Detect early contacts (``False``: the swing follows the plan blindly).
         force_threshold: [N] measured vertical force on a swinging foot above which it

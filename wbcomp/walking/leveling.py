@@ -24,6 +24,8 @@ __all__ = ["LevelingConfig", "SoleLeveler"]
 class LevelingConfig(ConfigBase):
     """Swing-foot leveling by the measured torso tilt (:class:`SoleLeveler`).
 
+    Not in the paper: an addition; every number here is wbcomp's estimate.
+
     Attributes:
         enabled: Level the swinging soles (``False``: the soles follow the plan's
             orientation in the IK's world, which is tilted with the robot when it leans).

@@ -46,7 +46,7 @@ __all__ = ["WalkingMetrics", "WalkingMetricsConfig", "support_margin"]
 
 @dataclass(frozen=True)
 class WalkingMetricsConfig(ConfigBase):
-    """Thresholds of the walking metrics.
+    """Thresholds of the walking metrics (wbcomp's choices, not the paper's).
 
     Attributes:
         zmp_margin: [m] width of the band inside the support polygon edge that counts as a

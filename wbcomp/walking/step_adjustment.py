@@ -57,6 +57,8 @@ __all__ = [
 class StepAdjustmentConfig(ConfigBase):
     """DCM step adjustment (module docstring); an addition, not in the paper.
 
+    Every number here is wbcomp's estimate.
+
     Attributes:
         enabled: Adjust the footsteps (``False``: the plan is walked as generated).
         gain: [-] fraction of the DCM error taken by the step, in (0, 1].
