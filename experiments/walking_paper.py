@@ -13,8 +13,9 @@ identified on the built-in plant) and adds wbcomp's additions (:data:`ADDITIONS`
   works; with all of them it is the default controller).
 
 on ``stand_on_obstacle`` (Fig. 7(a)), ``walk_uneven`` (Fig. 7(b)) and ``walk_flat``, on the
-built-in plant and on MuJoCo. A run **passes** when the robot does not fall and, walking,
-ends within :data:`WALKED_WITHIN` of the plan's final CoM (ground truth)::
+built-in plant and on MuJoCo. A run **passes** when the robot does not fall, walking ends
+within :data:`WALKED_WITHIN` of the plan's final CoM (ground truth), and on Fig. 7(a) the
+foot offsets recover after the robot is lifted again (a finite ``recovery_time_s``)::
 
     python -m experiments.walking_paper single --out results/walking_paper
     python -m experiments.walking_paper cumulative --plants builtin --out results/walking_paper
@@ -28,6 +29,7 @@ sole force (ground truth) and the largest DCM error (controller); see
 from __future__ import annotations
 
 import argparse
+import math
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -87,6 +89,8 @@ TASKS: tuple[str, ...] = ("stand_on_obstacle", "walk_uneven", "walk_flat")
 SINGLE_TASKS: tuple[str, ...] = ("stand_on_obstacle", "walk_uneven")
 #: Plants (``sim.backend``).
 PLANTS: tuple[str, ...] = ("builtin", "mujoco")
+#: Tasks that pass only if the foot offsets recover after the lift-off (Fig. 7(a)-4/5).
+RECOVERY_TASKS: tuple[str, ...] = ("stand_on_obstacle",)
 #: [m] largest final horizontal CoM error of a walk that passes.
 WALKED_WITHIN = 0.15
 
@@ -101,6 +105,7 @@ COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("peak_fz_N", "peak sole Fz [N]", "{:.0f}"),
     ("max_dcm_error_m", "DCM error [m]", "{:.3f}"),
     ("final_com_error_m", "final CoM error [m]", "{:.3f}"),
+    ("recovery_time_s", "offset recovery [s]", "{:.2f}"),
 )
 
 
@@ -121,8 +126,10 @@ def _run(task: str, plant: str, variant: str, ov: Mapping[str, Any], robot: Any)
     """One run with its verdict (see the module docstring)."""
     row = run_case(task, {"sim.backend": plant, **ov}, robot)
     walked = not task.startswith("walk") or row["final_com_error_m"] <= WALKED_WITHIN
+    rec = row["recovery_time_s"]
+    recovered = task not in RECOVERY_TASKS or (rec is not None and math.isfinite(rec))
     row.update(task=task, plant=plant, variant=variant)
-    row["verdict"] = "pass" if not row["fallen"] and walked else "FAIL"
+    row["verdict"] = "pass" if not row["fallen"] and walked and recovered else "FAIL"
     return row
 
 
@@ -150,10 +157,12 @@ def single(tasks: Sequence[str], plants: Sequence[str], log: Any = None) -> list
 
 
 def cumulative(tasks: Sequence[str], plants: Sequence[str], log: Any = None) -> list[dict]:
-    """``paper_table_i``, then it plus the first 1, 2, ... additions, until a run passes.
+    """``paper_table_i`` plus the first 0, 1, 2, ... additions until a run passes, pruned.
 
     ``paper_table_i`` is ``paper`` on the default's design models: with every addition it
-    is the default controller.
+    is the default controller. Once a prefix passes, each of its additions is dropped in
+    turn (the last first) and stays dropped when the run still passes: the set left is one
+    no addition of which can be removed (rows marked ``without``).
     """
     from wbcomp.robot import load_robot
 
@@ -163,12 +172,30 @@ def cumulative(tasks: Sequence[str], plants: Sequence[str], log: Any = None) -> 
             names: list[str] = []
             for name in ["", *_additions(task)]:
                 names += [name] if name else []
-                label = " + ".join(["paper_table_i", *names])
-                rows.append(_run(task, plant, label, overrides("paper_table_i", names), robot))
+                rows.append(_run(task, plant, _label(names), _ov(names), robot))
                 _progress(rows[-1], log)
                 if rows[-1]["verdict"] == "pass":
                     break
+            if rows[-1]["verdict"] != "pass":
+                continue
+            for name in reversed(list(names)):
+                fewer = [n for n in names if n != name]
+                rows.append(
+                    _run(task, plant, f"{_label(fewer)} (without {name})", _ov(fewer), robot)
+                )
+                _progress(rows[-1], log)
+                if rows[-1]["verdict"] == "pass":
+                    names = fewer
+            rows[-1]["smallest"] = _label(names)
     return rows
+
+
+def _label(names: Sequence[str]) -> str:
+    return " + ".join(["paper_table_i", *names])
+
+
+def _ov(names: Sequence[str]) -> dict[str, Any]:
+    return overrides("paper_table_i", names)
 
 
 def _progress(row: Mapping[str, Any], log: Any) -> None:
@@ -193,6 +220,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     table = markdown_table(rows, COLUMNS)
     _write(args.out, f"{args.experiment}_{'_'.join(args.plants)}", rows, table)
     print(table, end="")
+    for row in rows:
+        if "smallest" in row:
+            print(f"smallest set, {row['task']} on {row['plant']}: {row['smallest']}")
     print(f"{len(rows)} runs in {time.perf_counter() - start:.0f} s -> {args.out}")
     return 0
 
