@@ -44,7 +44,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from types import MappingProxyType
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 from ..control.viscoelastic import ViscoelasticModel
 from ..exceptions import ParameterError
@@ -71,8 +71,10 @@ IDENTIFIED_BUILTIN: Mapping[str, ViscoelasticModel] = MappingProxyType(
 #: design; spectral radius 0.996 for each).
 PAPER_R_SCALE: Mapping[str, float] = MappingProxyType({"z": 1e5, "roll": 10.0, "pitch": 100.0})
 
-#: Preset names accepted by ``controller.config.preset``.
-PAPER_PRESETS = ("paper", "paper_table_i")
+#: Names of the paper presets.
+PaperPreset = Literal["paper", "paper_table_i"]
+#: Preset names accepted by ``controller.config.preset`` besides ``"wbcomp"``.
+PAPER_PRESETS: tuple[PaperPreset, ...] = ("paper", "paper_table_i")
 
 
 def _printed_ankle(ankle: AnkleComplianceConfig, identified: bool) -> AnkleComplianceConfig:
