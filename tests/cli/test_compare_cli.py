@@ -44,3 +44,15 @@ def test_compare_reports_a_task_that_cannot_run_and_goes_on(tmp_path):
     assert "no_such_task: error" in result.output and "stand_flat" in result.output
     bad, good = json.loads(out.read_text())
     assert "error" in bad and set(good["plants"]) == {"builtin", "mujoco"}
+
+
+def test_compare_markdown_has_a_row_per_task_and_plant():
+    args = ["compare", "stand_flat", "no_such_task", "--set", "duration=0.2", "--markdown"]
+    result = CliRunner().invoke(cli, args)
+    assert result.exit_code != 0  # the unknown task is reported
+    lines = [line for line in result.output.splitlines() if line.startswith("| `")]
+    assert len(lines) == 3
+    assert lines[0].startswith("| `stand_flat` | builtin | holds |")
+    assert lines[1].startswith("| `stand_flat` | mujoco | holds |")
+    assert lines[2].startswith("| `no_such_task` | both | cannot run:")
+    assert all(line.count("|") == 9 for line in lines)

@@ -57,6 +57,30 @@ def comparison_table(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+#: Columns of the Markdown table: one row per task and plant.
+MARKDOWN_HEADER = (
+    "| task | plant | verdict | max tilt [°] | peak sole l / r [N] | peak hand l / r, chest [N] "
+    "| max DCM error [m] | final base position [m] |\n|---|---|---|---|---|---|---|---|"
+)
+
+
+def markdown_rows(result: dict[str, Any]) -> list[str]:
+    """Markdown rows (one per plant) of one task's result, or its error."""
+    task = f"`{result['task']}`"
+    if "error" in result:
+        return [f"| {task} | both | cannot run: {result['error'][:80]} | | | | | |"]
+    rows = []
+    for name, plant in result["plants"].items():
+        c = {key: _cell(key, plant) for key in _ROWS}
+        rows.append(
+            f"| {task} | {name} | {c['fallen']} | {c['max_torso_tilt_deg']} "
+            f"| {c['peak_l_sole_N']} / {c['peak_r_sole_N']} "
+            f"| {c['peak_l_hand_N']} / {c['peak_r_hand_N']} / {c['peak_chest_N']} "
+            f"| {c['max_dcm_error_m']} | {c['final_base_position_m']} |"
+        )
+    return rows
+
+
 @click.command()
 @click.argument("tasks", nargs=-1, required=True)
 @click.option(
@@ -74,8 +98,15 @@ def comparison_table(result: dict[str, Any]) -> str:
     default=None,
     help="Also write the headline metrics of every task and plant to this JSON file.",
 )
+@click.option(
+    "--markdown", is_flag=True, help="Print one Markdown table, a row per task and plant."
+)
 def compare(
-    tasks: tuple[str, ...], overrides: tuple[str, ...], seed: int | None, json_path: Path | None
+    tasks: tuple[str, ...],
+    overrides: tuple[str, ...],
+    seed: int | None,
+    json_path: Path | None,
+    markdown: bool,
 ) -> None:
     """Run each TASK on the built-in simulator and on MuJoCo; print the headline metrics.
 
@@ -95,10 +126,16 @@ def compare(
         except WbcompError as exc:  # the next tasks still run
             failed.append(task)
             results.append({"task": task, "overrides": list(overrides), "error": str(exc)})
-            click.echo(f"{task}: error: {exc}")
+            if not markdown:
+                click.echo(f"{task}: error: {exc}")
             continue
         results.append(result)
-        click.echo(comparison_table(result))
+        if not markdown:
+            click.echo(comparison_table(result))
+    if markdown:
+        click.echo(MARKDOWN_HEADER)
+        for result in results:
+            click.echo("\n".join(markdown_rows(result)))
     if json_path is not None:
         json_path.write_text(json.dumps(results, indent=2) + "\n")
     if failed:
