@@ -35,7 +35,7 @@ def test_same_dofs_mass_com_and_joint_order(bhr6p):
 
 def test_contact_spheres_sit_on_the_contact_points(bhr6p):
     radius = 0.004
-    model, data = _load(bhr6p, MujocoConfig(sphere_radius=radius))
+    model, data = _load(bhr6p, MujocoConfig(sole="points", sphere_radius=radius))
     q = bhr6p.q_stand
     n_geoms = 0
     for body in bhr6p.contact_bodies:
@@ -48,17 +48,45 @@ def test_contact_spheres_sit_on_the_contact_points(bhr6p):
     assert n_geoms == sum(len(b.points) for b in bhr6p.contact_bodies)
 
 
+def test_soles_and_pads_are_plates_and_hands_spheres(bhr6p):
+    thickness = 0.02
+    model, data = _load(bhr6p, MujocoConfig(plate_thickness=thickness))
+    q = bhr6p.q_stand
+    sole = bhr6p.sole
+    for name in ("l_sole", "r_sole"):
+        gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{name}_plate")
+        assert model.geom_type[gid] == mujoco.mjtGeom.mjGEOM_BOX
+        half = [0.5 * sole.length, 0.5 * sole.width, 0.5 * thickness]
+        np.testing.assert_allclose(np.sort(model.geom_size[gid]), np.sort(half), atol=1e-9)
+        T = bhr6p.frame_placement(q, name)
+        centre = T.act(np.array([0.5 * (sole.front - sole.back), 0.0, 0.5 * thickness]))
+        np.testing.assert_allclose(data.geom_xpos[gid], centre, atol=1e-9)
+    for pad in ("l_knee", "r_knee", "chest"):
+        assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{pad}_plate") >= 0
+    for hand in ("l_hand", "r_hand"):
+        gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{hand}_0")
+        assert model.geom_type[gid] == mujoco.mjtGeom.mjGEOM_SPHERE
+
+
+def test_boxes_are_kept_with_plates(bhr6p):
+    box = BoxConfig(center=(0.5, 0.1), size=(0.4, 0.2), height=0.025)
+    model, _ = _load(bhr6p, terrain=TerrainConfig(boxes=(box,)))
+    gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "box_0")
+    np.testing.assert_allclose(model.geom_size[gid], [0.2, 0.1, 0.0125])
+
+
 def test_boxes_are_shrunk_by_the_sphere_radius(bhr6p):
     radius = 0.003
     box = BoxConfig(center=(0.5, 0.1), size=(0.4, 0.2), height=0.025)
     terrain = TerrainConfig(ground_height=0.01, boxes=(box,))
-    model, _ = _load(bhr6p, MujocoConfig(sphere_radius=radius), terrain)
+    points = MujocoConfig(sole="points", sphere_radius=radius)
+    model, _ = _load(bhr6p, points, terrain)
     gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "box_0")
     np.testing.assert_allclose(model.geom_size[gid], [0.2 - radius, 0.1 - radius, 0.0125])
     np.testing.assert_allclose(model.geom_pos[gid], [0.5, 0.1, 0.01 + 0.0125])
     narrow = TerrainConfig(boxes=(BoxConfig(size=(0.005, 0.2)),))
     with pytest.raises(RobotDescriptionError, match=r"terrain\.boxes\.0"):
-        mjcf_from_robot(bhr6p, MujocoConfig(sphere_radius=radius), terrain=narrow)
+        mjcf_from_robot(bhr6p, points, terrain=narrow)
 
 
 def test_actuators_follow_the_servo_configuration(bhr6p):

@@ -9,19 +9,20 @@ over the period), the servo configuration ``sim.servo``, the command delay, the 
 points, the terrain, the pushes and hoists (:class:`~wbcomp.sim.actions.Action`), the
 sensor and fault model (:class:`~wbcomp.sim.sensors.SensorModel`) and the sensors'
 frames and conventions. What differs is the physics: MuJoCo's soft constrained contacts
-on spheres (``sim.mujoco``) and torque-source servos.
+on plates and spheres (``sim.mujoco``, :mod:`~wbcomp.sim.mujoco.geoms`) and torque-source servos.
 
 **Servos**: :class:`~wbcomp.sim.mujoco.servo.TrackingServo`, the built-in's servo law
 (``sim.servo``) as a torque-limited velocity loop on each joint.
 
 **Sensors** (once per control period, from the state at its end; contact forces are those
 of the last MuJoCo step, like the built-in's last substep): encoders ``qpos``/``qvel``;
-each F/T sensor reads the wrench of its sole's sphere contacts transported to the sensor
-frame and expressed in it (the foot treated as massless, the built-in's convention); the
-IMU reads ``R_world_imu``, the angular velocity in the IMU frame and the specific force
-``R_imuᵀ (a − g)`` with ``a`` the IMU point's acceleration averaged over the period. The
-frames are evaluated on the Pinocchio model at MuJoCo's state, so both plants use the
-same frame definitions. The readings go through the same sensor model.
+each F/T sensor reads the wrench of its sole's contacts (each at its own position)
+transported to the sensor frame and expressed in it (the foot treated as massless, the
+built-in's convention); the IMU reads ``R_world_imu``, the angular velocity in the IMU
+frame and the specific force ``R_imuᵀ (a − g)`` with ``a`` the IMU point's acceleration
+averaged over the period. The frames are evaluated on the Pinocchio model at MuJoCo's
+state, so both plants use the same frame definitions. The readings go through the same
+sensor model.
 
 **Ground truth**: per-body contact forces and centres of pressure from MuJoCo's
 contacts, penetration from the contact distances, the joint torques are the actuator
@@ -43,7 +44,9 @@ from ..actions import Action, ActionConfig, make_action
 from ..sensors import SensorModel, SensorsConfig
 from ..simulator import FT_BODIES, SimConfig, resolve_frame
 from ..terrain import Terrain, TerrainConfig
+from .config import MujocoConfig
 from .contacts import ContactReading, read_contacts
+from .geoms import contact_geoms
 from .model import mjcf_from_robot
 from .servo import TrackingServo
 
@@ -141,7 +144,7 @@ class MujocoBackend(Backend):
         self.mass = float(pin.computeTotalMass(self.model))
         self._g = np.array([0.0, 0.0, -cfg.gravity])
         self.servo = TrackingServo(cfg.servo, robot.q_min, robot.q_max, robot.v_max, robot.tau_max)
-        self._setup_contacts(robot, cfg.mujoco.sphere_radius)
+        self._setup_contacts(robot, cfg.mujoco)
         self._setup_actions(robot, actions)
         frames = robot.frames.as_dict()
         self._roles = tuple(frames)
@@ -163,26 +166,24 @@ class MujocoBackend(Backend):
     def _frame_id(self, name: str) -> int:
         return int(self.model.getFrameId(resolve_frame(self.robot, name)))
 
-    def _setup_contacts(self, robot: Any, radius: float) -> None:
+    def _setup_contacts(self, robot: Any, config: MujocoConfig) -> None:
         mj, m = self._mj, self.mj_model
         bodies = tuple(robot.contact_bodies)
         self._body_names = tuple(b.name for b in bodies)
-        point_of_geom = np.full(m.ngeom, -1, dtype=int)
-        body_of_point: list[int] = []
-        offsets: list[np.ndarray] = []
-        for b, body in enumerate(bodies):
-            rot = robot.model.frames[robot.model.getFrameId(body.frame)].placement.rotation
-            for k in range(len(body.points)):
-                gid = mj.mj_name2id(m, mj.mjtObj.mjOBJ_GEOM, f"{body.name}_{k}")
-                point_of_geom[gid] = len(body_of_point)
-                body_of_point.append(b)
-                offsets.append(-radius * rot[:, 2])
-        self._point_of_geom = point_of_geom
-        self._offsets = np.array(offsets)
-        self._body_of_point = np.array(body_of_point)
-        self._n_points = len(body_of_point)
-        self._sum_by_body = np.zeros((self._n_points, len(bodies)))
-        self._sum_by_body[np.arange(self._n_points), self._body_of_point] = 1.0
+        geoms = contact_geoms(robot, config)
+        slot_of_geom = np.full(m.ngeom, -1, dtype=int)
+        for slot, g in enumerate(geoms):
+            slot_of_geom[mj.mj_name2id(m, mj.mjtObj.mjOBJ_GEOM, g.name)] = slot
+        self._slot_of_geom = slot_of_geom
+        self._offsets = np.array([g.offset for g in geoms])
+        self._body_of_geom = np.array([g.body for g in geoms])
+        self._sum_by_body = np.zeros((len(geoms), len(bodies)))
+        self._sum_by_body[np.arange(len(geoms)), self._body_of_geom] = 1.0
+        self._point_fids = [self._frame_id(b.frame) for b in bodies]
+        self._body_points = [np.asarray(b.points, dtype=float).reshape(-1, 3) for b in bodies]
+        self._body_of_point = np.concatenate(
+            [np.full(len(p), b) for b, p in enumerate(self._body_points)]
+        )
 
     def _setup_actions(self, robot: Any, actions: Sequence[ActionConfig | Action]) -> None:
         mj, m = self._mj, self.mj_model
@@ -355,19 +356,21 @@ class MujocoBackend(Backend):
         pin.forwardKinematics(self.model, self.data, self._q, self._v)
         pin.updateFramePlacements(self.model, self.data)
         self._contacts: ContactReading = read_contacts(
-            self._mj, self.mj_model, d, self._point_of_geom, self._offsets, self.terrain
+            self._mj, self.mj_model, d, self._slot_of_geom, self._offsets, self.terrain
         )
 
     def _ft_wrenches(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Contact wrench of each sole at its F/T sensor, in the sensor frame."""
         c = self._contacts
+        body_of_contact = self._body_of_geom[c.contact_geom]
         out = {}
         for sensor, b in self._ft_body.items():
-            sel = self._body_of_point == b
+            sel = body_of_contact == b
             oMs = self.data.oMf[self._ft_fids[sensor]]
-            arm = c.contact_points[sel] - oMs.translation
-            force = c.forces[sel].sum(axis=0)
-            torque = np.cross(arm, c.forces[sel]).sum(axis=0) + c.torques[sel].sum(axis=0)
+            arm = c.contact_pos[sel] - oMs.translation
+            force = c.contact_force[sel].sum(axis=0)
+            torque = np.cross(arm, c.contact_force[sel]).sum(axis=0)
+            torque = torque + c.contact_torque[sel].sum(axis=0)
             rot_t = oMs.rotation.T
             out[sensor] = (rot_t @ force, rot_t @ torque)
         return out
@@ -407,12 +410,33 @@ class MujocoBackend(Backend):
     def contact_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Per-point contact data of the last MuJoCo step.
 
+        Each contact's force is binned to the nearest point of its body (with spheres,
+        the sphere's own point; with plates the per-body sums are exact and the split
+        among the points is a binning). A point's depth is that of its deepest binned
+        contact, else minus its clearance above the terrain.
+
         Returns:
             ``(points (n, 3) [m], forces (n, 3) [N], depth (n,) [m])`` in world frame,
             points stacked body after body (the order of ``robot.contact_bodies``).
         """
         c = self._contacts
-        return c.points.copy(), c.forces.copy(), c.depth.copy()
+        points = np.concatenate(
+            [
+                p @ self.data.oMf[f].rotation.T + self.data.oMf[f].translation
+                for f, p in zip(self._point_fids, self._body_points, strict=True)
+            ]
+        )
+        forces = np.zeros_like(points)
+        depth = np.minimum(self.terrain.penetration(points)[0], 0.0)
+        if c.contact_geom.size:
+            body = self._body_of_geom[c.contact_geom]
+            gap = np.linalg.norm(c.contact_pos[:, None, :] - points[None, :, :], axis=2)
+            gap[body[:, None] != self._body_of_point[None, :]] = np.inf
+            nearest = gap.argmin(axis=1)
+            np.add.at(forces, nearest, c.contact_force)
+            depth[np.unique(nearest)] = -np.inf
+            np.maximum.at(depth, nearest, c.contact_depth)
+        return points, forces, depth
 
     def ground_truth(self) -> GroundTruth:
         """The true state at the time of the last observation."""
@@ -423,7 +447,7 @@ class MujocoBackend(Backend):
         weighted = (c.contact_points * c.normal_forces[:, None]).T @ sel
         cops = np.where(normal > 0.0, weighted / np.maximum(normal, 1e-300), np.nan).T
         depth_body = [
-            max(float(c.depth[self._body_of_point == b].max()), 0.0)
+            max(float(c.depth[self._body_of_geom == b].max()), 0.0)
             for b in range(len(self._body_names))
         ]
         pin.computeCentroidalMomentum(model, data, q, v)

@@ -38,12 +38,22 @@ class MujocoConfig(ConfigBase):
             built-in's 0.25 mm (its sole cushions' 110 kN/m per point): the same contact
             stiffness. MuJoCo's defaults (20 ms, 0.9-0.95) are softer and harder at once.
         friction: Sliding friction coefficient (the built-in simulator's default 0.9).
-        torsional_friction: [m] torsional friction of a contact sphere (a length: the
-            torque per newton of normal force about the normal).
+        torsional_friction: [m] torsional friction of each contact (a length: the
+            torque per newton of normal force about the normal). wbcomp's estimate:
+            5 mm, the radius of the rubber patch around one contact of a plate; a
+            plate's friction moment about its normal comes mostly from the sliding
+            friction of its several contacts (up to 8 per box–box pair, 4 on a plane).
         rolling_friction: [m] rolling friction of a contact sphere.
         condim: Contact dimensionality: 3 (sliding), 4 (+ torsional), 6 (+ rolling).
+        sole: Contact geometry of the soles and the planar pads: ``plate`` (default: one
+            rigid box per body, its face the sole rectangle, :mod:`~wbcomp.sim.mujoco.geoms`)
+            or ``points`` (a sphere on every contact point, the terrain boxes shrunk by
+            the radius).
+        plate_thickness: [m] thickness of a plate, into the body (wbcomp's estimate:
+            2 cm, a sole's thickness; it bounds the depth at which a plate still finds
+            the terrain's nearest face).
         sphere_radius: [m] radius of the contact spheres; a sphere's bottom lies on its
-            contact point, and the terrain boxes are shrunk by it (docs/mujoco.md).
+            contact point; with ``sole: points`` the terrain boxes are shrunk by it.
         armature: [kg·m²] rotor inertia added to every actuated joint (wbcomp's
             estimate of a geared joint's reflected rotor inertia; it also enters the
             servo gains through ``I_j``).
@@ -71,6 +81,8 @@ class MujocoConfig(ConfigBase):
     torsional_friction: Annotated[float, NonNegative] = 0.005
     rolling_friction: Annotated[float, NonNegative] = 0.0001
     condim: Literal[3, 4, 6] = 4
+    sole: Literal["plate", "points"] = "plate"
+    plate_thickness: Annotated[float, Positive] = 0.02
     sphere_radius: Annotated[float, Positive] = 0.003
     armature: Annotated[float, NonNegative] = 0.2
     servo_inertia: Literal["joint", "whole_robot"] = "joint"

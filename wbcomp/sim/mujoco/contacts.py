@@ -1,9 +1,9 @@
-"""MuJoCo's contacts read back per contact point and per contact body.
+"""MuJoCo's contacts read back per contact, per contact geom and per contact body.
 
-MuJoCo reports one contact per touching (sphere, terrain geom) pair: its position, its
-frame (first row: the normal, pointing from ``geom1`` to ``geom2``) and, through
-``mj_contactForce``, the force in that frame that ``geom1`` exerts on ``geom2``. A
-sphere may touch two terrain geoms at once (a box edge and the ground); its forces add.
+MuJoCo reports one or more contacts per touching (robot geom, terrain geom) pair (a
+sphere one, a plate up to 8 on a box and 4 on a plane): their positions, their frames
+(first row: the normal, pointing from ``geom1`` to ``geom2``) and the force in that frame
+that ``geom1`` exerts on ``geom2``. The geom's readings are the sums over its contacts.
 """
 
 from __future__ import annotations
@@ -18,19 +18,24 @@ __all__ = ["ContactReading", "read_contacts"]
 
 @dataclass(frozen=True)
 class ContactReading:
-    """The contact forces on the robot, per contact point (spheres in body order).
+    """The contact forces on the robot, per contact geom (in body order) and per contact.
 
     Attributes:
-        points: (n, 3) [m] world position of each contact point (sphere bottom, see
-            :mod:`wbcomp.sim.mujoco.model`).
-        forces: (n, 3) [N] world force of the terrain on each sphere.
-        torques: (n, 3) [N·m] world pure torque on each sphere (torsional and rolling
+        points: (n, 3) [m] world position of each geom's reference point (a sphere's
+            bottom, a plate's face centre, see :mod:`wbcomp.sim.mujoco.geoms`).
+        forces: (n, 3) [N] world force of the terrain on each geom.
+        torques: (n, 3) [N·m] world pure torque on each geom (torsional and rolling
             friction; zero with ``condim`` 3).
-        normal_forces: (n,) [N] normal force on each sphere (>= 0).
+        normal_forces: (n,) [N] normal force on each geom (>= 0).
         contact_points: (n, 3) [m] normal-force-weighted mean contact position of each
-            sphere (its point where it carries no force).
-        depth: (n,) [m] penetration of each sphere (> 0 inside the terrain); where it
-            touches nothing, minus the clearance of its point above the terrain.
+            geom (its reference point where it carries no force).
+        depth: (n,) [m] penetration of each geom (> 0 inside the terrain); where it
+            touches nothing, minus the clearance of its reference point.
+        contact_geom: (m,) geom index (row of the arrays above) of each contact.
+        contact_pos: (m, 3) [m] world position of each contact.
+        contact_force: (m, 3) [N] world force of the terrain on the robot at each contact.
+        contact_torque: (m, 3) [N·m] world pure torque of each contact.
+        contact_depth: (m,) [m] penetration of each contact (minus MuJoCo's distance).
     """
 
     points: np.ndarray
@@ -39,6 +44,11 @@ class ContactReading:
     normal_forces: np.ndarray
     contact_points: np.ndarray
     depth: np.ndarray
+    contact_geom: np.ndarray
+    contact_pos: np.ndarray
+    contact_force: np.ndarray
+    contact_torque: np.ndarray
+    contact_depth: np.ndarray
 
 
 def read_contacts(
@@ -55,8 +65,8 @@ def read_contacts(
         mj: The ``mujoco`` module.
         model: ``MjModel``.
         data: ``MjData``.
-        point_of_geom: (ngeom,) contact point index of each geom, −1 for the terrain.
-        offsets: (n, 3) [m] point minus sphere centre, in the sphere's geom frame.
+        point_of_geom: (ngeom,) contact geom index (row) of each geom, −1 for the terrain.
+        offsets: (n, 3) [m] reference point minus geom centre, in the geom frame.
         terrain: The :class:`~wbcomp.sim.terrain.Terrain` (the clearance of the points
             that touch nothing).
     """
@@ -72,6 +82,10 @@ def read_contacts(
     normal = np.zeros(n)
     weighted = np.zeros((n, 3))
     depth = np.minimum(terrain.penetration(points)[0], 0.0)
+    k = np.zeros(0, dtype=int)
+    f_world = t_world = np.zeros((0, 3))
+    pos = np.zeros((0, 3))
+    dist = np.zeros(0)
     if ncon:
         con = data.contact
         geom = con.geom[:ncon]
@@ -80,18 +94,24 @@ def read_contacts(
         sign = np.where(robot2, 1.0, -1.0)[:, None]
         local = _local_wrenches(mj, model, data, ncon)
         frame = con.frame[:ncon].reshape(-1, 3, 3)  # rows: normal, tangent 1, tangent 2
-        np.add.at(forces, k, sign * np.einsum("nji,nj->ni", frame, local[:, :3]))
-        np.add.at(torques, k, sign * np.einsum("nji,nj->ni", frame, local[:, 3:]))
+        f_world = sign * np.einsum("nji,nj->ni", frame, local[:, :3])
+        t_world = sign * np.einsum("nji,nj->ni", frame, local[:, 3:])
+        pos = con.pos[:ncon].copy()
+        dist = -con.dist[:ncon].copy()
+        np.add.at(forces, k, f_world)
+        np.add.at(torques, k, t_world)
         fn = np.maximum(local[:, 0], 0.0)
         np.add.at(normal, k, fn)
-        np.add.at(weighted, k, fn[:, None] * con.pos[:ncon])
+        np.add.at(weighted, k, fn[:, None] * pos)
         touched = np.unique(k)
         depth[touched] = -np.inf
-        np.maximum.at(depth, k, -con.dist[:ncon])
+        np.maximum.at(depth, k, dist)
     carrying = normal > 0.0
     contact_points = points.copy()
     contact_points[carrying] = weighted[carrying] / normal[carrying, None]
-    return ContactReading(points, forces, torques, normal, contact_points, depth)
+    return ContactReading(
+        points, forces, torques, normal, contact_points, depth, k, pos, f_world, t_world, dist
+    )
 
 
 def _local_wrenches(mj: Any, model: Any, data: Any, ncon: int) -> np.ndarray:

@@ -2,28 +2,28 @@
 
 :func:`mjcf_from_robot` writes an MJCF with the same kinematic tree, masses, CoMs and
 inertias as ``robot.model`` (a free joint plus one hinge per actuated joint, in
-Pinocchio's order, so ``qpos[7:]`` is ``q[7:]``), one sphere per point of
-``robot.contact_bodies`` (the points the built-in simulator's penalty contacts act on),
-the ground plane and the terrain boxes, and one actuator per joint.
+Pinocchio's order, so ``qpos[7:]`` is ``q[7:]``), the contact geoms of
+:mod:`wbcomp.sim.mujoco.geoms` (by default a rigid plate per sole and pad, spheres on the
+hands' points), the ground plane and the terrain boxes, and one actuator per joint.
 
 Contact geometry:
 
-* A sphere of radius ``r`` sits on each contact point, its centre ``r`` along the contact
-  frame's z axis (a sole's normal): on flat ground a sole rests at the same height as
-  with point contacts. Only the spheres collide, and only with the terrain (no
-  self-collision), like the built-in simulator.
-* **Box edges.** In the built-in simulator a point is held up by a box top only when it
-  lies inside the box footprint (a point exactly on an edge is not, and one within its
-  penetration depth of an edge is pushed out sideways by the side face). A sphere would be
-  held by a box's rounded edge up to ``r`` outside the footprint; each box is therefore
-  shrunk by ``r`` on each of its four sides (its height is kept). Then a sphere whose
-  point lies more than ``r`` inside the footprint rests on the top face, one whose point
-  lies on the edge is not held at the top height (it slides off the rounded edge), and a
-  point moving sideways into the box meets its side where the built-in's side face is
-  (the sphere's surface reaches the shrunk side when its centre reaches the true one).
-  What differs is the width of the transition: ``r`` here, the penetration depth (about
-  a millimetre) in the built-in. Box side faces always act (``terrain.side_faces`` is
-  the built-in simulator's switch only).
+* Only the contact geoms collide, and only with the terrain (no self-collision), like the
+  built-in simulator. A plate's face lies in its body's contact plane: on flat ground a
+  sole rests at the same height as with point contacts. The terrain boxes are the
+  boxes of the task (no shrink) when the soles are plates.
+* * **Box edges with spheres** (``sim.mujoco.sole: points``). In the built-in simulator a
+  point is held up by a box top only when it lies inside the box footprint (a point
+  exactly on an edge is not, and one within its penetration depth of an edge is pushed out
+  sideways by the side face). A sphere would be held by a box's rounded edge up to ``r``
+  outside the footprint; each box is therefore shrunk by ``r`` on each of its four sides
+  (its height is kept). Then a sphere whose point lies more than ``r`` inside the
+  footprint rests on the top face, one whose point lies on the edge is not held at the top
+  height (it slides off the rounded edge), and a point moving sideways into the box meets
+  its side where the built-in's side face is (the sphere's surface reaches the shrunk side
+  when its centre reaches the true one). What differs is the width of the transition:
+  ``r`` here, the penetration depth (about a millimetre) in the built-in. Box side faces
+  always act (``terrain.side_faces`` is the built-in simulator's switch only).
 
 Actuators (the servo law: :mod:`wbcomp.sim.mujoco.servo`): one ``general`` actuator per
 joint whose force is ``kv (u − q̇)`` (:func:`velocity_gains`),
@@ -43,6 +43,7 @@ from ...exceptions import RobotDescriptionError
 from ..servo import ServoConfig
 from ..terrain import TerrainConfig
 from .config import MujocoConfig
+from .geoms import contact_geoms
 
 __all__ = ["joint_inertia", "mjcf_from_robot", "servo_gains", "velocity_gains"]
 
@@ -115,23 +116,19 @@ def servo_gains(
     return omega * omega * inertia, 2.0 * damping_ratio * omega * inertia
 
 
-def _sphere_geoms(robot: Any, radius: float) -> dict[int, list[str]]:
-    """Contact sphere geoms per parent joint (``<body>_<k>``, see the module docstring)."""
-    model = robot.model
+def _contact_geom_xml(robot: Any, config: MujocoConfig) -> dict[int, list[str]]:
+    """Contact geoms (:func:`~wbcomp.sim.mujoco.geoms.contact_geoms`) per parent joint."""
     geoms: dict[int, list[str]] = {}
-    for body in robot.contact_bodies:
-        frame = model.frames[model.getFrameId(body.frame)]
-        rot, trans = frame.placement.rotation, frame.placement.translation
-        pts = np.asarray(body.points, dtype=float).reshape(-1, 3)
-        centres = pts @ rot.T + trans + radius * rot[:, 2]
-        lines = geoms.setdefault(int(frame.parentJoint), [])
-        for k, c in enumerate(centres):
-            lines.append(f'<geom name="{body.name}_{k}" class="contact" pos="{_vec(c)}"/>')
+    for g in contact_geoms(robot, config):
+        geoms.setdefault(g.joint, []).append(
+            f'<geom name="{g.name}" class="contact" type="{g.kind}" size="{_vec(g.size)}" '
+            f'pos="{_vec(g.pos)}" quat="{_vec(_quat_wxyz(g.rot))}"/>'
+        )
     return geoms
 
 
 def _terrain_geoms(terrain: TerrainConfig, radius: float) -> list[str]:
-    """The ground plane and the boxes shrunk by the sphere radius (module docstring)."""
+    """The ground plane and the boxes, shrunk by ``radius`` (spheres, module docstring)."""
     g = float(terrain.ground_height)
     out = [f'<geom name="ground" class="terrain" type="plane" size="0 0 1" pos="0 0 {g:.9g}"/>']
     for i, box in enumerate(terrain.boxes):
@@ -254,9 +251,10 @@ def mjcf_from_robot(
         raise RobotDescriptionError("mjcf_from_robot: joint 1 must be a free flyer")
     if not model.jointPlacements[1].isIdentity():
         raise RobotDescriptionError("mjcf_from_robot: the free flyer's placement must be identity")
-    geoms = _sphere_geoms(robot, c.sphere_radius)
+    geoms = _contact_geom_xml(robot, c)
     body = _tree(robot, geoms, c.armature, servo.position_limits)
-    ground = "\n".join(f"    {g}" for g in _terrain_geoms(terrain, c.sphere_radius))
+    shrink = c.sphere_radius if c.sole == "points" else 0.0
+    ground = "\n".join(f"    {g}" for g in _terrain_geoms(terrain, shrink))
     friction = f"{c.friction:.9g} {c.torsional_friction:.9g} {c.rolling_friction:.9g}"
     contact = (
         f'condim="{c.condim}" friction="{friction}" solref="{_vec(c.solref)}" '
@@ -269,7 +267,7 @@ def mjcf_from_robot(
   <default>
     <joint damping="{c.joint_damping:.9g}"/>
     <default class="contact">
-      <geom type="sphere" size="{c.sphere_radius:.9g}" contype="1" conaffinity="0" mass="0"
+      <geom contype="1" conaffinity="0" mass="0"
             {contact}/>
     </default>
     <default class="terrain">
