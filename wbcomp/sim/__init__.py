@@ -13,13 +13,14 @@ from .sensors import (
 )
 from .servo import Servo, ServoConfig
 from .simulator import ContactSimulator, SimConfig, resolve_frame
-from .terrain import BoxConfig, Terrain, TerrainConfig
+from .terrain import BoxConfig, RoughConfig, Terrain, TerrainConfig
 
 __all__ = [
     "Action",
     "ActionConfig",
     "BodyContactConfig",
     "BoxConfig",
+    "RoughConfig",
     "ChannelFaults",
     "ContactConfig",
     "ContactModel",

@@ -8,7 +8,7 @@ Each kernel is a plain Python function on preallocated arrays, compiled with
 * :func:`substep`: the servo law and its limits (:func:`_servo`), the contact points
   from the joint placements, ``G_i = [I; [r_i]x]``, the frame twists and point
   velocities from the joint Jacobians, the terrain penetration (flat ground or
-  axis-aligned boxes), the penalty forces with anchor or viscous friction and the
+  yawed boxes), the penalty forces with anchor or viscous friction and the
   contact wrench (:func:`contact_forces`, phase 1); the linearly implicit 6×6 momentum
   step, the force correction, the release of pulling points (and the optional cone
   projection), the base velocity and the free-flyer integration (:func:`_implicit_step`,
@@ -107,8 +107,9 @@ N_MATS = 3
 # Flags FL (int).
 F_FLAT, F_ANCHOR, F_PROJECT, F_LIMIT_VEL, F_SIDE = range(5)
 N_FLAGS = 5
-# Boxes BX (5, n_boxes).
-B_CX, B_CY, B_HX, B_HY, B_TOP = range(5)
+# Boxes BX (7, n_boxes): centre, half sizes, top, cosine and sine of the yaw.
+B_CX, B_CY, B_HX, B_HY, B_TOP, B_COS, B_SIN = range(7)
+N_BROWS = 7
 
 
 def _njit(fn: Any) -> Any:
@@ -258,6 +259,18 @@ def update_active(
 
 
 @_njit
+def _box_local(
+    BX: np.ndarray, j: int, x: float, y: float
+) -> tuple[float, float]:  # pragma: no cover
+    """The point ``(x, y)`` [m] in box ``j``'s frame (centre origin, yawed axes)."""
+    dx = x - BX[B_CX, j]
+    dy = y - BX[B_CY, j]
+    c = BX[B_COS, j]
+    s = BX[B_SIN, j]
+    return c * dx + s * dy, c * dy - s * dx
+
+
+@_njit
 def _terrain(P: np.ndarray, BX: np.ndarray, ground: float, side: bool) -> None:  # pragma: no cover
     """Depth and outward normal of every point (ground and boxes, Terrain.penetration)."""
     n = P.shape[1]
@@ -273,11 +286,10 @@ def _terrain(P: np.ndarray, BX: np.ndarray, ground: float, side: bool) -> None: 
         best = -1
         d_best = -np.inf
         for j in range(nbox):
-            dx = x - BX[B_CX, j]
+            dx, dy = _box_local(BX, j, x, y)
             sx = BX[B_HX, j] - abs(dx)
             if not sx > 0.0:
                 continue
-            dy = y - BX[B_CY, j]
             sy = BX[B_HY, j] - abs(dy)
             tp = BX[B_TOP, j] - z
             if not (sy > 0.0 and tp > 0.0):
@@ -293,17 +305,20 @@ def _terrain(P: np.ndarray, BX: np.ndarray, ground: float, side: bool) -> None: 
         if best >= 0 and d_best > depth:
             depth = d_best
             if side:
-                dx = x - BX[B_CX, best]
-                dy = y - BX[B_CY, best]
+                dx, dy = _box_local(BX, best, x, y)
                 sx = BX[B_HX, best] - abs(dx)
                 sy = BX[B_HY, best] - abs(dy)
                 tp = BX[B_TOP, best] - z
+                lx = 0.0
+                ly = 0.0
                 if sx < tp and sx <= sy:
                     nz = 0.0
-                    nx = 1.0 if dx > 0.0 else (-1.0 if dx < 0.0 else 0.0)
+                    lx = 1.0 if dx > 0.0 else (-1.0 if dx < 0.0 else 0.0)
                 elif sy < tp and sy < sx:
                     nz = 0.0
-                    ny = 1.0 if dy > 0.0 else (-1.0 if dy < 0.0 else 0.0)
+                    ly = 1.0 if dy > 0.0 else (-1.0 if dy < 0.0 else 0.0)
+                nx = BX[B_COS, best] * lx - BX[B_SIN, best] * ly
+                ny = BX[B_SIN, best] * lx + BX[B_COS, best] * ly
         P[DEPTH, i] = depth
         P[NORMAL, i] = nx
         P[NORMAL + 1, i] = ny

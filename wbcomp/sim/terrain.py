@@ -1,4 +1,7 @@
-"""Terrain: flat ground plus axis-aligned boxes the controller is not told about.
+"""Terrain: flat ground plus boxes (each yawed about z) the controller is not told about.
+
+A seeded rough field (``rough``) adds small blocks of random footprints, heights and yaw
+angles; :meth:`TerrainConfig.all_boxes` expands it, so both plants build the same boxes.
 
 The simulator asks one question, for all contact points at once: how deep is each point
 inside the terrain and along which outward normal (:meth:`Terrain.penetration`). A box
@@ -10,30 +13,86 @@ one giving the largest penetration wins.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Annotated
 
 import numpy as np
 
-from ..config import ConfigBase, Positive
+from ..config import ConfigBase, NonNegative, Positive, fail
 from . import _kernels as _k
 
-__all__ = ["BoxConfig", "Terrain", "TerrainConfig"]
+__all__ = ["BoxConfig", "RoughConfig", "Terrain", "TerrainConfig"]
 
 
 @dataclass(frozen=True)
 class BoxConfig(ConfigBase):
-    """An axis-aligned box standing on the ground.
+    """A box standing on the ground, yawed about the vertical.
 
     Attributes:
         center: (x, y) [m] centre of the box footprint.
-        size: (length along x, width along y) [m].
+        size: (length along the box's x, width along its y) [m].
         height: [m] of the top face above the ground.
+        yaw: [rad] rotation of the box about the vertical (its x axis from the world's).
     """
 
     center: tuple[float, float] = (0.0, 0.0)
     size: Annotated[tuple[float, float], Positive] = (0.1, 0.1)
     height: Annotated[float, Positive] = 0.025
+    yaw: float = 0.0
+
+
+@dataclass(frozen=True)
+class RoughConfig(ConfigBase):
+    """A seeded field of small blocks (uniform draws, one random stream per seed).
+
+    Attributes:
+        seed: Seed of the field (the same seed gives the same blocks).
+        count: Number of blocks (0: no field).
+        region: (x_min, x_max, y_min, y_max) [m] where the block centres lie.
+        size_range: (min, max) [m] of each footprint side.
+        height_range: (min, max) [m] of the block heights.
+        yaw_range: (min, max) [rad] of the block yaw angles.
+    """
+
+    seed: int = 0
+    count: Annotated[int, NonNegative] = 0
+    region: tuple[float, float, float, float] = (0.2, 1.5, -0.3, 0.3)
+    size_range: Annotated[tuple[float, float], Positive] = (0.03, 0.08)
+    height_range: Annotated[tuple[float, float], Positive] = (0.01, 0.03)
+    yaw_range: tuple[float, float] = (-math.pi, math.pi)
+
+    def _validate(self, path: str) -> None:
+        pairs = {
+            "region": (self.region[0], self.region[1]),
+            "size_range": self.size_range,
+            "height_range": self.height_range,
+            "yaw_range": self.yaw_range,
+        }
+        for name, (lo, hi) in pairs.items():
+            if lo > hi:
+                fail(f"{path}.{name}" if path else name, "needs min <= max")
+        if self.region[2] > self.region[3]:
+            fail(f"{path}.region" if path else "region", "needs y_min <= y_max")
+
+    def boxes(self) -> tuple[BoxConfig, ...]:
+        """The blocks of the field, in draw order."""
+        rng = np.random.default_rng(self.seed)
+        n = self.count
+        x = rng.uniform(self.region[0], self.region[1], n)
+        y = rng.uniform(self.region[2], self.region[3], n)
+        sides = rng.uniform(*self.size_range, (n, 2))
+        heights = rng.uniform(*self.height_range, n)
+        yaws = rng.uniform(*self.yaw_range, n)
+        return tuple(
+            BoxConfig(
+                center=(float(x[i]), float(y[i])),
+                size=(float(sides[i, 0]), float(sides[i, 1])),
+                height=float(heights[i]),
+                yaw=float(yaws[i]),
+            )
+            for i in range(n)
+        )
 
 
 @dataclass(frozen=True)
@@ -43,12 +102,18 @@ class TerrainConfig(ConfigBase):
     Attributes:
         ground_height: [m] height of the flat ground.
         boxes: Obstacles standing on the ground.
+        rough: A seeded field of small blocks added to ``boxes``.
         side_faces: Box side faces push points out sideways (else only top faces act).
     """
 
     ground_height: float = 0.0
     boxes: tuple[BoxConfig, ...] = ()
+    rough: RoughConfig = RoughConfig()
     side_faces: bool = True
+
+    def all_boxes(self) -> tuple[BoxConfig, ...]:
+        """``boxes`` followed by the blocks of the rough field."""
+        return self.boxes + self.rough.boxes()
 
 
 class Terrain:
@@ -61,15 +126,16 @@ class Terrain:
         config: The terrain description.
 
     Attributes:
-        boxes: (5, n_boxes) the boxes as the kernels read them: centre x, centre y [m],
-            half length, half width [m], top height [m].
+        boxes: (7, n_boxes) the boxes (``config.all_boxes()``) as the kernels read them:
+            centre x, centre y [m], half length, half width [m], top height [m], cosine
+            and sine of the yaw.
     """
 
     def __init__(self, config: TerrainConfig | None = None) -> None:
         self.config = config if config is not None else TerrainConfig()
-        boxes = self.config.boxes
+        boxes = self.config.all_boxes()
         self._ground = float(self.config.ground_height)
-        self.boxes = np.zeros((5, len(boxes)))
+        self.boxes = np.zeros((_k.N_BROWS, len(boxes)))
         for j, box in enumerate(boxes):
             top = self._ground + box.height
             self.boxes[:, j] = (
@@ -78,6 +144,8 @@ class Terrain:
                 0.5 * box.size[0],
                 0.5 * box.size[1],
                 top,
+                math.cos(box.yaw),
+                math.sin(box.yaw),
             )
 
     @property
@@ -91,8 +159,10 @@ class Terrain:
         y = np.asarray(y, dtype=float)
         h = np.full(np.broadcast(x, y).shape, self._ground)
         if self.boxes.shape[1]:
-            cx, cy, hx, hy, top = self.boxes
-            inside = (np.abs(x[..., None] - cx) < hx) & (np.abs(y[..., None] - cy) < hy)
+            cx, cy, hx, hy, top, c, s = self.boxes
+            dx, dy = x[..., None] - cx, y[..., None] - cy
+            u, w = c * dx + s * dy, c * dy - s * dx  # the point in the box's frame
+            inside = (np.abs(u) < hx) & (np.abs(w) < hy)
             h = np.maximum(h, np.where(inside, top, self._ground).max(axis=-1))
         return h
 

@@ -121,3 +121,18 @@ def test_servo_gains_scale_with_bandwidth_squared(bhr6p):
     np.testing.assert_allclose(kp2, 4.0 * kp1)
     np.testing.assert_allclose(kv2, 2.0 * kv1)
     assert (kp1 > 0).all() and kp1.shape == (bhr6p.n_joints,)
+
+
+def test_yawed_boxes_and_the_rough_field_are_the_builtin_terrain(bhr6p):
+    from wbcomp.sim import RoughConfig, Terrain
+
+    box = BoxConfig(center=(0.5, 0.1), size=(0.3, 0.1), height=0.02, yaw=0.3)
+    terrain = TerrainConfig(boxes=(box,), rough=RoughConfig(seed=1, count=5))
+    model, data = _load(bhr6p, terrain=terrain)
+    rows = Terrain(terrain).boxes
+    for j in range(rows.shape[1]):
+        gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"box_{j}")
+        np.testing.assert_allclose(data.geom_xpos[gid][:2], rows[:2, j], atol=1e-9)
+        np.testing.assert_allclose(model.geom_size[gid][:2], rows[2:4, j], atol=1e-9)
+        rot = data.geom_xmat[gid].reshape(3, 3)
+        np.testing.assert_allclose(rot[:2, 0], rows[5:7, j], atol=1e-9)

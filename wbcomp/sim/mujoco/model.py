@@ -131,7 +131,7 @@ def _terrain_geoms(terrain: TerrainConfig, radius: float) -> list[str]:
     """The ground plane and the boxes, shrunk by ``radius`` (spheres, module docstring)."""
     g = float(terrain.ground_height)
     out = [f'<geom name="ground" class="terrain" type="plane" size="0 0 1" pos="0 0 {g:.9g}"/>']
-    for i, box in enumerate(terrain.boxes):
+    for i, box in enumerate(terrain.all_boxes()):
         half = (0.5 * box.size[0] - radius, 0.5 * box.size[1] - radius, 0.5 * box.height)
         if min(half[:2]) <= 0.0:
             raise RobotDescriptionError(
@@ -139,9 +139,10 @@ def _terrain_geoms(terrain: TerrainConfig, radius: float) -> list[str]:
                 f"({2 * radius:g} m) has no top face in the MuJoCo model"
             )
         centre = (box.center[0], box.center[1], g + 0.5 * box.height)
+        quat = (math.cos(0.5 * box.yaw), 0.0, 0.0, math.sin(0.5 * box.yaw))
         out.append(
             f'<geom name="box_{i}" class="terrain" type="box" size="{_vec(half)}" '
-            f'pos="{_vec(centre)}"/>'
+            f'pos="{_vec(centre)}" quat="{_vec(quat)}"/>'
         )
     return out
 
