@@ -59,6 +59,8 @@ __all__ = [
     "joint_torques",
     "observe",
     "penetration",
+    "plate_penetration",
+    "plate_vertices",
     "point_forces",
     "project_cone",
     "substep",
@@ -323,6 +325,136 @@ def _terrain(P: np.ndarray, BX: np.ndarray, ground: float, side: bool) -> None: 
         P[NORMAL, i] = nx
         P[NORMAL + 1, i] = ny
         P[NORMAL + 2, i] = nz
+
+
+@_njit
+def _box_corners(BX: np.ndarray, j: int, out: np.ndarray) -> None:  # pragma: no cover
+    """The (4, 2) [m] world xy of box ``j``'s top corners, counter-clockwise."""
+    c = BX[B_COS, j]
+    s = BX[B_SIN, j]
+    hx = BX[B_HX, j]
+    hy = BX[B_HY, j]
+    for k in range(4):
+        u = hx if k == 0 or k == 3 else -hx
+        w = hy if k < 2 else -hy
+        out[k, 0] = BX[B_CX, j] + c * u - s * w
+        out[k, 1] = BX[B_CY, j] + s * u + c * w
+
+
+@_njit
+def _inside_quad(Q: np.ndarray, x: float, y: float) -> bool:  # pragma: no cover
+    """Whether ``(x, y)`` lies strictly inside the convex quadrilateral ``Q`` (4, ≥2)."""
+    sign = 0.0
+    for k in range(4):
+        a = Q[k]
+        b = Q[(k + 1) % 4]
+        cr = (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])
+        if cr == 0.0 or (sign != 0.0 and cr * sign < 0.0):
+            return False
+        sign = cr
+    return True
+
+
+@_njit
+def _crossing(
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray
+) -> tuple[bool, float, float]:  # pragma: no cover
+    """Whether the xy segments ``ab`` and ``cd`` cross, and where [m]."""
+    rx = b[0] - a[0]
+    ry = b[1] - a[1]
+    sx = d[0] - c[0]
+    sy = d[1] - c[1]
+    den = rx * sy - ry * sx
+    if den == 0.0:
+        return False, 0.0, 0.0
+    qx = c[0] - a[0]
+    qy = c[1] - a[1]
+    t = (qx * sy - qy * sx) / den
+    u = (qx * ry - qy * rx) / den
+    if t < 0.0 or t > 1.0 or u < 0.0 or u > 1.0:
+        return False, 0.0, 0.0
+    return True, a[0] + t * rx, a[1] + t * ry
+
+
+@_njit
+def plate_vertices(C: np.ndarray, BX: np.ndarray, j: int, V: np.ndarray) -> int:  # pragma: no cover
+    """Vertices of box ``j``'s top face over the plate ``C`` and their depths.
+
+    The plate is the flat quadrilateral of the world corners ``C`` (4, 3) [m] (in
+    order around it); the box top face and the plate, seen from above, overlap in a
+    convex polygon whose vertices are the box's top corners inside the plate, the plate's
+    corners inside the box and the crossings of their edges. The depth of the box top
+    through the plate is affine over the overlap, so its largest value is at one of them.
+
+    Args:
+        C: (4, 3) [m] plate corners.
+        BX: The boxes (:class:`~wbcomp.sim.terrain.Terrain`).
+        j: Box index.
+        V: (24, 4) output rows: x, y [m], depth [m] (box top above the plate face,
+            vertically; > 0: through it), kind (0-3 box corner, 4-7 plate corner,
+            8-23 edge crossing).
+
+    Returns:
+        The number of rows of ``V`` filled.
+    """
+    e0 = C[1] - C[0]
+    e1 = C[3] - C[0]
+    nx = e0[1] * e1[2] - e0[2] * e1[1]
+    ny = e0[2] * e1[0] - e0[0] * e1[2]
+    nz = e0[0] * e1[1] - e0[1] * e1[0]
+    norm = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if norm == 0.0 or abs(nz) < 0.2 * norm:  # a plate on its side has no top view
+        return 0
+    B = np.empty((4, 2))
+    _box_corners(BX, j, B)
+    top = BX[B_TOP, j]
+    m = 0
+    for k in range(4):
+        if _inside_quad(C, B[k, 0], B[k, 1]):
+            V[m, 0] = B[k, 0]
+            V[m, 1] = B[k, 1]
+            V[m, 3] = k
+            m += 1
+    for k in range(4):
+        u, w = _box_local(BX, j, C[k, 0], C[k, 1])
+        if abs(u) < BX[B_HX, j] and abs(w) < BX[B_HY, j]:
+            V[m, 0] = C[k, 0]
+            V[m, 1] = C[k, 1]
+            V[m, 3] = 4 + k
+            m += 1
+    for k in range(4):
+        for e in range(4):
+            hit, x, y = _crossing(B[k], B[(k + 1) % 4], C[e], C[(e + 1) % 4])
+            if hit:
+                V[m, 0] = x
+                V[m, 1] = y
+                V[m, 3] = 8 + 4 * k + e
+                m += 1
+    for i in range(m):
+        face = C[0, 2] - (nx * (V[i, 0] - C[0, 0]) + ny * (V[i, 1] - C[0, 1])) / nz
+        V[i, 2] = top - face
+    return m
+
+
+@_njit
+def plate_penetration(C: np.ndarray, BX: np.ndarray, ground: float) -> float:  # pragma: no cover
+    """Largest depth [m] of the terrain through the plate of corners ``C`` (4, 3) [m].
+
+    The ground against the plate's corners, every box top against the plate
+    (:func:`plate_vertices`); 0 when nothing reaches through the plate's face.
+    """
+    depth = 0.0
+    for k in range(4):
+        d = ground - C[k, 2]
+        if d > depth:
+            depth = d
+    V = np.empty((24, 4))
+    for j in range(BX.shape[1]):
+        m = plate_vertices(C, BX, j, V)
+        for i in range(m):
+            if V[i, 2] > depth:
+                depth = V[i, 2]
+    return depth
 
 
 @_njit

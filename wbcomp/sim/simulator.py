@@ -82,6 +82,7 @@ from . import _kernels as _k
 from .actions import Action, ActionConfig, make_action
 from .contact import ContactConfig, ContactModel
 from .mujoco.config import MujocoConfig
+from .plates import sole_corners, sole_penetrations
 from .sensors import SensorModel, SensorsConfig
 from .servo import Servo, ServoConfig
 from .terrain import Terrain, TerrainConfig
@@ -261,6 +262,7 @@ class ContactSimulator(Backend):
         """Frame ids of the contact bodies, actions and roles; the frames' dof masks."""
         model, robot = self.model, self.robot
         self._body_names = tuple(b.name for b in robot.contact_bodies)
+        self._sole_corners = sole_corners(robot)
         self._n_b = len(self._body_names)
         self._body_fids = [self._frame_id(b.frame) for b in robot.contact_bodies]
         self._action_fids = [self._frame_id(a.frame) for a in self.actions]
@@ -1004,6 +1006,17 @@ class ContactSimulator(Backend):
         """
         return self._points.T.copy(), self._f.T.copy(), self._depth.copy()
 
+    def _with_plates(self, depth_body: list[float]) -> list[float]:
+        """Per-body depths [m], a sole's raised to the terrain's depth through its plate."""
+        poses = {
+            r: (self._role_rot[u], self._role_pos[:, u])
+            for u, r in enumerate(self._roles)
+            if r in ("l_sole", "r_sole")
+        }
+        plates = sole_penetrations(self.terrain, self._sole_corners, poses)
+        names = self._body_names
+        return [max(d, plates.get(n, 0.0)) for n, d in zip(names, depth_body, strict=True)]
+
     def body_wrenches(self) -> tuple[np.ndarray, np.ndarray]:
         """Contact force (n_bodies, 3) [N] and moment about the world origin [N·m] per body."""
         force = self._body_force.T.copy()
@@ -1030,7 +1043,7 @@ class ContactSimulator(Backend):
         o = nq + nv
         b = o + 36 + nj  # per-body blocks
         names = self._body_names
-        depth_body = buf[b + 6 * n_b : b + 7 * n_b].tolist()
+        depth_body = self._with_plates(buf[b + 6 * n_b : b + 7 * n_b].tolist())
         return GroundTruth(
             t=self.t,
             q=buf[:nq],

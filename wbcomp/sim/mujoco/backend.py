@@ -41,6 +41,7 @@ import pinocchio as pin
 from ...exceptions import ConfigError, ParameterError, SimulationError
 from ...interfaces import Backend, GroundTruth, ImuReading, Observation, Wrench, frozen_array
 from ..actions import Action, ActionConfig, make_action
+from ..plates import sole_corners, sole_penetrations
 from ..sensors import SensorModel, SensorsConfig
 from ..simulator import FT_BODIES, SimConfig, resolve_frame
 from ..terrain import Terrain, TerrainConfig
@@ -170,6 +171,9 @@ class MujocoBackend(Backend):
         mj, m = self._mj, self.mj_model
         bodies = tuple(robot.contact_bodies)
         self._body_names = tuple(b.name for b in bodies)
+        self._sole_corners = sole_corners(robot)
+        frames = robot.frames.as_dict()
+        self._sole_fids = {r: self._frame_id(frames[r]) for r in ("l_sole", "r_sole")}
         geoms = contact_geoms(robot, config)
         slot_of_geom = np.full(m.ngeom, -1, dtype=int)
         for slot, g in enumerate(geoms):
@@ -446,9 +450,13 @@ class MujocoBackend(Backend):
         normal = c.normal_forces @ sel
         weighted = (c.contact_points * c.normal_forces[:, None]).T @ sel
         cops = np.where(normal > 0.0, weighted / np.maximum(normal, 1e-300), np.nan).T
+        poses = {
+            r: (data.oMf[f].rotation, data.oMf[f].translation) for r, f in self._sole_fids.items()
+        }
+        plates = sole_penetrations(self.terrain, self._sole_corners, poses)
         depth_body = [
-            max(float(c.depth[self._body_of_geom == b].max()), 0.0)
-            for b in range(len(self._body_names))
+            max(float(c.depth[self._body_of_geom == b].max()), 0.0, plates.get(name, 0.0))
+            for b, name in enumerate(self._body_names)
         ]
         pin.computeCentroidalMomentum(model, data, q, v)
         momentum = np.concatenate((data.hg.linear, data.hg.angular))
