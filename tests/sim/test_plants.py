@@ -44,7 +44,8 @@ def test_ft_and_imu_conventions_agree(standing):
         np.testing.assert_allclose(b.ft[sensor].torque, a.ft[sensor].torque, atol=4.0)
         assert np.all(np.sign(b.ft[sensor].torque[:2]) == np.sign(a.ft[sensor].torque[:2]))
     np.testing.assert_allclose(b.imu.orientation, a.imu.orientation, atol=2e-3)
-    np.testing.assert_allclose(b.imu.angular_velocity, a.imu.angular_velocity, atol=5e-3)
+    # the MuJoCo plant still sways slowly at 1 s (its sole plates rest on 4 corner contacts)
+    np.testing.assert_allclose(b.imu.angular_velocity, a.imu.angular_velocity, atol=1e-2)
     np.testing.assert_allclose(b.imu.linear_acceleration, a.imu.linear_acceleration, atol=0.15)
     np.testing.assert_allclose(b.q_joints, a.q_joints, atol=5e-3)  # torque servos sag a little
 

@@ -3,8 +3,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wbcomp.sim import BoxConfig, ContactSimulator, Terrain, TerrainConfig
+from wbcomp.sim import (
+    BoxConfig,
+    ContactConfig,
+    ContactSimulator,
+    SimConfig,
+    Terrain,
+    TerrainConfig,
+)
+from wbcomp.sim import _kernels as _k
+from wbcomp.sim.contact import ContactModel
 from wbcomp.sim.plates import sole_corners, sole_penetrations
+
+from .plate_terrain import LIFT, blocks_between_the_points, stand
 
 
 def _plate(z=0.0):
@@ -49,3 +60,63 @@ def test_builtin_ground_truth_reports_a_block_through_the_sole(bhr6p):
     gt = sim.ground_truth()
     assert gt.penetration_by_body["l_sole"] == pytest.approx(0.01, abs=1e-3)
     assert gt.penetration_by_body["r_sole"] < 1e-3
+
+
+def _stand(robot, plates, seconds=1.0):
+    config = SimConfig(contact=ContactConfig(plates=plates))
+    sim = ContactSimulator(robot, config, terrain=blocks_between_the_points(robot))
+    return (sim, *stand(sim, robot, LIFT + 0.002, seconds))
+
+
+def test_blocks_between_the_contact_points_carry_the_standing_robot(bhr6p):
+    sim, gt, deepest = _stand(bhr6p, plates=True)
+    for sole in ("l_sole", "r_sole"):
+        assert gt.frames[sole][2] > LIFT - 0.002
+    total = gt.contact_forces["l_sole"] + gt.contact_forces["r_sole"]
+    assert total[2] == pytest.approx(bhr6p.mass * 9.81, rel=0.02)
+    assert deepest < 0.002
+    points, forces, _ = sim.contact_state()
+    assert points.shape == (sum(len(b.points) for b in bhr6p.contact_bodies), 3)
+    assert forces[:, 2].sum() == pytest.approx(total[2], rel=0.02)
+    _, gt_points, deepest_points = _stand(bhr6p, plates=False)
+    assert gt_points.frames["l_sole"][2] < 0.005  # the blocks pass between the points
+    assert deepest_points > LIFT - 0.003
+
+
+def _edge_plate(yaw):
+    """A sole plate 2 mm into a box whose edge runs under it along x, turned by ``yaw``."""
+    sole = np.array(
+        [[0.135, -0.08, 0.0], [0.135, 0.08, 0.0], [-0.135, 0.08, 0.0], [-0.135, -0.08, 0.0]]
+    )
+    n_slots = 8
+    body = type(
+        "B", (), {"name": "s", "points": np.zeros((n_slots, 3)), "stiffness": 1e5, "damping": 0.0}
+    )
+    P = ContactModel([body], ContactConfig(friction=0.8)).point_array(5e-4)
+    P[_k.FEAT] = -1.0
+    PL = np.zeros((1, _k.N_PLCOLS))
+    PL[0, _k.PL_LO], PL[0, _k.PL_HI] = 0, n_slots
+    PL[0, _k.PL_CORNERS : _k.PL_CORNERS + 12] = sole.ravel()
+    PL[0, _k.PL_DMAX], PL[0, _k.PL_DRIFT] = 0.01, 0.005
+    box = BoxConfig(center=(0.0, -0.5), size=(1.0, 1.0), height=0.002)  # edge at y = 0
+    BX = Terrain(TerrainConfig(boxes=(box,))).boxes
+    trans = (np.zeros(3),)
+    _k.plate_slots(P, PL, BX, (np.eye(3),), trans)  # the slots take the edge, anchors set
+    c, s = np.cos(yaw), np.sin(yaw)
+    _k.plate_slots(P, PL, BX, (np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]),), trans)
+    P[_k.VEL : _k.VEL + 3] = 0.0
+    _k.point_forces(P, True, 0.01)
+    held = P[_k.DEPTH] > 0.0
+    f, r = P[_k.FSTAR : _k.FSTAR + 3, held], P[_k.PTS : _k.PTS + 3, held]
+    moment = float(np.sum(r[0] * f[1] - r[1] * f[0]))
+    limit = float(np.sum(0.8 * P[_k.FN, held] * np.hypot(r[0], r[1])))
+    return moment, limit, int(held.sum())
+
+
+def test_a_sole_on_one_edge_resists_a_yaw_moment_up_to_its_friction_limit():
+    small, limit, n_held = _edge_plate(1e-4)
+    assert n_held == 2  # where the box edge crosses the sole's front and back edges
+    assert small == pytest.approx(-1e5 * 1e-4 * 2 * 0.135**2, rel=0.02)  # the stick springs
+    large, limit, _ = _edge_plate(0.03)
+    assert limit == pytest.approx(0.8 * 2 * 200.0 * 0.135, rel=0.02)  # 2 × 200 N at 0.135 m
+    assert large == pytest.approx(-limit, rel=1e-3)  # (the slip is a chord of the turn)

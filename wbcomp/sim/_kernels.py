@@ -60,6 +60,7 @@ __all__ = [
     "observe",
     "penetration",
     "plate_penetration",
+    "plate_slots",
     "plate_vertices",
     "point_forces",
     "project_cone",
@@ -79,7 +80,14 @@ GAINS = 26  # 26..28: velocity gains (b, b, a) [N·s/m]
 FN = 29  # normal force [N]
 DEPTH = 30  # penetration [m]
 NORMAL = 31  # 31..33: outward unit normal
-N_PROWS = 34
+FEAT = 34  # plate slot: the terrain feature it holds (box * 24 + vertex kind), -1: none
+N_PROWS = 35
+# Columns of the plate array PL (n_plates, N_PLCOLS): the soles' plate slots.
+PL_JOINT, PL_LO, PL_HI = range(3)  # placement index; the plate's slot columns lo..hi-1
+PL_CORNERS = 3  # 3..14: the (4, 3) sole corners [m] in the joint frame
+PL_DMAX = 15  # [m] deepest feature a slot takes (deeper: a side face's business)
+PL_DRIFT = 16  # [m] slip of a slot's material point from its feature before it re-seats
+N_PLCOLS = 17
 # Rows of the per-point int array PI (3, n_points): body, placement (index into rots), active.
 BODY, JOINT, ACTIVE = range(3)
 # Rows of the per-joint array JA (n_rows, n_joints).
@@ -455,6 +463,156 @@ def plate_penetration(C: np.ndarray, BX: np.ndarray, ground: float) -> float:  #
             if V[i, 2] > depth:
                 depth = V[i, 2]
     return depth
+
+
+@_njit
+def _plate_pose(
+    PL: np.ndarray, p: int, rots: Any, trans: Any, C: np.ndarray
+) -> np.ndarray:  # pragma: no cover
+    """World corners ``C`` (4, 3) [m] of plate ``p``; returns its unit normal (into the foot)."""
+    rot = rots[int(PL[p, PL_JOINT])]
+    pos = trans[int(PL[p, PL_JOINT])]
+    for k in range(4):
+        o = PL_CORNERS + 3 * k
+        for r in range(3):
+            C[k, r] = (
+                pos[r] + rot[r, 0] * PL[p, o] + rot[r, 1] * PL[p, o + 1] + rot[r, 2] * PL[p, o + 2]
+            )
+    e0 = C[1] - C[0]
+    e1 = C[3] - C[0]
+    n = np.array(
+        [
+            e0[1] * e1[2] - e0[2] * e1[1],
+            e0[2] * e1[0] - e0[0] * e1[2],
+            e0[0] * e1[1] - e0[1] * e1[0],
+        ]
+    )
+    return n / math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+
+
+@_njit
+def _plate_candidates(
+    C: np.ndarray, BX: np.ndarray, dmax: float, nz: float, CAND: np.ndarray
+) -> int:  # pragma: no cover
+    """Box-top features reaching through plate ``C``: rows x, y [m], depth [m], feature id.
+
+    The box top corners over the plate and the crossings of the box top edges with the
+    plate's edges (its own corners are contact points already), ``0 < depth < dmax``
+    along the plate's normal.
+    """
+    V = np.empty((24, 4))
+    cx = 0.25 * (C[0, 0] + C[1, 0] + C[2, 0] + C[3, 0])
+    cy = 0.25 * (C[0, 1] + C[1, 1] + C[2, 1] + C[3, 1])
+    reach = 0.0
+    for k in range(4):
+        d = math.hypot(C[k, 0] - cx, C[k, 1] - cy)
+        reach = d if d > reach else reach
+    nc = 0
+    for j in range(BX.shape[1]):
+        if math.hypot(BX[B_CX, j] - cx, BX[B_CY, j] - cy) > reach + BX[B_HX, j] + BX[B_HY, j]:
+            continue
+        m = plate_vertices(C, BX, j, V)
+        for i in range(m):
+            kind = V[i, 3]
+            d = V[i, 2] * nz
+            if (kind >= 4.0 and kind < 8.0) or not (d > 0.0 and d < dmax) or nc >= CAND.shape[0]:
+                continue
+            CAND[nc, 0] = V[i, 0]
+            CAND[nc, 1] = V[i, 1]
+            CAND[nc, 2] = d
+            CAND[nc, 3] = 24.0 * j + kind
+            nc += 1
+    return nc
+
+
+@_njit
+def _seat(
+    P: np.ndarray,
+    c: int,
+    C: np.ndarray,
+    n: np.ndarray,
+    x: float,
+    y: float,
+    rot: np.ndarray,
+    pos: np.ndarray,
+) -> None:  # pragma: no cover
+    """Put slot ``c``'s material point on the plate face above ``(x, y)``; its anchor follows."""
+    z = C[0, 2] - (n[0] * (x - C[0, 0]) + n[1] * (y - C[0, 1])) / n[2]
+    w = (x, y, z)
+    for r in range(3):
+        P[ANC + r, c] += w[r] - P[PTS + r, c]
+        P[PTS + r, c] = w[r]
+    for r in range(3):
+        P[LOC + r, c] = (
+            rot[0, r] * (w[0] - pos[0]) + rot[1, r] * (w[1] - pos[1]) + rot[2, r] * (w[2] - pos[2])
+        )
+
+
+@_njit
+def plate_slots(
+    P: np.ndarray, PL: np.ndarray, BX: np.ndarray, rots: Any, trans: Any
+) -> None:  # pragma: no cover
+    """The soles' plate slots: terrain features under each sole as its contact points.
+
+    Each box-top feature reaching through a sole (:func:`_plate_candidates`) is held by
+    one slot of that sole: a material point of the sole's face above the feature, with
+    the feature's depth and the sole's normal, so a block between the sole's own points
+    carries it and several features transmit a friction moment. A slot keeps its
+    feature while it lasts (its stick anchor too), re-seats over it when its material
+    point has slipped more than ``PL_DRIFT``, and frees when the feature is gone.
+    """
+    C = np.empty((4, 3))
+    CAND = np.empty((96, 4))
+    used = np.zeros(96, dtype=np.bool_)
+    for p in range(PL.shape[0]):
+        n = _plate_pose(PL, p, rots, trans, C)
+        rot = rots[int(PL[p, PL_JOINT])]
+        pos = trans[int(PL[p, PL_JOINT])]
+        lo = int(PL[p, PL_LO])
+        hi = int(PL[p, PL_HI])
+        nc = _plate_candidates(C, BX, PL[p, PL_DMAX], n[2], CAND)
+        used[:nc] = False
+        for c in range(lo, hi):
+            for r in range(3):
+                P[PTS + r, c] = (
+                    rot[r, 0] * P[LOC, c]
+                    + rot[r, 1] * P[LOC + 1, c]
+                    + rot[r, 2] * P[LOC + 2, c]
+                    + pos[r]
+                )
+            found = -1
+            if P[FEAT, c] >= 0.0:
+                for i in range(nc):
+                    if not used[i] and CAND[i, 3] == P[FEAT, c]:
+                        found = i
+                        break
+            if found < 0:
+                P[FEAT, c] = -1.0
+                P[DEPTH, c] = -1.0
+                continue
+            used[found] = True
+            P[DEPTH, c] = CAND[found, 2]
+            if (
+                math.hypot(P[PTS, c] - CAND[found, 0], P[PTS + 1, c] - CAND[found, 1])
+                > PL[p, PL_DRIFT]
+            ):
+                _seat(P, c, C, n, CAND[found, 0], CAND[found, 1], rot, pos)
+        c = lo
+        for i in range(nc):
+            if used[i]:
+                continue
+            while c < hi and P[FEAT, c] >= 0.0:
+                c += 1
+            if c >= hi:
+                break
+            P[FEAT, c] = CAND[i, 3]
+            P[DEPTH, c] = CAND[i, 2]
+            _seat(P, c, C, n, CAND[i, 0], CAND[i, 1], rot, pos)
+            for r in range(3):
+                P[ANC + r, c] = P[PTS + r, c]
+        for c in range(lo, hi):
+            for r in range(3):
+                P[NORMAL + r, c] = n[r]
 
 
 @_njit
@@ -910,6 +1068,7 @@ def contact_forces(
     jac: np.ndarray,
     BX: np.ndarray,
     FL: np.ndarray,
+    PL: np.ndarray,
     vel: np.ndarray,
     last: bool,
 ) -> None:  # pragma: no cover
@@ -920,13 +1079,15 @@ def contact_forces(
     wrench about the CoM plus the weight).
     """
     _points(P, PI, rots, trans, False)
+    if FL[F_FLAT] == 0:
+        _terrain(P, BX, ST[S_GROUND], FL[F_SIDE] != 0)
+        plate_slots(P, PL, BX, rots, trans)
     _frame_twists(jac, MATS[M_XC], JC, TW, MASK, vel)
     _point_velocities(P, PI, G3, TW, ST[S_COM : S_COM + 3])
     anchor = FL[F_ANCHOR] != 0
     if FL[F_FLAT] != 0:
         _forces_flat(P, ST[S_GROUND], anchor, ST[S_VEPS], last)
     else:
-        _terrain(P, BX, ST[S_GROUND], FL[F_SIDE] != 0)
         _forces_general(P, anchor, ST[S_VEPS])
     w = np.zeros(6)
     for i in range(P.shape[1]):
@@ -1061,6 +1222,7 @@ def substep(
     ag: np.ndarray,
     BX: np.ndarray,
     FL: np.ndarray,
+    PL: np.ndarray,
     impulse: np.ndarray,
     starts: np.ndarray,
     threshold: float,
@@ -1101,7 +1263,9 @@ def substep(
             for k in range(nj):
                 s += ag[r, 6 + k] * (vnew[6 + k] - v[6 + k])
             ST[S_AGJDVJ + r] = s
-        contact_forces(P, PI, G3, JC, TW, MASK, ST, MATS, rots, trans, jac, BX, FL, vnew, last)
+        contact_forces(
+            P, PI, G3, JC, TW, MASK, ST, MATS, rots, trans, jac, BX, FL, PL, vnew, last
+        )  # fmt: skip
     if phase & 2:
         _implicit_step(P, G3, JA, ST, MATS, ag, FL, q, vnew, qnew)
 

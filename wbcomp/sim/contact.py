@@ -73,6 +73,16 @@ class ContactConfig(ConfigBase):
             Without it a sticking point's corrected force can leave the cone at impacts
             (seen: 4.3 kN tangential on a 139 N normal force). Pulling points are released
             (no force) either way: a contact never pulls.
+        plates: On terrain with boxes, each sole is also a plate: the box-top corners
+            and edge crossings reaching through the sole rectangle become contact
+            points of the sole (``plate_slots`` in :mod:`wbcomp.sim._kernels`), so a
+            block between the sole's own points carries it.
+        plate_slots: Contact points each sole keeps for terrain features (wbcomp's
+            estimate: 16, four blocks' corners under one sole).
+        plate_depth: [m] deepest feature a sole's plate takes (wbcomp's estimate: 1 cm;
+            deeper, a box side face stops the sole's own points).
+        plate_drift: [m] slip of a plate contact's material point from its feature
+            before it re-seats over it (wbcomp's estimate).
     """
 
     friction: Annotated[float, NonNegative] = 0.8
@@ -82,6 +92,10 @@ class ContactConfig(ConfigBase):
     slip_velocity: Annotated[float, Positive] = 0.01
     bodies: dict[str, BodyContactConfig] = field(default_factory=dict)
     project_cone: bool = False
+    plates: bool = True
+    plate_slots: Annotated[int, Positive] = 16
+    plate_depth: Annotated[float, Positive] = 0.01
+    plate_drift: Annotated[float, Positive] = 0.005
 
 
 class ContactModel:

@@ -67,6 +67,7 @@ Sensors (sampled once per control period, then passed through
 
 from __future__ import annotations
 
+import dataclasses
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -223,7 +224,18 @@ class ContactSimulator(Backend):
         self.servo = Servo(cfg.servo, robot.q_min, robot.q_max, robot.v_max, robot.tau_max)
         self._tau_watch = self.TORQUE_WATCH * self.servo.tau_max
         self._tau_limit_tol = self.servo.tau_max * (1.0 + 1e-9)
-        self.contact = ContactModel(tuple(robot.contact_bodies), cfg.contact)
+        self._plate_bodies = (
+            () if self._flat or not cfg.contact.plates else tuple(sole_corners(robot))
+        )
+        self._contact_bodies = tuple(
+            dataclasses.replace(
+                b, points=np.vstack([b.points, np.zeros((cfg.contact.plate_slots, 3))])
+            )
+            if b.name in self._plate_bodies
+            else b
+            for b in robot.contact_bodies
+        )
+        self.contact = ContactModel(self._contact_bodies, cfg.contact)
         self._project_cone = bool(cfg.contact.project_cone)
         self.actions: tuple[Action, ...] = tuple(
             a if isinstance(a, Action) else make_action(a, resolve_frame(robot, a.frame))
@@ -316,7 +328,7 @@ class ContactSimulator(Backend):
         PI = np.zeros((3, n), dtype=np.int64)
         PI[_k.BODY] = contact.body_index
         PI[_k.ACTIVE] = 1
-        for b, body in enumerate(self.robot.contact_bodies):
+        for b, body in enumerate(self._contact_bodies):
             frame = model.frames[self._body_fids[b]]
             sel = contact.body_index == b
             pts = np.asarray(body.points, dtype=float).reshape(-1, 3).T
@@ -325,6 +337,7 @@ class ContactSimulator(Backend):
             PI[_k.JOINT, sel] = self._placement_index[int(frame.parentJoint)]
         starts = np.flatnonzero(np.diff(contact.body_index, prepend=-1))
         self._body_starts = np.ascontiguousarray(starts, dtype=np.int64)
+        self._setup_plates(P, starts)
         self._kP, self._kPI = P, PI
         contact.anchors = P[_k.ANC : _k.ANC + 3]  # (the model's anchors are the kernel's)
         self._f = P[_k.FORCE : _k.FORCE + 3]
@@ -333,6 +346,30 @@ class ContactSimulator(Backend):
         self._depth = P[_k.DEPTH]
         self._normal = None if self._flat else P[_k.NORMAL : _k.NORMAL + 3]
         self._threshold = float(self.terrain.max_height + self.config.activation_margin)
+
+    def _setup_plates(self, P: np.ndarray, starts: np.ndarray) -> None:
+        """The plate array ``PL`` of the soles' slots, and the mask of the robot's own points."""
+        cfg, model = self.config.contact, self.model
+        corners = sole_corners(self.robot)
+        rows = []
+        own = np.ones(P.shape[1], dtype=bool)
+        for b, body in enumerate(self._contact_bodies):
+            if body.name not in self._plate_bodies:
+                continue
+            hi = int(starts[b + 1]) if b + 1 < len(starts) else P.shape[1]
+            lo = hi - cfg.plate_slots
+            own[lo:hi] = False
+            frame = model.frames[self._body_fids[b]]
+            local = corners[body.name][1] @ frame.placement.rotation.T + frame.placement.translation
+            row = np.zeros(_k.N_PLCOLS)
+            row[_k.PL_JOINT] = self._placement_index[int(frame.parentJoint)]
+            row[_k.PL_LO], row[_k.PL_HI] = lo, hi
+            row[_k.PL_CORNERS : _k.PL_CORNERS + 12] = local.ravel()
+            row[_k.PL_DMAX], row[_k.PL_DRIFT] = cfg.plate_depth, cfg.plate_drift
+            rows.append(row)
+        self._kPL = np.array(rows).reshape(-1, _k.N_PLCOLS)
+        self._own = own
+        P[_k.FEAT] = -1.0
 
     def _setup_state_arrays(self) -> None:
         """Joint rows ``JA``, state ``ST``, boxes ``BX``, flags ``FL``, matrices, buffers."""
@@ -377,7 +414,7 @@ class ContactSimulator(Backend):
         self._kargs = (
             self._kP, self._kPI, self._g3, self._jc, self._twists, self._mask, JA, ST,
             self._mats, self._rots, self._trans, self._jac, self._ag, terrain.boxes, FL,
-            self._impulse, self._body_starts, self._threshold,
+            self._kPL, self._impulse, self._body_starts, self._threshold,
         )  # fmt: skip
         self._wrench = ST[_k.S_WRENCH : _k.S_WRENCH + 6]
 
@@ -906,8 +943,11 @@ class ContactSimulator(Backend):
         pin.computeJointJacobians(model, data, q)
         self._update_active()
         self.contact.reset(self._points)
-        P, PI, G3, JC, TW, MASK, _, ST, MATS, rots, trans, jac, _, BX, FL = self._kargs[:15]
-        _k.contact_forces(P, PI, G3, JC, TW, MASK, ST, MATS, rots, trans, jac, BX, FL, v, True)
+        P, PI, G3, JC, TW, MASK, _, ST, MATS, rots, trans, jac, _, BX, FL, PL = self._kargs[:16]
+        P[_k.FEAT] = -1.0
+        _k.contact_forces(
+            P, PI, G3, JC, TW, MASK, ST, MATS, rots, trans, jac, BX, FL, PL, v, True
+        )  # fmt: skip
         self.contact.reset(self._points)
         self._f[...] = self._kP[_k.FSTAR : _k.FSTAR + 3]
         for action, fid in zip(self.actions, self._action_fids, strict=True):
@@ -1000,11 +1040,26 @@ class ContactSimulator(Backend):
     def contact_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Per-point contact data of the last substep.
 
+        A sole's plate contacts (``contact.plates``) are binned to its nearest own point:
+        the per-body sums are exact, their split among the points is a binning.
+
         Returns:
             ``(points (n, 3) [m], forces (n, 3) [N], depth (n,) [m])`` in world frame,
-            points stacked body after body (see ``contact.body_index``).
+            the robot's points stacked body after body (``robot.contact_bodies``).
         """
-        return self._points.T.copy(), self._f.T.copy(), self._depth.copy()
+        own = self._own
+        points, forces = self._points.T[own], self._f.T[own].copy()
+        depth = self._depth[own].copy()
+        if not own.all():
+            body = self.contact.body_index
+            slots = np.flatnonzero(~own & (self._depth > 0.0))
+            ids = np.flatnonzero(own)
+            for c in slots:
+                mine = np.flatnonzero(body[ids] == body[c])
+                k = mine[np.argmin(np.linalg.norm(points[mine] - self._points[:, c], axis=1))]
+                forces[k] += self._f[:, c]
+                depth[k] = max(depth[k], self._depth[c])
+        return points.copy(), forces, depth
 
     def _with_plates(self, depth_body: list[float]) -> list[float]:
         """Per-body depths [m], a sole's raised to the terrain's depth through its plate."""
