@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from wbcomp.sim import BoxConfig, TerrainConfig
+from wbcomp.sim import BoxConfig, RoughConfig, TerrainConfig
 
 LIFT = 0.015  # [m] block height
 
@@ -34,3 +34,15 @@ def stand(sim: Any, robot: Any, lift: float, seconds: float = 1.0) -> tuple[Any,
         gt = sim.ground_truth()
         deepest = max(deepest, gt.penetration_by_body["l_sole"], gt.penetration_by_body["r_sole"])
     return gt, deepest
+
+
+def rough_under_the_feet(seed: int) -> TerrainConfig:
+    """40 blocks of 2-6 cm footprints, 1-3 cm high, random yaw, under the standing feet."""
+    rough = RoughConfig(
+        seed=seed,
+        count=40,
+        region=(-0.2, 0.2, -0.25, 0.25),
+        size_range=(0.02, 0.06),
+        height_range=(0.01, 0.03),
+    )
+    return TerrainConfig(rough=rough)

@@ -15,7 +15,7 @@ from wbcomp.sim import _kernels as _k
 from wbcomp.sim.contact import ContactModel
 from wbcomp.sim.plates import sole_corners, sole_penetrations
 
-from .plate_terrain import LIFT, blocks_between_the_points, stand
+from .plate_terrain import LIFT, blocks_between_the_points, rough_under_the_feet, stand
 
 
 def _plate(z=0.0):
@@ -81,6 +81,14 @@ def test_blocks_between_the_contact_points_carry_the_standing_robot(bhr6p):
     _, gt_points, deepest_points = _stand(bhr6p, plates=False)
     assert gt_points.frames["l_sole"][2] < 0.005  # the blocks pass between the points
     assert deepest_points > LIFT - 0.003
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_rough_field_never_reaches_through_a_sole_plate(bhr6p, seed):
+    sim = ContactSimulator(bhr6p, terrain=rough_under_the_feet(seed))
+    _, deepest = stand(sim, bhr6p, 0.035, seconds=0.6)
+    assert deepest <= 0.002
 
 
 def _edge_plate(yaw):

@@ -2,13 +2,13 @@ from __future__ import annotations
 
 import pytest
 
-from wbcomp.sim import RoughConfig, SimConfig, TerrainConfig
+from wbcomp.sim import SimConfig
 
 pytest.importorskip("mujoco")
 
 from wbcomp.sim.mujoco import MujocoBackend, MujocoConfig
 
-from ..plate_terrain import LIFT, blocks_between_the_points, stand
+from ..plate_terrain import LIFT, blocks_between_the_points, rough_under_the_feet, stand
 
 
 def _stand(robot, sole, terrain, lift, seconds=1.0):
@@ -32,12 +32,5 @@ def test_blocks_between_the_contact_points_carry_the_standing_robot(bhr6p):
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_a_rough_field_never_reaches_through_a_sole_plate(bhr6p, seed):
-    rough = RoughConfig(
-        seed=seed,
-        count=40,
-        region=(-0.2, 0.2, -0.25, 0.25),
-        size_range=(0.02, 0.06),
-        height_range=(0.01, 0.03),
-    )
-    _, _, deepest = _stand(bhr6p, "plate", TerrainConfig(rough=rough), 0.035, seconds=0.6)
+    _, _, deepest = _stand(bhr6p, "plate", rough_under_the_feet(seed), 0.035, seconds=0.6)
     assert deepest <= 0.002
