@@ -7,12 +7,12 @@ Each kernel is a plain Python function on preallocated arrays, compiled with
 
 * :func:`substep`: the servo law and its limits (:func:`_servo`), the contact points
   from the joint placements, ``G_i = [I; [r_i]x]``, the frame twists and point
-  velocities from the joint Jacobians, the terrain penetration (flat ground or
-  yawed boxes), the penalty forces with anchor or viscous friction and the
-  contact wrench (:func:`contact_forces`, phase 1); the linearly implicit 6×6 momentum
-  step, the force correction, the release of pulling points (and the optional cone
-  projection), the base velocity and the free-flyer integration (:func:`_implicit_step`,
-  phase 2);
+  velocities from the joint Jacobians, the terrain penetration (flat ground or yawed
+  boxes) and the soles' plate contacts (:func:`plate_slots`), the penalty forces with
+  anchor or viscous friction and the contact wrench (:func:`contact_forces`, phase 1);
+  the linearly implicit 6×6 momentum step, the force correction, the release of pulling
+  points (and the optional cone projection), the base velocity and the free-flyer
+  integration (:func:`_implicit_step`, phase 2);
 * :func:`finish`: the centroidal quantities after ``ccrba`` (Λ, CoM, X_c) and the base
   velocity consistent with the momentum at the new configuration;
 * :func:`aggregate`: per-body wrenches and the generalized contact forces ``Jᵀ w``;
