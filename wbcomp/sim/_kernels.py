@@ -7,12 +7,12 @@ Each kernel is a plain Python function on preallocated arrays, compiled with
 
 * :func:`substep`: the servo law and its limits (:func:`_servo`), the contact points
   from the joint placements, ``G_i = [I; [r_i]x]``, the frame twists and point
-  velocities from the joint Jacobians, the terrain penetration (flat ground or
-  axis-aligned boxes), the penalty forces with anchor or viscous friction and the
-  contact wrench (:func:`contact_forces`, phase 1); the linearly implicit 6×6 momentum
-  step, the force correction, the release of pulling points (and the optional cone
-  projection), the base velocity and the free-flyer integration (:func:`_implicit_step`,
-  phase 2);
+  velocities from the joint Jacobians, the terrain penetration (flat ground or yawed
+  boxes) and the soles' plate contacts (:func:`plate_slots`), the penalty forces with
+  anchor or viscous friction and the contact wrench (:func:`contact_forces`, phase 1);
+  the linearly implicit 6×6 momentum step, the force correction, the release of pulling
+  points (and the optional cone projection), the base velocity and the free-flyer
+  integration (:func:`_implicit_step`, phase 2);
 * :func:`finish`: the centroidal quantities after ``ccrba`` (Λ, CoM, X_c) and the base
   velocity consistent with the momentum at the new configuration;
 * :func:`aggregate`: per-body wrenches and the generalized contact forces ``Jᵀ w``;
@@ -59,6 +59,9 @@ __all__ = [
     "joint_torques",
     "observe",
     "penetration",
+    "plate_penetration",
+    "plate_slots",
+    "plate_vertices",
     "point_forces",
     "project_cone",
     "substep",
@@ -77,7 +80,14 @@ GAINS = 26  # 26..28: velocity gains (b, b, a) [N·s/m]
 FN = 29  # normal force [N]
 DEPTH = 30  # penetration [m]
 NORMAL = 31  # 31..33: outward unit normal
-N_PROWS = 34
+FEAT = 34  # plate slot: the terrain feature it holds (box * 24 + vertex kind), -1: none
+N_PROWS = 35
+# Columns of the plate array PL (n_plates, N_PLCOLS): the soles' plate slots.
+PL_JOINT, PL_LO, PL_HI = range(3)  # placement index; the plate's slot columns lo..hi-1
+PL_CORNERS = 3  # 3..14: the (4, 3) sole corners [m] in the joint frame
+PL_DMAX = 15  # [m] deepest feature a slot takes (deeper: a side face's business)
+PL_DRIFT = 16  # [m] slip of a slot's material point from its feature before it re-seats
+N_PLCOLS = 17
 # Rows of the per-point int array PI (3, n_points): body, placement (index into rots), active.
 BODY, JOINT, ACTIVE = range(3)
 # Rows of the per-joint array JA (n_rows, n_joints).
@@ -107,8 +117,9 @@ N_MATS = 3
 # Flags FL (int).
 F_FLAT, F_ANCHOR, F_PROJECT, F_LIMIT_VEL, F_SIDE = range(5)
 N_FLAGS = 5
-# Boxes BX (5, n_boxes).
-B_CX, B_CY, B_HX, B_HY, B_TOP = range(5)
+# Boxes BX (7, n_boxes): centre, half sizes, top, cosine and sine of the yaw.
+B_CX, B_CY, B_HX, B_HY, B_TOP, B_COS, B_SIN = range(7)
+N_BROWS = 7
 
 
 def _njit(fn: Any) -> Any:
@@ -258,6 +269,18 @@ def update_active(
 
 
 @_njit
+def _box_local(
+    BX: np.ndarray, j: int, x: float, y: float
+) -> tuple[float, float]:  # pragma: no cover
+    """The point ``(x, y)`` [m] in box ``j``'s frame (centre origin, yawed axes)."""
+    dx = x - BX[B_CX, j]
+    dy = y - BX[B_CY, j]
+    c = BX[B_COS, j]
+    s = BX[B_SIN, j]
+    return c * dx + s * dy, c * dy - s * dx
+
+
+@_njit
 def _terrain(P: np.ndarray, BX: np.ndarray, ground: float, side: bool) -> None:  # pragma: no cover
     """Depth and outward normal of every point (ground and boxes, Terrain.penetration)."""
     n = P.shape[1]
@@ -273,11 +296,10 @@ def _terrain(P: np.ndarray, BX: np.ndarray, ground: float, side: bool) -> None: 
         best = -1
         d_best = -np.inf
         for j in range(nbox):
-            dx = x - BX[B_CX, j]
+            dx, dy = _box_local(BX, j, x, y)
             sx = BX[B_HX, j] - abs(dx)
             if not sx > 0.0:
                 continue
-            dy = y - BX[B_CY, j]
             sy = BX[B_HY, j] - abs(dy)
             tp = BX[B_TOP, j] - z
             if not (sy > 0.0 and tp > 0.0):
@@ -293,21 +315,304 @@ def _terrain(P: np.ndarray, BX: np.ndarray, ground: float, side: bool) -> None: 
         if best >= 0 and d_best > depth:
             depth = d_best
             if side:
-                dx = x - BX[B_CX, best]
-                dy = y - BX[B_CY, best]
+                dx, dy = _box_local(BX, best, x, y)
                 sx = BX[B_HX, best] - abs(dx)
                 sy = BX[B_HY, best] - abs(dy)
                 tp = BX[B_TOP, best] - z
+                lx = 0.0
+                ly = 0.0
                 if sx < tp and sx <= sy:
                     nz = 0.0
-                    nx = 1.0 if dx > 0.0 else (-1.0 if dx < 0.0 else 0.0)
+                    lx = 1.0 if dx > 0.0 else (-1.0 if dx < 0.0 else 0.0)
                 elif sy < tp and sy < sx:
                     nz = 0.0
-                    ny = 1.0 if dy > 0.0 else (-1.0 if dy < 0.0 else 0.0)
+                    ly = 1.0 if dy > 0.0 else (-1.0 if dy < 0.0 else 0.0)
+                nx = BX[B_COS, best] * lx - BX[B_SIN, best] * ly
+                ny = BX[B_SIN, best] * lx + BX[B_COS, best] * ly
         P[DEPTH, i] = depth
         P[NORMAL, i] = nx
         P[NORMAL + 1, i] = ny
         P[NORMAL + 2, i] = nz
+
+
+@_njit
+def _box_corners(BX: np.ndarray, j: int, out: np.ndarray) -> None:  # pragma: no cover
+    """The (4, 2) [m] world xy of box ``j``'s top corners, counter-clockwise."""
+    c = BX[B_COS, j]
+    s = BX[B_SIN, j]
+    hx = BX[B_HX, j]
+    hy = BX[B_HY, j]
+    for k in range(4):
+        u = hx if k == 0 or k == 3 else -hx
+        w = hy if k < 2 else -hy
+        out[k, 0] = BX[B_CX, j] + c * u - s * w
+        out[k, 1] = BX[B_CY, j] + s * u + c * w
+
+
+@_njit
+def _inside_quad(Q: np.ndarray, x: float, y: float) -> bool:  # pragma: no cover
+    """Whether ``(x, y)`` lies strictly inside the convex quadrilateral ``Q`` (4, ≥2)."""
+    sign = 0.0
+    for k in range(4):
+        a = Q[k]
+        b = Q[(k + 1) % 4]
+        cr = (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])
+        if cr == 0.0 or (sign != 0.0 and cr * sign < 0.0):
+            return False
+        sign = cr
+    return True
+
+
+@_njit
+def _crossing(
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray
+) -> tuple[bool, float, float]:  # pragma: no cover
+    """Whether the xy segments ``ab`` and ``cd`` cross, and where [m]."""
+    rx = b[0] - a[0]
+    ry = b[1] - a[1]
+    sx = d[0] - c[0]
+    sy = d[1] - c[1]
+    den = rx * sy - ry * sx
+    if den == 0.0:
+        return False, 0.0, 0.0
+    qx = c[0] - a[0]
+    qy = c[1] - a[1]
+    t = (qx * sy - qy * sx) / den
+    u = (qx * ry - qy * rx) / den
+    if t < 0.0 or t > 1.0 or u < 0.0 or u > 1.0:
+        return False, 0.0, 0.0
+    return True, a[0] + t * rx, a[1] + t * ry
+
+
+@_njit
+def plate_vertices(C: np.ndarray, BX: np.ndarray, j: int, V: np.ndarray) -> int:  # pragma: no cover
+    """Vertices of box ``j``'s top face over the plate ``C`` and their depths.
+
+    The plate is the flat quadrilateral of the world corners ``C`` (4, 3) [m] (in
+    order around it); the box top face and the plate, seen from above, overlap in a
+    convex polygon whose vertices are the box's top corners inside the plate, the plate's
+    corners inside the box and the crossings of their edges. The depth of the box top
+    through the plate is affine over the overlap, so its largest value is at one of them.
+
+    Args:
+        C: (4, 3) [m] plate corners.
+        BX: The boxes (:class:`~wbcomp.sim.terrain.Terrain`).
+        j: Box index.
+        V: (24, 4) output rows: x, y [m], depth [m] (box top above the plate face,
+            vertically; > 0: through it), kind (0-3 box corner, 4-7 plate corner,
+            8-23 edge crossing).
+
+    Returns:
+        The number of rows of ``V`` filled.
+    """
+    e0 = C[1] - C[0]
+    e1 = C[3] - C[0]
+    nx = e0[1] * e1[2] - e0[2] * e1[1]
+    ny = e0[2] * e1[0] - e0[0] * e1[2]
+    nz = e0[0] * e1[1] - e0[1] * e1[0]
+    norm = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if norm == 0.0 or abs(nz) < 0.2 * norm:  # a plate on its side has no top view
+        return 0
+    B = np.empty((4, 2))
+    _box_corners(BX, j, B)
+    top = BX[B_TOP, j]
+    m = 0
+    for k in range(4):
+        if _inside_quad(C, B[k, 0], B[k, 1]):
+            V[m, 0] = B[k, 0]
+            V[m, 1] = B[k, 1]
+            V[m, 3] = k
+            m += 1
+    for k in range(4):
+        u, w = _box_local(BX, j, C[k, 0], C[k, 1])
+        if abs(u) < BX[B_HX, j] and abs(w) < BX[B_HY, j]:
+            V[m, 0] = C[k, 0]
+            V[m, 1] = C[k, 1]
+            V[m, 3] = 4 + k
+            m += 1
+    for k in range(4):
+        for e in range(4):
+            hit, x, y = _crossing(B[k], B[(k + 1) % 4], C[e], C[(e + 1) % 4])
+            if hit:
+                V[m, 0] = x
+                V[m, 1] = y
+                V[m, 3] = 8 + 4 * k + e
+                m += 1
+    for i in range(m):
+        face = C[0, 2] - (nx * (V[i, 0] - C[0, 0]) + ny * (V[i, 1] - C[0, 1])) / nz
+        V[i, 2] = top - face
+    return m
+
+
+@_njit
+def plate_penetration(C: np.ndarray, BX: np.ndarray, ground: float) -> float:  # pragma: no cover
+    """Largest depth [m] of the terrain through the plate of corners ``C`` (4, 3) [m].
+
+    The ground against the plate's corners, every box top against the plate
+    (:func:`plate_vertices`); 0 when nothing reaches through the plate's face.
+    """
+    depth = 0.0
+    for k in range(4):
+        d = ground - C[k, 2]
+        if d > depth:
+            depth = d
+    V = np.empty((24, 4))
+    for j in range(BX.shape[1]):
+        m = plate_vertices(C, BX, j, V)
+        for i in range(m):
+            if V[i, 2] > depth:
+                depth = V[i, 2]
+    return depth
+
+
+@_njit
+def _plate_pose(
+    PL: np.ndarray, p: int, rots: Any, trans: Any, C: np.ndarray
+) -> np.ndarray:  # pragma: no cover
+    """World corners ``C`` (4, 3) [m] of plate ``p``; returns its unit normal (into the foot)."""
+    rot = rots[int(PL[p, PL_JOINT])]
+    pos = trans[int(PL[p, PL_JOINT])]
+    for k in range(4):
+        o = PL_CORNERS + 3 * k
+        for r in range(3):
+            C[k, r] = (
+                pos[r] + rot[r, 0] * PL[p, o] + rot[r, 1] * PL[p, o + 1] + rot[r, 2] * PL[p, o + 2]
+            )
+    e0 = C[1] - C[0]
+    e1 = C[3] - C[0]
+    n = np.array(
+        [
+            e0[1] * e1[2] - e0[2] * e1[1],
+            e0[2] * e1[0] - e0[0] * e1[2],
+            e0[0] * e1[1] - e0[1] * e1[0],
+        ]
+    )
+    return n / math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+
+
+@_njit
+def _plate_candidates(
+    C: np.ndarray, BX: np.ndarray, dmax: float, nz: float, CAND: np.ndarray
+) -> int:  # pragma: no cover
+    """Box-top features reaching through plate ``C``: rows x, y [m], depth [m], feature id.
+
+    The box top corners over the plate and the crossings of the box top edges with the
+    plate's edges (its own corners are contact points already), ``0 < depth < dmax``
+    along the plate's normal.
+    """
+    V = np.empty((24, 4))
+    cx = 0.25 * (C[0, 0] + C[1, 0] + C[2, 0] + C[3, 0])
+    cy = 0.25 * (C[0, 1] + C[1, 1] + C[2, 1] + C[3, 1])
+    reach = 0.0
+    for k in range(4):
+        d = math.hypot(C[k, 0] - cx, C[k, 1] - cy)
+        reach = d if d > reach else reach
+    nc = 0
+    for j in range(BX.shape[1]):
+        if math.hypot(BX[B_CX, j] - cx, BX[B_CY, j] - cy) > reach + BX[B_HX, j] + BX[B_HY, j]:
+            continue
+        m = plate_vertices(C, BX, j, V)
+        for i in range(m):
+            kind = V[i, 3]
+            d = V[i, 2] * nz
+            if (kind >= 4.0 and kind < 8.0) or not (d > 0.0 and d < dmax) or nc >= CAND.shape[0]:
+                continue
+            CAND[nc, 0] = V[i, 0]
+            CAND[nc, 1] = V[i, 1]
+            CAND[nc, 2] = d
+            CAND[nc, 3] = 24.0 * j + kind
+            nc += 1
+    return nc
+
+
+@_njit
+def _seat(
+    P: np.ndarray,
+    c: int,
+    C: np.ndarray,
+    n: np.ndarray,
+    x: float,
+    y: float,
+    rot: np.ndarray,
+    pos: np.ndarray,
+) -> None:  # pragma: no cover
+    """Put slot ``c``'s material point on the plate face above ``(x, y)``; its anchor follows."""
+    z = C[0, 2] - (n[0] * (x - C[0, 0]) + n[1] * (y - C[0, 1])) / n[2]
+    w = (x, y, z)
+    for r in range(3):
+        P[ANC + r, c] += w[r] - P[PTS + r, c]
+        P[PTS + r, c] = w[r]
+    for r in range(3):
+        P[LOC + r, c] = (
+            rot[0, r] * (w[0] - pos[0]) + rot[1, r] * (w[1] - pos[1]) + rot[2, r] * (w[2] - pos[2])
+        )
+
+
+@_njit
+def plate_slots(
+    P: np.ndarray, PL: np.ndarray, BX: np.ndarray, rots: Any, trans: Any
+) -> None:  # pragma: no cover
+    """The soles' plate slots: terrain features under each sole as its contact points.
+
+    Each box-top feature reaching through a sole (:func:`_plate_candidates`) is held by
+    one slot of that sole: a material point of the sole's face above the feature, with
+    the feature's depth and the sole's normal, so a block between the sole's own points
+    carries it and several features transmit a friction moment. A slot keeps its
+    feature while it lasts (its stick anchor too), re-seats over it when its material
+    point has slipped more than ``PL_DRIFT``, and frees when the feature is gone.
+    """
+    C = np.empty((4, 3))
+    CAND = np.empty((96, 4))
+    used = np.zeros(96, dtype=np.bool_)
+    for p in range(PL.shape[0]):
+        n = _plate_pose(PL, p, rots, trans, C)
+        rot = rots[int(PL[p, PL_JOINT])]
+        pos = trans[int(PL[p, PL_JOINT])]
+        lo = int(PL[p, PL_LO])
+        hi = int(PL[p, PL_HI])
+        nc = _plate_candidates(C, BX, PL[p, PL_DMAX], n[2], CAND)
+        used[:nc] = False
+        for c in range(lo, hi):
+            for r in range(3):
+                P[PTS + r, c] = (
+                    rot[r, 0] * P[LOC, c]
+                    + rot[r, 1] * P[LOC + 1, c]
+                    + rot[r, 2] * P[LOC + 2, c]
+                    + pos[r]
+                )
+            found = -1
+            if P[FEAT, c] >= 0.0:
+                for i in range(nc):
+                    if not used[i] and CAND[i, 3] == P[FEAT, c]:
+                        found = i
+                        break
+            if found < 0:
+                P[FEAT, c] = -1.0
+                P[DEPTH, c] = -1.0
+                continue
+            used[found] = True
+            P[DEPTH, c] = CAND[found, 2]
+            if (
+                math.hypot(P[PTS, c] - CAND[found, 0], P[PTS + 1, c] - CAND[found, 1])
+                > PL[p, PL_DRIFT]
+            ):
+                _seat(P, c, C, n, CAND[found, 0], CAND[found, 1], rot, pos)
+        c = lo
+        for i in range(nc):
+            if used[i]:
+                continue
+            while c < hi and P[FEAT, c] >= 0.0:
+                c += 1
+            if c >= hi:
+                break
+            P[FEAT, c] = CAND[i, 3]
+            P[DEPTH, c] = CAND[i, 2]
+            _seat(P, c, C, n, CAND[i, 0], CAND[i, 1], rot, pos)
+            for r in range(3):
+                P[ANC + r, c] = P[PTS + r, c]
+        for c in range(lo, hi):
+            for r in range(3):
+                P[NORMAL + r, c] = n[r]
 
 
 @_njit
@@ -763,6 +1068,7 @@ def contact_forces(
     jac: np.ndarray,
     BX: np.ndarray,
     FL: np.ndarray,
+    PL: np.ndarray,
     vel: np.ndarray,
     last: bool,
 ) -> None:  # pragma: no cover
@@ -773,13 +1079,15 @@ def contact_forces(
     wrench about the CoM plus the weight).
     """
     _points(P, PI, rots, trans, False)
+    if FL[F_FLAT] == 0:
+        _terrain(P, BX, ST[S_GROUND], FL[F_SIDE] != 0)
+        plate_slots(P, PL, BX, rots, trans)
     _frame_twists(jac, MATS[M_XC], JC, TW, MASK, vel)
     _point_velocities(P, PI, G3, TW, ST[S_COM : S_COM + 3])
     anchor = FL[F_ANCHOR] != 0
     if FL[F_FLAT] != 0:
         _forces_flat(P, ST[S_GROUND], anchor, ST[S_VEPS], last)
     else:
-        _terrain(P, BX, ST[S_GROUND], FL[F_SIDE] != 0)
         _forces_general(P, anchor, ST[S_VEPS])
     w = np.zeros(6)
     for i in range(P.shape[1]):
@@ -914,6 +1222,7 @@ def substep(
     ag: np.ndarray,
     BX: np.ndarray,
     FL: np.ndarray,
+    PL: np.ndarray,
     impulse: np.ndarray,
     starts: np.ndarray,
     threshold: float,
@@ -954,7 +1263,9 @@ def substep(
             for k in range(nj):
                 s += ag[r, 6 + k] * (vnew[6 + k] - v[6 + k])
             ST[S_AGJDVJ + r] = s
-        contact_forces(P, PI, G3, JC, TW, MASK, ST, MATS, rots, trans, jac, BX, FL, vnew, last)
+        contact_forces(
+            P, PI, G3, JC, TW, MASK, ST, MATS, rots, trans, jac, BX, FL, PL, vnew, last
+        )  # fmt: skip
     if phase & 2:
         _implicit_step(P, G3, JA, ST, MATS, ag, FL, q, vnew, qnew)
 
