@@ -118,8 +118,10 @@ class GroundTruth:
             not depend on the plant's integration step.
         contact_cops: Contact body name -> (3,) [m] normal-force-weighted mean contact
             point (NaN when the body carries no force).
-        penetration: Largest penetration of any contact point into the terrain [m].
-        penetration_by_body: Contact body name -> largest penetration [m].
+        penetration: Largest penetration into the terrain [m]: of any contact point, and
+            of the terrain through any sole plate (its rectangle's face).
+        penetration_by_body: Contact body name -> largest penetration [m] (for a sole,
+            also the deepest terrain corner or edge through its plate).
         joint_torques: (n_joints,) [N·m] actuator torques of the last substep (inverse
             dynamics of the motion actually simulated).
         frames: Frame role (``l_sole``, ``l_hand``, ``torso``...) -> (3,) [m] position.

@@ -114,11 +114,20 @@ def test_walk_uneven_walks_over_the_box(robot):
     # the stance sole stepping down from the box yaws by ~10 deg on the box edge and the
     # rest of the walk is turned by as much: the end lies ~0.16 m to the side
     assert np.linalg.norm(com[-1, :2] - com_des[-1, :2]) < 0.25
-    assert m["max_torso_tilt_deg"] < 5.0  # the issue's target (4.7 deg reached)
+    assert m["max_torso_tilt_deg"] < 5.0
     assert m["max_compliance_offset"]["pitch_rad"] > 0.02  # the feet did conform
-    # the right sole lands with its toes on the box edge and comes down on its heel
-    # (3.9-4.2 s): the compliance turns it toe-up and the sole conformation takes the IK's
-    # sole target the rest of the way (-4.7 deg in all; the compliance alone: -1.5 deg)
+
+
+@pytest.mark.slow
+def test_walk_uneven_point_soles_conform_toe_up_on_the_box_edge(robot):
+    """On point soles (3 x 3 points, ``sim.contact.plates: false``) the right sole lands with
+    its toe row on the box edge and comes down on its heel (3.9-4.2 s): the compliance turns
+    it toe-up and the sole conformation takes the IK's sole target the rest of the way
+    (-4.7 deg in all; the compliance alone: -1.5 deg). A plate sole rests on the box edge
+    itself and turns less (-1.5 deg)."""
+    r = run_task("walk_uneven", overrides={"sim.contact.plates": False}, robot=robot)
+    log = r.log
+    assert not r.metrics["fallen"]
     t = log["t"]
     heel = (t > 3.9) & (t < 4.2)
     total = log["ctrl/offset"][heel, 1, 2] + log["ctrl/conformation"][heel, 1, 1]
