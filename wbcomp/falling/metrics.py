@@ -16,6 +16,9 @@ run log (``gt/...`` and the controllers' ``ctrl/...`` entries) by :func:`falling
     are kept unchanged.
 ``peak_arm_joint_torque_Nm``
     Largest |actuator torque| of the 6 arm joints (the simulator's inverse dynamics) [N·m].
+``rest_arm_torque_margin``
+    Smallest torque margin 1 − |τ|/τ_max of the 6 arm joints over the last ``rest_window``
+    of the run (the posture the robot rests in) [-]; ≤ 0: a joint rests at its torque limit.
 ``max_arm_offset_rad``
     Largest |Δq| of the arm compliance (``ctrl/arm/offsets``) [rad].
 ``hand_height_error_m``
@@ -203,6 +206,7 @@ def falling_metrics(
     }
     out = _force_peaks(forces, max(1, round(cfg.force_window / dt)))
     out["peak_arm_joint_torque_Nm"] = _arm_torque_peak(log, robot)
+    out["rest_arm_torque_margin"] = _rest_torque_margin(log, robot, t >= t[-1] - cfg.rest_window)
     out.update(_arm_offset_metrics(log, t, task, cfg.return_tolerance))
     out["hand_height_error_m"] = _hand_height_error(log, robot, forces["knee"], threshold, ground)
     out.update(_contacts(log, t, dt, forces, threshold))
@@ -228,6 +232,15 @@ def _arm_torque_peak(log: Mapping[str, np.ndarray], robot: Any) -> float:
     arm = [names.index(j) for s in ("left", "right") for j in robot.arm_joints[s]]
     torques = np.asarray(log["gt/joint_torques"])[:, arm]
     return float(np.abs(torques).max(initial=0.0))
+
+
+def _rest_torque_margin(log: Mapping[str, np.ndarray], robot: Any, window: np.ndarray) -> float:
+    """[-] smallest 1 − |τ|/τ_max of the arm joints over the ticks of ``window``."""
+    names = list(robot.joint_names)
+    arm = [names.index(j) for s in ("left", "right") for j in robot.arm_joints[s]]
+    torques = np.abs(np.asarray(log["gt/joint_torques"])[window][:, arm])
+    limit = np.asarray(robot.tau_max, dtype=float)[arm]
+    return float(1.0 - (torques / limit).max(initial=0.0))
 
 
 def _settle_time(t: np.ndarray, mag: np.ndarray, k: int, t_ref: float, tol: float) -> float:
