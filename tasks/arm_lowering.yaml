@@ -26,5 +26,9 @@ controller:
     inner: {name: hold, config: {posture: initial}}
     arm_compliance: {preset: paper}   # K 2e5, B 1e5, h0 0.06; {preset: rigid}: rigid arms
 metrics:
-  support_bodies: [l_sole, r_sole, l_knee, r_knee]   # kneeling is not a fall
+  # Kneeling is not a fall, and neither is being caught on the hands: the hoist lowers the
+  # kneeling robot onto its hands on purpose (Fig. 8a, the compliant arms yield as the hands
+  # press on the ground). On a plant whose hand estimate lags (MuJoCo: ~1 kN at the first
+  # touch) the hands do land; the test is how hard (peak_hand_force_N), not whether.
+  support_bodies: [l_sole, r_sole, l_knee, r_knee, l_hand, r_hand]
   fall_tilt_deg: 120.0            # leaning over on the hoist (torso up to ~90 deg) is the test
