@@ -31,15 +31,18 @@ controller:
     # The window is narrow: 0.09-0.10 m (0.11: 6/21 pushes cut >= 40 %; chest 0 throughout).
     # docs/falling.md, "Session 5 (2)". false (or {preset: rigid}): rigid arms, same motion.
     arm_compliance: {preset: paper, axis: {dp_dot_limit: 5.5}, impact: {rest_height: 0.10}}
-    # Cushion, then support: each arm yields at most 0.38 rad in shoulder pitch and elbow and
-    # not in roll (a bound of the compliance core itself, limit_mode: core): the roll moves the
-    # hand sideways (2.3 m/s at its 5.5 rad/s) for almost no height (dz/dq 0.03 m/rad), and
-    # the sliding glove's lateral friction then loads the arm (docs/falling.md, Session 5 (2)).
+    # Cushion, then support: each arm yields at most 0.38 rad in shoulder pitch, and neither
+    # in roll nor in the elbow (a bound of the compliance core itself, limit_mode: core). The
+    # roll moves the hand sideways (2.3 m/s at its 5.5 rad/s) for almost no height (dz/dq
+    # 0.03 m/rad), and the sliding glove's lateral friction then loads the arm. The elbow
+    # (30 N m) is the weakest joint: a yield there tilts the forearm, the hand load's lever
+    # about the elbow grows with the tilt and the torque-limited elbow is back-driven until
+    # the arm folds and the chest lands (with an elbow stroke 0.38: chest 5.9 kN built-in).
     # A yield once made is kept (latch), its offsets are frozen 0.05 s after its hand touches
     # down and then re-extended to 80 % of the frozen yield over 0.5 s, so that the straighter
     # arms carry the torso (off: the compliance acts until the end, as in the paper).
     arm_hold:
-      offset_limit: [0.38, 0.0, 0.38]
+      offset_limit: [0.38, 0.0, 0.0]
       delay: 0.05
       latch: true
       support_fraction: 0.8

@@ -29,9 +29,15 @@ DT = 0.004
 
 @pytest.fixture(scope="module")
 def kneeling(bhr6p):
-    """Kneeling configuration of the committed motion, hands 0.18 m above the ground."""
+    """Kneeling: the committed motion's base 0.45 s after its trigger, the joints of the
+    robot's ``kneel_on_hands`` posture (the standing angles elsewhere), hands 0.18 m above
+    the ground (the posture, not the motion's arms, fixes the hand height these tests use)."""
     motion = ProtectiveMotion.load(packaged_path("bhr6p"))
-    return motion.configuration(0.45)
+    q = motion.configuration(0.45)
+    q[7:] = bhr6p.q_stand[7:]
+    for joint, angle in bhr6p.posture("kneel_on_hands").joints.items():
+        q[7 + bhr6p.joint_index(joint)] = angle
+    return q
 
 
 def sensors(robot, q, v=None):

@@ -1,9 +1,9 @@
 """Static arm-joint torques of a robot resting on its hands: τ = −Jᵀ F.
 
 A hand pressed on the ground by a force ``F`` (world frame, on the robot) loads each arm joint
-with the torque its actuator must supply to hold the posture, ``τ = −J_handᵀ F`` (the
-hand point's world-frame translational Jacobian restricted to the arm joints; the arm links'
-own weight is small against the robot's and left out). A posture holds only if every
+with the torque its actuator must supply to hold the posture, ``τ = −J_handᵀ F``: the
+negative of Eq. (30)'s ``JᵀF`` (:meth:`wbcomp.Robot.arm_joint_torques`); the arm links' own
+weight is small against the robot's and left out. A posture holds only if every
 ``|τ_i| ≤ τ_max,i``; a torque-limited joint past its limit is back-driven (the arm folds).
 
 :func:`resting_hand_forces` gives the vertical share of the robot's weight on the hands when
@@ -50,16 +50,10 @@ def arm_static_torques(robot: Any, q: np.ndarray, hand_forces: np.ndarray) -> np
     forces = np.asarray(hand_forces, dtype=float)
     if forces.shape != (2, 3):
         raise ParameterError("hand_forces", forces.shape, "must have shape (2, 3)")
-    model, data = robot.model, robot.data
-    pin.computeJointJacobians(model, data, np.asarray(q, dtype=float))
-    pin.updateFramePlacements(model, data)
-    arm = arm_joint_indices(robot)
-    out = np.zeros(6)
-    for k, fid in enumerate(_hand_frames(robot)):
-        J = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:3]
-        cols = [6 + i for i in arm[3 * k : 3 * k + 3]]  # joint velocity columns (base: 6)
-        out[3 * k : 3 * k + 3] = -J[:, cols].T @ forces[k]
-    return out
+    q = np.asarray(q, dtype=float)
+    return -np.concatenate(
+        [robot.arm_joint_torques(q, side, forces[k]) for k, side in enumerate(SIDES)]
+    )
 
 
 def resting_hand_forces(robot: Any, q: np.ndarray, rear_x: float) -> np.ndarray:

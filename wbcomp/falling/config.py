@@ -216,10 +216,17 @@ class ProtectiveMotionConfig(ConfigBase):
         knee_stiffness: [N/m] same for the knees (both knees together); ``None`` = the robot's
             knee pads (sum of both).
         arm_ready_time: [s] time at which the arms reach their protective posture.
-        elbow_flexion: [rad] elbow bend of the protective arm posture (magnitude).
+        elbow_flexion: [rad] elbow bend of the protective arm posture (magnitude). Small
+            (wbcomp's estimate, 0.15): the elbow (30 N·m) is the weakest arm joint, and the
+            hand load's lever about it, ``|F| · l_forearm · sin(forearm tilt)``, grows with
+            the bend; with 0.3 the landed elbows sit at their torque limit and fold on both
+            plants (``wbcomp.falling.arm_statics``).
         arm_contact_angle: [rad] angle, from the downward vertical and positive forwards, of the
             shoulder→hand line when the hands touch the ground; sets the shoulder pitch of
-            the protective arm posture (hands slightly ahead of the shoulders).
+            the protective arm posture (wbcomp's estimate, 0.5: the hands land ahead of the
+            shoulders, near the friction angle atan 0.8 = 0.67 of the sliding hands, so the
+            touchdown's backward friction force does not sweep the arms back under the
+            body; with 0.3 they are swept back and the chest lands).
         head_frame: frame at the head centre; the head (a sphere of ``head_radius``) must stay
             above the ground until the chest touches. Empty string: no head constraint.
         head_radius: [m] radius of the head.
@@ -243,8 +250,8 @@ class ProtectiveMotionConfig(ConfigBase):
     chest_stiffness: Annotated[float, Positive] | None = None
     knee_stiffness: Annotated[float, Positive] | None = None
     arm_ready_time: Annotated[float, NonNegative] = 0.3
-    elbow_flexion: Annotated[float, NonNegative] = 0.3
-    arm_contact_angle: float = 0.3
+    elbow_flexion: Annotated[float, NonNegative] = 0.15
+    arm_contact_angle: float = 0.5
     head_frame: str = "head"
     head_radius: Annotated[float, NonNegative] = 0.09
     hip_clearance: Annotated[float, NonNegative] = 0.06
