@@ -38,14 +38,20 @@ def _hand_descent_speed_before_touchdown(result) -> float:
 
 @pytest.mark.slow
 def test_compliant_arms_still_yield_when_the_hands_touch_down(landing):
+    """Every joint with a stroke is still yielding at the touchdown; the others never move.
+
+    The task gives the elbow no stroke: the torque-limited elbow (30 N·m) is the arm's weakest
+    joint, and a yield there tilts the forearm and lengthens the hand load's lever about it
+    until the elbow is back-driven and the arm folds; the shoulder pitch does the cushioning.
+    """
     result = landing["compliant"]
     i = _touchdown_index(result)
     offsets = np.abs(np.asarray(result.log["ctrl/arm/offsets"]))
     stroke = np.tile(result.task.controller.config["arm_hold"]["offset_limit"], 2)
-    pitch_elbow = [0, 2, 3, 5]  # (shoulder pitch, elbow) of both arms
-    assert np.all(offsets[i, pitch_elbow] > 0.1)  # the yield is under way ...
-    assert np.all(offsets[i, pitch_elbow] < stroke[pitch_elbow])  # ... its stroke not used up
-    assert np.all(offsets[: i + 1, pitch_elbow] <= stroke[pitch_elbow] + 1e-12)
+    pitch = [0, 3]  # shoulder pitch of both arms
+    assert np.all(offsets[i, pitch] > 0.1)  # the yield is under way ...
+    assert np.all(offsets[i, pitch] < stroke[pitch])  # ... its stroke not used up
+    assert np.all(offsets[: i + 1] <= stroke + 1e-12)  # no joint beyond its stroke
 
 
 @pytest.mark.slow
