@@ -99,16 +99,10 @@ def test_faults_study_is_the_fault_campaign():
             assert got[key] == (list(value) if isinstance(value, tuple) else value), (name, key)
 
 
-def _has_backend_option() -> bool:
-    import dataclasses
-
-    from wbcomp.sim.simulator import SimConfig
-
-    return "backend" in {f.name for f in dataclasses.fields(SimConfig)}
-
-
-@pytest.mark.skipif(not _has_backend_option(), reason="sim.backend is not a task key here")
-@pytest.mark.parametrize(("name", "cells"), [("smoke", 8), ("faults", 80), ("robustness", 1152)])
+@pytest.mark.parametrize(
+    ("name", "cells"),
+    [("smoke", 8), ("faults", 80), pytest.param("robustness", 1152, marks=pytest.mark.slow)],
+)
 def test_shipped_studies_resolve(tmp_path, name, cells):
     from wbcomp.study.cache import ResultCache
     from wbcomp.study.plan import plan_study

@@ -87,6 +87,7 @@ def test_replay_needs_no_server(tmp_path, bhr6p, monkeypatch):
     assert write_replay_html(tmp_path / "replay.html", bhr6p, t, qs).stat().st_size > 0
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(find_chromium() is None, reason="needs Chromium (apt-get install chromium)")
 def test_live_viewer_draws_the_robot_in_a_browser(viewer, bhr6p, tmp_path):
     q = bhr6p.q_stand

@@ -13,10 +13,13 @@ from wbcomp.viz.browser import replay_url, screenshot_replay
 from .chromium import changed, find_chromium, load_rgb, render
 from .conftest import synthetic_motion
 
-pytestmark = pytest.mark.skipif(
-    find_chromium() is None,
-    reason="headless browser test needs Chromium (Debian: apt-get install -y chromium)",
-)
+pytestmark = [
+    pytest.mark.skipif(
+        find_chromium() is None,
+        reason="headless browser test needs Chromium (Debian: apt-get install -y chromium)",
+    ),
+    pytest.mark.slow,  # a headless browser per test: seconds each
+]
 
 
 @pytest.fixture(scope="module")
