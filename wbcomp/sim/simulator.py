@@ -83,6 +83,7 @@ from . import _kernels as _k
 from .actions import Action, ActionConfig, make_action
 from .contact import ContactConfig, ContactModel
 from .mujoco.config import MujocoConfig
+from .plant_state import PlantState
 from .plates import sole_corners, sole_penetrations
 from .sensors import SensorModel, SensorsConfig
 from .servo import Servo, ServoConfig
@@ -166,7 +167,7 @@ def resolve_frame(robot: Any, name: str) -> str:
     raise FrameError(name, list(roles) + list(robot.frame_names))
 
 
-class ContactSimulator(Backend):
+class ContactSimulator(PlantState, Backend):
     """Penalty-contact simulator of a position-controlled humanoid.
 
     Args:
@@ -436,32 +437,6 @@ class ContactSimulator(Backend):
         self._torso = roles.index("torso")
         self._obs_size = 2 * self.nj + 6 * len(FT_BODIES) + 15
         self._gt_size = self.nq + self.nv + 36 + self.nj + 7 * self._n_b + 3 * len(roles)
-
-    # ------------------------------------------------------------------ properties
-    @property
-    def t(self) -> float:
-        """Simulated time [s]."""
-        return self._k * self.dt
-
-    @property
-    def q(self) -> np.ndarray:
-        """Current configuration (nq,) (a copy)."""
-        return self._q.copy()
-
-    @property
-    def v(self) -> np.ndarray:
-        """Current velocity (nv,) (a copy)."""
-        return self._v.copy()
-
-    @property
-    def body_names(self) -> tuple[str, ...]:
-        """Contact body names, in the order of the per-body outputs."""
-        return self._body_names
-
-    @property
-    def saturated(self) -> np.ndarray:
-        """(n_joints,) joints whose torque limit was reached since the last reset."""
-        return self._saturated.copy()
 
     # ------------------------------------------------------------------ dynamics core
     def _joint_jacobians(self) -> None:

@@ -41,6 +41,7 @@ import pinocchio as pin
 from ...exceptions import ConfigError, ParameterError, SimulationError
 from ...interfaces import Backend, GroundTruth, ImuReading, Observation, Wrench, frozen_array
 from ..actions import Action, ActionConfig, make_action
+from ..plant_state import PlantState
 from ..plates import sole_corners, sole_penetrations
 from ..sensors import SensorModel, SensorsConfig
 from ..simulator import FT_BODIES, SimConfig, resolve_frame
@@ -91,7 +92,7 @@ def _mujoco_state(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return qpos, qvel
 
 
-class MujocoBackend(Backend):
+class MujocoBackend(PlantState, Backend):
     """The robot simulated by MuJoCo (see the module docstring).
 
     Args:
@@ -205,32 +206,6 @@ class MujocoBackend(Backend):
             placement = frame.placement
             point = placement.rotation @ a.offset + placement.translation
             self._action_hooks.append((int(bid), placement.rotation.copy(), point))
-
-    # ------------------------------------------------------------------ properties
-    @property
-    def t(self) -> float:
-        """Simulated time [s]."""
-        return self._k * self.dt
-
-    @property
-    def q(self) -> np.ndarray:
-        """Current configuration (nq,), Pinocchio convention."""
-        return self._q.copy()
-
-    @property
-    def v(self) -> np.ndarray:
-        """Current velocity (nv,), Pinocchio convention (base twist in the base frame)."""
-        return self._v.copy()
-
-    @property
-    def body_names(self) -> tuple[str, ...]:
-        """Contact body names, in the order of the per-body outputs."""
-        return self._body_names
-
-    @property
-    def saturated(self) -> np.ndarray:
-        """(n_joints,) joints whose torque limit was reached since the last reset."""
-        return self._saturated.copy()
 
     # ------------------------------------------------------------------ Backend API
     def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> Observation:
