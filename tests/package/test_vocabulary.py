@@ -73,9 +73,9 @@ def test_the_project_speaks_of_itself_only():
 
 def test_the_patterns_catch_what_they_name():
     samples = {
-        "numbered work period": "the " + "session-4 diagnosis",  # split: the file greps clean
+        "numbered work period": "the session" + "-4 diagnosis",  # split: the file greps clean
         "role": "after the reviewer's notes",
-        "issue number": "the targets of " + "issue 11",
+        "issue number": "the targets of issue" + " 11",
         "machine path": "see /" + "work/shared/paper",
         "first person": "I did not check these figures",
     }
