@@ -26,5 +26,6 @@ def test_results_file_covers_every_experiment_on_the_builtin_plant():
     assert [e["task"] for e in results["experiments"]] == [e.task for e in EXPERIMENTS]
     for entry in results["experiments"]:
         assert "builtin" in entry["runs"], entry["task"]
-        assert entry["paper"]["source"].startswith("paper"), entry["task"]
+        expected = "paper" if entry["figure"] else ("paper", "not an experiment")
+        assert entry["paper"]["source"].startswith(expected), entry["task"]
     assert results["example"]["command"].startswith("wbcomp run ")

@@ -30,7 +30,14 @@ def _result(metrics, boxes=(), walking=None):
 def test_the_paper_experiments_are_covered():
     figures = {e.figure for e in EXPERIMENTS}
     assert {"Fig. 7a", "Fig. 7b", "Fig. 8a", "Fig. 8b"} <= figures
-    assert all(e.source.startswith("paper") for e in EXPERIMENTS)
+    for e in EXPERIMENTS:
+        assert e.source.startswith("paper" if e.figure else ("paper", "not an experiment"))
+
+
+def test_every_shipped_task_is_in_the_report():
+    from wbcomp.runner.task import available_tasks
+
+    assert {e.task for e in EXPERIMENTS} == set(available_tasks())
 
 
 def test_walking_verdict_follows_the_fall_and_reads_the_conditions():
@@ -90,10 +97,10 @@ def _results():
 
 def test_render_results_tabulates_every_run_and_the_example():
     text = render_results(_results())
-    assert "| Fig. 7a `stand_on_obstacle` |" in text
+    assert "| task | the paper | built-in |" in text
+    assert "| Fig. 7a `stand_on_obstacle`, box 2.5 cm |" in text
     assert "(box 2.5 cm; paper, Sec. V-B)" in text
-    assert "✓ stands; box 2.5 cm" in text
-    assert "max torso tilt 1.21°" in text and "foot offset recovery –" in text
+    assert "| ✓ stands: max torso tilt 1.21°, foot offset recovery – |" in text
     assert "Plants not available to this run of `wbcomp report`: MuJoCo." in text
     assert "$ wbcomp run stand_on_obstacle\nstand_on_obstacle: ..." in text
 

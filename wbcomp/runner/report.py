@@ -1,12 +1,13 @@
 """The paper's experiments on every available plant, as one results file and its tables.
 
 :func:`run_report` runs each :data:`EXPERIMENTS` task (Fig. 7a ``stand_on_obstacle``,
-Fig. 7b ``walk_uneven``, Fig. 8a ``arm_lowering``, Fig. 8b ``fall_forward`` and
-``walk_flat``) on each plant the task files accept (:func:`available_plants`: the built-in
-simulator always, MuJoCo when ``sim.backend=mujoco`` is a valid override) and returns a
-plain dictionary, written as ``docs/results.json`` by ``wbcomp report``: per experiment
-and plant the verdict, the headline metric and the conditions of the run, beside what the
-paper reports for the same experiment (each labelled with its source).
+Fig. 7b ``walk_uneven``, Fig. 8a ``arm_lowering``, Fig. 8b ``fall_forward``, and the other
+shipped tasks ``walk_flat``, ``stand_flat`` and ``drop``) on each plant the task files
+accept (:func:`available_plants`: the built-in simulator always, MuJoCo when
+``sim.backend=mujoco`` is a valid override) and returns a plain dictionary, written as
+``docs/results.json`` by ``wbcomp report``: per experiment and plant the verdict, the
+headline metric and the conditions of the run, beside what the paper reports for the same
+experiment (each labelled with its source).
 
 :func:`render_results` turns that dictionary into the Markdown block of the README (the
 results table and an example console output) and :func:`replace_block` puts it between
@@ -175,6 +176,22 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         _lands_on_hands,
         (_HAND, _CHEST),
     ),
+    Experiment(
+        "stand_flat",
+        "",
+        "stands still on flat ground",
+        "not an experiment of the paper",
+        _stands,
+        (_TILT, Headline("max_penetration_m", "max penetration", "mm", 1000.0, 1)),
+    ),
+    Experiment(
+        "drop",
+        "",
+        "released above the ground while the arms swing, lands and stands",
+        "not an experiment of the paper",
+        _stands,
+        (_TILT, Headline("max_penetration_m", "max penetration", "mm", 1000.0, 1)),
+    ),
 )
 
 
@@ -316,31 +333,35 @@ def _condition_text(conditions: Mapping[str, float]) -> str:
     return ", ".join(parts)
 
 
+def _run_text(entry: Mapping[str, Any], run: Mapping[str, Any]) -> str:
+    """One plant's cell: the verdict, the fall time if any, and the headline metrics."""
+    verdict = ("✓ " if run["verdict"] == "pass" else "✗ ") + run["verdict_text"]
+    if run["fallen"] and run["fall_time_s"] is not None:
+        at = f"{run['fall_time_s']:.2f} s"
+        verdict += f" at {at}" if run["verdict_text"] == "falls" else f" (falls at {at})"
+    metrics = ", ".join(
+        f"{h['label']} {_metric_text(h, run['metrics'].get(h['key']))}" for h in entry["headlines"]
+    )
+    return f"{verdict}: {metrics}"
+
+
 def _table(results: Mapping[str, Any]) -> list[str]:
+    plants = list(results["plants"])
     lines = [
-        "| experiment | the paper | plant | verdict | headline metrics |",
-        "|---|---|---|---|---|",
+        "| task | the paper | " + " | ".join(_PLANT_LABELS.get(p, p) for p in plants) + " |",
+        "|---" * (2 + len(plants)) + "|",
     ]
     for entry in results["experiments"]:
         name = f"{entry['figure']} `{entry['task']}`".strip()
         given = _condition_text(entry["paper"].get("values") or {})
-        paper = (
-            f"{entry['paper']['text']} ({given + '; ' if given else ''}{entry['paper']['source']})"
-        )
-        for plant, run in entry["runs"].items():
-            verdict = ("✓ " if run["verdict"] == "pass" else "✗ ") + run["verdict_text"]
-            if run["fallen"] and run["fall_time_s"] is not None:
-                verdict += f" (fall verdict at {run['fall_time_s']:.2f} s)"
-            cond = _condition_text(run["conditions"])
-            verdict += f"; {cond}" if cond else ""
-            metrics = ", ".join(
-                f"{h['label']} {_metric_text(h, run['metrics'].get(h['key']))}"
-                for h in entry["headlines"]
-            )
-            lines.append(
-                f"| {name} | {paper} | {_PLANT_LABELS.get(plant, plant)} | {verdict} | {metrics} |"
-            )
-            name, paper = "", ""
+        source = entry["paper"]["source"]
+        paper = f"{entry['paper']['text']} ({given + '; ' if given else ''}{source})"
+        runs = entry["runs"]
+        ran = next(iter(runs.values()), None)
+        cond = _condition_text(ran["conditions"]) if ran else ""
+        name += f", {cond}" if cond else ""
+        cells = [_run_text(entry, runs[p]) if p in runs else "–" for p in plants]
+        lines.append(f"| {name} | {paper} | " + " | ".join(cells) + " |")
     return lines
 
 
