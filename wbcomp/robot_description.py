@@ -529,6 +529,59 @@ def load_description(yaml_path: Path | str) -> RobotDescription:
         ConfigError: A field is missing, unknown or of the wrong type.
     """
     yaml_path = Path(yaml_path)
+    root = _read(yaml_path)
+    name = root.string("name")
+    frames = _parse_frames(root)
+    arm_joints = _parse_arm_joints(root)
+    sole = _parse_sole(root)
+    contacts = _parse_contacts(root.sub("contacts"), frames, sole)
+    stand = _parse_stand(root)
+    joint_roles = _parse_joint_roles(root)
+    postures = _parse_postures(root)
+    extra = _parse_extra_frames(root)
+    urdf_path, mesh_dirs = _resolve_urdf(root, name, extra, yaml_path)
+    return RobotDescription(
+        name=name,
+        yaml_path=yaml_path.resolve(),
+        urdf_path=urdf_path,
+        description_dir=urdf_path.parent,
+        frames=frames,
+        arm_joints=arm_joints,
+        sole=sole,
+        contact_bodies=contacts,
+        stand=stand,
+        mesh_dirs=mesh_dirs,
+        joint_roles=joint_roles,
+        postures=postures,
+    )
+
+
+#: Top-level keys of a ``robot.yaml``.
+_KEYS = frozenset(
+    {
+        "name",
+        "urdf",
+        "source",
+        "extra_frames",
+        "frames",
+        "arm_joints",
+        "sole",
+        "contacts",
+        "q_stand",
+        "joint_roles",
+        "postures",
+        "notes",
+    }
+)
+
+
+def _read(yaml_path: Path) -> _Fields:
+    """The top-level fields of the ``robot.yaml`` at ``yaml_path``, keys checked.
+
+    Raises:
+        RobotDescriptionError: The file does not exist.
+        ConfigError: Invalid YAML or an unknown key.
+    """
     if not yaml_path.is_file():
         raise RobotDescriptionError(f"robot description {yaml_path} does not exist")
     source = str(yaml_path)
@@ -537,58 +590,54 @@ def load_description(yaml_path: Path | str) -> RobotDescription:
     except yaml.YAMLError as exc:
         raise ConfigError("<root>", f"invalid YAML: {exc}", source) from exc
     root = _Fields(data, "", source)
-    root.check_keys(
-        {
-            "name",
-            "urdf",
-            "source",
-            "extra_frames",
-            "frames",
-            "arm_joints",
-            "sole",
-            "contacts",
-            "q_stand",
-            "joint_roles",
-            "postures",
-            "notes",
-        }
-    )
-    name = root.string("name")
+    root.check_keys(set(_KEYS))
+    return root
 
+
+def _parse_frames(root: _Fields) -> RobotFrames:
+    """``frames``: role -> frame name of the URDF."""
     frames_f = root.sub("frames")
     frames_f.check_keys(set(RobotFrames.roles()))
-    frames = RobotFrames(**{role: frames_f.string(role) for role in RobotFrames.roles()})
+    return RobotFrames(**{role: frames_f.string(role) for role in RobotFrames.roles()})
 
+
+def _parse_arm_joints(root: _Fields) -> dict[str, tuple[str, str, str]]:
+    """``arm_joints``: side -> its three arm joint names."""
     arms_f = root.sub("arm_joints")
     arms_f.check_keys(set(SIDES))
     arm_joints: dict[str, tuple[str, str, str]] = {}
     for side in SIDES:
         a, b, c = arms_f.names(side, 3)
         arm_joints[side] = (a, b, c)
+    return arm_joints
 
+
+def _parse_sole(root: _Fields) -> SoleGeometry:
+    """``sole``: the distances [m] of the sole's edges from the sole frame, each > 0."""
     sole_f = root.sub("sole")
     sole_f.check_keys({"front", "back", "inside", "outside"})
-    sole = SoleGeometry(
+    return SoleGeometry(
         **{k: sole_f.number(k, positive=True) for k in ("front", "back", "inside", "outside")}
     )
 
-    contacts = _parse_contacts(root.sub("contacts"), frames, sole)
 
+def _parse_stand(root: _Fields) -> StandRecipe:
+    """``q_stand``: joint angles [rad] and the joints that level the stance."""
     stand_f = root.sub("q_stand")
     stand_f.check_keys({"joints", "hip_pitch", "ankle_pitch"})
     joints_f = stand_f.sub("joints")
-    stand = StandRecipe(
+    return StandRecipe(
         joints={str(k): joints_f.number(str(k)) for k in joints_f.data},
         hip_pitch=stand_f.names("hip_pitch"),
         ankle_pitch=stand_f.names("ankle_pitch"),
     )
 
-    joint_roles = _parse_joint_roles(root)
-    postures = _parse_postures(root)
 
+def _parse_extra_frames(root: _Fields) -> list[ExtraFrame]:
+    """``extra_frames``: frames added to a third-party URDF (offsets [m], [rad])."""
     extra: list[ExtraFrame] = []
     for i, item in enumerate(root.raw("extra_frames", [])):
-        e = _Fields(item, f"extra_frames[{i}]", source)
+        e = _Fields(item, f"extra_frames[{i}]", root.source)
         e.check_keys({"name", "parent", "xyz", "rpy"})
         extra.append(
             ExtraFrame(
@@ -598,7 +647,21 @@ def load_description(yaml_path: Path | str) -> RobotDescription:
                 e.vector3("rpy", [0, 0, 0]),
             )
         )
+    return extra
 
+
+def _resolve_urdf(
+    root: _Fields, name: str, extra: list[ExtraFrame], yaml_path: Path
+) -> tuple[Path, tuple[Path, ...]]:
+    """The checked ``robot.urdf`` and the folders its meshes are in.
+
+    The URDF is ``urdf`` next to the file, or a cached third-party copy from ``source``.
+
+    Raises:
+        RobotDescriptionError: The URDF is missing or fails :func:`check_urdf`.
+        ConfigError: Both or misused ``urdf``/``source``/``extra_frames``, or a bad name.
+    """
+    source = root.source
     mesh_dirs: tuple[Path, ...] = ()
     if "urdf" in root.data and "source" in root.data:
         raise ConfigError("urdf", "give either 'urdf' or 'source', not both", source)
@@ -619,20 +682,7 @@ def load_description(yaml_path: Path | str) -> RobotDescription:
             "urdf", "the URDF must be named robot.urdf (PlaCo loads <folder>/robot.urdf)", source
         )
     check_urdf(urdf_path)
-    return RobotDescription(
-        name=name,
-        yaml_path=yaml_path.resolve(),
-        urdf_path=urdf_path,
-        description_dir=urdf_path.parent,
-        frames=frames,
-        arm_joints=arm_joints,
-        sole=sole,
-        contact_bodies=contacts,
-        stand=stand,
-        mesh_dirs=mesh_dirs,
-        joint_roles=joint_roles,
-        postures=postures,
-    )
+    return urdf_path, mesh_dirs
 
 
 def _parse_joint_roles(root: _Fields) -> dict[str, str]:

@@ -57,7 +57,7 @@ from ..exceptions import (
     ParameterError,
     SimulationError,
 )
-from .task import LoadedTask, load_task
+from .task import LoadedTask, TaskConfig, load_task
 
 __all__ = [
     "FT_FULL_SCALE_FORCE",
@@ -107,22 +107,34 @@ def standard_faults(fault_time: float) -> tuple[FaultCase, ...]:
     if not (isinstance(fault_time, int | float) and math.isfinite(fault_time) and fault_time >= 0):
         raise ConfigError("fault_time", f"expected a finite number >= 0 [s], got {fault_time!r}")
     t = float(fault_time)
-    cases = [FaultCase("none", "no fault (baseline)")]
+    return (
+        FaultCase("none", "no fault (baseline)"),
+        *_ft_faults(t),
+        *_dropout_faults(t),
+        *_imu_faults(),
+        *_latency_faults(),
+    )
 
-    def ft(**per_sensor: Any) -> dict[str, Any]:
-        out: dict[str, Any] = {}
-        for sensor in ("l_ft", "r_ft"):
-            for key, value in per_sensor.items():
-                out[f"sensors.{sensor}.{key}"] = value
-        return out
 
+def _both_ft(**per_sensor: Any) -> dict[str, Any]:
+    """Overrides setting ``per_sensor`` (key under ``sensors.<ft>``) on both F/T sensors."""
+    out: dict[str, Any] = {}
+    for sensor in ("l_ft", "r_ft"):
+        for key, value in per_sensor.items():
+            out[f"sensors.{sensor}.{key}"] = value
+    return out
+
+
+def _ft_faults(t: float) -> list[FaultCase]:
+    """F/T noise, biases and spikes (one scheduled at ``t`` [s])."""
+    cases = []
     for pct in (1, 3):
         f, tau = pct / 100 * FT_FULL_SCALE_FORCE, pct / 100 * FT_FULL_SCALE_TORQUE
         cases.append(
             FaultCase(
                 f"ft_noise_{pct}pct",
                 f"F/T noise {pct} % full scale (σ {f:g} N, {tau:g} N·m), both sensors",
-                ft(**{"force.noise_std": f, "torque.noise_std": tau}),
+                _both_ft(**{"force.noise_std": f, "torque.noise_std": tau}),
             )
         )
     for sign, name in ((1, "pos"), (-1, "neg")):
@@ -130,7 +142,7 @@ def standard_faults(fault_time: float) -> tuple[FaultCase, ...]:
             FaultCase(
                 f"ft_bias_{name}",
                 f"F/T bias {20 * sign:+d} N, {2 * sign:+d} N·m on every axis, both sensors",
-                ft(**{"force.bias": 20.0 * sign, "torque.bias": 2.0 * sign}),
+                _both_ft(**{"force.bias": 20.0 * sign, "torque.bias": 2.0 * sign}),
             )
         )
     cases.append(
@@ -150,28 +162,38 @@ def standard_faults(fault_time: float) -> tuple[FaultCase, ...]:
         FaultCase(
             "ft_spikes",
             f"1000 N single-sample force spikes, random axis, 1/s + one at {t:g} s, both sensors",
-            ft(**spikes),
+            _both_ft(**spikes),
         )
     )
     cases.append(
         FaultCase(
             "ft_spikes_z",
             f"1000 N single-sample vertical force spikes, 1/s + one at {t:g} s, both sensors",
-            ft(**spikes, **{"force.spike_axis": 2}),
+            _both_ft(**spikes, **{"force.spike_axis": 2}),
         )
     )
+    return cases
+
+
+def _dropout_faults(t: float) -> list[FaultCase]:
+    """Each sensor reporting NaN, or repeating its last sample, for a while from ``t`` [s]."""
     window = {"start": t, "duration": DROPOUT_DURATION}
     ms = round(1000 * DROPOUT_DURATION)
-    for sensor in ("l_ft", "r_ft", "imu", "encoders"):
-        for mode, text in (("nan", "reports NaN"), ("stale", "repeats its last sample")):
-            cases.append(
-                FaultCase(
-                    f"{sensor}_dropout_{mode}",
-                    f"{sensor} {text} for {ms} ms from {t:g} s",
-                    {f"sensors.{sensor}.dropout": [{**window, "mode": mode}]},
-                )
-            )
-    cases.append(
+    return [
+        FaultCase(
+            f"{sensor}_dropout_{mode}",
+            f"{sensor} {text} for {ms} ms from {t:g} s",
+            {f"sensors.{sensor}.dropout": [{**window, "mode": mode}]},
+        )
+        for sensor in ("l_ft", "r_ft", "imu", "encoders")
+        for mode, text in (("nan", "reports NaN"), ("stale", "repeats its last sample"))
+    ]
+
+
+def _imu_faults() -> list[FaultCase]:
+    """IMU noise and bias."""
+    deg = math.radians(1.0)
+    return [
         FaultCase(
             "imu_noise",
             "IMU noise σ 0.01 rad, 0.05 rad/s, 0.2 m/s²",
@@ -180,10 +202,7 @@ def standard_faults(fault_time: float) -> tuple[FaultCase, ...]:
                 "sensors.imu.angular_velocity.noise_std": 0.05,
                 "sensors.imu.linear_acceleration.noise_std": 0.2,
             },
-        )
-    )
-    deg = math.radians(1.0)
-    cases.append(
+        ),
         FaultCase(
             "imu_bias",
             "IMU bias 1° roll and pitch, 0.01 rad/s, 0.1 m/s²",
@@ -192,17 +211,20 @@ def standard_faults(fault_time: float) -> tuple[FaultCase, ...]:
                 "sensors.imu.angular_velocity.bias": 0.01,
                 "sensors.imu.linear_acceleration.bias": 0.1,
             },
+        ),
+    ]
+
+
+def _latency_faults() -> list[FaultCase]:
+    """Control latency of one and two periods."""
+    return [
+        FaultCase(
+            f"latency_{n}",
+            f"control latency {n} period{'s' if n > 1 else ''}",
+            {"sim.command_delay": n},
         )
-    )
-    for n in (1, 2):
-        cases.append(
-            FaultCase(
-                f"latency_{n}",
-                f"control latency {n} period{'s' if n > 1 else ''}",
-                {"sim.command_delay": n},
-            )
-        )
-    return tuple(cases)
+        for n in (1, 2)
+    ]
 
 
 @dataclass(frozen=True)
@@ -461,32 +483,12 @@ def run_fault_campaign(
             the first run); nothing is written then.
     """
     from ..robot import load_robot
-    from .run import run_task
 
     base: LoadedTask = load_task(task, overrides, seed)
     cfg = base.config
     duration = min(cfg.duration, QUICK_DURATION) if quick else cfg.duration
-    dt = cfg.sim.dt
-    if fault_time is None:
-        fault_time = round(0.4 * duration / dt) * dt
-    elif not (
-        isinstance(fault_time, int | float)
-        and not isinstance(fault_time, bool)
-        and math.isfinite(fault_time)
-        and 0.0 <= fault_time < duration
-    ):
-        raise ConfigError(
-            "--at", f"fault time must be a number in [0, {duration:g}) s, got {fault_time!r}"
-        )
-    cases = standard_faults(float(fault_time))
-    if isinstance(only, str | bytes) or not isinstance(only, Sequence):
-        raise ParameterError("only", only, "must be a list of fault names")
-    if only:
-        names = [c.name for c in cases]
-        for name in only:
-            if name not in names:
-                raise NameLookupError("fault", name, names)
-        cases = tuple(c for c in cases if c.name in only or c.name == "none")
+    at = _fault_time(fault_time, duration, cfg.sim.dt)
+    cases = _select(standard_faults(at), only)
     data = cfg.to_dict()
     data["duration"] = duration
     # validate every case before running any
@@ -497,55 +499,127 @@ def run_fault_campaign(
     if robot is None:
         robot = load_robot(cfg.robot)
     results = []
-    baseline: np.ndarray | None = None
-    baseline_end = 0
+    baseline: tuple[np.ndarray, int] | None = None
     for case, task_cfg in zip(cases, loaded, strict=True):
-        try:
-            result = run_task(task_cfg, robot=robot)
-            com = result.log["gt/com"][:, :2]
-            fall = result.metrics["fall_time_s"]
-            end = len(com) if fall is None else round(fall / dt) + 1
-            if case.name == "none":
-                baseline, baseline_end = com, end
-            deviation = math.nan
-            if baseline is not None:
-                # until either run fell (then they part anyway), over the whole run when
-                # the baseline itself falls (a fall task: how the fault changed the fall)
-                stop = len(com) if baseline_end < len(baseline) else min(end, baseline_end)
-                n = min(stop, len(com), len(baseline))
-                diff = com[:n] - baseline[:n]
-                deviation = float(np.sqrt((diff * diff).sum(axis=1)).max()) if n else 0.0
-            row = _row(case, result.metrics, deviation)
-        except (SimulationError, ControlError) as exc:  # the run failed (config errors raise)
-            row = FaultResult(
-                case=case,
-                fallen=True,
-                fall_time_s=None,
-                max_torso_tilt_deg=math.nan,
-                peak_force_N={},
-                final_base_position_m=(),
-                safety_events={},
-                error=f"{type(exc).__name__}: {exc}",
-            )
+        row, track = _run_case(case, task_cfg, robot, baseline)
+        if case.name == "none" and track is not None:
+            baseline = track
         results.append(row)
         if progress is not None:
             progress(row)
     campaign = FaultCampaign(
         task=base.name,
         duration=duration,
-        fault_time=float(fault_time),
+        fault_time=at,
         seed=cfg.seed,
         quick=quick,
         results=tuple(results),
     )
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        from .run import _clean, _json_default
-
-        payload = json.loads(json.dumps(campaign.to_dict(), default=_json_default))
-        _atomic_write(
-            out / "faults.json",
-            json.dumps(_clean(payload), indent=2, sort_keys=False, allow_nan=False) + "\n",
-        )
-        _atomic_write(out / "faults.md", campaign.to_markdown())
+        _write_campaign(out, campaign)
     return campaign
+
+
+def _fault_time(fault_time: float | None, duration: float, dt: float) -> float:
+    """The fault time [s]: the one given, or 40 % of ``duration`` [s] on a control tick.
+
+    Args:
+        fault_time: [s] the time asked for (``None``: the default).
+        duration: [s] length of every run; the time must lie in ``[0, duration)``.
+        dt: [s] control period.
+
+    Raises:
+        ConfigError: ``fault_time`` not a number in ``[0, duration)``.
+    """
+    if fault_time is None:
+        return float(round(0.4 * duration / dt) * dt)
+    if not (
+        isinstance(fault_time, int | float)
+        and not isinstance(fault_time, bool)
+        and math.isfinite(fault_time)
+        and 0.0 <= fault_time < duration
+    ):
+        raise ConfigError(
+            "--at", f"fault time must be a number in [0, {duration:g}) s, got {fault_time!r}"
+        )
+    return float(fault_time)
+
+
+def _select(cases: tuple[FaultCase, ...], only: Sequence[str]) -> tuple[FaultCase, ...]:
+    """The cases ``only`` names, and the baseline (all cases when ``only`` is empty).
+
+    Raises:
+        ParameterError: ``only`` not a list of names.
+        NameLookupError: A name that is no fault.
+    """
+    if isinstance(only, str | bytes) or not isinstance(only, Sequence):
+        raise ParameterError("only", only, "must be a list of fault names")
+    if not only:
+        return cases
+    names = [c.name for c in cases]
+    for name in only:
+        if name not in names:
+            raise NameLookupError("fault", name, names)
+    return tuple(c for c in cases if c.name in only or c.name == "none")
+
+
+def _run_case(
+    case: FaultCase, task_cfg: TaskConfig, robot: Any, baseline: tuple[np.ndarray, int] | None
+) -> tuple[FaultResult, tuple[np.ndarray, int] | None]:
+    """Run one case; its row and its CoM track ``(xy [m], samples before a fall)``.
+
+    ``baseline`` is the no-fault run's track (``None`` before it ran, or if it failed);
+    the track is ``None`` when the run failed with a simulation or control error.
+    """
+    from .run import run_task
+
+    try:
+        result = run_task(task_cfg, robot=robot)
+    except (SimulationError, ControlError) as exc:  # the run failed (config errors raise)
+        return _failed_row(case, exc), None
+    com = result.log["gt/com"][:, :2]
+    fall = result.metrics["fall_time_s"]
+    end = len(com) if fall is None else round(fall / task_cfg.sim.dt) + 1
+    if case.name == "none":
+        baseline = (com, end)
+    deviation = math.nan if baseline is None else _com_deviation(com, end, *baseline)
+    return _row(case, result.metrics, deviation), (com, end)
+
+
+def _com_deviation(com: np.ndarray, end: int, baseline: np.ndarray, baseline_end: int) -> float:
+    """Largest horizontal distance [m] of CoM track ``com`` from the baseline's.
+
+    Until either run fell (then they part anyway), over the whole run when the baseline
+    itself falls (a fall task: how the fault changed the fall).
+    """
+    stop = len(com) if baseline_end < len(baseline) else min(end, baseline_end)
+    n = min(stop, len(com), len(baseline))
+    diff = com[:n] - baseline[:n]
+    return float(np.sqrt((diff * diff).sum(axis=1)).max()) if n else 0.0
+
+
+def _failed_row(case: FaultCase, exc: Exception) -> FaultResult:
+    """The row of a run that raised ``exc``: counted as a fall."""
+    return FaultResult(
+        case=case,
+        fallen=True,
+        fall_time_s=None,
+        max_torso_tilt_deg=math.nan,
+        peak_force_N={},
+        final_base_position_m=(),
+        safety_events={},
+        error=f"{type(exc).__name__}: {exc}",
+    )
+
+
+def _write_campaign(out: Path, campaign: FaultCampaign) -> None:
+    """``faults.json`` and ``faults.md`` in folder ``out``, each written atomically."""
+    from .run import _clean, _json_default
+
+    out.mkdir(parents=True, exist_ok=True)
+    payload = json.loads(json.dumps(campaign.to_dict(), default=_json_default))
+    _atomic_write(
+        out / "faults.json",
+        json.dumps(_clean(payload), indent=2, sort_keys=False, allow_nan=False) + "\n",
+    )
+    _atomic_write(out / "faults.md", campaign.to_markdown())

@@ -31,7 +31,7 @@ import numpy as np
 import yaml
 
 from ..exceptions import ConfigError, ParameterError
-from ..interfaces import Backend, Command, GroundTruth, Observation
+from ..interfaces import Backend, Command, Controller, GroundTruth, Observation
 from .backend import make_backend
 from .controller import ControllerContext, make_controller
 from .hooks import METRICS_HOOKS, OUTPUT_WRITERS, OutputWriter
@@ -194,6 +194,54 @@ def run_task(
         Exception: What the controller raised, with ``safety.on_exception: raise``.
         SimulationError: The simulation diverged.
     """
+    loaded, robot = _load(task, overrides, seed, robot, backend)
+    observers = _sequence_of("observers", observers, RunObserver)
+    writers = _sequence_of("writers", writers, None)
+    sim, q0, obs = _start_plant(robot, loaded.config, backend)
+    cfg = loaded.config
+    controller = make_controller(
+        cfg.controller.name, robot, cfg.sim.dt, cfg.controller.config, _context(robot, loaded, q0)
+    )
+    log = RunLog(
+        cfg.n_steps,
+        meta={
+            "joint_names": np.array(robot.joint_names),
+            "body_names": np.array(sim.body_names),
+            "dt": cfg.sim.dt,
+        },
+    )
+    gt = sim.ground_truth()
+    tracker = MetricsTracker(cfg.metrics, sim.body_names, cfg.terrain.ground_height, gt.com)
+    for observer in observers:
+        observer.start(sim, loaded)
+    safety = SafetyLayer(robot, cfg.sim.dt, cfg.safety, q0[7:], cfg.controller.name)
+    safety.reset(controller, obs)
+    wall = _tick_loop(sim, obs, gt, controller, safety, tracker, log, observers, cfg)
+    metrics = _run_metrics(loaded, robot, sim, controller, safety, tracker, wall)
+    result = RunResult(task=cfg, name=loaded.name, metrics=metrics, log=log.as_dict())
+    for hook in METRICS_HOOKS.values():
+        metrics.update(hook(result))
+    for observer in observers:
+        observer.end(result)
+    if out_dir is not None:
+        path = write_outputs(out_dir, result, writers)
+        result = RunResult(cfg, loaded.name, metrics, result.log, path)
+    return result
+
+
+def _load(
+    task: str | Path | Mapping[str, Any] | TaskConfig,
+    overrides: Sequence[str] | Mapping[str, Any],
+    seed: int | None,
+    robot: Any,
+    backend: Backend | None,
+) -> tuple[LoadedTask, Any]:
+    """Check ``robot`` and ``backend``, load the task and the robot it runs.
+
+    Raises:
+        ParameterError: ``robot`` not a loaded robot, ``backend`` not a Backend or with
+            another control period than the task's ``sim.dt`` [s].
+    """
     from ..robot import load_robot
 
     if robot is not None and not all(
@@ -208,12 +256,24 @@ def run_task(
         robot = backend.robot
     loaded = load_task(task, overrides, seed, robot=robot)
     cfg = loaded.config
-    observers = _sequence_of("observers", observers, RunObserver)
-    writers = _sequence_of("writers", writers, None)
     if backend is not None and abs(backend.dt - cfg.sim.dt) > 1e-12:
         raise ParameterError("backend", backend.dt, f"its dt must be the task's {cfg.sim.dt:g} s")
     if robot is None:
         robot = load_robot(cfg.robot)
+    return loaded, robot
+
+
+def _start_plant(
+    robot: Any, cfg: TaskConfig, backend: Backend | None
+) -> tuple[Backend, np.ndarray, Observation]:
+    """The plant (``backend`` or the task's own), reset to the task's initial state.
+
+    Returns:
+        ``(plant, q0, first observation)``; ``q0`` (the initial configuration) read-only.
+
+    Raises:
+        ConfigError: A ``metrics.support_bodies`` entry the plant has no contact body for.
+    """
     q0, v0 = initial_state(robot, cfg.initial, cfg.terrain.ground_height)
     sim = backend if backend is not None else make_backend(robot, cfg)
     for i, body in enumerate(cfg.metrics.support_bodies):
@@ -224,7 +284,13 @@ def run_task(
             )
     obs = sim.reset(q0, v0)
     q0.setflags(write=False)
-    context = ControllerContext(
+    return sim, q0, obs
+
+
+def _context(robot: Any, loaded: LoadedTask, q0: np.ndarray) -> ControllerContext:
+    """What a controller factory is told about the run (its rng seeded by the task seed)."""
+    cfg = loaded.config
+    return ControllerContext(
         robot=robot,
         dt=cfg.sim.dt,
         task_name=loaded.name,
@@ -234,27 +300,24 @@ def run_task(
         config_path="controller.config",
         rng=np.random.default_rng([cfg.seed, 1]),
     )
-    name = cfg.controller.name
-    controller = make_controller(name, robot, cfg.sim.dt, cfg.controller.config, context)
-    n = cfg.n_steps
-    log = RunLog(
-        n,
-        meta={
-            "joint_names": np.array(robot.joint_names),
-            "body_names": np.array(sim.body_names),
-            "dt": cfg.sim.dt,
-        },
-    )
-    gt = sim.ground_truth()
-    tracker = MetricsTracker(cfg.metrics, sim.body_names, cfg.terrain.ground_height, gt.com)
-    for observer in observers:
-        observer.start(sim, loaded)
-    safety = SafetyLayer(robot, cfg.sim.dt, cfg.safety, q0[7:], name)
-    safety.reset(controller, obs)
+
+
+def _tick_loop(
+    sim: Backend,
+    obs: Observation,
+    gt: GroundTruth,
+    controller: Controller,
+    safety: SafetyLayer,
+    tracker: MetricsTracker,
+    log: RunLog,
+    observers: Sequence[RunObserver],
+    cfg: TaskConfig,
+) -> float:
+    """Run the ``cfg.n_steps`` control ticks; returns the wall time they took [s]."""
     points = cfg.log.contact_points
     put = log.put
     start = time.perf_counter()
-    for k in range(n):
+    for k in range(cfg.n_steps):
         safe = safety.step(controller, obs)
         command = safe.command
         q_cmd = command.q
@@ -268,8 +331,25 @@ def run_task(
         obs = sim.step(q_cmd)
         gt = sim.ground_truth()
     tracker.update(gt)
-    wall = time.perf_counter() - start
-    metrics: dict[str, Any] = {"task": loaded.name, "controller": name, "seed": cfg.seed}
+    return time.perf_counter() - start
+
+
+def _run_metrics(
+    loaded: LoadedTask,
+    robot: Any,
+    sim: Backend,
+    controller: Controller,
+    safety: SafetyLayer,
+    tracker: MetricsTracker,
+    wall: float,
+) -> dict[str, Any]:
+    """The run's metrics: tracker, saturation, timing, safety layer, controller."""
+    cfg = loaded.config
+    metrics: dict[str, Any] = {
+        "task": loaded.name,
+        "controller": cfg.controller.name,
+        "seed": cfg.seed,
+    }
     metrics.update(tracker.result())
     metrics["saturated_joints"] = [
         j for j, s in zip(robot.joint_names, sim.saturated, strict=True) if s
@@ -279,12 +359,4 @@ def run_task(
     metrics.update(safety.metrics())
     for key, value in safety.controller_metrics(controller).items():
         metrics[f"controller/{key}" if key in RUNNER_METRICS else key] = value
-    result = RunResult(task=cfg, name=loaded.name, metrics=metrics, log=log.as_dict())
-    for hook in METRICS_HOOKS.values():
-        metrics.update(hook(result))
-    for observer in observers:
-        observer.end(result)
-    if out_dir is not None:
-        path = write_outputs(out_dir, result, writers)
-        result = RunResult(cfg, loaded.name, metrics, result.log, path)
-    return result
+    return metrics
