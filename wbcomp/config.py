@@ -21,12 +21,13 @@ It is the shared helper other configuration dataclasses of wbcomp use. To write 
 
     cfg = StabilizerConfig.from_dict({"gain": 2.0}, path="controller.config")
 
-Supported annotations: ``float`` (finite; ints accepted), ``int``, ``bool``, ``str``,
-``Literal[...]``, ``X | None``, ``tuple[X, ...]``, ``tuple[X, Y]`` (fixed length),
-``list[X]``, ``dict[str, X]``, nested dataclasses, unions of dataclasses told apart by a
-``type: Literal["name"]`` field, and ``Any`` (passed through unchecked). Range
-constraints ride on ``typing.Annotated`` (:class:`Range`, :data:`Positive`,
-:data:`NonNegative`) and apply to every number inside a tuple or list. Unknown keys and
+Supported annotations: ``float`` (finite unless its range allows ``inf``; ints
+accepted), ``int``, ``bool``, ``str``, ``Literal[...]``, ``X | None``, ``tuple[X, ...]``,
+``tuple[X, Y]`` (fixed length), ``list[X]``, ``dict[str, X]``, nested dataclasses, unions
+of dataclasses told apart by a ``type: Literal["name"]`` field, and ``Any`` (passed
+through unchecked). Range constraints ride on ``typing.Annotated`` (:class:`Range`,
+:data:`Positive`, :data:`NonNegative`, :data:`PositiveOrInf` for a limit that ``inf``
+switches off) and apply to every number inside a tuple or list. Unknown keys and
 missing required fields are errors. A dataclass may define ``_validate(self, path)`` for
 checks across fields; it is called after construction and should raise
 :class:`ConfigError` through :func:`fail`.
@@ -64,6 +65,7 @@ __all__ = [
     "ConfigBase",
     "NonNegative",
     "Positive",
+    "PositiveOrInf",
     "Range",
     "fail",
     "from_dict",
@@ -81,12 +83,15 @@ class Range:
         hi: Upper bound.
         lo_open: Exclude ``lo`` itself.
         hi_open: Exclude ``hi`` itself.
+        inf: Also accept the infinities the interval holds (``inf`` for ``hi=None``), for
+            a float field; without it a float must be finite.
     """
 
     lo: float | None = None
     hi: float | None = None
     lo_open: bool = False
     hi_open: bool = False
+    inf: bool = False
 
     def contains(self, x: float) -> bool:
         """Whether ``x`` lies in the interval."""
@@ -95,7 +100,11 @@ class Range:
         return not (self.hi is not None and (x > self.hi or (self.hi_open and x == self.hi)))
 
     def describe(self) -> str:
-        """The interval in words, e.g. ``> 0`` or ``in [0, 1]``."""
+        """The interval in words, e.g. ``> 0``, ``in [0, 1]`` or ``> 0 or inf``."""
+        text = self._bounds()
+        return f"{text} or inf" if self.inf and text and self.hi is None else text
+
+    def _bounds(self) -> str:
         if self.lo is not None and self.hi is not None:
             left = "(" if self.lo_open else "["
             right = ")" if self.hi_open else "]"
@@ -111,6 +120,8 @@ class Range:
 Positive = Range(0.0, None, lo_open=True)
 #: Number >= 0.
 NonNegative = Range(0.0, None)
+#: Strictly positive number or ``inf`` (a limit that ``inf`` switches off).
+PositiveOrInf = Range(0.0, None, lo_open=True, inf=True)
 
 
 def fail(path: str, rule: str, source: str | None = None) -> typing.NoReturn:
@@ -169,7 +180,7 @@ def _describe(tp: Any, rng: Range | None = None) -> str:
         ranges = [e for e in extra if isinstance(e, Range)]
         return _describe(base, ranges[0] if ranges else rng)
     if tp is float:
-        return "a finite number" + suffix
+        return ("a number" if rng is not None and rng.inf else "a finite number") + suffix
     if tp is int:
         return "an integer" + suffix
     if tp is bool:
@@ -209,6 +220,7 @@ def _plural(tp: Any, rng: Range | None) -> str:
             break
     replacements = {
         "finite number": "finite numbers",
+        "number": "numbers",
         "integer": "integers",
         "string": "strings",
         "mapping": "mappings",
@@ -247,7 +259,8 @@ def _convert(
         if isinstance(value, bool) or not isinstance(value, int | float):
             bad()
         x = float(value)
-        if not math.isfinite(x) or (rng is not None and not rng.contains(x)):
+        finite = math.isfinite(x) or (rng is not None and rng.inf and not math.isnan(x))
+        if not finite or (rng is not None and not rng.contains(x)):
             bad()
         return x
     if tp is int:

@@ -95,7 +95,7 @@ def test_from_dict_full_and_preset_override() -> None:
         ({"preset": "ankle_z", "dp_limit": float("inf")}, "compliance.dp_limit"),
         ({"preset": "ankle_z", "k2": 0}, "compliance.k2"),
         ({"preset": "ankle_z", "Q": [1, 1, 4]}, "compliance.Q"),
-        ({"preset": "ankle_z", "Q": [1, 1, -4, 1]}, "compliance.Q"),
+        ({"preset": "ankle_z", "Q": [1, 1, -4, 1]}, "compliance.Q.2"),
         ({"preset": "ankle_z", "angular": "yes"}, "compliance.angular"),
         ({"preset": "ankle_z", "derivative": {"cutof": 3.0}}, "compliance.derivative.cutof"),
         ({"preset": "ankle_z", "derivative": {"cutoff": -3.0}}, "compliance.derivative.cutoff"),

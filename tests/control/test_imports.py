@@ -1,4 +1,5 @@
-"""wbcomp.control stands alone: numpy, scipy and the standard library only.
+"""wbcomp.control stands alone: numpy, scipy, the standard library and wbcomp's
+configuration base and exceptions (both standard library only) only.
 
 numba (and its llvmlite) optionally compiles the laws of ``wbcomp.control._kernels``: the
 package must import and compute without it (the second test blocks it).
@@ -16,7 +17,8 @@ import wbcomp.control
 PACKAGE = Path(wbcomp.control.__file__).parent
 ALLOWED_ROOTS = {"numpy", "scipy", "__future__"} | set(sys.stdlib_module_names)
 OPTIONAL_ROOTS = {"numba"}  # only in _kernels.py, inside try/except ImportError
-ALLOWED_RELATIVE = {"exceptions"}  # ..exceptions; everything else must be inside the package
+# ..config (the configuration base: stdlib only) and ..exceptions; the rest is in the package
+ALLOWED_RELATIVE = {"config", "exceptions"}
 
 
 def test_only_numpy_scipy_and_stdlib_are_imported() -> None:
@@ -43,7 +45,8 @@ def test_imports_without_pinocchio_placo_or_matplotlib() -> None:
 import importlib.abc, sys, types
 class Block(importlib.abc.MetaPathFinder):
     def find_spec(self, name, path=None, target=None):
-        blocked = ("pinocchio", "placo", "matplotlib", "meshcat", "mujoco", "numba", "llvmlite")
+        blocked = ("pinocchio", "placo", "matplotlib", "meshcat", "mujoco", "numba", "llvmlite",
+                   "yaml", "click")
         if name.split(".")[0] in blocked:
             raise ImportError("blocked: " + name)
 sys.meta_path.insert(0, Block())
@@ -57,7 +60,9 @@ print(ctrl.step(300.0, 245.0)[0] > 0)
 import numpy as np
 z = np.zeros(1)
 print(ctrl.step(np.full(1, 300.0), np.full(1, 245.0), z, z)[0] > 0)
+axis = c.ComplianceAxisConfig.from_dict(dict(preset="ankle_z", derivative=dict(cutoff=1e309)))
+print(axis.derivative.cutoff == float("inf"))
 """
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.split() == ["True", "True"]
+    assert out.stdout.split() == ["True", "True", "True"]

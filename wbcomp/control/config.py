@@ -59,11 +59,12 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any
+from typing import Annotated, ClassVar
 
 import numpy as np
 
-from ..exceptions import ConfigError, NameLookupError, ParameterError
+from ..config import ConfigBase, NonNegative, Positive, PositiveOrInf
+from ..exceptions import NameLookupError, ParameterError
 from .gains import Gains, lqr_gains
 from .viscoelastic import ViscoelasticModel
 
@@ -84,22 +85,6 @@ def _is_real(value: object) -> bool:
     return isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool)
 
 
-def _check_keys(d: object, path: str, valid: tuple[str, ...], source: str | None) -> Mapping:
-    if not isinstance(d, Mapping):
-        raise ConfigError(path, f"must be a mapping, got {type(d).__name__}", source)
-    for key in d:
-        if key not in valid:
-            raise ConfigError(f"{path}.{key}", f"unknown key; valid: {', '.join(valid)}", source)
-    return d
-
-
-def _real(d: Mapping, key: str, path: str, source: str | None) -> float:
-    value = d[key]
-    if not _is_real(value):
-        raise ConfigError(f"{path}.{key}", f"must be a number, got {value!r}", source)
-    return float(value)
-
-
 def _as_float(name: str, value: object) -> float:
     if not _is_real(value):
         raise ParameterError(name, value, "must be a real number")
@@ -115,41 +100,32 @@ def _limit(name: str, value: object, allow_inf: bool) -> float:
 
 
 @dataclass(frozen=True)
-class DerivativeFilterConfig:
+class DerivativeFilterConfig(ConfigBase):
     """Settings of the :class:`~wbcomp.control.filters.ForwardDifference` estimate of ``ḟ``.
+
+    From a mapping (YAML) with :meth:`~wbcomp.config.ConfigBase.from_dict`, e.g.
+    ``{"cutoff": 20.0, "rate_limit": 1e5}`` (``.inf`` in YAML for no limit).
 
     Attributes:
         cutoff: Low-pass cutoff [Hz] (``inf``: no low-pass).
         amplitude_limit: Clamp on the force sample [N] or [N·m] (``inf``: none).
         rate_limit: Clamp on the force's rate of change [N/s] or [N·m/s] (``inf``: none).
         derivative_limit: Clamp on the estimate [N/s] or [N·m/s] (``inf``: none).
+
+    Raises:
+        ParameterError: If a value is not a number > 0 or ``inf`` (built in code).
     """
 
-    cutoff: float = 30.0
-    amplitude_limit: float = math.inf
-    rate_limit: float = math.inf
-    derivative_limit: float = math.inf
+    default_path: ClassVar[str] = "derivative"
+
+    cutoff: Annotated[float, PositiveOrInf] = 30.0
+    amplitude_limit: Annotated[float, PositiveOrInf] = math.inf
+    rate_limit: Annotated[float, PositiveOrInf] = math.inf
+    derivative_limit: Annotated[float, PositiveOrInf] = math.inf
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             object.__setattr__(self, f.name, _limit(f.name, getattr(self, f.name), True))
-
-    @classmethod
-    def from_dict(
-        cls, d: Mapping[str, Any], path: str = "derivative", source: str | None = None
-    ) -> DerivativeFilterConfig:
-        """Build from a mapping (YAML), e.g. ``{"cutoff": 20.0, "rate_limit": 1e5}``.
-
-        Raises:
-            ConfigError: Unknown key, wrong type or invalid value, naming the dotted path.
-        """
-        names = tuple(f.name for f in dataclasses.fields(cls))
-        d = _check_keys(d, path, names, source)
-        kwargs = {key: _real(d, key, path, source) for key in d}
-        try:
-            return cls(**kwargs)
-        except ParameterError as exc:
-            raise ConfigError(f"{path}.{exc.name}", exc.rule, source) from exc
 
 
 @functools.lru_cache(maxsize=64)
@@ -159,10 +135,16 @@ def _lqr_gains_cached(k1: float, k2: float, b: float, Q: tuple[float, ...], R: f
 
 
 @dataclass(frozen=True)
-class ComplianceAxisConfig:
+class ComplianceAxisConfig(ConfigBase):
     """One compliance axis: design model, LQR weights, limits, ``ḟ`` filter.
 
     Linear axes use [N], [m]; angular axes ([``angular=True``]) use [N·m], [rad].
+
+    From a mapping (YAML) with :meth:`~wbcomp.config.ConfigBase.from_dict`: the optional
+    key ``preset`` (one of :data:`PRESETS`) starts from that preset and the other keys
+    change it, e.g. ``{"preset": "ankle_z", "R": 300}``; without a preset, ``k1, k2, b,
+    R, dp_limit, dp_dot_limit`` are required. Errors name the dotted path
+    (``compliance.R``).
 
     Attributes:
         k1: Parallel stiffness of the design model [N/m] or [N·m/rad].
@@ -179,13 +161,17 @@ class ComplianceAxisConfig:
         ParameterError: If a value is out of range.
     """
 
-    k1: float
-    k2: float
-    b: float
-    R: float
-    dp_limit: float
-    dp_dot_limit: float
-    Q: tuple[float, float, float, float] = TABLE_I_Q
+    default_path: ClassVar[str] = "compliance"
+    #: Named starting points of ``from_dict``'s ``preset`` key (:data:`PRESETS`).
+    presets: ClassVar[Mapping[str, ComplianceAxisConfig]]
+
+    k1: Annotated[float, Positive]
+    k2: Annotated[float, Positive]
+    b: Annotated[float, Positive]
+    R: Annotated[float, Positive]
+    dp_limit: Annotated[float, Positive]
+    dp_dot_limit: Annotated[float, Positive]
+    Q: Annotated[tuple[float, float, float, float], NonNegative] = TABLE_I_Q
     angular: bool = False
     derivative: DerivativeFilterConfig = field(default_factory=DerivativeFilterConfig)
 
@@ -223,57 +209,6 @@ class ComplianceAxisConfig:
         """
         g = _lqr_gains_cached(self.k1, self.k2, self.b, self.Q, self.R)
         return Gains(g.kappa.copy(), g.poles.copy(), None if g.P is None else g.P.copy())
-
-    @classmethod
-    def from_dict(
-        cls, d: Mapping[str, Any], path: str = "compliance", source: str | None = None
-    ) -> ComplianceAxisConfig:
-        """Build from a mapping (YAML).
-
-        The optional key ``preset`` (one of :data:`PRESETS`) starts from that preset and
-        the other keys override it, e.g. ``{"preset": "ankle_z", "R": 300}``; without a
-        preset, ``k1, k2, b, R, dp_limit, dp_dot_limit`` are required.
-
-        Raises:
-            ConfigError: Unknown key, missing key, wrong type or invalid value, naming
-                the dotted path (``compliance.R``).
-        """
-        names = tuple(f.name for f in dataclasses.fields(cls))
-        d = _check_keys(d, path, ("preset", *names), source)
-        base: dict[str, Any] = {}
-        if "preset" in d:
-            name = d["preset"]
-            if not isinstance(name, str) or name not in PRESETS:
-                raise ConfigError(
-                    f"{path}.preset", f"must be one of {', '.join(PRESETS)}, got {name!r}", source
-                )
-            base = {f.name: getattr(PRESETS[name], f.name) for f in dataclasses.fields(cls)}
-        for key in d:
-            if key in ("preset", "Q", "angular", "derivative"):
-                continue
-            base[key] = _real(d, key, path, source)
-        if "Q" in d:
-            q = d["Q"]
-            if not isinstance(q, list | tuple) or len(q) != 4 or not all(_is_real(w) for w in q):
-                raise ConfigError(f"{path}.Q", f"must be a list of 4 numbers, got {q!r}", source)
-            base["Q"] = tuple(float(w) for w in q)
-        if "angular" in d:
-            if not isinstance(d["angular"], bool):
-                raise ConfigError(
-                    f"{path}.angular", f"must be a bool, got {d['angular']!r}", source
-                )
-            base["angular"] = d["angular"]
-        if "derivative" in d:
-            base["derivative"] = DerivativeFilterConfig.from_dict(
-                d["derivative"], f"{path}.derivative", source
-            )
-        missing = [n for n in ("k1", "k2", "b", "R", "dp_limit", "dp_dot_limit") if n not in base]
-        if missing:
-            raise ConfigError(f"{path}.{missing[0]}", "is required (or give a preset)", source)
-        try:
-            return cls(**base)
-        except ParameterError as exc:
-            raise ConfigError(f"{path}.{exc.name}", exc.rule, source) from exc
 
 
 def _torque_axis(
@@ -328,6 +263,9 @@ PRESETS: Mapping[str, ComplianceAxisConfig] = MappingProxyType(
         ),
     }
 )
+
+
+ComplianceAxisConfig.presets = PRESETS
 
 
 def table_i_presets() -> dict[str, ComplianceAxisConfig]:

@@ -95,7 +95,8 @@ def _type_text(tp: Any) -> str:
     for article in ("a ", "an "):
         if text.startswith(article):
             text = text[len(article) :]
-    return text.replace("finite number", "float")
+    text = text.replace("finite number", "float")
+    return re.sub(r"\bnumber(s?) (\S+ \S+ or inf)\b", r"float\1 \2", text)
 
 
 def _default_value(f: dataclasses.Field[Any]) -> Any:
