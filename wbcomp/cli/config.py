@@ -12,15 +12,15 @@ import click
 def config(markdown: bool) -> None:
     """Every configuration field: path, type, default, unit and source.
 
-    Without --markdown, one field per line (path, default, unit).
+    Without --markdown, one field per line (path, default, unit; source).
     """
-    from ..runner.config_reference import ROOTS, field_rows, root
+    from ..runner.config_reference import ROOTS, labelled_rows
     from ..runner.config_reference import markdown as reference
 
     if markdown:
         click.echo(reference(), nl=False)
         return
-    for section, target in ROOTS.items():
+    for section in ROOTS:
         click.echo(f"{section}:")
-        for row in field_rows(root(target)):
-            click.echo(f"  {row.path} = {row.default} {row.unit}".rstrip())
+        for row in labelled_rows(section):
+            click.echo(f"  {row.path} = {row.default} {row.unit}".rstrip() + f"; {row.source}")

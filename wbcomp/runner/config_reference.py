@@ -3,26 +3,47 @@
 The table is read from the configuration dataclasses themselves — the task file's
 :class:`~wbcomp.runner.task.TaskConfig` and the ``controller.config`` of each built-in
 controller — so it cannot drift from the code: the type from the annotation (with its
-range), the default from the field, the unit and the source from the class docstring's
-``Attributes:`` entry (``bandwidth: [Hz] ...``; the source where the entry labels one:
-the paper, the public BHR code base, identified, wbcomp's estimate, or not in the paper).
-``wbcomp config --markdown`` prints it; ``docs/configuration.md`` holds it.
+range), the default from the field (or from the default instance a nested field holds),
+the unit from the class docstring's ``Attributes:`` entry (``bandwidth: [Hz] ...``).
+
+The source of each default comes from ``config_sources.yaml`` next to this module: one
+line per field, keyed by its dotted path in the table (see the file's header for the
+labels: the paper with its equation, table or section, the public BHR code base,
+identified, the robot description, a physical constant, wbcomp's estimate or wbcomp's
+choice). :func:`source_problems` lists every field without a valid label and every line
+that labels no field; a test keeps that list empty. ``wbcomp config --markdown`` prints
+the table; ``docs/configuration.md`` holds it.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import importlib
 import inspect
 import re
 import types
 import typing
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
+from pathlib import Path
 from typing import Any
+
+import yaml
 
 from ..config import _describe
 
-__all__ = ["ROOTS", "FieldRow", "field_rows", "markdown", "root"]
+__all__ = [
+    "ROOTS",
+    "SOURCES_FILE",
+    "SOURCE_KINDS",
+    "FieldRow",
+    "field_rows",
+    "label_problem",
+    "labelled_rows",
+    "markdown",
+    "root",
+    "source_problems",
+]
 
 #: Section name -> "module:class" of its root configuration dataclass.
 ROOTS: dict[str, str] = {
@@ -35,25 +56,25 @@ ROOTS: dict[str, str] = {
     "controller.config of hold": "wbcomp.runner.hold:HoldConfig",
 }
 
-#: Source label -> pattern of a docstring entry that names it.
-_SOURCES: tuple[tuple[str, re.Pattern[str]], ...] = (
-    ("BHR code base", re.compile(r"\bcode base\b", re.I)),
-    ("identified", re.compile(r"\bidentified (on|from)\b", re.I)),
-    ("not in the paper", re.compile(r"\bnot in the paper\b", re.I)),
-    ("wbcomp's estimate", re.compile(r"\bwbcomp's (own )?estimates?\b", re.I)),
-    ("wbcomp's choice", re.compile(r"\bwbcomp's (choice|reading)\b", re.I)),
-    ("robot model", re.compile(r"\bthe robot model\b", re.I)),
-    (
-        "paper",
-        re.compile(
-            r"\(the paper\)|\bTable I\b|\bthe paper[:,]|\bfrom the paper\b"
-            r"|\bthe paper's (value|values|clamps?)\b",
-            re.I,
-        ),
-    ),
+#: The file giving the source of every field's default (section -> dotted path -> label).
+SOURCES_FILE = Path(__file__).with_name("config_sources.yaml")
+
+#: The kinds a source label starts with (a ``paper`` label must name where: Eq./Table/...).
+SOURCE_KINDS: tuple[str, ...] = (
+    "paper",
+    "BHR code base",
+    "identified",
+    "robot description",
+    "physical constant",
+    "wbcomp's estimate",
+    "wbcomp's choice",
 )
 
+_PAPER_REFERENCE = re.compile(r"\b(Eqs?\.|Table|Sec\.|Figs?\.)")
+
 _UNIT = re.compile(r"^\[([^\]]+)\]|\[([^\]]+)\]\.?$")
+#: A unit that depends on the axis: ``[N/m] or [N·m/rad]``.
+_UNITS = re.compile(r"\[([^\]]+)\] or \[([^\]]+)\]")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -140,29 +161,37 @@ def _items(tp: Any) -> tuple[str, list[type]]:
 
 
 def _leaf(path: str, tp: Any, value: Any, doc: str) -> FieldRow:
+    either = _UNITS.search(doc)
     unit = _UNIT.search(doc)
-    found = [(m.start(), label) for label, pat in _SOURCES if (m := pat.search(doc))]
-    source = min(found)[1] if found else ""
+    if either:
+        shown = f"{either.group(1)} or {either.group(2)}"
+    else:
+        shown = (unit.group(1) or unit.group(2)) if unit else ""
     default = "(required)" if value is dataclasses.MISSING else repr(value)
     if len(default) > 60:
         default = default[:57] + "..."
-    shown = (unit.group(1) or unit.group(2)) if unit else ""
-    return FieldRow(path, _type_text(tp), default, shown, source)
+    return FieldRow(path, _type_text(tp), default, shown, "")
 
 
-def field_rows(cls: type, prefix: str = "") -> Iterator[FieldRow]:
-    """Leaf fields of ``cls``, depth first, with dotted paths under ``prefix``."""
+def field_rows(cls: type, prefix: str = "", instance: Any = None) -> Iterator[FieldRow]:
+    """Leaf fields of ``cls``, depth first, with dotted paths under ``prefix``.
+
+    The defaults are those of ``instance`` when given (the default instance a nested
+    field holds: ``ankle_compliance.z`` is the ``ankle_z`` axis, not the bare class).
+    """
     hints = typing.get_type_hints(cls, include_extras=True)
     docs = _attribute_docs(cls)
     for f in dataclasses.fields(cls):
         path = f"{prefix}{f.name}"
         tp = hints[f.name]
-        value = _default_value(f)
+        value = _default_value(f) if instance is None else getattr(instance, f.name)
         nested = _nested(tp)
         if nested is not None and (value is None or dataclasses.is_dataclass(value)):
             if value is None:
                 yield _leaf(path, tp, value, docs.get(f.name, ""))
-            yield from field_rows(nested, f"{path}.")
+                yield from field_rows(nested, f"{path}.")
+            else:
+                yield from field_rows(type(value), f"{path}.", value)
             continue
         yield _leaf(path, tp, value, docs.get(f.name, ""))
         suffix, classes = _items(tp)
@@ -188,6 +217,76 @@ def root(target: str) -> type:
     return cls
 
 
+@functools.lru_cache(maxsize=1)
+def _sources_file() -> dict[str, dict[str, str]]:
+    data = yaml.safe_load(SOURCES_FILE.read_text(encoding="utf-8"))
+    return {str(k): {str(p): str(v) for p, v in (d or {}).items()} for k, d in data.items()}
+
+
+def _pattern(key: str) -> re.Pattern[str]:
+    """A source key as a regular expression (``*``: one segment that is not the last)."""
+    parts = key.split(".")
+    body = [r"[^.]+" if p == "*" else re.escape(p) for p in parts[:-1]]
+    return re.compile(r"\.".join([*body, re.escape(parts[-1])]))
+
+
+def _lookup(path: str, labels: Mapping[str, str]) -> tuple[str, list[str]]:
+    """The label of ``path`` and the keys that gave it (exact key, else the patterns)."""
+    if path in labels:
+        return labels[path], [path]
+    keys = [k for k in labels if "*" in k and _pattern(k).fullmatch(path)]
+    return (labels[keys[0]] if len(keys) == 1 else ""), keys
+
+
+def label_problem(label: str) -> str:
+    """Why ``label`` is not a valid source label (``""``: it is)."""
+    kind = next((k for k in SOURCE_KINDS if re.match(re.escape(k) + "($|:| )", label)), None)
+    if kind is None:
+        return f"label {label!r} starts with none of {', '.join(SOURCE_KINDS)}"
+    if kind == "paper" and not _PAPER_REFERENCE.search(label):
+        return f"paper label {label!r} names no Eq., Table, Sec. or Fig."
+    return ""
+
+
+def labelled_rows(
+    section: str, sources: Mapping[str, Mapping[str, str]] | None = None
+) -> list[FieldRow]:
+    """The rows of ``section`` of :data:`ROOTS`, each with its source label (or ``""``)."""
+    labels = (_sources_file() if sources is None else sources).get(section, {})
+    rows = field_rows(root(ROOTS[section]))
+    return [dataclasses.replace(r, source=_lookup(r.path, labels)[0]) for r in rows]
+
+
+def source_problems(
+    roots: Mapping[str, str | type] | None = None,
+    sources: Mapping[str, Mapping[str, str]] | None = None,
+) -> list[str]:
+    """Every field without a valid source label and every label line no field uses.
+
+    Args:
+        roots: Section -> ``"module:class"`` or the class (default :data:`ROOTS`).
+        sources: Section -> dotted path -> label (default: :data:`SOURCES_FILE`).
+    """
+    roots = dict(ROOTS) if roots is None else roots
+    sources = _sources_file() if sources is None else sources
+    problems = [f"{s}: section of no root" for s in sources if s not in roots]
+    for section, target in roots.items():
+        labels = sources.get(section, {})
+        used: set[str] = set()
+        cls = target if isinstance(target, type) else root(target)
+        for row in field_rows(cls):
+            label, keys = _lookup(row.path, labels)
+            used.update(keys)
+            if len(keys) > 1:
+                problems.append(f"{section}: {row.path}: matched by {', '.join(keys)}")
+            elif not label:
+                problems.append(f"{section}: {row.path}: no source label")
+            elif why := label_problem(label):
+                problems.append(f"{section}: {row.path}: {why}")
+        problems += [f"{section}: {k}: labels no field" for k in labels if k not in used]
+    return problems
+
+
 def _cell(text: str) -> str:
     return text.replace("|", "\\|") if text else ""
 
@@ -198,14 +297,16 @@ def markdown() -> str:
         "# Configuration reference",
         "",
         "Every field of a task file and of each built-in controller's `controller.config`,",
-        "with its type, default and unit, and the source of the default where the field's",
-        'docstring labels one: *paper* ("(the paper)", "Table I"), *BHR code base*,',
-        "*identified*, *robot model*, *wbcomp's estimate* or *wbcomp's choice*, or *not in the",
-        "paper* (an addition of wbcomp's);",
-        "blank where the docstring gives no label. Generated by `wbcomp config --markdown` from",
-        "the configuration dataclasses; a test keeps this file equal to that output.",
+        "with its type, default and unit, and the source of its default: *paper* (with the",
+        "equation, table or section), *BHR code base* (the public code base of the BHR robot",
+        "line, not the paper), *identified* (`wbcomp identify`), *robot description* (a figure",
+        "of the robot, cited in its README), *physical constant*, *wbcomp's estimate* (a number",
+        "wbcomp set; the field's docstring gives the reasoning) or *wbcomp's choice* (a switch,",
+        "mode, name, solver setting or test default). Generated by `wbcomp config --markdown`",
+        "from the configuration dataclasses and `wbcomp/runner/config_sources.yaml`; a test",
+        "keeps this file equal to that output and every field labelled.",
     ]
-    for section, target in ROOTS.items():
+    for section in ROOTS:
         out += [
             "",
             f"## {section}",
@@ -213,7 +314,7 @@ def markdown() -> str:
             "| field | type | default | unit | source |",
             "|---|---|---|---|---|",
         ]
-        for row in field_rows(root(target)):
+        for row in labelled_rows(section):
             cells = (f"`{row.path}`", row.type, f"`{row.default}`", row.unit, row.source)
             out.append("| " + " | ".join(_cell(c) for c in cells) + " |")
     return "\n".join(out) + "\n"
