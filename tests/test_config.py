@@ -7,7 +7,7 @@ from typing import Annotated, Literal
 
 import pytest
 
-from wbcomp.config import ConfigBase, Positive, Range, fail, from_dict, validate
+from wbcomp.config import ConfigBase, Positive, PositiveOrInf, Range, fail, from_dict, validate
 from wbcomp.exceptions import ConfigError
 
 
@@ -175,3 +175,19 @@ def test_an_optional_value_reports_the_path_inside_it():
     with pytest.raises(ConfigError) as err:
         Stage.from_dict({"limits": [0.1, -0.1]}, path="s")
     assert err.value.path == "s.limits.1"
+
+
+@dataclass(frozen=True)
+class _Limits(ConfigBase):
+    limit: Annotated[float, PositiveOrInf] = float("inf")
+    finite: Annotated[float, Positive] = 1.0
+
+
+def test_a_limit_may_be_inf_only_where_its_range_says_so():
+    assert _Limits.from_dict({"limit": float("inf")}).limit == float("inf")
+    assert _Limits.from_dict({"limit": 2}).limit == 2.0
+    for bad in (float("nan"), float("-inf"), 0.0):
+        with pytest.raises(ConfigError, match=r"^limit: expected a number > 0 or inf"):
+            _Limits.from_dict({"limit": bad})
+    with pytest.raises(ConfigError, match=r"^finite: expected a finite number > 0"):
+        _Limits.from_dict({"finite": float("inf")})
