@@ -7,9 +7,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import pytest
+import yaml
 from click.testing import CliRunner
 
 from wbcomp.cli import cli
+from wbcomp.runner import config_reference
 from wbcomp.runner.config_reference import (
     ROOTS,
     field_rows,
@@ -106,3 +108,9 @@ def test_a_new_field_without_a_label_or_a_stale_label_is_reported():
 )
 def test_label_kinds(label: str, valid: bool):
     assert (label_problem(label) == "") is valid
+
+
+def test_a_field_labelled_twice_is_an_error():
+    text = 'walking:\n  "mass": "paper: Sec. V-A"\n  "mass": "wbcomp\'s estimate"\n'
+    with pytest.raises(ValueError, match="labelled twice: mass"):
+        yaml.load(text, Loader=config_reference._UniqueKeys)
