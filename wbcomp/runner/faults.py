@@ -489,35 +489,35 @@ def run_fault_campaign(
     duration = min(cfg.duration, QUICK_DURATION) if quick else cfg.duration
     at = _fault_time(fault_time, duration, cfg.sim.dt)
     cases = _select(standard_faults(at), only)
-    data = cfg.to_dict()
-    data["duration"] = duration
-    # validate every case before running any
+    data = {**cfg.to_dict(), "duration": duration}
+    # validate every case and the output folder before running any
     loaded = [load_task(data, dict(c.overrides)).config for c in cases]
-    out = Path(out_dir) if out_dir is not None else None
-    if out is not None and out.exists() and not out.is_dir():
-        raise ConfigError("--out", f"{out} exists and is not a folder")
-    if robot is None:
-        robot = load_robot(cfg.robot)
-    results = []
-    baseline: tuple[np.ndarray, int] | None = None
-    for case, task_cfg in zip(cases, loaded, strict=True):
-        row, track = _run_case(case, task_cfg, robot, baseline)
-        if case.name == "none" and track is not None:
-            baseline = track
-        results.append(row)
-        if progress is not None:
-            progress(row)
+    out = _out_folder(out_dir)
+    robot = robot if robot is not None else load_robot(cfg.robot)
+    results = _run_cases(cases, loaded, robot, progress)
     campaign = FaultCampaign(
         task=base.name,
         duration=duration,
         fault_time=at,
         seed=cfg.seed,
         quick=quick,
-        results=tuple(results),
+        results=results,
     )
     if out is not None:
         _write_campaign(out, campaign)
     return campaign
+
+
+def _out_folder(out_dir: str | Path | None) -> Path | None:
+    """``out_dir`` as a path (``None``: none).
+
+    Raises:
+        ConfigError: It exists and is not a folder.
+    """
+    out = Path(out_dir) if out_dir is not None else None
+    if out is not None and out.exists() and not out.is_dir():
+        raise ConfigError("--out", f"{out} exists and is not a folder")
+    return out
 
 
 def _fault_time(fault_time: float | None, duration: float, dt: float) -> float:
@@ -561,6 +561,25 @@ def _select(cases: tuple[FaultCase, ...], only: Sequence[str]) -> tuple[FaultCas
         if name not in names:
             raise NameLookupError("fault", name, names)
     return tuple(c for c in cases if c.name in only or c.name == "none")
+
+
+def _run_cases(
+    cases: Sequence[FaultCase],
+    loaded: Sequence[TaskConfig],
+    robot: Any,
+    progress: Callable[[FaultResult], None] | None,
+) -> tuple[FaultResult, ...]:
+    """Run every case in turn (the baseline first), reporting each row to ``progress``."""
+    results = []
+    baseline: tuple[np.ndarray, int] | None = None
+    for case, task_cfg in zip(cases, loaded, strict=True):
+        row, track = _run_case(case, task_cfg, robot, baseline)
+        if case.name == "none" and track is not None:
+            baseline = track
+        results.append(row)
+        if progress is not None:
+            progress(row)
+    return tuple(results)
 
 
 def _run_case(

@@ -202,14 +202,7 @@ def run_task(
     controller = make_controller(
         cfg.controller.name, robot, cfg.sim.dt, cfg.controller.config, _context(robot, loaded, q0)
     )
-    log = RunLog(
-        cfg.n_steps,
-        meta={
-            "joint_names": np.array(robot.joint_names),
-            "body_names": np.array(sim.body_names),
-            "dt": cfg.sim.dt,
-        },
-    )
+    log = RunLog(cfg.n_steps, meta=_log_meta(robot, sim, cfg.sim.dt))
     gt = sim.ground_truth()
     tracker = MetricsTracker(cfg.metrics, sim.body_names, cfg.terrain.ground_height, gt.com)
     for observer in observers:
@@ -219,14 +212,33 @@ def run_task(
     wall = _tick_loop(sim, obs, gt, controller, safety, tracker, log, observers, cfg)
     metrics = _run_metrics(loaded, robot, sim, controller, safety, tracker, wall)
     result = RunResult(task=cfg, name=loaded.name, metrics=metrics, log=log.as_dict())
+    return _finish(result, observers, out_dir, writers)
+
+
+def _log_meta(robot: Any, sim: Backend, dt: float) -> dict[str, Any]:
+    """The log's constant entries: joint and contact-body names, control period [s]."""
+    return {
+        "joint_names": np.array(robot.joint_names),
+        "body_names": np.array(sim.body_names),
+        "dt": dt,
+    }
+
+
+def _finish(
+    result: RunResult,
+    observers: Sequence[RunObserver],
+    out_dir: str | Path | None,
+    writers: Sequence[OutputWriter],
+) -> RunResult:
+    """Add the registered metrics hooks' metrics, tell the observers, write the outputs."""
     for hook in METRICS_HOOKS.values():
-        metrics.update(hook(result))
+        result.metrics.update(hook(result))
     for observer in observers:
         observer.end(result)
-    if out_dir is not None:
-        path = write_outputs(out_dir, result, writers)
-        result = RunResult(cfg, loaded.name, metrics, result.log, path)
-    return result
+    if out_dir is None:
+        return result
+    path = write_outputs(out_dir, result, writers)
+    return RunResult(result.task, result.name, result.metrics, result.log, path)
 
 
 def _load(
