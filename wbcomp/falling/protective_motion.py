@@ -8,10 +8,13 @@ two-phase optimum to whole-body joint trajectories with
 * the arms move from the standing posture to a protective posture (elbows bent by
   ``elbow_flexion``) with a quintic smoothstep that ends at ``arm_ready_time`` (later if
   the joint velocity limits need it);
-* the shoulder pitch of the protective posture is solved (fixed-point iteration) so that,
-  with the base following the model, the shoulder→hand line points ``arm_contact_angle``
-  ahead of the downward vertical when the hands first reach the ground: the hands land
-  ahead of the shoulders and of the chest, the compliant arms then cushion the torso.
+* the forward swing of the protective posture, a rotation of the arm about the lateral
+  axis through the shoulder centre posed by inverse kinematics
+  (:func:`wbcomp.falling.arm_posture.swing_arm`: a shoulder pitch joint alone on BHR-6P, the
+  three shoulder joints on Talos), is solved (fixed-point iteration) so that, with the base
+  following the model, the shoulder→hand line points ``arm_contact_angle`` ahead of the
+  downward vertical when the hands first reach the ground: the hands land ahead of the
+  shoulders and of the chest, the compliant arms then cushion the torso.
 
 The result is a :class:`ProtectiveMotion` (times, joint targets, modelled base trajectory,
 contact times, metadata). :func:`load_protective_motion` caches it reproducibly: it first
@@ -40,12 +43,16 @@ import pinocchio as pin
 from ..exceptions import ControlError, ParameterError
 from .config import ProtectiveMotionConfig
 from .fall_optimization import FallOptimizationResult, FallProblem, ModelComparison, compare_models
+from .arm_posture import shoulder_centre, swing_arm
 from .fall_simulation import FallSimulation
 from .profiles import smoothstep
 from .wholebody import WholeBodyFallMap
 
 MODEL_VERSION = 1
 """Bumped whenever the models, the optimisation or the mapping change their results."""
+
+SWING_RANGE = (-0.5 * math.pi, math.pi)
+"""[rad] range of the forward arm swing searched by the protective posture (wbcomp's choice)."""
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 """Folder of the committed protective-motion data files."""
@@ -185,17 +192,11 @@ class _Mapper:
         self.hand_fids = [robot.frame_id(robot.frames.l_hand), robot.frame_id(robot.frames.r_hand)]
 
     def arm_targets(self, forward: float) -> dict[str, np.ndarray]:
-        """Protective arm posture per side for a forward shoulder swing ``forward`` [rad]."""
-        wmap, robot = self.wmap, self.robot
+        """Protective arm posture per side (arm chain angles) for a forward swing [rad]."""
         out = {}
         for side in ("left", "right"):
-            sp, _, el = robot.arm_joints[side]
-            idx = self.arm_idx[side]
-            target = wmap.q_stand_joints[idx].copy()
-            # forward swing of a hanging arm = negative rotation about +y
-            target[0] = wmap.q_stand_joints[idx[0]] - forward / wmap.signs[sp]
-            target[2] = -self.cfg.elbow_flexion / wmap.signs[el]
-            out[side] = target
+            q = swing_arm(self.robot, self.wmap.q_bent, side, forward)
+            out[side] = q[7:][self.arm_idx[side]]
         return out
 
     def arm_duration(self, targets: Mapping[str, np.ndarray]) -> float:
@@ -251,30 +252,20 @@ class _Mapper:
         i = min(int(np.searchsorted(self.times, t)), len(self.times) - 1)
         T = self.base[i]
         q = robot.configuration(q_joints[i], T.translation, T.rotation)
-        data = robot.fk(q)
-        shoulder = data.oMi[robot.model.getJointId(robot.arm_joints["left"][0])].translation
-        hand = data.oMf[self.hand_fids[0]].translation
+        shoulder = shoulder_centre(robot, q, "left")
+        hand = robot.fk(q).oMf[self.hand_fids[0]].translation
         return math.atan2(float(hand[0] - shoulder[0]), float(shoulder[2] - hand[2]))
 
     def solve_forward(self) -> tuple[float, float]:
         """Forward shoulder swing [rad] and hand touchdown time [s] of the protective posture.
 
         Fixed point: swing ← swing + (arm_contact_angle − arm angle at the hand touchdown),
-        within the shoulder range; if the hands never touch before the chest, the arm angle is
-        taken at the chest touchdown.
+        within ``SWING_RANGE`` (the joint ranges bound the posture itself, through the IK of
+        :func:`~wbcomp.falling.arm_posture.swing_arm`); if the hands never touch before the
+        chest, the arm angle is taken at the chest touchdown.
         """
-        robot, wmap = self.robot, self.wmap
-        margin = 0.05
-        lo, hi = -math.inf, math.inf
-        for side in ("left", "right"):
-            sp = robot.arm_joints[side][0]
-            i = wmap.arms[side][0]
-            s = wmap.signs[sp]
-            qs = wmap.q_stand_joints[i]
-            a = -(robot.q_min[i] + margin - qs) * s
-            b = -(robot.q_max[i] - margin - qs) * s
-            lo, hi = max(lo, min(a, b)), min(hi, max(a, b))
-        forward = min(max(0.0, lo), hi)
+        lo, hi = SWING_RANGE
+        forward = 0.0
         t_hand = math.inf
         for _ in range(50):
             q, _ = self.joint_trajectory(forward)

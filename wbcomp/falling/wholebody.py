@@ -10,14 +10,15 @@ reduced-model state back to whole-body joint angles and a base placement:
 * hips and waist: the flywheel angle ψ (upper body relative to the thigh line) is split,
   a fraction ``waist_share`` on the waist pitch joint and the rest on both hip pitch joints;
 * arms: moved from the standing posture to a protective posture (see
-  :mod:`wbcomp.falling.protective_motion`);
+  :mod:`wbcomp.falling.protective_motion` and :mod:`wbcomp.falling.arm_posture`);
 * base: the whole body is placed so that the soles pivot about their front edge (the
   model's toe pivot, fixed in the world at its standing position) with the lower leg at the
   model's angle. With this placement the knee contact points, hip and waist joint centres
   and the chest contact point are exactly where the reduced model puts them.
 
 The signs s_* are read from the joint axes (world y component of each pitch joint's axis),
-so no joint-sign convention is hard-coded.
+so no joint-sign convention is hard-coded; the arms are posed by inverse kinematics, so
+they need no shoulder pitch joint.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import RobotDescriptionError
+from .arm_posture import arm_chain, shoulder_centre
 from .config import ProtectiveMotionConfig
 from .pendulum import FallModel, SagittalGeometry
 
@@ -70,10 +72,9 @@ class WholeBodyFallMap:
         self.knee = [index(n) for n in j.knee]
         self.ankle = [index(n) for n in j.ankle_pitch]
         self.waist = index(j.waist_pitch)
-        self.arms = {side: [index(n) for n in robot.arm_joints[side]] for side in ("left", "right")}
+        self.arms = {side: [index(n) for n in arm_chain(robot, side)] for side in ("left", "right")}
         self.signs = self._axis_signs(
             [*j.hip_pitch, *j.knee, *j.ankle_pitch, j.waist_pitch]
-            + [robot.arm_joints[s][0] for s in ("left", "right")]
             + [robot.arm_joints[s][2] for s in ("left", "right")]
         )
         self._names = names
@@ -93,15 +94,14 @@ class WholeBodyFallMap:
         has_head = bool(cfg.head_frame) and cfg.head_frame in robot.frame_names
         head3 = robot.frame_position(q, cfg.head_frame) if has_head else chest3
         self.has_head = has_head
-        shoulder_id = robot.model.getJointId(robot.arm_joints["left"][0])
-        shoulder3 = data.oMi[shoulder_id].translation.copy()
-        # arm reach with the protective elbow bend: shoulder axis to hand contact point
-        q_arm = q.copy()
-        elbow = robot.arm_joints["left"][2]
-        q_arm[robot.joint_q_index(elbow)] = -cfg.elbow_flexion * self.signs[elbow]
-        hand = robot.frame_position(q_arm, frames.l_hand)
-        reach = float(np.linalg.norm(hand - robot.fk(q_arm).oMi[shoulder_id].translation))
-        self.arm_reach = reach
+        shoulder3 = shoulder_centre(robot, q, "left")
+        # arm reach with the protective elbow bend: shoulder centre to hand contact point
+        self.q_bent = q.copy()
+        for side in ("left", "right"):
+            elbow = robot.arm_joints[side][2]
+            self.q_bent[robot.joint_q_index(elbow)] = -cfg.elbow_flexion * self.signs[elbow]
+        hand = robot.frame_position(self.q_bent, frames.l_hand)
+        self.arm_reach = float(np.linalg.norm(hand - shoulder3))
 
         def xz(p: np.ndarray) -> tuple[float, float]:
             return float(p[0]), float(p[2])
@@ -255,7 +255,8 @@ class WholeBodyFallMap:
         Args:
             knee_angle: κ [rad], interior knee angle of the leg triangle.
             flywheel: ψ [rad], upper-body pitch relative to the thigh line (0 standing).
-            arm_left: (shoulder pitch, shoulder roll, elbow) [rad]; standing values if None.
+            arm_left: angles [rad] of the left arm chain (``arm_posture.arm_chain``, torso
+                first); standing values if None.
             arm_right: same for the right arm.
         """
         j = self.config.joints
