@@ -352,27 +352,33 @@ class Robot:
         return pin.jacobianCenterOfMass(self.model, self.data, q, False).copy()
 
     # ------------------------------------------------------------------ arm quantities (Sec. IV)
-    def arm_jacobian(self, q: np.ndarray, side: str) -> np.ndarray:
-        """Linear Jacobian (3, 3) of the hand point w.r.t. the 3 arm joints of ``side``.
+    def arm_jacobian(
+        self, q: np.ndarray, side: str, v_indices: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Linear Jacobian (3, n) of the hand point w.r.t. arm joints of ``side``.
 
-        Columns are (shoulder pitch, shoulder roll, elbow pitch), rows world x, y, z.
+        Columns are the 3 arm joints (shoulder pitch, shoulder roll, elbow pitch), or the
+        joints at ``v_indices`` (indices in ``v``); rows world x, y, z.
         """
-        idx = self._arm_v_idx[check_side(side)]
+        idx = self._arm_v_idx[check_side(side)] if v_indices is None else v_indices
         fid = self._hand_fid[side]
         return pin.getFrameJacobian(self.model, self._jacobians(q), fid, _LWA)[:3, idx]
 
-    def arm_joint_torques(self, q: np.ndarray, side: str, force: np.ndarray) -> np.ndarray:
-        """Eq. (30) tau = J^T F: arm joint torques (3,) [N·m] of a hand force.
+    def arm_joint_torques(
+        self, q: np.ndarray, side: str, force: np.ndarray, v_indices: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Eq. (30) tau = J^T F: arm joint torques (n,) [N·m] of a hand force.
 
         Args:
             q: Configuration (nq,).
             side: "left" or "right".
             force: Force applied ON the hand, world axes (3,) [N].
+            v_indices: Indices in ``v`` of the joints (default: the 3 arm joints).
         """
         force = np.asarray(force, dtype=float)
         if force.shape != (3,) or not np.isfinite(force).all():
             raise ParameterError("force", force, "must be a finite array of shape (3,) [N]")
-        return self.arm_jacobian(q, side).T @ force
+        return self.arm_jacobian(q, side, v_indices).T @ force
 
     def knee_height(self, q: np.ndarray) -> float:
         """Mean world height of the two knee contact points [m] (the "ground" of Eq. (32))."""

@@ -55,4 +55,4 @@ def test_compare_markdown_has_a_row_per_task_and_plant():
     assert lines[0].startswith("| `stand_flat` | builtin | holds |")
     assert lines[1].startswith("| `stand_flat` | mujoco | holds |")
     assert lines[2].startswith("| `no_such_task` | both | cannot run:")
-    assert all(line.count("|") == 9 for line in lines)
+    assert all(line.count("|") == 11 for line in lines)

@@ -4,6 +4,8 @@ The default substep (``SimConfig.substep``) is chosen so that a run at a 4x fine
 gives the same verdict (fallen or not), the same largest torso tilt and the same peak
 contact forces per body (period means, see ``ContactSimulator.ground_truth``) within
 10 %, with floors for readings near zero: 0.1 deg of tilt, 5 % of the robot's weight.
+The peaks of a stiff impact (``fall_forward``) are step-dependent; their means over
+20 ms (``peak_contact_force_20ms_N``) are not, on either plant.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import pytest
 
 from wbcomp.runner import available_tasks, run_task
 from wbcomp.sim import SimConfig
+from wbcomp.sim.mujoco import MujocoConfig
 
 REL = 0.10
 TILT_FLOOR = 0.1  # [deg]
@@ -64,8 +67,27 @@ def test_verdict_and_tilt_agree_with_a_4x_finer_substep(runs, task):
     ],
 )
 def test_peak_forces_agree_with_a_4x_finer_substep(bhr6p, runs, task):
-    coarse, finer = runs(task)
-    weight = bhr6p.mass * 9.81
-    for body, force in coarse["peak_contact_force_N"].items():
-        pair = (force, finer["peak_contact_force_N"][body])
-        assert _close(*pair, FORCE_FLOOR * weight), (body, pair)
+    _assert_peaks_close(*runs(task), "peak_contact_force_N", bhr6p.mass * 9.81)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", sorted(available_tasks()))
+def test_20ms_peak_forces_agree_with_a_4x_finer_substep(bhr6p, runs, task):
+    _assert_peaks_close(*runs(task), "peak_contact_force_20ms_N", bhr6p.mass * 9.81)
+
+
+@pytest.mark.slow
+def test_fall_forward_20ms_peak_forces_agree_with_a_4x_finer_mujoco_step(bhr6p):
+    step = MujocoConfig().timestep
+    coarse, finer = (
+        run_task("fall_forward", overrides={"sim.backend": "mujoco", **extra}, robot=bhr6p).metrics
+        for extra in ({}, {"sim.mujoco.timestep": step / 4.0})
+    )
+    assert coarse["fallen"] == finer["fallen"]
+    _assert_peaks_close(coarse, finer, "peak_contact_force_20ms_N", bhr6p.mass * 9.81)
+
+
+def _assert_peaks_close(coarse: dict, finer: dict, key: str, weight: float) -> None:
+    for body, force in coarse[key].items():
+        pair = (force, finer[key][body])
+        assert _close(*pair, FORCE_FLOOR * weight), (key, body, pair)

@@ -17,6 +17,11 @@ _ROWS = {
     "peak_l_hand_N": ("peak force l_hand", "N"),
     "peak_r_hand_N": ("peak force r_hand", "N"),
     "peak_chest_N": ("peak force chest", "N"),
+    "peak_l_sole_20ms_N": ("20 ms peak force l_sole", "N"),
+    "peak_r_sole_20ms_N": ("20 ms peak force r_sole", "N"),
+    "peak_l_hand_20ms_N": ("20 ms peak force l_hand", "N"),
+    "peak_r_hand_20ms_N": ("20 ms peak force r_hand", "N"),
+    "peak_chest_20ms_N": ("20 ms peak force chest", "N"),
     "max_dcm_error_m": ("max DCM error", "m"),
     "final_base_position_m": ("final base position", "m"),
     "realtime_factor": ("real-time factor", "x"),
@@ -60,7 +65,8 @@ def comparison_table(result: dict[str, Any]) -> str:
 #: Columns of the Markdown table: one row per task and plant.
 MARKDOWN_HEADER = (
     "| task | plant | verdict | max tilt [°] | peak sole l / r [N] | peak hand l / r, chest [N] "
-    "| max DCM error [m] | final base position [m] |\n|---|---|---|---|---|---|---|---|"
+    "| 20 ms peak sole l / r [N] | 20 ms peak hand l / r, chest [N] "
+    "| max DCM error [m] | final base position [m] |\n|---|---|---|---|---|---|---|---|---|---|"
 )
 
 
@@ -68,7 +74,7 @@ def markdown_rows(result: dict[str, Any]) -> list[str]:
     """Markdown rows (one per plant) of one task's result, or its error."""
     task = f"`{result['task']}`"
     if "error" in result:
-        return [f"| {task} | both | cannot run: {result['error'][:80]} | | | | | |"]
+        return [f"| {task} | both | cannot run: {result['error'][:80]} | | | | | | | |"]
     rows = []
     for name, plant in result["plants"].items():
         c = {key: _cell(key, plant) for key in _ROWS}
@@ -76,6 +82,8 @@ def markdown_rows(result: dict[str, Any]) -> list[str]:
             f"| {task} | {name} | {c['fallen']} | {c['max_torso_tilt_deg']} "
             f"| {c['peak_l_sole_N']} / {c['peak_r_sole_N']} "
             f"| {c['peak_l_hand_N']} / {c['peak_r_hand_N']} / {c['peak_chest_N']} "
+            f"| {c['peak_l_sole_20ms_N']} / {c['peak_r_sole_20ms_N']} "
+            f"| {c['peak_l_hand_20ms_N']} / {c['peak_r_hand_20ms_N']} / {c['peak_chest_20ms_N']} "
             f"| {c['max_dcm_error_m']} | {c['final_base_position_m']} |"
         )
     return rows
@@ -110,10 +118,10 @@ def compare(
 ) -> None:
     """Run each TASK on the built-in simulator and on MuJoCo; print the headline metrics.
 
-    Verdict, max torso tilt, peak sole, hand and chest forces, max DCM error, final base
-    position and real-time factor, one column per plant. A task that cannot run (an
-    invalid task or override) is reported and the others still run; the exit status is
-    then non-zero.
+    Verdict, max torso tilt, peak sole, hand and chest forces (per tick and over 20 ms),
+    max DCM error, final base position and real-time factor, one column per plant. A task
+    that cannot run (an invalid task or override) is reported and the others still run;
+    the exit status is then non-zero.
     """
     from ..exceptions import WbcompError
     from ..runner.compare import compare_plants

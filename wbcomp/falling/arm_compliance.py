@@ -7,7 +7,7 @@ Per control tick, from the sensors only (IMU and joint encoders, no hand force s
 2. the :class:`~wbcomp.falling.impact.VirtualImpactModel` turns them into the vertical
    force on each hand, ``F = -K·min(h - h0, 0) - B·min(ḣ, 0)`` (Eq. (32), damping gated by
    ``h < h0``);
-3. ``τ = Jᵀ F`` maps it to the 3 arm joints of each side (Eq. (30), through
+3. ``τ = Jᵀ F`` maps it to the 3 compliant joints of each side (Eq. (30), through
    :meth:`wbcomp.Robot.arm_joint_torques` with ``F = [0, 0, F]`` the force *on* the hand);
 4. one compliance axis per arm joint, six axes in one vectorised
    :class:`~wbcomp.control.ComplianceController` (Table I preset ``arm_joint``, R = 100),
@@ -304,9 +304,12 @@ class ArmCompliance:
         robot: The :class:`wbcomp.Robot`.
         dt: [s] control period.
         config: Settings (defaults: preset ``paper``).
+        joints: Per side the 3 compliant joints (swing, roll, elbow), e.g. from
+            :func:`~wbcomp.falling.arm_posture.compliance_joints`; default
+            ``robot.arm_joints``.
 
     Attributes:
-        joint_names: The 6 arm joints (left shoulder pitch, roll, elbow, then right).
+        joint_names: The 6 arm joints (left swing, roll, elbow, then right).
         joint_indices: (6,) their indices in the actuated joint vector (``q[7:]`` order).
         controller: The 6-axis :class:`~wbcomp.control.ComplianceController`.
 
@@ -317,7 +320,13 @@ class ArmCompliance:
         >>> q_cmd[arms.joint_indices] = q_des[arms.joint_indices] + state.offsets
     """
 
-    def __init__(self, robot: Any, dt: float, config: ArmComplianceConfig | None = None) -> None:
+    def __init__(
+        self,
+        robot: Any,
+        dt: float,
+        config: ArmComplianceConfig | None = None,
+        joints: Mapping[str, tuple[str, str, str]] | None = None,
+    ) -> None:
         self.robot = robot
         self.config = config or ArmComplianceConfig()
         self.dt = float(dt)
@@ -325,10 +334,14 @@ class ArmCompliance:
             robot, self.config.height_reference, self.config.ground_bodies
         )
         self.impact = VirtualImpactModel.from_config(self.config.impact)
-        self.joint_names: tuple[str, ...] = tuple(j for s in SIDES for j in robot.arm_joints[s])
+        arms = robot.arm_joints if joints is None else joints
+        self.joint_names: tuple[str, ...] = tuple(
+            robot.joint_name(j) for s in SIDES for j in arms[s]
+        )
         self.joint_indices = np.array(
             [robot.joint_q_index(j) - 7 for j in self.joint_names], dtype=int
         )
+        self._v_idx = (self.joint_indices + 6).reshape(2, 3)
         self.controller = ComplianceController.from_axes(
             [self.config.axis] * len(self.joint_names), self.dt, names=self.joint_names
         )
@@ -456,7 +469,7 @@ class ArmCompliance:
         h, hd = est.heights(q, v)
         u = self._u
         for i, side in enumerate(SIDES):
-            u[i] = robot.arm_joint_torques(q, side, self._unit)  # J_z,iᵀ, Eq. (30)
+            u[i] = robot.arm_joint_torques(q, side, self._unit, self._v_idx[i])  # J_z,iᵀ (30)
         inside = h < self.impact.rest_height
         rate = hd
         if cfg.enabled and cfg.integration == "implicit":

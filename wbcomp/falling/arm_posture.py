@@ -10,11 +10,11 @@ BHR-6P's shoulder pitch, shoulder roll and elbow; Talos' seven arm joints. Its p
 * the wrist joints below the elbow keep their standing angles.
 
 :func:`swing_arm` poses an arm for a forward swing ``φ`` [rad] about the lateral (world y)
-axis through the shoulder centre: the hand point of the standing arm (elbow at its protective
-bend) rotated by ``φ`` forwards is the target of a position IK over the shoulder joints
-(Gauss-Newton with the joint range as a box, warm-started along the swing). A shoulder pitch
-joint (BHR-6P) solves it alone; Talos, whose first shoulder joint turns about the vertical,
-solves it by its three shoulder joints together.
+axis: the shoulder→hand vector of the standing arm (elbow at its protective bend) rotated by
+``φ`` forwards is the target of an IK over the shoulder joints (Gauss-Newton with the joint
+range as a box, warm-started along the swing); :func:`swing_range` gives the swings it
+reaches. A shoulder pitch joint (BHR-6P) solves it alone; Talos, whose first shoulder joint
+turns about the vertical, solves it by its three shoulder joints together.
 
 :func:`compliance_joints` names the three compliant joints of each arm for Eqs. (30)-(31) in
 the order (swing, roll, elbow) the task files' ``offset_limit`` uses: the shoulder joint whose
@@ -26,6 +26,7 @@ forward axis, and the elbow.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -33,7 +34,14 @@ import pinocchio as pin
 
 from ..exceptions import ControlError
 
-__all__ = ["arm_chain", "compliance_joints", "shoulder_centre", "shoulder_joints", "swing_arm"]
+__all__ = [
+    "arm_chain",
+    "compliance_joints",
+    "shoulder_centre",
+    "shoulder_joints",
+    "swing_arm",
+    "swing_range",
+]
 
 SIDES = ("left", "right")
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -46,6 +54,9 @@ SWING_STEP = 0.1
 DAMPING = 1e-4
 #: [rad] largest joint step of one IK iteration (wbcomp's choice).
 MAX_STEP = 0.1
+#: [-] IK residual, in arm lengths (shoulder centre to hand), beyond which a swing counts as
+#: out of reach (wbcomp's choice: 5 %, a joint held at its range's margin).
+REACH_TOLERANCE = 0.05
 
 
 def arm_chain(robot: Any, side: str) -> tuple[str, ...]:
@@ -75,12 +86,11 @@ def _axes(robot: Any, q: np.ndarray, joints: tuple[str, ...]) -> np.ndarray:
     """(n, 3) world axes of ``joints`` at ``q``."""
     data = robot.model.createData()
     pin.computeJointJacobians(robot.model, data, q)
-    return np.array(
-        [
-            pin.getJointJacobian(robot.model, data, robot.joint_id(j), _LWA)[3:, robot.joint_v_index(j)]
-            for j in joints
-        ]
-    )
+    rows = []
+    for j in joints:
+        jac = pin.getJointJacobian(robot.model, data, robot.joint_id(j), _LWA)
+        rows.append(jac[3:, robot.joint_v_index(j)])
+    return np.array(rows)
 
 
 def compliance_joints(robot: Any, q: np.ndarray) -> dict[str, tuple[str, str, str]]:
@@ -99,27 +109,57 @@ def compliance_joints(robot: Any, q: np.ndarray) -> dict[str, tuple[str, str, st
     return out
 
 
-def _solve(robot: Any, q: np.ndarray, side: str, target: np.ndarray, v_idx: np.ndarray) -> None:
-    """Gauss-Newton position IK of the hand of ``side`` on ``q[7 + v_idx - 6]`` (in place)."""
+def _solve(robot: Any, q: np.ndarray, side: str, arm: np.ndarray, v_idx: np.ndarray) -> float:
+    """Gauss-Newton IK of the shoulder→hand vector of ``side`` onto ``arm`` (``q`` in place).
+
+    The unknowns are the joints at ``v_idx``, kept inside their range.
+
+    Returns:
+        [m] the distance left between the shoulder→hand vector and ``arm``.
+    """
     model, data = robot.model, robot.model.createData()
     fid = robot.frame_id(robot.frames.hand(side))
+    centre = robot.joint_id(shoulder_joints(robot, side)[-1])
     qi = v_idx + 1  # 1-DoF joints after the free flyer: idx_q = idx_v + 1
     lo = np.asarray(robot.q_min)[v_idx - 6] + LIMIT_MARGIN
     hi = np.asarray(robot.q_max)[v_idx - 6] - LIMIT_MARGIN
+    err = np.zeros(3)
     for _ in range(200):
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
-        err = target - data.oMf[fid].translation
+        err = arm - (data.oMf[fid].translation - data.oMi[centre].translation)
         if float(err @ err) < 1e-24:
-            return
-        jac = pin.getFrameJacobian(model, data, fid, _LWA)[:3, v_idx]
+            break
+        jac = (
+            pin.getFrameJacobian(model, data, fid, _LWA)[:3, v_idx]
+            - pin.getJointJacobian(model, data, centre, _LWA)[:3, v_idx]
+        )
         step = np.linalg.solve(jac.T @ jac + DAMPING * np.eye(len(v_idx)), jac.T @ err)
         norm = float(np.linalg.norm(step))
         if norm > MAX_STEP:
             step *= MAX_STEP / norm
         q[qi] = np.clip(q[qi] + step, np.minimum(lo, q[qi]), np.maximum(hi, q[qi]))
         if float(step @ step) < 1e-26:
-            return
+            break
+    pin.framesForwardKinematics(model, data, q)
+    return float(np.linalg.norm(arm - (data.oMf[fid].translation - data.oMi[centre].translation)))
+
+
+def _swings(
+    robot: Any, q_bent: np.ndarray, side: str, forward: float
+) -> Iterator[tuple[float, np.ndarray, float]]:
+    """Yield (swing [rad], configuration, IK residual [m]) along the swing to ``forward``."""
+    q = np.array(q_bent, dtype=float)
+    arm = robot.fk(q).oMf[robot.frame_id(robot.frames.hand(side))].translation - shoulder_centre(
+        robot, q, side
+    )
+    v_idx = np.array([robot.joint_v_index(j) for j in shoulder_joints(robot, side)])
+    steps = max(1, math.ceil(abs(forward) / SWING_STEP))
+    for k in range(1, steps + 1):
+        a = -forward * k / steps  # a forward swing of a hanging arm turns it about -y
+        c, s = math.cos(a), math.sin(a)
+        rot = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+        yield -a, q, _solve(robot, q, side, rot @ arm, v_idx)
 
 
 def swing_arm(robot: Any, q_bent: np.ndarray, side: str, forward: float) -> np.ndarray:
@@ -135,13 +175,27 @@ def swing_arm(robot: Any, q_bent: np.ndarray, side: str, forward: float) -> np.n
         (nq,) the configuration with the shoulder joints solved (a copy).
     """
     q = np.array(q_bent, dtype=float)
-    centre = shoulder_centre(robot, q, side)
-    hand = robot.fk(q).oMf[robot.frame_id(robot.frames.hand(side))].translation - centre
-    v_idx = np.array([robot.joint_v_index(j) for j in shoulder_joints(robot, side)])
-    steps = max(1, math.ceil(abs(forward) / SWING_STEP))
-    for k in range(1, steps + 1):
-        a = -forward * k / steps  # a forward swing of a hanging arm turns it about -y
-        c, s = math.cos(a), math.sin(a)
-        rot = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-        _solve(robot, q, side, centre + rot @ hand, v_idx)
-    return q
+    for _, q_swung, _ in _swings(robot, q_bent, side, forward):
+        q = q_swung
+    return q.copy()
+
+
+def swing_range(robot: Any, q_bent: np.ndarray, side: str) -> tuple[float, float]:
+    """[rad] backward and forward swings (lo <= 0 <= hi) the arm of ``side`` reaches.
+
+    Walked in steps of ``SWING_STEP`` until the IK leaves the swung shoulder→hand vector by
+    more than ``REACH_TOLERANCE`` of its length (within ±π): with a shoulder pitch joint,
+    its range.
+    """
+    q = np.asarray(q_bent, dtype=float)
+    hand = robot.fk(q).oMf[robot.frame_id(robot.frames.hand(side))].translation
+    tolerance = REACH_TOLERANCE * float(np.linalg.norm(hand - shoulder_centre(robot, q, side)))
+    ends = []
+    for sign in (-1.0, 1.0):
+        reached = 0.0
+        for swing, _, residual in _swings(robot, q_bent, side, sign * math.pi):
+            if residual > tolerance:
+                break
+            reached = swing
+        ends.append(reached)
+    return ends[0], ends[1]

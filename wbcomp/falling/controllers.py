@@ -31,6 +31,10 @@ standing and walking.
             arm_hold: {offset_limit: [0.38, 0.1, 0.38], delay: 0.05, latch: true}  # off: paper
 
     ``detection: off`` never leaves normal control (the "no protection" baseline).
+    The compliant joints of each arm (swing, roll, elbow: the order of ``offset_limit``)
+    are chosen from the protective posture at the hand touchdown
+    (:func:`~wbcomp.falling.arm_posture.compliance_joints`), without a motion the
+    description's ``arm_joints``.
     ``arm_hold`` (:class:`ArmHoldStageConfig`) bounds the stroke of each arm's offsets
     inside the compliance core (no windup), optionally keeps every yield until the freeze
     (``latch``), freezes them shortly after that hand's estimated touchdown and may then
@@ -61,6 +65,7 @@ from ..interfaces import Command, Observation
 from ..runner.controller import ControllerContext, register_controller
 from ..runner.hooks import register_metrics_hook
 from .arm_compliance import ArmCompliance
+from .arm_posture import compliance_joints
 from .controller_config import ArmComplianceControllerConfig, FallProtectionConfig
 from .detection import FallDetector
 from .metrics import falling_metrics_hook
@@ -174,12 +179,6 @@ class FallProtectionController:
             cfg.inner.name, cfg.inner.config, f"{path}.inner.config"
         )
         self.detector = FallDetector(cfg.detection.detector)
-        self.arms = ArmCompliance(robot, dt, cfg.arm_compliance)
-        self._idx = self.arms.joint_indices
-        limit = cfg.arm_hold.offset_limit
-        self._offset_limit = None if limit is None else np.tile(np.asarray(limit, float), 2)
-        if self._offset_limit is not None and cfg.arm_hold.limit_mode == "core":
-            self.arms.set_stroke_limit(self._offset_limit)
         self.motion: ProtectiveMotion | None = None
         stage = cfg.protective_motion
         if stage.enabled and stage.file is not None:
@@ -189,11 +188,27 @@ class FallProtectionController:
                 raise ConfigError(f"{path}.protective_motion.file", f"cannot load: {exc}") from None
         elif stage.enabled:
             self.motion = load_protective_motion(robot, stage.motion)
-            if tuple(self.motion.joint_names) != tuple(robot.joint_names):
-                raise ParameterError(
-                    "protective_motion", self.motion.joint_names, "joint names differ from robot"
-                )
+        if self.motion is not None and tuple(self.motion.joint_names) != tuple(robot.joint_names):
+            raise ParameterError(
+                "protective_motion", self.motion.joint_names, "joint names differ from robot"
+            )
+        self.arms = ArmCompliance(robot, dt, cfg.arm_compliance, self._compliant_joints())
+        self._idx = self.arms.joint_indices
+        limit = cfg.arm_hold.offset_limit
+        self._offset_limit = None if limit is None else np.tile(np.asarray(limit, float), 2)
+        if self._offset_limit is not None and cfg.arm_hold.limit_mode == "core":
+            self.arms.set_stroke_limit(self._offset_limit)
         self._reset_state()
+
+    def _compliant_joints(self) -> dict[str, tuple[str, str, str]] | None:
+        """(swing, roll, elbow) per arm in the motion's posture at the hand touchdown."""
+        motion = self.motion
+        if motion is None:
+            return None
+        t = motion.hand_contact_time
+        return compliance_joints(
+            self.robot, motion.configuration(t if math.isfinite(t) else motion.chest_contact_time)
+        )
 
     def _reset_state(self) -> None:
         self.detector.reset()

@@ -41,18 +41,15 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import ControlError, ParameterError
+from .arm_posture import shoulder_centre, swing_arm, swing_range
 from .config import ProtectiveMotionConfig
 from .fall_optimization import FallOptimizationResult, FallProblem, ModelComparison, compare_models
-from .arm_posture import shoulder_centre, swing_arm
 from .fall_simulation import FallSimulation
 from .profiles import smoothstep
 from .wholebody import WholeBodyFallMap
 
 MODEL_VERSION = 1
 """Bumped whenever the models, the optimisation or the mapping change their results."""
-
-SWING_RANGE = (-0.5 * math.pi, math.pi)
-"""[rad] range of the forward arm swing searched by the protective posture (wbcomp's choice)."""
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 """Folder of the committed protective-motion data files."""
@@ -260,12 +257,13 @@ class _Mapper:
         """Forward shoulder swing [rad] and hand touchdown time [s] of the protective posture.
 
         Fixed point: swing ← swing + (arm_contact_angle − arm angle at the hand touchdown),
-        within ``SWING_RANGE`` (the joint ranges bound the posture itself, through the IK of
-        :func:`~wbcomp.falling.arm_posture.swing_arm`); if the hands never touch before the
-        chest, the arm angle is taken at the chest touchdown.
+        within the swings both arms reach (:func:`~wbcomp.falling.arm_posture.swing_range`,
+        with a shoulder pitch joint its range); if the hands never touch before the chest,
+        the arm angle is taken at the chest touchdown.
         """
-        lo, hi = SWING_RANGE
-        forward = 0.0
+        ranges = [swing_range(self.robot, self.wmap.q_bent, side) for side in ("left", "right")]
+        lo, hi = max(r[0] for r in ranges), min(r[1] for r in ranges)
+        forward = min(max(0.0, lo), hi)
         t_hand = math.inf
         for _ in range(50):
             q, _ = self.joint_trajectory(forward)

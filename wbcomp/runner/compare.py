@@ -2,7 +2,8 @@
 
 :func:`headline` picks from a run's metrics what tells two plants apart: the verdict
 (fallen, and when), the maximum torso tilt, the peak contact forces of the soles, hands
-and chest, the maximum DCM error (walking controllers) and the final base position.
+and chest (per tick, and their largest means over 20 ms), the maximum DCM error (walking
+controllers) and the final base position.
 :func:`compare_plants` runs a task once per plant (``sim.backend``), everything else
 equal.
 """
@@ -26,7 +27,8 @@ def headline(metrics: Mapping[str, Any]) -> dict[str, Any]:
 
     Returns:
         ``fallen``, ``fall_time_s``, ``max_torso_tilt_deg``, ``peak_<body>_N`` [N] for
-        :data:`HEADLINE_BODIES` (0 for a body the robot has not), ``max_dcm_error_m``
+        :data:`HEADLINE_BODIES` (0 for a body the robot has not), ``peak_<body>_20ms_N``
+        [N] (their largest means over 20 ms, step-independent), ``max_dcm_error_m``
         (``None`` without a walking controller), ``final_base_position_m`` and
         ``realtime_factor``.
     """
@@ -36,8 +38,11 @@ def headline(metrics: Mapping[str, Any]) -> dict[str, Any]:
         "fall_time_s": metrics.get("fall_time_s"),
         "max_torso_tilt_deg": float(metrics["max_torso_tilt_deg"]),
     }
+    windowed = metrics.get("peak_contact_force_20ms_N") or {}
     for body in HEADLINE_BODIES:
         out[f"peak_{body}_N"] = float(peaks.get(body, 0.0))
+    for body in HEADLINE_BODIES:
+        out[f"peak_{body}_20ms_N"] = float(windowed.get(body, 0.0))
     dcm = metrics.get("max_dcm_error_m")
     out["max_dcm_error_m"] = None if dcm is None else float(dcm)
     out["final_base_position_m"] = [float(x) for x in metrics["final_base_position_m"]]

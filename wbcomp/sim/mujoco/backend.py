@@ -24,7 +24,8 @@ averaged over the period. The frames are evaluated on the Pinocchio model at MuJ
 state, so both plants use the same frame definitions. The readings go through the same
 sensor model.
 
-**Ground truth**: per-body contact forces and centres of pressure from MuJoCo's
+**Ground truth**: per-body contact forces (the period's mean over its MuJoCo steps, as the
+built-in's period means) and centres of pressure (last step) from MuJoCo's
 contacts, penetration from the contact distances, the joint torques are the actuator
 forces of the last step.
 """
@@ -47,7 +48,7 @@ from ..sensors import SensorModel, SensorsConfig
 from ..simulator import FT_BODIES, SimConfig, resolve_frame
 from ..terrain import Terrain, TerrainConfig
 from .config import MujocoConfig
-from .contacts import ContactReading, read_contacts
+from .contacts import ContactReading, geom_forces, read_contacts
 from .geoms import contact_geoms
 from .model import mjcf_from_robot
 from .servo import TrackingServo
@@ -247,6 +248,7 @@ class MujocoBackend(PlantState, Backend):
             [q[7:].copy() for _ in range(self.config.command_delay)]
         )
         self._bad_qacc = self._warnings()
+        self._period_forces: np.ndarray | None = None  # (n_geoms, 3) [N] period means
         self.sensors = SensorModel(self._sensor_config, self.dt, self.nj, self.seed)
         self._imu_velocity_prev: np.ndarray | None = None
         return self._observe()
@@ -268,6 +270,7 @@ class MujocoBackend(PlantState, Backend):
         h = float(m.opt.timestep)
         t0 = self._k * self.dt
         servo = self.servo
+        impulse = np.zeros((len(self._offsets), 3))
         for i in range(self._n_sub):
             mj.mj_step1(m, d)
             r_next = cmd if i == self._n_sub - 1 else prev + ((i + 1) * h) * slope
@@ -276,6 +279,8 @@ class MujocoBackend(PlantState, Backend):
                 self._apply_actions(t0 + (i + 0.5) * h)
             mj.mj_step2(m, d)
             self._saturated |= servo.saturated(d.actuator_force)
+            impulse += geom_forces(mj, m, d, self._slot_of_geom, len(impulse))
+        self._period_forces = impulse / self._n_sub
         self._cmd = cmd
         self._k += 1
         self._check_state()
@@ -418,9 +423,15 @@ class MujocoBackend(PlantState, Backend):
         return points, forces, depth
 
     def ground_truth(self) -> GroundTruth:
-        """The true state at the time of the last observation."""
+        """The true state at the time of the last observation.
+
+        ``contact_forces`` are the period's mean contact force per body (the mean over its
+        MuJoCo steps), as on the built-in simulator; the CoPs and penetrations are those of
+        the last step.
+        """
         model, data, q, v = self.model, self.data, self._q, self._v
         c = self._contacts
+        forces = c.forces if self._period_forces is None else self._period_forces
         sel = self._sum_by_body
         normal = c.normal_forces @ sel
         weighted = (c.contact_points * c.normal_forces[:, None]).T @ sel
@@ -449,7 +460,7 @@ class MujocoBackend(PlantState, Backend):
             com_velocity=frozen_array(momentum[:3] / self.mass),
             momentum=frozen_array(momentum),
             torso_orientation=frozen_array(data.oMf[self._torso_fid].rotation),
-            contact_forces=dict(zip(names, frozen_array(sel.T @ c.forces), strict=True)),
+            contact_forces=dict(zip(names, frozen_array(sel.T @ forces), strict=True)),
             contact_cops=dict(zip(names, frozen_array(cops), strict=True)),
             penetration=max(depth_body),
             penetration_by_body=dict(zip(names, depth_body, strict=True)),

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ContactReading", "read_contacts"]
+__all__ = ["ContactReading", "geom_forces", "read_contacts"]
 
 
 @dataclass(frozen=True)
@@ -88,14 +88,7 @@ def read_contacts(
     dist = np.zeros(0)
     if ncon:
         con = data.contact
-        geom = con.geom[:ncon]
-        robot2 = point_of_geom[geom[:, 1]] >= 0
-        k = np.where(robot2, point_of_geom[geom[:, 1]], point_of_geom[geom[:, 0]])
-        sign = np.where(robot2, 1.0, -1.0)[:, None]
-        local = _local_wrenches(mj, model, data, ncon)
-        frame = con.frame[:ncon].reshape(-1, 3, 3)  # rows: normal, tangent 1, tangent 2
-        f_world = sign * np.einsum("nji,nj->ni", frame, local[:, :3])
-        t_world = sign * np.einsum("nji,nj->ni", frame, local[:, 3:])
+        k, local, f_world, t_world = _world_wrenches(mj, model, data, point_of_geom, ncon)
         pos = con.pos[:ncon].copy()
         dist = -con.dist[:ncon].copy()
         np.add.at(forces, k, f_world)
@@ -112,6 +105,35 @@ def read_contacts(
     return ContactReading(
         points, forces, torques, normal, contact_points, depth, k, pos, f_world, t_world, dist
     )
+
+
+def geom_forces(mj: Any, model: Any, data: Any, point_of_geom: np.ndarray, n: int) -> np.ndarray:
+    """(n, 3) [N] world force of the terrain on each contact geom in MuJoCo's last step.
+
+    The ``forces`` of :func:`read_contacts` alone, for a sum over every step of a period.
+    """
+    forces = np.zeros((n, 3))
+    ncon = int(data.ncon)
+    if ncon:
+        k, _, f_world, _ = _world_wrenches(mj, model, data, point_of_geom, ncon)
+        np.add.at(forces, k, f_world)
+    return forces
+
+
+def _world_wrenches(
+    mj: Any, model: Any, data: Any, point_of_geom: np.ndarray, ncon: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per contact: its geom row, local wrench, world force and torque on the robot."""
+    con = data.contact
+    geom = con.geom[:ncon]
+    robot2 = point_of_geom[geom[:, 1]] >= 0
+    k = np.where(robot2, point_of_geom[geom[:, 1]], point_of_geom[geom[:, 0]])
+    sign = np.where(robot2, 1.0, -1.0)[:, None]
+    local = _local_wrenches(mj, model, data, ncon)
+    frame = con.frame[:ncon].reshape(-1, 3, 3)  # rows: normal, tangent 1, tangent 2
+    f_world = sign * np.einsum("nji,nj->ni", frame, local[:, :3])
+    t_world = sign * np.einsum("nji,nj->ni", frame, local[:, 3:])
+    return k, local, f_world, t_world
 
 
 def _local_wrenches(mj: Any, model: Any, data: Any, ncon: int) -> np.ndarray:
