@@ -99,6 +99,21 @@ def test_push_moves_the_robot_and_is_reported(bhr6p):
     assert gt.com_velocity[0] > 0.01
 
 
+def test_ground_truth_contact_forces_are_the_terrain_forces_of_the_period(bhr6p):
+    """Period means of the terrain's forces: a push on the chest's body is none of them."""
+    push = PushConfig(name="p", frame="torso", force=(80.0, 0.0, 0.0), start=0.0, duration=0.2)
+    sim = MujocoBackend(bhr6p, actions=[push])
+    _hold(sim, bhr6p, 25)
+    gt = sim.ground_truth()
+    assert np.all(gt.contact_forces["chest"] == 0.0)
+    soles = gt.contact_forces["l_sole"] + gt.contact_forces["r_sole"]
+    # the soles carry the weight (the robot rocks) and hold it against the push
+    assert 0.8 < soles[2] / (bhr6p.mass * 9.81) < 1.2
+    assert -80.0 < soles[0] < -10.0
+    last = sum(f for f, b in zip(sim._contacts.forces, sim._body_of_geom, strict=True) if b < 2)
+    assert not np.allclose(last, soles, rtol=1e-9, atol=1e-9)  # a mean, not the last step
+
+
 def test_hoist_carries_the_robot(bhr6p):
     hoist = HoistConfig(
         name="h", frame="torso", keyframes=((0.0, 0.0), (0.2, 0.1), (1.0, 0.1)), relative=True

@@ -48,7 +48,7 @@ from ..sensors import SensorModel, SensorsConfig
 from ..simulator import FT_BODIES, SimConfig, resolve_frame
 from ..terrain import Terrain, TerrainConfig
 from .config import MujocoConfig
-from .contacts import ContactReading, geom_forces, read_contacts
+from .contacts import ContactReading, read_contacts
 from .geoms import contact_geoms
 from .model import mjcf_from_robot
 from .servo import TrackingServo
@@ -185,6 +185,18 @@ class MujocoBackend(PlantState, Backend):
         self._body_of_geom = np.array([g.body for g in geoms])
         self._sum_by_body = np.zeros((len(geoms), len(bodies)))
         self._sum_by_body[np.arange(len(geoms)), self._body_of_geom] = 1.0
+        # the MuJoCo body that carries each contact body's geoms (one each, distinct)
+        owner = {}
+        for g, b in zip(geoms, self._body_of_geom, strict=True):
+            owner.setdefault(int(b), set()).add(
+                int(m.geom_bodyid[mj.mj_name2id(m, mj.mjtObj.mjOBJ_GEOM, g.name)])
+            )
+        ids = [owner[b].pop() if len(owner.get(b, ())) == 1 else -1 for b in range(len(bodies))]
+        if -1 in ids or len(set(ids)) != len(ids):
+            raise ParameterError(
+                "robot.contact_bodies", self._body_names, "need one MuJoCo body each"
+            )
+        self._mj_body_of_contact = np.array(ids, dtype=int)
         self._point_fids = [self._frame_id(b.frame) for b in bodies]
         self._body_points = [np.asarray(b.points, dtype=float).reshape(-1, 3) for b in bodies]
         self._body_of_point = np.concatenate(
@@ -248,7 +260,7 @@ class MujocoBackend(PlantState, Backend):
             [q[7:].copy() for _ in range(self.config.command_delay)]
         )
         self._bad_qacc = self._warnings()
-        self._period_forces: np.ndarray | None = None  # (n_geoms, 3) [N] period means
+        self._period_forces: np.ndarray | None = None  # (n_bodies, 3) [N] period means
         self.sensors = SensorModel(self._sensor_config, self.dt, self.nj, self.seed)
         self._imu_velocity_prev: np.ndarray | None = None
         return self._observe()
@@ -270,7 +282,8 @@ class MujocoBackend(PlantState, Backend):
         h = float(m.opt.timestep)
         t0 = self._k * self.dt
         servo = self.servo
-        impulse = np.zeros((len(self._offsets), 3))
+        impulse = np.zeros((len(self._body_names), 3))
+        bodies = self._mj_body_of_contact
         for i in range(self._n_sub):
             mj.mj_step1(m, d)
             r_next = cmd if i == self._n_sub - 1 else prev + ((i + 1) * h) * slope
@@ -279,7 +292,10 @@ class MujocoBackend(PlantState, Backend):
                 self._apply_actions(t0 + (i + 0.5) * h)
             mj.mj_step2(m, d)
             self._saturated |= servo.saturated(d.actuator_force)
-            impulse += geom_forces(mj, m, d, self._slot_of_geom, len(impulse))
+            # the terrain's force on each contact body in this step: its external force
+            # less the pushes (MuJoCo's cfrc_ext, linear part, world frame)
+            mj.mj_rnePostConstraint(m, d)
+            impulse += d.cfrc_ext[bodies, 3:] - d.xfrc_applied[bodies, :3]
         self._period_forces = impulse / self._n_sub
         self._cmd = cmd
         self._k += 1
@@ -431,8 +447,8 @@ class MujocoBackend(PlantState, Backend):
         """
         model, data, q, v = self.model, self.data, self._q, self._v
         c = self._contacts
-        forces = c.forces if self._period_forces is None else self._period_forces
         sel = self._sum_by_body
+        forces = sel.T @ c.forces if self._period_forces is None else self._period_forces
         normal = c.normal_forces @ sel
         weighted = (c.contact_points * c.normal_forces[:, None]).T @ sel
         cops = np.where(normal > 0.0, weighted / np.maximum(normal, 1e-300), np.nan).T
@@ -460,7 +476,7 @@ class MujocoBackend(PlantState, Backend):
             com_velocity=frozen_array(momentum[:3] / self.mass),
             momentum=frozen_array(momentum),
             torso_orientation=frozen_array(data.oMf[self._torso_fid].rotation),
-            contact_forces=dict(zip(names, frozen_array(sel.T @ forces), strict=True)),
+            contact_forces=dict(zip(names, frozen_array(forces), strict=True)),
             contact_cops=dict(zip(names, frozen_array(cops), strict=True)),
             penetration=max(depth_body),
             penetration_by_body=dict(zip(names, depth_body, strict=True)),

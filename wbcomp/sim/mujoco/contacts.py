@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ContactReading", "geom_forces", "read_contacts"]
+__all__ = ["ContactReading", "read_contacts"]
 
 
 @dataclass(frozen=True)
@@ -105,19 +105,6 @@ def read_contacts(
     return ContactReading(
         points, forces, torques, normal, contact_points, depth, k, pos, f_world, t_world, dist
     )
-
-
-def geom_forces(mj: Any, model: Any, data: Any, point_of_geom: np.ndarray, n: int) -> np.ndarray:
-    """(n, 3) [N] world force of the terrain on each contact geom in MuJoCo's last step.
-
-    The ``forces`` of :func:`read_contacts` alone, for a sum over every step of a period.
-    """
-    forces = np.zeros((n, 3))
-    ncon = int(data.ncon)
-    if ncon:
-        k, _, f_world, _ = _world_wrenches(mj, model, data, point_of_geom, ncon)
-        np.add.at(forces, k, f_world)
-    return forces
 
 
 def _world_wrenches(
