@@ -1,5 +1,7 @@
-"""``python -m wbcomp.falling``: regenerate the committed BHR-6P protective motion."""
+"""``python -m wbcomp.falling [ROBOT]``: regenerate a committed protective motion (BHR-6P)."""
+
+import sys
 
 from .protective_motion import main
 
-main()
+main(*sys.argv[1:2])

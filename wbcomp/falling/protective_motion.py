@@ -18,12 +18,13 @@ two-phase optimum to whole-body joint trajectories with
 
 The result is a :class:`ProtectiveMotion` (times, joint targets, modelled base trajectory,
 contact times, metadata). :func:`load_protective_motion` caches it reproducibly: it first
-looks for the committed data file ``wbcomp/falling/data/protective_motion_<robot>.npz``,
+looks for the committed data file ``wbcomp/falling/data/protective_motion_<robot>.npz``
+(BHR-6P and Talos),
 then for a generated file in the cache directory (``$WBCOMP_CACHE_DIR`` or
 ``~/.cache/wbcomp``); a file is used only if its settings hash (robot description, joint
 limits, configuration and model version) matches, otherwise the motion is regenerated
-(deterministically) and written to the cache directory. Regenerate the committed file with
-``python -m wbcomp.falling``.
+(deterministically) and written to the cache directory. Regenerate the committed files with
+``python -m wbcomp.falling`` (BHR-6P) and ``python -m wbcomp.falling talos``.
 """
 
 from __future__ import annotations
@@ -483,11 +484,11 @@ def load_protective_motion(
     return motion
 
 
-def main() -> None:  # pragma: no cover - maintenance entry point
-    """Regenerate the committed data file of BHR-6P with the default configuration."""
+def main(robot_name: str = "bhr6p") -> None:  # pragma: no cover - maintenance entry point
+    """Regenerate the committed data file of a robot with the default configuration."""
     from ..robot import load_robot
 
-    robot = load_robot("bhr6p")
+    robot = load_robot(robot_name)
     motion, comparison = generate(robot)
     motion.save(packaged_path(robot.name))
     two, one = comparison.two_phase.simulation.events, comparison.single.simulation.events
