@@ -16,7 +16,7 @@ and 1928 N on MuJoCo at 0.25 and 0.0625 ms), ``peak_contact_force_20ms_N`` (by b
 largest mean of that norm over any 20 ms, :data:`FORCE_WINDOW`, each tick's reading taken
 as constant over its period; the load a force plate or a protective-motion requirement
 measures, and one that converges with the step: within 5 % on both plants at a 4x finer
-step, where 10 ms windows still differ by 13-15 % on the built-in),
+step, where 10 ms windows still differ by 13-14 % on the built-in),
 ``max_penetration_m``, ``min_com_height_m``, ``final_base_position_m``,
 ``saturated_joints`` (joints that reached their torque limit), ``wall_time_s``,
 ``realtime_factor`` (simulated / wall time); ``faults`` and ``safety`` come from the
