@@ -16,6 +16,7 @@ extra_frames:
   - {name: wbcomp_l_knee, parent: leg_left_4_link, xyz: [0.08, 0, -0.03]}      # front of the knee, on the shank
   - {name: wbcomp_r_knee, parent: leg_right_4_link, xyz: [0.08, 0, -0.03]}
   - {name: wbcomp_chest, parent: torso_2_link, xyz: [0.14, 0, 0.20]}           # front of the chest
+  - {name: head, parent: head_2_link, xyz: [0.02, 0, 0.12]}                    # head centre (the protective motion keeps it off the ground)
 
 frames:
   l_sole: left_sole_link     # under the ankle axis (Talos convention), not the rectangle centre
