@@ -56,9 +56,7 @@ def test_a_shoulder_pitch_joint_swings_the_arm_alone(bhr6p):
 
 
 @pytest.mark.parametrize("forward", [0.4, 1.0, 1.8])
-def test_talos_swings_its_arm_about_the_lateral_axis_by_its_three_shoulder_joints(
-    talos, forward
-):
+def test_talos_swings_its_arm_about_the_lateral_axis_by_its_three_shoulder_joints(talos, forward):
     q_bent = WholeBodyFallMap(talos).q_bent
     for side in SIDES:
         q = swing_arm(talos, q_bent, side, forward)

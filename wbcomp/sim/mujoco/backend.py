@@ -186,7 +186,7 @@ class MujocoBackend(PlantState, Backend):
         self._sum_by_body = np.zeros((len(geoms), len(bodies)))
         self._sum_by_body[np.arange(len(geoms)), self._body_of_geom] = 1.0
         # the MuJoCo body that carries each contact body's geoms (one each, distinct)
-        owner = {}
+        owner: dict[int, set[int]] = {}
         for g, b in zip(geoms, self._body_of_geom, strict=True):
             owner.setdefault(int(b), set()).add(
                 int(m.geom_bodyid[mj.mj_name2id(m, mj.mjtObj.mjOBJ_GEOM, g.name)])
