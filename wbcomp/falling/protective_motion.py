@@ -8,8 +8,8 @@ two-phase optimum to whole-body joint trajectories with
 * the arms move from the standing posture to a protective posture (elbows bent by
   ``elbow_flexion``) with a quintic smoothstep that ends at ``arm_ready_time`` (later if
   the joint velocity limits need it);
-* the forward swing of the protective posture, a rotation of the arm about the lateral
-  axis through the shoulder centre posed by inverse kinematics
+* the forward swing of the protective posture, a rotation of the shoulder→hand vector
+  about the lateral axis posed by inverse kinematics
   (:func:`wbcomp.falling.arm_posture.swing_arm`: a shoulder pitch joint alone on BHR-6P, the
   three shoulder joints on Talos), is solved (fixed-point iteration) so that, with the base
   following the model, the shoulder→hand line points ``arm_contact_angle`` ahead of the

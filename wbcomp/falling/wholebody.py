@@ -53,6 +53,9 @@ class WholeBodyFallMap:
     Attributes:
         model: the :class:`FallModel` of the robot.
         q_stand_joints: (n_joints,) [rad] standing joint angles.
+        q_bent: (nq,) the standing configuration with both elbows at ``elbow_flexion``
+            (the start of the protective arm posture).
+        arms: side → indices (in ``q_stand_joints``) of its arm chain, torso first.
         signs: joint name → world-y component of its axis (±1 for pitch joints).
     """
 
