@@ -21,10 +21,13 @@ median (over the ticks a hand carries load) and peak hand contact force; the arm
 torque margin at rest (the smallest ``τ_max − |τ|`` of the 6 arm joints over the last
 0.3 s); the largest arm offset.
 
+The same rows run on either plant (``--backend mujoco``: the MuJoCo plant, the task's
+``sim.backend`` replaced).
+
 Command line (prints one Markdown table per task)::
 
     PYTHONPATH=. python -m experiments.falling_ablation [--task fall_forward] [--cumulative-only]
-        [--push 350] [--leave-one-out]
+        [--push 350] [--leave-one-out] [--backend mujoco]
 """
 
 from __future__ import annotations
@@ -152,6 +155,7 @@ def ablation_rows(
     robot: Any = None,
     push: float | None = None,
     leave_one_out: bool = False,
+    backend: str | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Row label → :func:`row_metrics` for ``task`` (``arm_lowering`` or ``fall_forward``).
 
@@ -161,6 +165,7 @@ def ablation_rows(
         robot: Robot to reuse.
         push: [N] peak of the push replacing the task's first action's (``fall_forward``).
         leave_one_out: Also every addition but one ("all − x" rows).
+        backend: The plant (``builtin`` or ``mujoco``; ``None``: the task's ``sim.backend``).
     """
     if robot is None:
         from wbcomp.robot import load_robot
@@ -177,7 +182,9 @@ def ablation_rows(
     runs.update({f"… + {n}": (names[: i + 1], "printed") for i, n in enumerate(names)})
     if leave_one_out:
         runs.update({f"all − {n}": ([m for m in names if m != n], "printed") for n in names})
-    extra = {} if push is None else {"actions.0.force": [float(push), 0.0, 0.0]}
+    extra: dict[str, Any] = {} if push is None else {"actions.0.force": [float(push), 0.0, 0.0]}
+    if backend is not None:
+        extra["sim.backend"] = backend
     rigid = run_task(task, overrides={**_overrides(task, (), "rigid"), **extra}, robot=robot)
     reference = row_metrics(rigid, robot)
     limit = reference["hand_peak_N"] if lift else None
@@ -214,12 +221,18 @@ def main(argv: Sequence[str] | None = None) -> None:  # pragma: no cover - repor
     parser.add_argument("--cumulative-only", action="store_true")
     parser.add_argument("--push", type=float, help="[N] push peak of fall_forward")
     parser.add_argument("--leave-one-out", action="store_true", help="also 'all - x' rows")
+    parser.add_argument("--backend", choices=("builtin", "mujoco"), help="the plant")
     args = parser.parse_args(argv)
     for task in args.task or tuple(TASK_ADDITIONS):
         push = args.push if task == "fall_forward" else None
-        print(f"## {task}" + ("" if push is None else f" (push {push:.0f} N)") + "\n")
+        plant = "" if args.backend is None else f", {args.backend}"
+        print(f"## {task}{plant}" + ("" if push is None else f" (push {push:.0f} N)") + "\n")
         rows = ablation_rows(
-            task, args.cumulative_only, push=push, leave_one_out=args.leave_one_out
+            task,
+            args.cumulative_only,
+            push=push,
+            leave_one_out=args.leave_one_out,
+            backend=args.backend,
         )
         print(format_rows(rows))
         print()

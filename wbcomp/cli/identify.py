@@ -170,7 +170,7 @@ def _plot(path: Path, axis: str, fit: FitResult) -> None:
 def _experiment(
     robot: Any, axis: str, side: str, overrides: Sequence[str]
 ) -> tuple[Record, str, float]:
-    """Run the excitation of ``axis`` on the built-in plant: record, source label, period [s]."""
+    """Run the excitation of ``axis`` on the plant ``sim.backend``: record, source, period [s]."""
     from ..runner.excitation import ExcitationConfig, run_excitation
     from ..runner.task import apply_overrides
 
@@ -179,7 +179,8 @@ def _experiment(
     record = run_excitation(robot, cfg)
     f0, f1 = cfg.f_start, cfg.f_end
     signal = f"chirp {f0:g}-{f1:g} Hz" if cfg.signal == "chirp" else f"steps at {f0:g} Hz"
-    source = f"identified ({axis}, {side}, {signal}, {cfg.duration:g} s, builtin plant)"
+    plant = cfg.sim.backend
+    source = f"identified ({axis}, {side}, {signal}, {cfg.duration:g} s, {plant} plant)"
     return record, source, cfg.sim.dt
 
 
@@ -210,6 +211,13 @@ def _experiment(
     help="Override an excitation setting (repeatable), e.g. signal=steps, duration=12.",
 )
 @click.option(
+    "--backend",
+    type=click.Choice(["builtin", "mujoco"]),
+    default="builtin",
+    show_default=True,
+    help="The plant the excitation runs on: the built-in simulator or MuJoCo.",
+)
+@click.option(
     "--from-log",
     "log_file",
     type=click.Path(exists=True, dir_okay=False, path_type=Path),
@@ -228,6 +236,7 @@ def identify(
     side: str,
     out_dir: Path,
     overrides: tuple[str, ...],
+    backend: str,
     log_file: Path | None,
     dt: float | None,
 ) -> None:
@@ -241,6 +250,7 @@ def identify(
     if log_file is not None and len(axes) != 1:
         raise click.UsageError("--from-log needs exactly one --axis (the log's axis)")
     names = list(axes) if axes else list(AXES)
+    overrides = (f"sim.backend={backend}", *overrides)
     out_dir.mkdir(parents=True, exist_ok=True)
     loaded = None
     if log_file is None:
@@ -265,7 +275,7 @@ def identify(
         blocks.append(text)
         save_record(out_dir / f"{axis}.csv", record)
         _plot(out_dir / f"{axis}.png", axis, fit)
-    plant = "builtin" if log_file is None else f"log {log_file.name}"
+    plant = backend if log_file is None else f"log {log_file.name}"
     assert period is not None  # at least one axis ran
     gains_file = GainsFile(robot, plant, period, entries, stability)
     write_gains_file(out_dir / "gains.yaml", gains_file)

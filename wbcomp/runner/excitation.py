@@ -17,8 +17,8 @@ posture (6x6, sole frame origin, world axes; the body is held, so the base does 
 move). The loop is plain: ``reset``, then one ``step`` per control period, reading the
 :class:`~wbcomp.interfaces.Observation`. It runs on any
 :class:`~wbcomp.interfaces.Backend` built by ``make_backend(robot, sim_config, terrain,
-actions, sensors, seed)`` (the constructor of :class:`~wbcomp.sim.ContactSimulator`, the
-default).
+actions, sensors, seed)``; by default the plant ``sim.backend`` names (the built-in
+:class:`~wbcomp.sim.ContactSimulator` or :class:`~wbcomp.sim.mujoco.MujocoBackend`).
 
 The recorded ``p`` is the *commanded* offset, so the identified model holds everything
 between the command and the force: servo, structure, sole or glove contact, and the
@@ -108,6 +108,12 @@ class ExcitationConfig(ConfigBase):
         settle: [s] before the excitation: the press is ramped in over the first half
             and held over the second.
         tail: [s] held after the excitation.
+        taper: [s] raised-cosine fade-out at the end of a chirp, so that it ends at rest
+            instead of on a step (0: none). The step excites the modes Eq. (5) lacks (on
+            MuJoCo, the torque servos and the leg's inertia ring at about 20 Hz).
+        lead: [s] of the held press recorded before the excitation (``None``: from the
+            end of the press ramp, ``settle / 2``). On a plant with compliant servos the
+            ramp's end rings: record from later.
         clearance: [m] soles (or the hand) above the ground at reset.
         preload: [m] press below the touch height, the contact's preload (``None``:
             :data:`DEFAULT_PRELOAD`).
@@ -127,6 +133,8 @@ class ExcitationConfig(ConfigBase):
     duration: Annotated[float, Positive] = 8.0
     settle: Annotated[float, Positive] = 1.0
     tail: Annotated[float, NonNegative] = 0.5
+    taper: Annotated[float, NonNegative] = 0.0
+    lead: Annotated[float, Positive] | None = None
     clearance: Annotated[float, NonNegative] = 1.0e-3
     preload: Annotated[float, NonNegative] | None = None
     lift: Annotated[float, NonNegative] = 0.03
@@ -138,6 +146,10 @@ class ExcitationConfig(ConfigBase):
     def _validate(self, path: str) -> None:
         if self.f_end <= self.f_start:
             raise ConfigError(f"{path}.f_end" if path else "f_end", "must exceed f_start")
+        if self.lead is not None and self.lead > 0.5 * self.settle:
+            raise ConfigError(f"{path}.lead" if path else "lead", "must not exceed settle / 2")
+        if self.taper > self.duration:
+            raise ConfigError(f"{path}.taper" if path else "taper", "must not exceed duration")
 
     @property
     def signal_amplitude(self) -> float:
@@ -165,6 +177,9 @@ def excitation_offset(cfg: ExcitationConfig, t: float) -> float:
         return a if math.floor(2.0 * s * cfg.f_start) % 2 == 0 else -a
     rate = math.log(cfg.f_end / cfg.f_start) / cfg.duration
     phase = 2.0 * math.pi * cfg.f_start * math.expm1(rate * s) / rate
+    left = cfg.duration - s
+    if left < cfg.taper:
+        a *= 0.5 - 0.5 * math.cos(math.pi * left / cfg.taper)
     return a * math.sin(phase)
 
 
@@ -281,10 +296,22 @@ def _measure(robot: Any, cfg: ExcitationConfig, obs: Observation, backend: Backe
     )
 
 
-def _default_backend(*args: Any) -> Backend:
+def _default_backend(
+    robot: Any,
+    sim: SimConfig,
+    terrain: TerrainConfig,
+    actions: list[HoistConfig],
+    sensors: SensorsConfig,
+    seed: int,
+) -> Backend:
+    """The plant ``sim.backend`` names (the built-in simulator or MuJoCo)."""
+    if sim.backend == "mujoco":
+        from ..sim.mujoco.backend import MujocoBackend
+
+        return MujocoBackend(robot, sim, terrain, actions, sensors, seed)
     from ..sim.simulator import ContactSimulator
 
-    return ContactSimulator(*args)
+    return ContactSimulator(robot, sim, terrain, actions, sensors, seed)
 
 
 def run_excitation(
@@ -296,10 +323,12 @@ def run_excitation(
         robot: The robot (``wbcomp.Robot``).
         cfg: The experiment.
         make_backend: Builds the plant, ``make_backend(robot, sim_config, terrain,
-            actions, sensors, seed)`` (default :class:`~wbcomp.sim.ContactSimulator`).
+            actions, sensors, seed)`` (default: the plant ``cfg.sim.backend`` names,
+            :class:`~wbcomp.sim.ContactSimulator` or
+            :class:`~wbcomp.sim.mujoco.MujocoBackend`).
 
     Returns:
-        The record from the end of the ramp (``settle / 2``) to the end: ``t`` [s],
+        The record from ``lead`` before the excitation to the end: ``t`` [s],
         commanded ``p`` [m] or [rad], measured ``f`` [N] or [N·m].
     """
     build = make_backend if make_backend is not None else _default_backend
@@ -309,7 +338,8 @@ def run_excitation(
     backend = build(robot, cfg.sim, terrain, [cfg.fixture], cfg.sensors, cfg.seed)
     obs = backend.reset(q0)
     n_steps = round((cfg.settle + cfg.duration + cfg.tail) / backend.dt)
-    start = math.ceil(0.5 * cfg.settle / backend.dt)
+    lead = cfg.lead if cfg.lead is not None else 0.5 * cfg.settle
+    start = math.ceil((cfg.settle - lead) / backend.dt)
     t, p, f = np.zeros(n_steps), np.zeros(n_steps), np.zeros(n_steps)
     for k in range(n_steps):
         t_next = obs.t + backend.dt  # the command is reached at the end of the period
