@@ -8,6 +8,9 @@ identified on the built-in plant) and adds wbcomp's additions (:data:`ADDITIONS`
   Table I's weights on the public BHR code base's torque model and wbcomp's z estimate),
   the preset plus each addition alone (on :data:`SINGLE_TASKS`), and the default
   controller;
+* ``presets``: the printed laws alone on each set of design models (``paper``: identified
+  on the built-in plant, ``paper_mujoco``: identified on MuJoCo, ``paper_table_i``) and
+  the default controller;
 * ``cumulative``: ``paper_table_i`` plus the first 0, 1, 2, ... additions in the order of
   :data:`ADDITIONS`, stopping at the first set that passes (the smallest prefix that
   works; with all of them it is the default controller).
@@ -18,6 +21,7 @@ within :data:`WALKED_WITHIN` of the plan's final CoM (ground truth), and on Fig.
 foot offsets recover after the robot is lifted again (a finite ``recovery_time_s``)::
 
     python -m experiments.walking_paper single --out results/walking_paper
+    python -m experiments.walking_paper presets --tasks stand_on_obstacle walk_uneven --out DIR
     python -m experiments.walking_paper cumulative --plants builtin --out results/walking_paper
 
 Additions the stand task does not use (the swing and the walking pattern's) are skipped
@@ -47,6 +51,7 @@ __all__ = [
     "WALKED_WITHIN",
     "cumulative",
     "overrides",
+    "presets",
     "single",
 ]
 
@@ -156,6 +161,25 @@ def single(tasks: Sequence[str], plants: Sequence[str], log: Any = None) -> list
     return rows
 
 
+#: The variants of :func:`presets`: the printed laws on each set of design models.
+PRESET_VARIANTS: tuple[str, ...] = ("paper", "paper_mujoco", "paper_table_i")
+
+
+def presets(tasks: Sequence[str], plants: Sequence[str], log: Any = None) -> list[dict]:
+    """Each preset of :data:`PRESET_VARIANTS` and the default controller, per task and plant."""
+    from wbcomp.robot import load_robot
+
+    robot, rows = load_robot("bhr6p"), []
+    for plant in plants:
+        for task in tasks:
+            variants = {name: overrides(name, []) for name in PRESET_VARIANTS}
+            variants["default"] = {}
+            for variant, ov in variants.items():
+                rows.append(_run(task, plant, variant, ov, robot))
+                _progress(rows[-1], log)
+    return rows
+
+
 def cumulative(tasks: Sequence[str], plants: Sequence[str], log: Any = None) -> list[dict]:
     """``paper_table_i`` plus the first 0, 1, 2, ... additions until a run passes, pruned.
 
@@ -205,17 +229,17 @@ def _progress(row: Mapping[str, Any], log: Any) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Command line: ``single`` or ``cumulative`` with ``--out DIR`` (module docstring)."""
+    """Command line: ``single``, ``presets`` or ``cumulative``, ``--out DIR`` (module docstring)."""
     import sys
 
     parser = argparse.ArgumentParser(prog="python -m experiments.walking_paper")
-    parser.add_argument("experiment", choices=("single", "cumulative"))
+    parser.add_argument("experiment", choices=("single", "presets", "cumulative"))
     parser.add_argument("--out", required=True, type=Path, help="output folder")
     parser.add_argument("--tasks", nargs="*", default=list(TASKS))
     parser.add_argument("--plants", nargs="*", default=list(PLANTS), choices=PLANTS)
     args = parser.parse_args(argv)
     start = time.perf_counter()
-    run = single if args.experiment == "single" else cumulative
+    run = {"single": single, "presets": presets, "cumulative": cumulative}[args.experiment]
     rows = run(args.tasks, args.plants, log=sys.stderr)
     table = markdown_table(rows, COLUMNS)
     _write(args.out, f"{args.experiment}_{'_'.join(args.plants)}", rows, table)

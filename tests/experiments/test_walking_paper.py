@@ -27,3 +27,10 @@ def test_stages_a_task_switches_on_stay_off_unless_added():
     assert one.landing.enabled and one.landing.rise_end is None
     assert one.ankle_compliance.rate_deadband == (0.0, 0.0, 0.0)
     assert "swing profile" not in ex._additions("stand_on_obstacle")
+
+
+@pytest.mark.parametrize("preset", ex.PRESET_VARIANTS)
+def test_each_preset_variant_is_its_preset_without_additions(preset):
+    cfg = _config("walk_uneven", ex.overrides(preset, []))
+    assert cfg.preset == preset
+    assert not cfg.conformation.enabled and cfg.ankle_compliance.rate_deadband == (0.0, 0.0, 0.0)

@@ -11,7 +11,9 @@ from wbcomp.walking.ankle import AnkleCompliance
 from wbcomp.walking.controller_config import WalkingControllerConfig
 from wbcomp.walking.paper_preset import (
     IDENTIFIED_BUILTIN,
+    IDENTIFIED_MUJOCO,
     PAPER_R_SCALE,
+    PAPER_R_SCALE_MUJOCO,
     apply_paper_preset,
 )
 
@@ -22,7 +24,7 @@ def _radius(M: np.ndarray) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(M))))
 
 
-@pytest.mark.parametrize("name", ["paper", "paper_table_i"])
+@pytest.mark.parametrize("name", ["paper", "paper_table_i", "paper_mujoco"])
 def test_paper_preset_runs_the_printed_laws_only(name):
     cfg = WalkingControllerConfig.from_dict({"preset": name, "ankle_compliance": {"enabled": True}})
     ankle = cfg.ankle_compliance
@@ -62,21 +64,33 @@ def test_table_i_preset_keeps_the_default_design_models():
         assert (a.k1, a.k2, a.b, a.R) == (p.k1, p.k2, p.b, p.R)
 
 
+#: Preset -> (the plant's identified models, its R factors).
+DESIGNS = {
+    "paper": (IDENTIFIED_BUILTIN, PAPER_R_SCALE),
+    "paper_mujoco": (IDENTIFIED_MUJOCO, PAPER_R_SCALE_MUJOCO),
+}
+
+
+@pytest.mark.parametrize("preset", list(DESIGNS))
 @pytest.mark.parametrize("axis", ["z", "roll", "pitch"])
-def test_paper_gains_are_stable_with_the_rate_term_on_the_identified_model(axis):
-    """Eq. (18) with ḟ at T = 4 ms: the preset's R is stable, Table I's R is not."""
-    ankle = WalkingControllerConfig.from_dict({"preset": "paper"}).ankle_compliance
+def test_paper_gains_are_stable_with_the_rate_term_on_the_identified_model(preset, axis):
+    """Eq. (18) with ḟ at T = 4 ms on the models identified on each plant: the preset's R
+    is stable, Table I's R is not."""
+    ankle = WalkingControllerConfig.from_dict({"preset": preset}).ankle_compliance
     a = getattr(ankle, axis)
-    model = IDENTIFIED_BUILTIN[axis]
+    models, scale = DESIGNS[preset]
+    model = models[axis]
     assert (a.k1, a.k2, a.b) == (model.k1, model.k2, model.b)
-    assert a.R == pytest.approx(TABLE_I_R[TABLE_I_NAMES[axis]] * PAPER_R_SCALE[axis])
+    assert a.R == pytest.approx(TABLE_I_R[TABLE_I_NAMES[axis]] * scale[axis])
     kappa = a.gains().kappa
     assert _radius(discrete_loop_matrix(model, kappa, 0.004)) < 1.0
     assert _radius(discrete_loop_matrix_filtered(model, kappa, 0.004, a.derivative.cutoff)) < 1.0
     table_i = lqr_gains(model, a.Q, TABLE_I_R[TABLE_I_NAMES[axis]]).kappa
     assert _radius(discrete_loop_matrix(model, table_i, 0.004)) > 1.0
     smaller = lqr_gains(model, a.Q, a.R / 10.0).kappa  # the smallest power of ten
-    assert _radius(discrete_loop_matrix(model, smaller, 0.004)) > 1.0
+    exact = _radius(discrete_loop_matrix(model, smaller, 0.004))
+    filtered = _radius(discrete_loop_matrix_filtered(model, smaller, 0.004, a.derivative.cutoff))
+    assert max(exact, filtered) > 1.0
 
 
 def test_the_preset_builds_an_ankle_controller():

@@ -23,7 +23,7 @@ from .step_adjustment import StepAdjustmentConfig
 __all__ = ["WalkingControllerConfig"]
 
 Mode = Literal["walk", "stand"]
-Preset = Literal["wbcomp", "paper", "paper_table_i"]
+Preset = Literal["wbcomp", "paper", "paper_table_i", "paper_mujoco"]
 
 
 #: Sections switched by a YAML ``on``/``off`` (their ``enabled`` field).
@@ -49,8 +49,9 @@ class WalkingControllerConfig(ConfigBase):
     Attributes:
         preset: ``"wbcomp"`` (default: every stage as configured below) or a preset of the
             printed laws alone (:mod:`~wbcomp.walking.paper_preset`): ``"paper"`` (design
-            models identified on the built-in plant) or ``"paper_table_i"`` (Table I's
-            weights on the public BHR code base's torque model and wbcomp's z estimate).
+            models identified on the built-in plant), ``"paper_mujoco"`` (identified on
+            the MuJoCo plant) or ``"paper_table_i"`` (Table I's weights on the public BHR
+            code base's torque model and wbcomp's z estimate).
             The preset is applied first; the other keys of the mapping change it.
         mode: ``"walk"`` (the plan of ``walking``) or ``"stand"`` (a plan of 0 steps: stand
             on the initial feet, e.g. for ``stand_on_obstacle``).

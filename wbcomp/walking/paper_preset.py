@@ -18,7 +18,7 @@ The CoM stabilizer (Eq. (27)) and the posture feedback (Eq. (19) with ref. [15])
 are the paper's. Their clamps, the ḟ filters of the axes and the estimator's thresholds are
 wbcomp's estimates the printed laws need to run at all, and are not changed.
 
-Design models (the two presets differ only there):
+Design models (the presets differ only there):
 
 * ``paper``: the contact models **identified** on the built-in plant (``wbcomp identify``:
   z k1 = 1.705e6, k2 = 2.185e6 N/m, b = 2.384e4 N·s/m; roll 6999 / 9815 N·m/rad, 93.5
@@ -29,6 +29,12 @@ Design models (the two presets differ only there):
   spectral radius is 286 (z), 5.2 (roll) and 16.5 (pitch), and the z gains are refused
   by the controller (Eq. (16) alone diverges: T κ4 = 2.67 > 2). Scaling R is the design
   choice of wbcomp; the paper gives R for its (unpublished) models only.
+* ``paper_mujoco``: the same on the contact models **identified** on the MuJoCo plant
+  (``wbcomp identify --backend mujoco --set f_end=10 --set taper=0.5 --set lead=0.2``:
+  the torque-driven servos in series with the sole, :data:`IDENTIFIED_MUJOCO`), R scaled
+  so that the loop is stable with ḟ exact and with ḟ by difference
+  (:data:`PAPER_R_SCALE_MUJOCO`: 1e5 z, 100 roll, 100 pitch; with Table I's R the spectral
+  radius is 56 z, 2.1 roll, 7.0 pitch with ḟ exact, 223, 6.0 and 3.9 by difference).
 * ``paper_table_i``: Table I's Q and R on the design models wbcomp uses by default: the
   torque-channel model of the public BHR code base (k1 = 1000, k2 = 500 N·m/rad, b = 100
   N·m·s/rad) for roll and pitch, and wbcomp's estimate for z (k1 = 1500, k2 = 750 N/m,
@@ -53,7 +59,14 @@ from .ankle import AnkleComplianceConfig
 if TYPE_CHECKING:
     from .controller_config import WalkingControllerConfig
 
-__all__ = ["IDENTIFIED_BUILTIN", "PAPER_PRESETS", "PAPER_R_SCALE", "apply_paper_preset"]
+__all__ = [
+    "IDENTIFIED_BUILTIN",
+    "IDENTIFIED_MUJOCO",
+    "PAPER_PRESETS",
+    "PAPER_R_SCALE",
+    "PAPER_R_SCALE_MUJOCO",
+    "apply_paper_preset",
+]
 
 #: Contact models identified on the built-in plant by ``wbcomp identify`` (chirp 0.2-20 Hz,
 #: 8 s, left foot; fit NRMSE 0.22 % z, 0.52 % roll, 0.44 % pitch): [N/m, N·s/m] for z,
@@ -71,23 +84,46 @@ IDENTIFIED_BUILTIN: Mapping[str, ViscoelasticModel] = MappingProxyType(
 #: design; spectral radius 0.996 for each).
 PAPER_R_SCALE: Mapping[str, float] = MappingProxyType({"z": 1e5, "roll": 10.0, "pitch": 100.0})
 
+#: Contact models identified on the MuJoCo plant by ``wbcomp identify --backend mujoco``
+#: (chirp 0.2-10 Hz, 8 s, tapered over 0.5 s, left foot; fit NRMSE 4.9 % z, 7.2 % roll,
+#: 15 % pitch; z's k2 is not identified in this band, the model is a spring and damper in
+#: parallel): [N/m, N·s/m] for z, [N·m/rad, N·m·s/rad] for roll and pitch (identified).
+IDENTIFIED_MUJOCO: Mapping[str, ViscoelasticModel] = MappingProxyType(
+    {
+        "z": ViscoelasticModel(k1=312293.0, k2=3.98659e7, b=8286.51),
+        "roll": ViscoelasticModel(k1=1955.48, k2=52763.3, b=57.0406),
+        "pitch": ViscoelasticModel(k1=3114.13, k2=13513.3, b=122.089),
+    }
+)
+
+#: Factor on Table I's R per axis of the ``paper_mujoco`` preset: the smallest power of
+#: ten for which Eq. (18) with its ḟ term, exact and by forward difference (30 Hz), is
+#: stable at T = 4 ms on :data:`IDENTIFIED_MUJOCO` (wbcomp's design; spectral radius 0.996).
+PAPER_R_SCALE_MUJOCO: Mapping[str, float] = MappingProxyType(
+    {"z": 1e5, "roll": 100.0, "pitch": 100.0}
+)
+
 #: Names of the paper presets.
-PaperPreset = Literal["paper", "paper_table_i"]
+PaperPreset = Literal["paper", "paper_table_i", "paper_mujoco"]
 #: Preset names accepted by ``controller.config.preset`` besides ``"wbcomp"``.
-PAPER_PRESETS: tuple[PaperPreset, ...] = ("paper", "paper_table_i")
+PAPER_PRESETS: tuple[PaperPreset, ...] = ("paper", "paper_table_i", "paper_mujoco")
+#: Identified design models and R factors of each preset that designs on a plant's models.
+_DESIGN: Mapping[str, tuple[Mapping[str, ViscoelasticModel], Mapping[str, float]]] = {
+    "paper": (IDENTIFIED_BUILTIN, PAPER_R_SCALE),
+    "paper_mujoco": (IDENTIFIED_MUJOCO, PAPER_R_SCALE_MUJOCO),
+}
 
 
-def _printed_ankle(ankle: AnkleComplianceConfig, identified: bool) -> AnkleComplianceConfig:
+def _printed_ankle(ankle: AnkleComplianceConfig, name: str) -> AnkleComplianceConfig:
     """The ankle compliance of the printed Eq. (18) (see the module docstring)."""
     axes = {}
-    for name in ("z", "roll", "pitch"):
-        axis = getattr(ankle, name)
-        if identified:
-            m = IDENTIFIED_BUILTIN[name]
-            axis = dataclasses.replace(
-                axis, k1=m.k1, k2=m.k2, b=m.b, R=axis.R * PAPER_R_SCALE[name]
-            )
-        axes[name] = axis
+    for axis_name in ("z", "roll", "pitch"):
+        axis = getattr(ankle, axis_name)
+        if name in _DESIGN:
+            models, scale = _DESIGN[name]
+            m = models[axis_name]
+            axis = dataclasses.replace(axis, k1=m.k1, k2=m.k2, b=m.b, R=axis.R * scale[axis_name])
+        axes[axis_name] = axis
     return dataclasses.replace(
         ankle,
         rate_deadband=(0.0, 0.0, 0.0),
@@ -110,7 +146,7 @@ def apply_paper_preset(config: WalkingControllerConfig, name: str) -> WalkingCon
     return dataclasses.replace(
         config,
         preset=name,
-        ankle_compliance=_printed_ankle(config.ankle_compliance, name == "paper"),
+        ankle_compliance=_printed_ankle(config.ankle_compliance, name),
         landing=dataclasses.replace(
             config.landing,
             enabled=False,
