@@ -22,7 +22,8 @@ torque margin at rest (the smallest ``τ_max − |τ|`` of the 6 arm joints over
 0.3 s); the largest arm offset.
 
 The same rows run on either plant (``--backend mujoco``: the MuJoCo plant, the task's
-``sim.backend`` replaced).
+``sim.backend`` replaced; there also ``printed_mujoco``, the printed laws on the arm model
+identified on MuJoCo).
 
 Command line (prints one Markdown table per task)::
 
@@ -177,6 +178,8 @@ def ablation_rows(
         "printed": ((), "printed"),
         "printed_bhr (BHR code base model)": ((), "printed_bhr"),
     }
+    if backend == "mujoco":
+        runs["printed_mujoco (MuJoCo-identified model)"] = ((), "printed_mujoco")
     if not cumulative_only:
         runs.update({f"+ {n}": ((n,), "printed") for n in names[1:]})
     runs.update({f"… + {n}": (names[: i + 1], "printed") for i, n in enumerate(names)})

@@ -34,11 +34,12 @@ used here come from elsewhere, each labelled:
   1.1e-4 m/N but free poles of -2.7 and -5.3 rad/s (1.1-1.2 s to recover); a model 10x
   stiffer gives ``≈ 2.6e-5 m/N`` and cannot absorb the obstacle within the clamp.
 * **identified**: ``wbcomp identify`` fits ``(k1, k2, b)`` on a plant (built-in plant:
-  z 1.705e6 / 2.185e6 N/m, 2.384e4 N·s/m; roll 6999 / 9815 N·m/rad, 93.5 N·m·s/rad; pitch
-  2.01e4 / 2.73e4 N·m/rad, 273 N·m·s/rad). These are the sole's contact, 12-1900x stiffer
+  z 1.709e6 / 2.178e6 N/m, 2.570e4 N·s/m; roll 7077 / 9656 N·m/rad, 102.7 N·m·s/rad; pitch
+  2.03e4 / 2.69e4 N·m/rad, 299 N·m·s/rad). These are the sole's contact, 12-1900x stiffer
   than the models above; with Table I's R the sampled loop of Eq. (18) with its ḟ term
-  is unstable at T = 4 ms on them (spectral radius 286, 5.2, 16.5). The walking
-  controller's ``paper`` preset (:mod:`wbcomp.walking.paper_preset`) designs on them.
+  is unstable at T = 4 ms on them (spectral radius 291, 5.3, 16.7; on the MuJoCo plant's
+  models 56, 2.1, 7.0). The walking controller's ``paper`` and ``paper_mujoco`` presets
+  (:mod:`wbcomp.walking.paper_preset`) design on them.
 
 The design models set the compliance: the static compliance ``-κ1/κ3`` of the LQR design
 scales roughly with the inverse of the model's stiffness, so a model of the real contact

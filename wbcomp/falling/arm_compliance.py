@@ -86,6 +86,11 @@ def _arm_axis_default() -> ComplianceAxisConfig:
 #: the ground, shoulder pitch excited; NRMSE 1.8 %): k1 [N·m/rad], k2 [N·m/rad],
 #: b [N·m·s/rad].
 IDENTIFIED_ARM_MODEL: tuple[float, float, float] = (26087.7, 84310.4, 586.874)
+#: Arm joint model identified on the MuJoCo plant (``wbcomp identify -a arm --backend
+#: mujoco --set f_end=10 --set taper=0.5 --set lead=0.2``; NRMSE 1.5 %; the torque-driven
+#: shoulder servo in series with the glove, k2 not identified in this band): k1, k2
+#: [N·m/rad], b [N·m·s/rad].
+IDENTIFIED_ARM_MODEL_MUJOCO: tuple[float, float, float] = (3869.35, 352715.0, 73.81)
 
 #: [rad/s] offset rate bound of the ``printed`` presets: Eq. (31) has no bound; this one is
 #: large enough never to act (the servos' own 6 rad/s limit does), wbcomp's estimate.
@@ -203,7 +208,9 @@ class ArmComplianceConfig(ConfigBase):
 #:   public BHR code base; the gains are Table I's Q and R on the arm model identified on
 #:   the built-in plant (:data:`IDENTIFIED_ARM_MODEL`);
 #: * ``printed_bhr``: the same on the torque-channel model of the public BHR code base
-#:   (k1 = 1000, k2 = 500 N·m/rad, b = 100 N·m·s/rad, the ``arm_joint`` preset's).
+#:   (k1 = 1000, k2 = 500 N·m/rad, b = 100 N·m·s/rad, the ``arm_joint`` preset's);
+#: * ``printed_mujoco``: the same on the arm model identified on the MuJoCo plant
+#:   (:data:`IDENTIFIED_ARM_MODEL_MUJOCO`).
 #:
 #: Kept in every preset (not laws of the paper): the joint range minus ``joint_margin``
 #: and the core's ``dp_limit`` (a quarter turn, wbcomp's estimate) on ``q^d + Δq``.
@@ -214,6 +221,7 @@ ARM_COMPLIANCE_PRESETS: Mapping[str, ArmComplianceConfig] = MappingProxyType(
         "printed_bhr": _printed(
             (PRESETS["arm_joint"].k1, PRESETS["arm_joint"].k2, PRESETS["arm_joint"].b)
         ),
+        "printed_mujoco": _printed(IDENTIFIED_ARM_MODEL_MUJOCO),
         "sim": ArmComplianceConfig(
             impact=ImpactConfig(stiffness=2.0e4, damping=1.0e5, rest_height=0.10),
             torque_rate="model",

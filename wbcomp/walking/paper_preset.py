@@ -21,13 +21,14 @@ wbcomp's estimates the printed laws need to run at all, and are not changed.
 Design models (the presets differ only there):
 
 * ``paper``: the contact models **identified** on the built-in plant (``wbcomp identify``:
-  z k1 = 1.705e6, k2 = 2.185e6 N/m, b = 2.384e4 N·s/m; roll 6999 / 9815 N·m/rad, 93.5
-  N·m·s/rad; pitch 2.010e4 / 2.731e4 N·m/rad, 272.8 N·m·s/rad), Table I's Q and R scaled
+  z k1 = 1.709e6, k2 = 2.178e6 N/m, b = 2.570e4 N·s/m; roll 7077 / 9656 N·m/rad, 102.7
+  N·m·s/rad; pitch 2.029e4 / 2.693e4 N·m/rad, 298.8 N·m·s/rad), Table I's Q and R scaled
   by the smallest power of ten for which the sampled loop of Eq. (18) with its ḟ term is
-  stable at T = 4 ms on that model (:func:`wbcomp.control.analysis.discrete_loop_matrix`):
-  R = 500 x 1e5 (z), 20 x 10 (roll), 20 x 100 (pitch). With Table I's R itself the loop's
-  spectral radius is 286 (z), 5.2 (roll) and 16.5 (pitch), and the z gains are refused
-  by the controller (Eq. (16) alone diverges: T κ4 = 2.67 > 2). Scaling R is the design
+  stable at T = 4 ms on that model, ḟ exact and by forward difference
+  (:func:`wbcomp.control.analysis.discrete_loop_matrix`, ``discrete_loop_matrix_filtered``):
+  R = 500 x 1e5 (z), 20 x 100 (roll), 20 x 100 (pitch). With Table I's R itself the loop's
+  spectral radius is 291 (z), 5.3 (roll) and 16.7 (pitch), and the z gains are refused
+  by the controller (Eq. (16) alone diverges: T κ4 = 2.82 > 2). Scaling R is the design
   choice of wbcomp; the paper gives R for its (unpublished) models only.
 * ``paper_mujoco``: the same on the contact models **identified** on the MuJoCo plant
   (``wbcomp identify --backend mujoco --set f_end=10 --set taper=0.5 --set lead=0.2``:
@@ -69,20 +70,20 @@ __all__ = [
 ]
 
 #: Contact models identified on the built-in plant by ``wbcomp identify`` (chirp 0.2-20 Hz,
-#: 8 s, left foot; fit NRMSE 0.22 % z, 0.52 % roll, 0.44 % pitch): [N/m, N·s/m] for z,
+#: 8 s, left foot; fit NRMSE 0.13 % z, 0.41 % roll, 0.37 % pitch): [N/m, N·s/m] for z,
 #: [N·m/rad, N·m·s/rad] for roll and pitch (identified).
 IDENTIFIED_BUILTIN: Mapping[str, ViscoelasticModel] = MappingProxyType(
     {
-        "z": ViscoelasticModel(k1=1.70531e6, k2=2.185493e6, b=2.383984e4),
-        "roll": ViscoelasticModel(k1=6999.03, k2=9815.14, b=93.4778),
-        "pitch": ViscoelasticModel(k1=20096.08, k2=27305.61, b=272.7986),
+        "z": ViscoelasticModel(k1=1.709e6, k2=2.177517e6, b=2.569892e4),
+        "roll": ViscoelasticModel(k1=7076.584, k2=9655.925, b=102.7148),
+        "pitch": ViscoelasticModel(k1=20287.17, k2=26933.85, b=298.8249),
     }
 )
 
 #: Factor on Table I's R per axis of the ``paper`` preset: the smallest power of ten for
-#: which Eq. (18) with its ḟ term is stable at T = 4 ms on the identified model (wbcomp's
-#: design; spectral radius 0.996 for each).
-PAPER_R_SCALE: Mapping[str, float] = MappingProxyType({"z": 1e5, "roll": 10.0, "pitch": 100.0})
+#: which Eq. (18) with its ḟ term, exact and by forward difference (30 Hz), is stable at
+#: T = 4 ms on the identified model (wbcomp's design; spectral radius 0.996 for each).
+PAPER_R_SCALE: Mapping[str, float] = MappingProxyType({"z": 1e5, "roll": 100.0, "pitch": 100.0})
 
 #: Contact models identified on the MuJoCo plant by ``wbcomp identify --backend mujoco``
 #: (chirp 0.2-10 Hz, 8 s, tapered over 0.5 s, left foot; fit NRMSE 4.9 % z, 7.2 % roll,
