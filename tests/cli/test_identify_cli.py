@@ -55,3 +55,23 @@ def test_an_unknown_setting_is_named() -> None:
     result = CliRunner().invoke(cli, ["identify", "--axis", "z", "--set", "bogus=1"])
     assert result.exit_code != 0
     assert str(result.exception).startswith("--set: bogus: unknown key")
+
+
+def test_backend_selects_the_plant_of_the_excitation(tmp_path, monkeypatch) -> None:
+    import wbcomp.runner.excitation as excitation
+
+    seen = []
+    t = np.arange(0.0, 4.0, 0.004)
+    p = 1e-3 * np.sin(2 * np.pi * (0.2 + 1.0 * t) * t)
+
+    def fake(robot, cfg):
+        seen.append(cfg)
+        return Record(t, p, simulate_force(MODEL, t, p))
+
+    monkeypatch.setattr(excitation, "run_excitation", fake)
+    args = ["identify", "-a", "pitch", "--backend", "mujoco", "--set", "f_end=10"]
+    result = CliRunner().invoke(cli, [*args, "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    assert seen[0].sim.backend == "mujoco" and seen[0].f_end == 10.0
+    gains = load_gains_file(tmp_path / "gains.yaml")
+    assert gains.plant == "mujoco" and "mujoco plant" in gains.axes["ankle_pitch"].source

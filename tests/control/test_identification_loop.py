@@ -91,3 +91,33 @@ def test_without_rate_term_todays_gains_tolerate_the_stiff_contact() -> None:
     assert radius(discrete_loop_matrix(stiff, kappa, DT)) > 1.0
     kappa[1] = 0.0
     assert radius(discrete_loop_matrix(stiff, kappa, DT)) < 1.0
+
+
+def _identified(plant: str) -> dict[str, ViscoelasticModel]:
+    """The models identified on ``plant`` (``wbcomp identify``), by Table I preset name."""
+    from wbcomp.falling.arm_compliance import IDENTIFIED_ARM_MODEL, IDENTIFIED_ARM_MODEL_MUJOCO
+    from wbcomp.walking.paper_preset import IDENTIFIED_BUILTIN, IDENTIFIED_MUJOCO
+
+    ankle, arm = {
+        "builtin": (IDENTIFIED_BUILTIN, IDENTIFIED_ARM_MODEL),
+        "mujoco": (IDENTIFIED_MUJOCO, IDENTIFIED_ARM_MODEL_MUJOCO),
+    }[plant]
+    out = {f"ankle_{axis}": model for axis, model in ankle.items()}
+    out["arm_joint"] = ViscoelasticModel(*arm)
+    return out
+
+
+@pytest.mark.parametrize("plant", ["builtin", "mujoco"])
+@pytest.mark.parametrize("name", ["ankle_z", "ankle_roll", "ankle_pitch", "arm_joint"])
+def test_eq18_with_its_rate_term_is_unstable_on_each_plants_identified_models(plant, name):
+    """Table I's Q and R designed on the model identified on either plant: the sampled loop
+    of Eq. (18) as implemented (ḟ by forward difference, 30 Hz) is unstable at 4 ms on
+    every axis; without the ḟ term only the built-in plant's z axis is."""
+    axis = PRESETS[name]
+    model = _identified(plant)[name]
+    kappa = lqr_gains(model, axis.Q, axis.R).kappa
+    filtered = discrete_loop_matrix_filtered(model, kappa, DT, axis.derivative.cutoff)
+    assert radius(filtered) > 1.0
+    kappa[1] = 0.0
+    no_rate = radius(discrete_loop_matrix(model, kappa, DT))
+    assert (no_rate > 1.0) == (plant == "builtin" and name == "ankle_z")

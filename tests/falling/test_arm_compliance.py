@@ -17,6 +17,7 @@ from wbcomp.exceptions import ConfigError, ParameterError
 from wbcomp.falling.arm_compliance import (
     ARM_COMPLIANCE_PRESETS,
     IDENTIFIED_ARM_MODEL,
+    IDENTIFIED_ARM_MODEL_MUJOCO,
     ArmCompliance,
     ArmComplianceConfig,
     offset_return_time,
@@ -82,7 +83,7 @@ def test_presets_and_overrides():
     assert not ArmComplianceConfig.from_dict({"preset": "rigid"}).enabled
 
 
-@pytest.mark.parametrize("name", ["printed", "printed_bhr"])
+@pytest.mark.parametrize("name", ["printed", "printed_bhr", "printed_mujoco"])
 def test_printed_presets_are_the_laws_as_printed(name):
     cfg = ArmComplianceConfig.from_dict({"preset": name})
     assert cfg.integration == "explicit" and cfg.torque_rate == "filter"
@@ -94,8 +95,12 @@ def test_printed_presets_are_the_laws_as_printed(name):
     assert (cfg.axis.Q, cfg.axis.R) == (paper.axis.Q, paper.axis.R)  # Table I
     assert cfg.axis.dp_dot_limit > 6.0  # no offset rate bound below the servos'
     model = (cfg.axis.k1, cfg.axis.k2, cfg.axis.b)
-    expected = IDENTIFIED_ARM_MODEL if name == "printed" else (1000.0, 500.0, 100.0)
-    assert model == expected
+    expected = {
+        "printed": IDENTIFIED_ARM_MODEL,
+        "printed_bhr": (1000.0, 500.0, 100.0),
+        "printed_mujoco": IDENTIFIED_ARM_MODEL_MUJOCO,
+    }
+    assert model == expected[name]
     # the default stays the paper's laws with wbcomp's additions
     assert ArmComplianceConfig().integration == "implicit" and paper.impact.damping_gate
 
