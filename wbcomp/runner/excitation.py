@@ -22,7 +22,11 @@ actions, sensors, seed)``; by default the plant ``sim.backend`` names (the built
 
 The recorded ``p`` is the *commanded* offset, so the identified model holds everything
 between the command and the force: servo, structure, sole or glove contact, and the
-fixture in series (keep the fixture much stiffer than the contact).
+fixture in series (keep the fixture much stiffer than the contact). On a plant with
+torque-driven servos (MuJoCo) that includes the servos' stiffness (``I_j ω²``, softer than
+the sole), and the servos with the leg's inertia ring near 20 Hz, a mode Eq. (5) lacks:
+there, excite below it and end the chirp smoothly (``f_end=10``, ``taper=0.5``,
+``lead=0.2``; docs/method.md, identified contact models).
 
 The hand has no F/T sensor and the :class:`Observation` carries no joint torque: the
 ``arm`` axis reads the hand's contact force from the plant's ground truth (on a robot:
