@@ -83,9 +83,9 @@ def _arm_axis_default() -> ComplianceAxisConfig:
 
 
 #: Arm joint model identified on the built-in plant (``wbcomp identify -a arm``: a hand on
-#: the ground, shoulder pitch excited; NRMSE 1.8 %): k1 [N·m/rad], k2 [N·m/rad],
+#: the ground, shoulder pitch excited; NRMSE 1.7 %): k1 [N·m/rad], k2 [N·m/rad],
 #: b [N·m·s/rad].
-IDENTIFIED_ARM_MODEL: tuple[float, float, float] = (26087.7, 84310.4, 586.874)
+IDENTIFIED_ARM_MODEL: tuple[float, float, float] = (29449.89, 61149.16, 755.5918)
 #: Arm joint model identified on the MuJoCo plant (``wbcomp identify -a arm --backend
 #: mujoco --set f_end=10 --set taper=0.5 --set lead=0.2``; NRMSE 1.5 %; the torque-driven
 #: shoulder servo in series with the glove, k2 not identified in this band): k1, k2

@@ -51,6 +51,7 @@ from ..sim.actions import HoistConfig
 from ..sim.sensors import SensorsConfig
 from ..sim.simulator import SimConfig
 from ..sim.terrain import BoxConfig, TerrainConfig
+from .backend import build_backend
 from .task import InitialState, initial_state
 
 __all__ = [
@@ -300,24 +301,6 @@ def _measure(robot: Any, cfg: ExcitationConfig, obs: Observation, backend: Backe
     )
 
 
-def _default_backend(
-    robot: Any,
-    sim: SimConfig,
-    terrain: TerrainConfig,
-    actions: list[HoistConfig],
-    sensors: SensorsConfig,
-    seed: int,
-) -> Backend:
-    """The plant ``sim.backend`` names (the built-in simulator or MuJoCo)."""
-    if sim.backend == "mujoco":
-        from ..sim.mujoco.backend import MujocoBackend
-
-        return MujocoBackend(robot, sim, terrain, actions, sensors, seed)
-    from ..sim.simulator import ContactSimulator
-
-    return ContactSimulator(robot, sim, terrain, actions, sensors, seed)
-
-
 def run_excitation(
     robot: Any, cfg: ExcitationConfig, make_backend: BackendFactory | None = None
 ) -> Record:
@@ -335,7 +318,7 @@ def run_excitation(
         The record from ``lead`` before the excitation to the end: ``t`` [s],
         commanded ``p`` [m] or [rad], measured ``f`` [N] or [N·m].
     """
-    build = make_backend if make_backend is not None else _default_backend
+    build = make_backend if make_backend is not None else build_backend
     q0 = _initial_q(robot, cfg)
     drive = _Drive(robot, q0, cfg)
     terrain = _terrain(robot, cfg, q0)
