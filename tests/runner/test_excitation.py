@@ -122,3 +122,20 @@ def test_z_on_mujoco_is_the_servo_in_series_with_the_sole(bhr6p) -> None:
     kappa = lqr_gains(fit.model, axis.Q, axis.R).kappa
     radius = np.max(np.abs(np.linalg.eigvals(discrete_loop_matrix(fit.model, kappa, cfg.sim.dt))))
     assert radius > 1.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("axis", ["roll", "arm"])
+def test_angular_axes_on_mujoco_fit_and_are_softer_than_on_the_builtin_plant(bhr6p, axis):
+    """The servo in series makes MuJoCo's contact softer than the built-in plant's, whose
+    kinematic servos leave the contact alone."""
+    pytest.importorskip("mujoco")
+    fits = {
+        plant: fit_viscoelastic(
+            run_excitation(bhr6p, ExcitationConfig.from_dict({**MUJOCO, "axis": axis, **sim}))
+        )
+        for plant, sim in (("mujoco", {}), ("builtin", {"sim": {"backend": "builtin"}}))
+    }
+    assert fits["mujoco"].nrmse < 0.1 and fits["builtin"].nrmse < 0.02
+    ratio = fits["mujoco"].model.static_stiffness / fits["builtin"].model.static_stiffness
+    assert 0.05 < ratio < 0.7
