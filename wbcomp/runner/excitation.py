@@ -17,12 +17,16 @@ posture (6x6, sole frame origin, world axes; the body is held, so the base does 
 move). The loop is plain: ``reset``, then one ``step`` per control period, reading the
 :class:`~wbcomp.interfaces.Observation`. It runs on any
 :class:`~wbcomp.interfaces.Backend` built by ``make_backend(robot, sim_config, terrain,
-actions, sensors, seed)`` (the constructor of :class:`~wbcomp.sim.ContactSimulator`, the
-default).
+actions, sensors, seed)``; by default the plant ``sim.backend`` names (the built-in
+:class:`~wbcomp.sim.ContactSimulator` or :class:`~wbcomp.sim.mujoco.MujocoBackend`).
 
 The recorded ``p`` is the *commanded* offset, so the identified model holds everything
 between the command and the force: servo, structure, sole or glove contact, and the
-fixture in series (keep the fixture much stiffer than the contact).
+fixture in series (keep the fixture much stiffer than the contact). On a plant with
+torque-driven servos (MuJoCo) that includes the servos' stiffness (``I_j ω²``, softer than
+the sole), and the servos with the leg's inertia ring near 20 Hz, a mode Eq. (5) lacks:
+there, excite below it and end the chirp smoothly (``f_end=10``, ``taper=0.5``,
+``lead=0.2``; docs/method.md, identified contact models).
 
 The hand has no F/T sensor and the :class:`Observation` carries no joint torque: the
 ``arm`` axis reads the hand's contact force from the plant's ground truth (on a robot:
@@ -47,6 +51,7 @@ from ..sim.actions import HoistConfig
 from ..sim.sensors import SensorsConfig
 from ..sim.simulator import SimConfig
 from ..sim.terrain import BoxConfig, TerrainConfig
+from .backend import build_backend
 from .task import InitialState, initial_state
 
 __all__ = [
@@ -108,6 +113,12 @@ class ExcitationConfig(ConfigBase):
         settle: [s] before the excitation: the press is ramped in over the first half
             and held over the second.
         tail: [s] held after the excitation.
+        taper: [s] raised-cosine fade-out at the end of a chirp, so that it ends at rest
+            instead of on a step (0: none). The step excites the modes Eq. (5) lacks (on
+            MuJoCo, the torque servos and the leg's inertia ring at about 20 Hz).
+        lead: [s] of the held press recorded before the excitation (``None``: from the
+            end of the press ramp, ``settle / 2``). On a plant with compliant servos the
+            ramp's end rings: record from later.
         clearance: [m] soles (or the hand) above the ground at reset.
         preload: [m] press below the touch height, the contact's preload (``None``:
             :data:`DEFAULT_PRELOAD`).
@@ -127,6 +138,8 @@ class ExcitationConfig(ConfigBase):
     duration: Annotated[float, Positive] = 8.0
     settle: Annotated[float, Positive] = 1.0
     tail: Annotated[float, NonNegative] = 0.5
+    taper: Annotated[float, NonNegative] = 0.0
+    lead: Annotated[float, Positive] | None = None
     clearance: Annotated[float, NonNegative] = 1.0e-3
     preload: Annotated[float, NonNegative] | None = None
     lift: Annotated[float, NonNegative] = 0.03
@@ -138,6 +151,10 @@ class ExcitationConfig(ConfigBase):
     def _validate(self, path: str) -> None:
         if self.f_end <= self.f_start:
             raise ConfigError(f"{path}.f_end" if path else "f_end", "must exceed f_start")
+        if self.lead is not None and self.lead > 0.5 * self.settle:
+            raise ConfigError(f"{path}.lead" if path else "lead", "must not exceed settle / 2")
+        if self.taper > self.duration:
+            raise ConfigError(f"{path}.taper" if path else "taper", "must not exceed duration")
 
     @property
     def signal_amplitude(self) -> float:
@@ -165,6 +182,9 @@ def excitation_offset(cfg: ExcitationConfig, t: float) -> float:
         return a if math.floor(2.0 * s * cfg.f_start) % 2 == 0 else -a
     rate = math.log(cfg.f_end / cfg.f_start) / cfg.duration
     phase = 2.0 * math.pi * cfg.f_start * math.expm1(rate * s) / rate
+    left = cfg.duration - s
+    if left < cfg.taper:
+        a *= 0.5 - 0.5 * math.cos(math.pi * left / cfg.taper)
     return a * math.sin(phase)
 
 
@@ -281,12 +301,6 @@ def _measure(robot: Any, cfg: ExcitationConfig, obs: Observation, backend: Backe
     )
 
 
-def _default_backend(*args: Any) -> Backend:
-    from ..sim.simulator import ContactSimulator
-
-    return ContactSimulator(*args)
-
-
 def run_excitation(
     robot: Any, cfg: ExcitationConfig, make_backend: BackendFactory | None = None
 ) -> Record:
@@ -296,20 +310,23 @@ def run_excitation(
         robot: The robot (``wbcomp.Robot``).
         cfg: The experiment.
         make_backend: Builds the plant, ``make_backend(robot, sim_config, terrain,
-            actions, sensors, seed)`` (default :class:`~wbcomp.sim.ContactSimulator`).
+            actions, sensors, seed)`` (default: the plant ``cfg.sim.backend`` names,
+            :class:`~wbcomp.sim.ContactSimulator` or
+            :class:`~wbcomp.sim.mujoco.MujocoBackend`).
 
     Returns:
-        The record from the end of the ramp (``settle / 2``) to the end: ``t`` [s],
+        The record from ``lead`` before the excitation to the end: ``t`` [s],
         commanded ``p`` [m] or [rad], measured ``f`` [N] or [N·m].
     """
-    build = make_backend if make_backend is not None else _default_backend
+    build = make_backend if make_backend is not None else build_backend
     q0 = _initial_q(robot, cfg)
     drive = _Drive(robot, q0, cfg)
     terrain = _terrain(robot, cfg, q0)
     backend = build(robot, cfg.sim, terrain, [cfg.fixture], cfg.sensors, cfg.seed)
     obs = backend.reset(q0)
     n_steps = round((cfg.settle + cfg.duration + cfg.tail) / backend.dt)
-    start = math.ceil(0.5 * cfg.settle / backend.dt)
+    lead = cfg.lead if cfg.lead is not None else 0.5 * cfg.settle
+    start = math.ceil((cfg.settle - lead) / backend.dt)
     t, p, f = np.zeros(n_steps), np.zeros(n_steps), np.zeros(n_steps)
     for k in range(n_steps):
         t_next = obs.t + backend.dt  # the command is reached at the end of the period
