@@ -14,6 +14,7 @@ from typing import Annotated, Any, ClassVar, Literal
 from ..config import ConfigBase, NonNegative, Positive, Range, fail
 from .arm_compliance import ArmComplianceConfig
 from .config import FallDetectorConfig, ProtectiveMotionConfig, check_built
+from .rest_posture import RestPostureConfig
 
 __all__ = [
     "ArmComplianceControllerConfig",
@@ -22,6 +23,7 @@ __all__ = [
     "FallProtectionConfig",
     "InnerControllerConfig",
     "ProtectiveMotionStageConfig",
+    "RestStageConfig",
 ]
 
 
@@ -176,6 +178,45 @@ class ArmHoldStageConfig(ConfigBase):
 
 
 @dataclass(frozen=True)
+class RestStageConfig(ConfigBase):
+    """Resting stage of ``fall_protection``: after the touchdown, the whole body goes to rest.
+
+    ``delay`` after the first estimated hand touchdown, the command (protective motion plus
+    the arm offsets) is blended over ``duration`` into the resting posture of
+    :func:`~wbcomp.falling.rest_posture.select_rest_posture`: on the knees and hands at the
+    modelled touchdown's knee-to-hand distance, every arm joint inside
+    ``posture.max_torque_ratio`` of its torque limit under the resting load (the candidates
+    are searched once at start-up around the modelled touchdown posture); ``select_delay``
+    after the touchdown, into the candidate for the distance measured then. Without it the motion goes on to the
+    posture it was optimised to reach at the chest touchdown (legs extended), and the
+    robot rests on its toes and hands with the shoulders at their torque limit.
+
+    Sources: the stage is wbcomp's addition (the paper's robot lies on the ground); the
+    values are wbcomp's estimates.
+
+    Attributes:
+        enabled: Go to the resting posture (false: the protective motion to its end).
+        contact_height: [m] estimated hand height that counts as the touchdown.
+        delay: [s] from the first hand touchdown to the start of the blend.
+        select_delay: [s] from the first hand touchdown to the second choice of the resting
+            posture, for the knee-to-hand distance measured then (IMU and encoders: the
+            hands may have slid during the landing); a second blend of ``duration`` follows.
+        duration: [s] of each blend (quintic smoothstep).
+        posture: Search of the resting posture.
+    """
+
+    enabled: bool = False
+    contact_height: float = 0.005
+    delay: Annotated[float, NonNegative] = 0.05
+    select_delay: Annotated[float, NonNegative] = 0.3
+    duration: Annotated[float, Positive] = 0.3
+    posture: RestPostureConfig = field(default_factory=RestPostureConfig)
+
+    def __post_init__(self) -> None:
+        check_built(self)
+
+
+@dataclass(frozen=True)
 class FallProtectionConfig(ConfigBase):
     """Configuration of the ``fall_protection`` controller.
 
@@ -185,6 +226,7 @@ class FallProtectionConfig(ConfigBase):
         protective_motion: Protective motion stage.
         arm_compliance: Arm compliance stage (active after the detection only).
         arm_hold: When each arm's compliance offsets are frozen (after its touchdown).
+        rest: The resting posture after the touchdown.
     """
 
     inner: InnerControllerConfig = field(default_factory=InnerControllerConfig)
@@ -194,5 +236,6 @@ class FallProtectionConfig(ConfigBase):
     )
     arm_compliance: ArmComplianceConfig = field(default_factory=ArmComplianceConfig)
     arm_hold: ArmHoldStageConfig = field(default_factory=ArmHoldStageConfig)
+    rest: RestStageConfig = field(default_factory=RestStageConfig)
 
     default_path: ClassVar[str] = "controller.config"

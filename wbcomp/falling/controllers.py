@@ -66,6 +66,14 @@ from .detection import FallDetector
 from .metrics import falling_metrics_hook
 from .profiles import smoothstep
 from .protective_motion import ProtectiveMotion, load_protective_motion
+from .rest_posture import (
+    RestCandidate,
+    fit_distance,
+    knee_hand_distance,
+    motion_touchdown,
+    rest_candidates,
+    select_rest_posture,
+)
 
 __all__ = ["ArmComplianceController", "FallProtectionController"]
 
@@ -193,6 +201,13 @@ class FallProtectionController:
                 raise ParameterError(
                     "protective_motion", self.motion.joint_names, "joint names differ from robot"
                 )
+        self._rest_candidates: list[RestCandidate] = []
+        self._rest_first: RestCandidate | None = None
+        if cfg.rest.enabled and self.motion is not None:
+            q_touch, distance = motion_touchdown(robot, self.motion)
+            hips = stage.motion.joints.hip_pitch
+            self._rest_candidates = rest_candidates(robot, q_touch, cfg.rest.posture, hips)
+            self._rest_first = select_rest_posture(self._rest_candidates, distance, cfg.rest.posture)
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -212,6 +227,9 @@ class FallProtectionController:
         self._governed = np.zeros(6)  # (6,) [rad] output of the stroke governor
         self._freeze_time = np.full(2, math.inf)  # [s] per side
         self._latched = np.zeros(6)  # (6,) [rad] largest yields so far (latch)
+        self._rest_touchdown = math.inf  # [s] first estimated hand touchdown (rest stage)
+        self._rest_second: RestCandidate | None = None  # for the measured distance
+        self._rest_distance: float | None = None  # [m] measured knee-to-hand distance
 
     def reset(self, obs: Observation) -> None:
         """Reset the inner controller, the detector and the compliance state."""
@@ -290,6 +308,34 @@ class FallProtectionController:
             out[3 * i : 3 * i + 3] *= 1.0 - (1.0 - hold.support_fraction) * s
         return out
 
+    def _rest_blend(self, t: float, obs: Observation, hands: Any, q: np.ndarray) -> np.ndarray:
+        """The command blended into the resting postures (``rest``).
+
+        ``delay`` after the first hand touchdown, into the posture for the modelled
+        knee-to-hand distance; ``select_delay`` after it, into the posture for the distance
+        measured then (IMU and encoders), its hips fitted to that distance
+        (:func:`~wbcomp.falling.rest_posture.fit_distance`), each over ``duration``.
+        """
+        rest = self.config.rest
+        first = self._rest_first
+        if first is None or self.motion_start is None:
+            return q
+        if not math.isfinite(self._rest_touchdown) and np.any(hands <= rest.contact_height):
+            self._rest_touchdown = t
+        since = t - self._rest_touchdown
+        s1 = smoothstep((since - rest.delay) / rest.duration)
+        q = q + s1 * (first.q[7:] - q)
+        if since < rest.select_delay:
+            return q
+        if self._rest_second is None:
+            q_est = self.arms.estimator.configuration(obs.imu.orientation, obs.q_joints)
+            self._rest_distance = knee_hand_distance(self.robot, q_est)
+            chosen = select_rest_posture(self._rest_candidates, self._rest_distance, rest.posture)
+            hips = self.config.protective_motion.motion.joints.hip_pitch
+            self._rest_second = fit_distance(self.robot, chosen, self._rest_distance, hips)
+        s2 = smoothstep((since - rest.select_delay) / rest.duration)
+        return q + s2 * (self._rest_second.q[7:] - q)
+
     def _govern(self, offsets: np.ndarray, limit: np.ndarray, decel: float) -> np.ndarray:
         """Stroke governor: the applied offsets brake at ``decel`` before the stroke end.
 
@@ -348,17 +394,27 @@ class FallProtectionController:
         else:  # log what is applied: no offsets before the detection
             state = state._replace(offsets=np.zeros_like(state.offsets))
         if self.detected:
+            q = self._rest_blend(t, obs, np.asarray(state.hand_height), q)
+        info["fall/rest_distance"] = (
+            math.nan if self._rest_distance is None else self._rest_distance
+        )
+        if self.detected:
             self._peak_force = max(self._peak_force, float(np.max(state.force)))
         info.update(_arm_info(state))
         return Command(q=q, info=info)
 
     def metrics(self) -> dict[str, Any]:
-        """``detection_time_s``, ``max_arm_offset_rad``, ``peak_estimated_hand_force_N``."""
+        """``detection_time_s``, ``max_arm_offset_rad``, ``peak_estimated_hand_force_N``,
+        ``rest_distance_m`` (the measured knee-to-hand distance the resting posture was
+        chosen for) and ``rest_torque_ratio`` (its worst static arm torque ratio)."""
+        rest = self._rest_second if self._rest_second is not None else self._rest_first
         out: dict[str, Any] = {
             "detection_time_s": self.detection_time,
             "motion_start_time_s": self.motion_start,
             "max_arm_offset_rad": self._max_offset,
             "peak_estimated_hand_force_N": self._peak_force,
+            "rest_distance_m": self._rest_distance,
+            "rest_torque_ratio": None if rest is None else rest.torque_ratio,
         }
         prefix = self.inner_name.rsplit(":", 1)[-1]
         out.update({f"{prefix}/{k}": v for k, v in self.inner.metrics().items()})

@@ -30,7 +30,9 @@ a list, e.g. time steps that must divide the control period). List axes are cros
 in full; the ``draws`` random draws are crossed with them. ``when`` applies an axis only
 in the cells where other list axes have the given values (e.g. a MuJoCo timestep only with
 ``sim.backend: mujoco``). The verdict of a cell is ``ok``: the run did not fall and did not
-fail.
+fail; with ``ok_when`` (metric -> largest value, e.g. ``{peak_chest_force_N: 0.0}`` for a
+fall that must keep the chest off the ground), every listed metric is within its bound
+instead of "did not fall".
 
 :func:`load_study` reads and validates a file; a bad field raises a one-line
 :class:`~wbcomp.exceptions.ConfigError` naming its dotted path.
@@ -167,6 +169,8 @@ class StudyConfig(ConfigBase):
         metrics: Keys of the run metrics to tabulate (a dotted key reaches into a
             mapping, e.g. ``peak_contact_force_N.l_sole``).
         heatmaps: Success-rate heat maps.
+        ok_when: Metric (a dotted key as in ``metrics``) -> largest value for the cell to be
+            ``ok``; empty: ``ok`` means the run did not fall.
     """
 
     tasks: tuple[str, ...]
@@ -179,6 +183,7 @@ class StudyConfig(ConfigBase):
     split: SplitConfig = field(default_factory=SplitConfig)
     metrics: tuple[str, ...] = ("max_torso_tilt_deg", "fall_time_s")
     heatmaps: tuple[HeatmapConfig, ...] = ()
+    ok_when: dict[str, float] = field(default_factory=dict)
 
     @property
     def axes(self) -> dict[str, AxisConfig]:

@@ -1,7 +1,8 @@
 """A study's results: one table (pandas) and its markdown summary.
 
 :func:`build_table` gives one row per cell: the cell index, task, part (tuning or held
-out), the value of every axis, the verdict ``ok`` (the run neither fell nor failed),
+out), the value of every axis, the verdict ``ok`` (the run neither fell nor failed, or
+met the study's ``ok_when`` bounds),
 ``fallen``, the error (type and message) of a failing cell, the study's metrics, the
 cell's wall and CPU time and its cache key. :func:`write_table` writes it as Parquet
 (pyarrow), or CSV where pyarrow is missing. :func:`summary_markdown` gives the success
@@ -23,7 +24,7 @@ from .cells import HELD_OUT, TUNING
 from .config import DRAW, StudyConfig
 from .plan import StudyPlan
 
-__all__ = ["build_table", "metric_value", "summary_markdown", "write_table"]
+__all__ = ["build_table", "metric_value", "summary_markdown", "verdict", "write_table"]
 
 #: Axis reported per backend first, when the study varies it.
 BACKEND = "sim.backend"
@@ -62,6 +63,19 @@ def _column(values: list[Any]) -> pd.Series:
     return pd.Series([None if v is None else str(_scalar(v)) for v in values], dtype=object)
 
 
+def verdict(metrics: Mapping[str, Any] | None, ok_when: Mapping[str, float]) -> bool:
+    """A cell's ``ok`` from its metrics: not fallen, or every ``ok_when`` metric in bounds."""
+    if not metrics:
+        return False
+    if not ok_when:
+        return metric_value(metrics, "fallen") is False
+    values = [metric_value(metrics, name) for name in ok_when]
+    return all(
+        isinstance(v, int | float) and v <= bound
+        for v, bound in zip(values, ok_when.values(), strict=True)
+    )
+
+
 def build_table(plan: StudyPlan, records: Mapping[str, Mapping[str, Any] | None]) -> pd.DataFrame:
     """One row per cell of ``plan`` with the record stored under its key."""
     cfg = plan.study.config
@@ -77,7 +91,7 @@ def build_table(plan: StudyPlan, records: Mapping[str, Mapping[str, Any] | None]
         fallen = bool(metric_value(metrics, "fallen")) if metrics else None
         row = {"cell": cell.index, "task": cell.task, "part": cell.part or None}
         row.update({n: cell.labels.get(n) for n in names})
-        row.update(ok=error is None and fallen is False, fallen=fallen)
+        row.update(ok=error is None and verdict(metrics, cfg.ok_when), fallen=fallen)
         row.update(error_type=error and error["type"], error=error and error["message"])
         row.update({m: _scalar(metric_value(metrics, m)) for m in cfg.metrics})
         row.update({t: record.get(t) for t in TIMES}, key=key)
@@ -176,7 +190,8 @@ def summary_markdown(table: pd.DataFrame, cfg: StudyConfig, name: str = "study")
     errors = int(table["error_type"].notna().sum())
     lines = [f"# Study `{name}`", ""]
     lines += [cfg.description, ""] if cfg.description else []
-    lines += [f"Success (not fallen, no error): **{_rate(table['ok'])}**; failing runs: {errors}."]
+    rule = ", ".join(f"{k} <= {v:g}" for k, v in cfg.ok_when.items()) or "not fallen"
+    lines += [f"Success ({rule}, no error): **{_rate(table['ok'])}**; failing runs: {errors}."]
     if parts:
         for p, text in ((TUNING, "tuning part"), (HELD_OUT, "held-out part")):
             lines.append(f"- {text}: {_rate(table['ok'][table['part'] == p])}")
