@@ -47,6 +47,14 @@ controller:
       latch: true
       support_fraction: 0.8
       support_time: 0.5
+    # Rest on the knees and hands: 0.05 s after the first hand touchdown the whole body
+    # blends (0.3 s) into the posture of the modelled touchdown (the legs keep their kneel
+    # instead of extending to the posture of the modelled chest touchdown), 0.3 s after it
+    # into the posture the arm statics choose for the knee-to-hand distance measured then
+    # (wbcomp/falling/rest_posture.py: every arm joint within 60 % of its torque limit
+    # under the resting load where the grid has one). off: the robot rests on its toes and
+    # hands with the shoulders at their torque limit.
+    rest: on
 # The hands slide forwards at 3-4 m/s while the arms yield (the shoulder pitch moves the
 # hand more forwards than up); without the projection the linearly implicit contact step
 # leaves the Coulomb cone at the touchdown (|f_t| = 1.1 f_n > 0.8 f_n measured).

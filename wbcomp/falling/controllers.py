@@ -79,6 +79,20 @@ __all__ = ["ArmComplianceController", "FallProtectionController"]
 
 
 # ------------------------------------------------------------------------------ helpers
+#: Resting-posture candidates per (robot, touchdown posture, search settings, hips): the
+#: search takes ~1 s and is the same for every run of a task (a study's cells).
+_REST_CANDIDATES: dict[tuple[Any, ...], list[RestCandidate]] = {}
+
+
+def _cached_rest_candidates(
+    robot: Any, q_touch: np.ndarray, config: Any, hips: tuple[str, ...]
+) -> list[RestCandidate]:
+    key = (robot.name, q_touch.tobytes(), repr(config.to_dict()), tuple(hips))
+    if key not in _REST_CANDIDATES:
+        _REST_CANDIDATES[key] = rest_candidates(robot, q_touch, config, hips)
+    return _REST_CANDIDATES[key]
+
+
 def _prefixed(name: str, info: Mapping[str, Any]) -> dict[str, Any]:
     prefix = name.rsplit(":", 1)[-1]
     return {f"{prefix}/{k}": v for k, v in info.items()}
@@ -206,7 +220,7 @@ class FallProtectionController:
         if cfg.rest.enabled and self.motion is not None:
             q_touch, distance = motion_touchdown(robot, self.motion)
             hips = stage.motion.joints.hip_pitch
-            self._rest_candidates = rest_candidates(robot, q_touch, cfg.rest.posture, hips)
+            self._rest_candidates = _cached_rest_candidates(robot, q_touch, cfg.rest.posture, hips)
             self._rest_first = select_rest_posture(self._rest_candidates, distance, cfg.rest.posture)
         self._reset_state()
 
