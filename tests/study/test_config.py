@@ -79,7 +79,7 @@ def test_task_files_are_relative_to_the_study(tmp_path: Path):
     assert study.task_ref("walk_flat") == "walk_flat"
 
 
-@pytest.mark.parametrize("name", ["smoke", "faults", "robustness"])
+@pytest.mark.parametrize("name", ["smoke", "faults", "robustness", "falling"])
 def test_shipped_studies_validate(name):
     study = load_study(STUDIES / f"{name}.yaml")
     assert study.config.tasks and study.config.description
@@ -101,7 +101,12 @@ def test_faults_study_is_the_fault_campaign():
 
 @pytest.mark.parametrize(
     ("name", "cells"),
-    [("smoke", 8), ("faults", 80), pytest.param("robustness", 1152, marks=pytest.mark.slow)],
+    [
+        ("smoke", 8),
+        ("faults", 80),
+        ("falling", 64),
+        pytest.param("robustness", 1152, marks=pytest.mark.slow),
+    ],
 )
 def test_shipped_studies_resolve(tmp_path, name, cells):
     from wbcomp.study.cache import ResultCache

@@ -64,6 +64,28 @@ def test_table_and_summary_from_records(tmp_path):
     assert "## worst 10 cells" in text
 
 
+def test_ok_when_bounds_replace_not_fallen():
+    from wbcomp.study.summary import verdict
+
+    assert verdict({"fallen": False}, {}) and not verdict({"fallen": True}, {})
+    bounds = {"peak_chest_force_N": 0.0, "a.b": 2.0}
+    assert verdict({"fallen": True, "peak_chest_force_N": 0.0, "a": {"b": 1.5}}, bounds)
+    assert not verdict({"fallen": False, "peak_chest_force_N": 12.0, "a": {"b": 1.5}}, bounds)
+    assert not verdict({"peak_chest_force_N": 0.0}, bounds)  # a missing metric fails
+    assert not verdict(None, bounds)
+
+
+def test_summary_names_the_ok_rule(tmp_path):
+    study = load_study({"tasks": ["walk_flat"], "ok_when": {"peak_chest_force_N": 0.0}})
+    plan = plan_study(study, ResultCache(tmp_path))
+    records = {plan.keys[0]: {"metrics": {"fallen": True, "peak_chest_force_N": 0.0}}}
+    table = build_table(plan, records)
+    assert bool(table.loc[0, "ok"])
+    assert "Success (peak_chest_force_N <= 0, no error): **1/1" in summary_markdown(
+        table, study.config
+    )
+
+
 def pd_na():
     import pandas as pd
 

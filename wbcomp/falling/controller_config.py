@@ -187,9 +187,10 @@ class RestStageConfig(ConfigBase):
     modelled touchdown's knee-to-hand distance, every arm joint inside
     ``posture.max_torque_ratio`` of its torque limit under the resting load (the candidates
     are searched once at start-up around the modelled touchdown posture); ``select_delay``
-    after the touchdown, into the candidate for the distance measured then. Without it the motion goes on to the
-    posture it was optimised to reach at the chest touchdown (legs extended), and the
-    robot rests on its toes and hands with the shoulders at their torque limit.
+    after the touchdown, into the candidate for the distance measured then. Without it the
+    motion goes on to the posture it was optimised to reach at the chest touchdown (legs
+    extended), and the robot rests on its toes and hands with the shoulders at their torque
+    limit.
 
     Sources: the stage is wbcomp's addition (the paper's robot lies on the ground); the
     values are wbcomp's estimates.

@@ -221,7 +221,9 @@ class FallProtectionController:
             q_touch, distance = motion_touchdown(robot, self.motion)
             hips = stage.motion.joints.hip_pitch
             self._rest_candidates = _cached_rest_candidates(robot, q_touch, cfg.rest.posture, hips)
-            self._rest_first = select_rest_posture(self._rest_candidates, distance, cfg.rest.posture)
+            self._rest_first = select_rest_posture(
+                self._rest_candidates, distance, cfg.rest.posture
+            )
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -418,9 +420,12 @@ class FallProtectionController:
         return Command(q=q, info=info)
 
     def metrics(self) -> dict[str, Any]:
-        """``detection_time_s``, ``max_arm_offset_rad``, ``peak_estimated_hand_force_N``,
+        """Detection, arm offset, estimated hand force and resting-posture metrics.
+
+        ``detection_time_s``, ``max_arm_offset_rad``, ``peak_estimated_hand_force_N``,
         ``rest_distance_m`` (the measured knee-to-hand distance the resting posture was
-        chosen for) and ``rest_torque_ratio`` (its worst static arm torque ratio)."""
+        chosen for) and ``rest_torque_ratio`` (its worst static arm torque ratio).
+        """
         rest = self._rest_second if self._rest_second is not None else self._rest_first
         out: dict[str, Any] = {
             "detection_time_s": self.detection_time,

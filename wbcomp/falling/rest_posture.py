@@ -287,7 +287,8 @@ def select_rest_posture(
     pool = [c for c, keep in zip(candidates, near, strict=True) if keep]
 
     def score(c: RestCandidate) -> tuple[float, float]:
-        return (0.0, c.change) if c.torque_ratio <= cfg.max_torque_ratio else (c.torque_ratio, c.change)
+        within = c.torque_ratio <= cfg.max_torque_ratio
+        return (0.0, c.change) if within else (c.torque_ratio, c.change)
 
     return min(pool, key=score)
 
