@@ -131,6 +131,53 @@ def test_protection_keeps_the_chest_off_the_ground(fall):
     assert c["peak_chest_force_N"] == 0.0  # the chest does not touch the ground
 
 
+@pytest.fixture(scope="module")
+def resting(bhr6p):
+    """fall_forward on MuJoCo until the robot rests, with and without the resting posture."""
+    base = {"duration": 3.0, "sim.backend": "mujoco"}
+    cases = {"rest": {}, "no_rest": {"controller.config.rest": False}}
+    return {
+        name: run_falling_task("fall_forward", {**base, **extra}, robot=bhr6p)
+        for name, extra in cases.items()
+    }
+
+
+def _late_knee_force(result, window: float = 0.2) -> float:
+    """[N] mean force of both knees together over the last ``window`` [s]."""
+    log = result.log
+    t = np.asarray(log["t"])
+    knees = sum(np.linalg.norm(log[f"gt/contact/{k}/force"], axis=1) for k in ("l_knee", "r_knee"))
+    return float(np.asarray(knees)[t > t[-1] - window].mean())
+
+
+@pytest.mark.slow
+def test_the_robot_rests_on_its_knees_and_hands(fall, resting):
+    """The legs keep their kneel: the knees carry most of the 490 N weight at rest."""
+    for result in (fall["compliant"], resting["rest"]):
+        assert _late_knee_force(result) > 200.0
+        assert result.metrics["peak_chest_force_N"] == 0.0
+    assert _late_knee_force(resting["no_rest"]) < 20.0  # on the toes and hands instead
+
+
+@pytest.mark.slow
+def test_resting_arms_keep_a_20_percent_torque_margin_on_mujoco(resting):
+    rest, no_rest = resting["rest"].metrics, resting["no_rest"].metrics
+    assert rest["rest_arm_torque_margin"] >= 0.2
+    assert no_rest["rest_arm_torque_margin"] < 0.05  # the shoulders at their torque limit
+    assert rest["came_to_rest"]
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="on the built-in plant the compliant arms' hands slide forwards during the landing "
+    "(knee-to-hand distance 0.99 m, the modelled touchdown's 0.79 m) and the stiff servos "
+    "back-drive the shoulders at their torque limit although the statics leave 34 %",
+)
+def test_resting_arms_keep_a_20_percent_torque_margin_on_the_builtin_plant(fall):
+    assert fall["compliant"].metrics["rest_arm_torque_margin"] >= 0.2
+
+
 # ---------------------------------------------------------------------------- detector
 #: Tasks the robot stands or walks through -> shortened duration [s] (None: the whole task,
 #: walk_uneven walks its whole plan over its box, docs/walking.md).
