@@ -29,19 +29,24 @@ standing and walking.
             protective_motion: on              # off: freeze the last inner command instead
             arm_compliance: on                 # off: rigid arms (same motion)
             arm_hold: {offset_limit: [0.38, 0.1, 0.38], delay: 0.05, latch: true}  # off: paper
+            rest: on                           # rest on knees and hands (default off)
 
     ``detection: off`` never leaves normal control (the "no protection" baseline).
     ``arm_hold`` (:class:`ArmHoldStageConfig`) bounds the stroke of each arm's offsets
     inside the compliance core (no windup), optionally keeps every yield until the freeze
     (``latch``), freezes them shortly after that hand's estimated touchdown and may then
     re-extend them in part (``support_fraction``): the compliance cushions the touchdown,
-    then the arms carry the torso instead of yielding until it lies on the chest.
+    then the arms carry the torso instead of yielding until it lies on the chest. ``rest``
+    (:class:`RestStageConfig`) then blends the whole body into a resting posture on the
+    knees and hands chosen by the arm statics (:mod:`wbcomp.falling.rest_posture`).
 
 Logged every tick (``ctrl/...``): ``fall/detected``, ``fall/tilt``, ``fall/tilt_rate``,
-``fall/motion_time`` (NaN before the trigger), ``arm/offsets`` (6,), ``arm/hand_height``
-(2,), ``arm/hand_rate`` (2,), ``arm/force`` (2,), ``arm/torque`` (6,), plus the inner
-controller's keys prefixed ``<inner name>/``. Controller metrics: ``detection_time_s``
-(``None`` if never), ``max_arm_offset_rad``, ``peak_estimated_hand_force_N``, and the inner
+``fall/motion_time`` (NaN before the trigger), ``fall/rest_distance`` (the measured
+knee-to-hand distance the resting posture was chosen for, NaN before), ``arm/offsets``
+(6,), ``arm/hand_height`` (2,), ``arm/hand_rate`` (2,), ``arm/force`` (2,), ``arm/torque``
+(6,), plus the inner controller's keys prefixed ``<inner name>/``. Controller metrics:
+``detection_time_s`` (``None`` if never), ``max_arm_offset_rad``,
+``peak_estimated_hand_force_N``, ``rest_distance_m``, ``rest_torque_ratio``, and the inner
 controller's metrics prefixed ``<inner name>/``.
 
 Ground-truth metrics (peak contact forces, true hand height error, torso speed) are not

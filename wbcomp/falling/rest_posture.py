@@ -5,15 +5,16 @@ it was optimised to reach at the chest touchdown (the legs extended, the torso l
 off the ground by the arms, the robot then rests as a plank on its toes and hands, the hands
 far ahead of the shoulders, and the shoulders are back-driven at their torque limit.
 
-:func:`choose_rest_posture` instead picks, from the posture of the modelled hand touchdown,
-a resting posture on the knees and hands with the knee-to-hand distance of that touchdown
-(so that neither contact has to slide): a grid over the hip pitch, shoulder pitch and elbow
-(both sides alike, :class:`RestPostureConfig`), each candidate placed on the ground by
+:func:`rest_candidates` lists resting postures on the knees and hands around the posture
+of the modelled hand touchdown: a grid over the hip pitch, shoulder pitch and elbow (both
+sides alike, :class:`RestPostureConfig`), each candidate placed on the ground by
 :func:`place_on_knees_and_hands` and scored by the worst arm-joint torque ratio of the
 resting load (:mod:`wbcomp.falling.arm_statics`: the hands carry the weight share of a
-robot resting on its knees, ``τ = −Jᵀ F``). The knees and hips take the rest of the
-weight. A candidate must keep the chest and the soles off the ground and every joint inside
-its range.
+robot resting on its knees, ``τ = −Jᵀ F``; the knees and hips take the rest of the
+weight). A candidate keeps the chest and the soles off the ground and every joint inside
+its range. :func:`select_rest_posture` picks the one for a knee-to-hand distance (that of
+the touchdown, modelled or measured: neither contact has to slide), :func:`fit_distance`
+fits its hips to the distance exactly; :func:`choose_rest_posture` is both in one call.
 """
 
 from __future__ import annotations
