@@ -294,3 +294,18 @@ def test_support_move_reextends_part_of_the_frozen_yield(bhr6p, context):
     assert np.allclose(applied[21:], 0.8 * frozen)  # 80 % after support_time
     magnitude = np.abs(applied[10:22, 0])
     assert np.all(np.diff(magnitude) <= 1e-12)  # monotone re-extension
+
+
+def test_rest_stage_finds_its_postures_or_stays_out(bhr6p, context):
+    small = {"hip_offsets": [0.0], "shoulder_offsets": [-0.15, 0.0, 0.15], "elbow_values": [0.15]}
+    rest = {"enabled": True, "posture": small}
+    ctrl = FallProtectionController(bhr6p, DT, {"rest": rest}, context)
+    metrics = ctrl.metrics()
+    assert metrics["rest_candidates"] > 0 and 0.0 < metrics["rest_torque_ratio"] < 1.0
+    assert metrics["rest_distance_m"] is None  # measured only after a touchdown
+    high = {**small, "min_chest_height": 5.0}  # no posture keeps the chest that high
+    off = FallProtectionController(bhr6p, DT, {"rest": {**rest, "posture": high}}, context)
+    assert off.metrics()["rest_candidates"] == 0 and off.metrics()["rest_torque_ratio"] is None
+    command = falling(bhr6p, off, duration=0.1)[-1][1]
+    assert np.all(np.isfinite(command.q))
+    assert FallProtectionController(bhr6p, DT, {}, context).metrics()["rest_candidates"] == 0

@@ -187,7 +187,9 @@ class RestStageConfig(ConfigBase):
     modelled touchdown's knee-to-hand distance, every arm joint inside
     ``posture.max_torque_ratio`` of its torque limit under the resting load (the candidates
     are searched once at start-up around the modelled touchdown posture); ``select_delay``
-    after the touchdown, into the candidate for the distance measured then. Without it the
+    after the touchdown, into the candidate for the distance measured then. Where the search
+    finds no candidate (a robot whose ranges the grid does not fit) the stage does not act,
+    and the controller metric ``rest_candidates`` is 0. Without it the
     motion goes on to the posture it was optimised to reach at the chest touchdown (legs
     extended), and the robot rests on its toes and hands with the shoulders at their torque
     limit.
@@ -196,7 +198,9 @@ class RestStageConfig(ConfigBase):
     values are wbcomp's estimates.
 
     Attributes:
-        enabled: Go to the resting posture (false: the protective motion to its end).
+        enabled: Go to the resting posture (false, the default: the protective motion to
+            its end). ``rest: on`` turns it on; a mapping of settings needs
+            ``enabled: true``.
         contact_height: [m] estimated hand height that counts as the touchdown.
         delay: [s] from the first hand touchdown to the start of the blend.
         select_delay: [s] from the first hand touchdown to the second choice of the resting
@@ -227,7 +231,7 @@ class FallProtectionConfig(ConfigBase):
         protective_motion: Protective motion stage.
         arm_compliance: Arm compliance stage (active after the detection only).
         arm_hold: When each arm's compliance offsets are frozen (after its touchdown).
-        rest: The resting posture after the touchdown.
+        rest: The resting posture after the touchdown (off by default).
     """
 
     inner: InnerControllerConfig = field(default_factory=InnerControllerConfig)

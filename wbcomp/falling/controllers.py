@@ -226,9 +226,10 @@ class FallProtectionController:
             q_touch, distance = motion_touchdown(robot, self.motion)
             hips = stage.motion.joints.hip_pitch
             self._rest_candidates = _cached_rest_candidates(robot, q_touch, cfg.rest.posture, hips)
-            self._rest_first = select_rest_posture(
-                self._rest_candidates, distance, cfg.rest.posture
-            )
+            if self._rest_candidates:  # none (a robot the grid does not fit): no rest stage
+                self._rest_first = select_rest_posture(
+                    self._rest_candidates, distance, cfg.rest.posture
+                )
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -429,7 +430,9 @@ class FallProtectionController:
 
         ``detection_time_s``, ``max_arm_offset_rad``, ``peak_estimated_hand_force_N``,
         ``rest_distance_m`` (the measured knee-to-hand distance the resting posture was
-        chosen for) and ``rest_torque_ratio`` (its worst static arm torque ratio).
+        chosen for), ``rest_torque_ratio`` (its worst static arm torque ratio) and
+        ``rest_candidates`` (how many resting postures the search found; 0: the stage
+        does not act, e.g. on a robot whose ranges the grid does not fit).
         """
         rest = self._rest_second if self._rest_second is not None else self._rest_first
         out: dict[str, Any] = {
@@ -439,6 +442,7 @@ class FallProtectionController:
             "peak_estimated_hand_force_N": self._peak_force,
             "rest_distance_m": self._rest_distance,
             "rest_torque_ratio": None if rest is None else rest.torque_ratio,
+            "rest_candidates": len(self._rest_candidates),
         }
         prefix = self.inner_name.rsplit(":", 1)[-1]
         out.update({f"{prefix}/{k}": v for k, v in self.inner.metrics().items()})
