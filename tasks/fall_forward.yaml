@@ -52,9 +52,11 @@ controller:
     # instead of extending to the posture of the modelled chest touchdown), 0.3 s after it
     # into the posture the arm statics choose for the knee-to-hand distance measured then
     # (wbcomp/falling/rest_posture.py: every arm joint within 60 % of its torque limit
-    # under the resting load where the grid has one). off: the robot rests on its toes and
-    # hands with the shoulders at their torque limit.
-    rest: on
+    # under the resting load where the grid has one). The arms' frozen yield stays on top
+    # (keep_offsets; false: the blend re-extends the yielded arms against the ground and
+    # the built-in plant's shoulders rest at their torque limit, margin 0 instead of 0.72).
+    # off: the robot rests on its toes and hands with the shoulders at their torque limit.
+    rest: {enabled: true, keep_offsets: true}
 # The hands slide forwards at 3-4 m/s while the arms yield (the shoulder pitch moves the
 # hand more forwards than up); without the projection the linearly implicit contact step
 # leaves the Coulomb cone at the touchdown (|f_t| = 1.1 f_n > 0.8 f_n measured).

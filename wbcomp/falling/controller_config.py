@@ -207,6 +207,9 @@ class RestStageConfig(ConfigBase):
             posture, for the knee-to-hand distance measured then (IMU and encoders: the
             hands may have slid during the landing); a second blend of ``duration`` follows.
         duration: [s] of each blend (quintic smoothstep).
+        keep_offsets: Blend the protective motion into the resting postures and add the
+            arm compliance offsets (frozen by ``arm_hold``) on top; false: blend the
+            command with its offsets, which re-extends the yielded arms against the ground.
         posture: Search of the resting posture.
     """
 
@@ -215,6 +218,7 @@ class RestStageConfig(ConfigBase):
     delay: Annotated[float, NonNegative] = 0.05
     select_delay: Annotated[float, NonNegative] = 0.3
     duration: Annotated[float, Positive] = 0.3
+    keep_offsets: bool = False
     posture: RestPostureConfig = field(default_factory=RestPostureConfig)
 
     def __post_init__(self) -> None:

@@ -333,7 +333,9 @@ class FallProtectionController:
     def _rest_blend(self, t: float, obs: Observation, hands: Any, q: np.ndarray) -> np.ndarray:
         """The command blended into the resting postures (``rest``).
 
-        ``delay`` after the first hand touchdown, into the posture for the modelled
+        ``q`` is the protective command, with the arm offsets or without them
+        (``keep_offsets``: they are added after the blend). ``delay`` after the first hand
+        touchdown, into the posture for the modelled
         knee-to-hand distance; ``select_delay`` after it, into the posture for the distance
         measured then (IMU and encoders), its hips fitted to that distance
         (:func:`~wbcomp.falling.rest_posture.fit_distance`), each over ``duration``.
@@ -408,14 +410,17 @@ class FallProtectionController:
         state = self.arms.update(
             imu.orientation, imu.angular_velocity, obs.q_joints, obs.v_joints, q_arm
         )
+        keep = self.config.rest.keep_offsets
+        if self.detected and keep:
+            q = self._rest_blend(t, obs, np.asarray(state.hand_height), q)
         if self.detected and self.arms.enabled:
             state = state._replace(offsets=self._hold_offsets(t, state))
             q = q.copy()
-            q[idx] = q_arm + state.offsets
+            q[idx] = q[idx] + state.offsets
             self._max_offset = max(self._max_offset, float(np.max(np.abs(state.offsets))))
         else:  # log what is applied: no offsets before the detection
             state = state._replace(offsets=np.zeros_like(state.offsets))
-        if self.detected:
+        if self.detected and not keep:
             q = self._rest_blend(t, obs, np.asarray(state.hand_height), q)
         info["fall/rest_distance"] = (
             math.nan if self._rest_distance is None else self._rest_distance
