@@ -9,6 +9,8 @@ grid:
       compliant: {}                                            # the task as shipped
       rigid: {controller.config.arm_compliance: {preset: rigid}}   # same motion, no offsets
       compliant_no_rest: {controller.config.rest: false}       # ablation: no resting posture
+      # ablation: the resting blend re-extends the arms' frozen yield
+      compliant_reextend: {controller.config.rest.keep_offsets: false}
       rigid_no_rest:
         {controller.config.arm_compliance: {preset: rigid}, controller.config.rest: false}
 plants:

@@ -168,12 +168,6 @@ def test_resting_arms_keep_a_20_percent_torque_margin_on_mujoco(resting):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="on the built-in plant the compliant arms' hands slide forwards during the landing "
-    "(knee-to-hand distance 0.99 m, the modelled touchdown's 0.79 m) and the stiff servos "
-    "back-drive the shoulders at their torque limit although the statics leave 34 %",
-)
 def test_resting_arms_keep_a_20_percent_torque_margin_on_the_builtin_plant(fall):
     assert fall["compliant"].metrics["rest_arm_torque_margin"] >= 0.2
 

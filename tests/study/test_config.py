@@ -104,7 +104,7 @@ def test_faults_study_is_the_fault_campaign():
     [
         ("smoke", 8),
         ("faults", 80),
-        ("falling", 64),
+        ("falling", 80),
         pytest.param("robustness", 1152, marks=pytest.mark.slow),
     ],
 )
