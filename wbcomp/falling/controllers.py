@@ -29,6 +29,7 @@ standing and walking.
             protective_motion: on              # off: freeze the last inner command instead
             arm_compliance: on                 # off: rigid arms (same motion)
             arm_hold: {offset_limit: [0.38, 0.1, 0.38], delay: 0.05, latch: true}  # off: paper
+            rest: on                           # rest on knees and hands (default off)
 
     ``detection: off`` never leaves normal control (the "no protection" baseline).
     The compliant joints of each arm (swing, roll, elbow: the order of ``offset_limit``)
@@ -39,13 +40,17 @@ standing and walking.
     inside the compliance core (no windup), optionally keeps every yield until the freeze
     (``latch``), freezes them shortly after that hand's estimated touchdown and may then
     re-extend them in part (``support_fraction``): the compliance cushions the touchdown,
-    then the arms carry the torso instead of yielding until it lies on the chest.
+    then the arms carry the torso instead of yielding until it lies on the chest. ``rest``
+    (:class:`RestStageConfig`) then blends the whole body into a resting posture on the
+    knees and hands chosen by the arm statics (:mod:`wbcomp.falling.rest_posture`).
 
 Logged every tick (``ctrl/...``): ``fall/detected``, ``fall/tilt``, ``fall/tilt_rate``,
-``fall/motion_time`` (NaN before the trigger), ``arm/offsets`` (6,), ``arm/hand_height``
-(2,), ``arm/hand_rate`` (2,), ``arm/force`` (2,), ``arm/torque`` (6,), plus the inner
-controller's keys prefixed ``<inner name>/``. Controller metrics: ``detection_time_s``
-(``None`` if never), ``max_arm_offset_rad``, ``peak_estimated_hand_force_N``, and the inner
+``fall/motion_time`` (NaN before the trigger), ``fall/rest_distance`` (the measured
+knee-to-hand distance the resting posture was chosen for, NaN before), ``arm/offsets``
+(6,), ``arm/hand_height`` (2,), ``arm/hand_rate`` (2,), ``arm/force`` (2,), ``arm/torque``
+(6,), plus the inner controller's keys prefixed ``<inner name>/``. Controller metrics:
+``detection_time_s`` (``None`` if never), ``max_arm_offset_rad``,
+``peak_estimated_hand_force_N``, ``rest_distance_m``, ``rest_torque_ratio``, and the inner
 controller's metrics prefixed ``<inner name>/``.
 
 Ground-truth metrics (peak contact forces, true hand height error, torso speed) are not
@@ -71,11 +76,33 @@ from .detection import FallDetector
 from .metrics import falling_metrics_hook
 from .profiles import smoothstep
 from .protective_motion import ProtectiveMotion, load_protective_motion
+from .rest_posture import (
+    RestCandidate,
+    fit_distance,
+    knee_hand_distance,
+    motion_touchdown,
+    rest_candidates,
+    select_rest_posture,
+)
 
 __all__ = ["ArmComplianceController", "FallProtectionController"]
 
 
 # ------------------------------------------------------------------------------ helpers
+#: Resting-posture candidates per (robot, touchdown posture, search settings, hips): the
+#: search takes ~1 s and is the same for every run of a task (a study's cells).
+_REST_CANDIDATES: dict[tuple[Any, ...], list[RestCandidate]] = {}
+
+
+def _cached_rest_candidates(
+    robot: Any, q_touch: np.ndarray, config: Any, hips: tuple[str, ...]
+) -> list[RestCandidate]:
+    key = (robot.name, q_touch.tobytes(), repr(config.to_dict()), tuple(hips))
+    if key not in _REST_CANDIDATES:
+        _REST_CANDIDATES[key] = rest_candidates(robot, q_touch, config, hips)
+    return _REST_CANDIDATES[key]
+
+
 def _prefixed(name: str, info: Mapping[str, Any]) -> dict[str, Any]:
     prefix = name.rsplit(":", 1)[-1]
     return {f"{prefix}/{k}": v for k, v in info.items()}
@@ -198,6 +225,16 @@ class FallProtectionController:
         self._offset_limit = None if limit is None else np.tile(np.asarray(limit, float), 2)
         if self._offset_limit is not None and cfg.arm_hold.limit_mode == "core":
             self.arms.set_stroke_limit(self._offset_limit)
+        self._rest_candidates: list[RestCandidate] = []
+        self._rest_first: RestCandidate | None = None
+        if cfg.rest.enabled and self.motion is not None:
+            q_touch, distance = motion_touchdown(robot, self.motion)
+            hips = stage.motion.joints.hip_pitch
+            self._rest_candidates = _cached_rest_candidates(robot, q_touch, cfg.rest.posture, hips)
+            if self._rest_candidates:  # none (a robot the grid does not fit): no rest stage
+                self._rest_first = select_rest_posture(
+                    self._rest_candidates, distance, cfg.rest.posture
+                )
         self._reset_state()
 
     def _compliant_joints(self) -> dict[str, tuple[str, str, str]] | None:
@@ -227,6 +264,9 @@ class FallProtectionController:
         self._governed = np.zeros(6)  # (6,) [rad] output of the stroke governor
         self._freeze_time = np.full(2, math.inf)  # [s] per side
         self._latched = np.zeros(6)  # (6,) [rad] largest yields so far (latch)
+        self._rest_touchdown = math.inf  # [s] first estimated hand touchdown (rest stage)
+        self._rest_second: RestCandidate | None = None  # for the measured distance
+        self._rest_distance: float | None = None  # [m] measured knee-to-hand distance
 
     def reset(self, obs: Observation) -> None:
         """Reset the inner controller, the detector and the compliance state."""
@@ -305,6 +345,36 @@ class FallProtectionController:
             out[3 * i : 3 * i + 3] *= 1.0 - (1.0 - hold.support_fraction) * s
         return out
 
+    def _rest_blend(self, t: float, obs: Observation, hands: Any, q: np.ndarray) -> np.ndarray:
+        """The command blended into the resting postures (``rest``).
+
+        ``q`` is the protective command, with the arm offsets or without them
+        (``keep_offsets``: they are added after the blend). ``delay`` after the first hand
+        touchdown, into the posture for the modelled
+        knee-to-hand distance; ``select_delay`` after it, into the posture for the distance
+        measured then (IMU and encoders), its hips fitted to that distance
+        (:func:`~wbcomp.falling.rest_posture.fit_distance`), each over ``duration``.
+        """
+        rest = self.config.rest
+        first = self._rest_first
+        if first is None or self.motion_start is None:
+            return q
+        if not math.isfinite(self._rest_touchdown) and np.any(hands <= rest.contact_height):
+            self._rest_touchdown = t
+        since = t - self._rest_touchdown
+        s1 = smoothstep((since - rest.delay) / rest.duration)
+        q = q + s1 * (first.q[7:] - q)
+        if since < rest.select_delay:
+            return q
+        if self._rest_second is None:
+            q_est = self.arms.estimator.configuration(obs.imu.orientation, obs.q_joints)
+            self._rest_distance = knee_hand_distance(self.robot, q_est)
+            chosen = select_rest_posture(self._rest_candidates, self._rest_distance, rest.posture)
+            hips = self.config.protective_motion.motion.joints.hip_pitch
+            self._rest_second = fit_distance(self.robot, chosen, self._rest_distance, hips)
+        s2 = smoothstep((since - rest.select_delay) / rest.duration)
+        return q + s2 * (self._rest_second.q[7:] - q)
+
     def _govern(self, offsets: np.ndarray, limit: np.ndarray, decel: float) -> np.ndarray:
         """Stroke governor: the applied offsets brake at ``decel`` before the stroke end.
 
@@ -355,25 +425,44 @@ class FallProtectionController:
         state = self.arms.update(
             imu.orientation, imu.angular_velocity, obs.q_joints, obs.v_joints, q_arm
         )
+        keep = self.config.rest.keep_offsets
+        if self.detected and keep:
+            q = self._rest_blend(t, obs, np.asarray(state.hand_height), q)
         if self.detected and self.arms.enabled:
             state = state._replace(offsets=self._hold_offsets(t, state))
             q = q.copy()
-            q[idx] = q_arm + state.offsets
+            q[idx] = q[idx] + state.offsets
             self._max_offset = max(self._max_offset, float(np.max(np.abs(state.offsets))))
         else:  # log what is applied: no offsets before the detection
             state = state._replace(offsets=np.zeros_like(state.offsets))
+        if self.detected and not keep:
+            q = self._rest_blend(t, obs, np.asarray(state.hand_height), q)
+        info["fall/rest_distance"] = (
+            math.nan if self._rest_distance is None else self._rest_distance
+        )
         if self.detected:
             self._peak_force = max(self._peak_force, float(np.max(state.force)))
         info.update(_arm_info(state))
         return Command(q=q, info=info)
 
     def metrics(self) -> dict[str, Any]:
-        """``detection_time_s``, ``max_arm_offset_rad``, ``peak_estimated_hand_force_N``."""
+        """Detection, arm offset, estimated hand force and resting-posture metrics.
+
+        ``detection_time_s``, ``max_arm_offset_rad``, ``peak_estimated_hand_force_N``,
+        ``rest_distance_m`` (the measured knee-to-hand distance the resting posture was
+        chosen for), ``rest_torque_ratio`` (its worst static arm torque ratio) and
+        ``rest_candidates`` (how many resting postures the search found; 0: the stage
+        does not act, e.g. on a robot whose ranges the grid does not fit).
+        """
+        rest = self._rest_second if self._rest_second is not None else self._rest_first
         out: dict[str, Any] = {
             "detection_time_s": self.detection_time,
             "motion_start_time_s": self.motion_start,
             "max_arm_offset_rad": self._max_offset,
             "peak_estimated_hand_force_N": self._peak_force,
+            "rest_distance_m": self._rest_distance,
+            "rest_torque_ratio": None if rest is None else rest.torque_ratio,
+            "rest_candidates": len(self._rest_candidates),
         }
         prefix = self.inner_name.rsplit(":", 1)[-1]
         out.update({f"{prefix}/{k}": v for k, v in self.inner.metrics().items()})
