@@ -77,7 +77,7 @@ def test_free_flyer_integration_matches_pinocchio(bhr6p):
 
 
 def test_placements_follow_pinocchio(bhr6p):
-    """The placement arrays the kernels read are Pinocchio's, at every configuration."""
+    """The placements the kernels read are Pinocchio's, at every configuration."""
     sim = ContactSimulator(bhr6p)
     sim.reset()
     q_cmd = np.asarray(bhr6p.q_stand[7:], dtype=float) + 0.05
@@ -85,10 +85,9 @@ def test_placements_follow_pinocchio(bhr6p):
         sim.step(q_cmd)
     data = sim.model.createData()
     pin.forwardKinematics(sim.model, data, sim.q)
-    for joint, u in sim._placement_index.items():
-        np.testing.assert_allclose(sim._rots[u], data.oMi[joint].rotation, atol=1e-15)
-        np.testing.assert_allclose(sim._trans[u], data.oMi[joint].translation, atol=1e-15)
-    sim._joint_jacobians()  # the kinematics of the next substep, at sim.q
+    for joint in range(sim.model.njoints):
+        np.testing.assert_allclose(sim.kin.oR[joint], data.oMi[joint].rotation, atol=1e-14)
+        np.testing.assert_allclose(sim.kin.op[joint], data.oMi[joint].translation, atol=1e-14)
     sim._update_active()  # every contact point from the placements
     points, _, _ = sim.contact_state()
     pin.updateFramePlacements(sim.model, data)
@@ -98,31 +97,6 @@ def test_placements_follow_pinocchio(bhr6p):
         expected = expected.T + oMf.translation
         rows = sim.contact.body_index == b
         np.testing.assert_allclose(points[rows], expected, atol=1e-12, err_msg=body.name)
-
-
-def test_jacobians_without_second_placement_pass_give_the_same_run(bhr6p):
-    """The Jacobian pass that reuses ccrba's placements changes nothing in a run."""
-    fast = ContactSimulator(bhr6p)
-    full = ContactSimulator(bhr6p)
-
-    def always_full() -> None:  # the two-pass call, every time
-        pin.computeJointJacobians(full.model, full.data, full._q)
-
-    full._joint_jacobians = always_full  # type: ignore[method-assign]
-    fast.reset()
-    full.reset()
-    rng = np.random.default_rng(3)
-    q_cmd = np.asarray(bhr6p.q_stand[7:], dtype=float)
-    for _ in range(25):
-        q_cmd = q_cmd + rng.normal(0.0, 2e-3, q_cmd.shape)
-        a, b = fast.step(q_cmd), full.step(q_cmd)
-        np.testing.assert_allclose(a.q_joints, b.q_joints, rtol=0.0, atol=1e-14)
-        np.testing.assert_allclose(a.ft["l_ft"].force, b.ft["l_ft"].force, rtol=0.0, atol=1e-9)
-    np.testing.assert_allclose(fast.q, full.q, rtol=0.0, atol=1e-14)
-    _, fa, _ = fast.contact_state()
-    _, fb, _ = full.contact_state()
-    np.testing.assert_allclose(fa, fb, rtol=0.0, atol=1e-9)
-    assert np.abs(fa).sum() > 0.0  # the robot stands on the ground: contacts did work
 
 
 def test_runs_are_deterministic(bhr6p):

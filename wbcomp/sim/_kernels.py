@@ -1688,3 +1688,560 @@ def end_period(
         if abs(tau[k]) > tau_watch[k]:
             over = True
     return finite, speed, over
+
+
+# ---------------------------------------------------------------- rigid-body kinematics
+# Rows of the per-joint model array KM (n_joints + 1, N_KCOLS); row 0 is the universe.
+KM_PARENT, KM_TYPE, KM_IQ, KM_IV = range(4)  # parent; 1 free flyer, 2 revolute; q, v index
+KM_ROT = 4  # 4..12: R_parent_joint of the joint placement (row-major)
+KM_POS = 13  # 13..15: its translation [m]
+KM_AXIS = 16  # 16..18: revolute axis (unit, joint frame)
+KM_MASS = 19  # body mass [kg]
+KM_LEVER = 20  # 20..22: body CoM in the joint frame [m]
+KM_INERTIA = 23  # 23..31: rotational inertia about the body CoM, joint frame [kg·m²]
+N_KCOLS = 32
+J_FREE, J_REVOLUTE = 1.0, 2.0
+# Columns of the per-joint work array KW (n_joints + 1, N_WCOLS); positions relative to the
+# base origin o, world axes.
+KW_COM = 0  # 0..2: body CoM [m]
+KW_INERTIA = 3  # 3..11: body rotational inertia about its CoM [kg·m²]
+KW_MASS = 12  # subtree mass [kg]
+KW_MOM = 13  # 13..15: subtree first moment Σ m c [kg·m]
+KW_SUBI = 16  # 16..24: subtree rotational inertia about o [kg·m²]
+KW_V = 25  # 25..30: twist at o (linear, angular) [m/s, rad/s]
+KW_A = 31  # 31..36: spatial acceleration at o [m/s², rad/s²]
+KW_F = 37  # 37..42: spatial force at o (force, moment) [N, N·m]
+N_WCOLS = 43
+
+
+@_njit
+def _joint_motion(
+    KM: np.ndarray, j: int, q: np.ndarray, R: np.ndarray, t: np.ndarray
+) -> None:  # pragma: no cover
+    """Joint ``j``'s own motion at ``q``: rotation ``R`` and translation ``t`` [m].
+
+    Free flyer: ``q = [xyz, quat(x, y, z, w)]`` (the quaternion's matrix as Eigen writes it,
+    no normalisation); revolute: Rodrigues about the unit axis.
+    """
+    iq = int(KM[j, KM_IQ])
+    if KM[j, KM_TYPE] == J_FREE:
+        x, y, z, w = q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]
+        tx, ty, tz = 2.0 * x, 2.0 * y, 2.0 * z
+        twx, twy, twz = tx * w, ty * w, tz * w
+        txx, txy, txz = tx * x, ty * x, tz * x
+        tyy, tyz, tzz = ty * y, tz * y, tz * z
+        R[0, 0], R[0, 1], R[0, 2] = 1.0 - (tyy + tzz), txy - twz, txz + twy
+        R[1, 0], R[1, 1], R[1, 2] = txy + twz, 1.0 - (txx + tzz), tyz - twx
+        R[2, 0], R[2, 1], R[2, 2] = txz - twy, tyz + twx, 1.0 - (txx + tyy)
+        for r in range(3):
+            t[r] = q[iq + r]
+        return
+    a0, a1, a2 = KM[j, KM_AXIS], KM[j, KM_AXIS + 1], KM[j, KM_AXIS + 2]
+    s = math.sin(q[iq])
+    c = math.cos(q[iq])
+    u = 1.0 - c
+    R[0, 0], R[0, 1], R[0, 2] = c + u * a0 * a0, u * a0 * a1 - s * a2, u * a0 * a2 + s * a1
+    R[1, 0], R[1, 1], R[1, 2] = u * a0 * a1 + s * a2, c + u * a1 * a1, u * a1 * a2 - s * a0
+    R[2, 0], R[2, 1], R[2, 2] = u * a0 * a2 - s * a1, u * a1 * a2 + s * a0, c + u * a2 * a2
+    for r in range(3):
+        t[r] = 0.0
+
+
+@_njit
+def _placements(
+    KM: np.ndarray, q: np.ndarray, oR: np.ndarray, op: np.ndarray
+) -> None:  # pragma: no cover
+    """Joint placements at ``q``: ``R_world_joint`` ``oR`` (n, 3, 3), origins ``op`` (n, 3) [m].
+
+    ``oMi = oMi[parent] · placement · motion(q)``, joints in Pinocchio's order (parents first).
+    """
+    R = np.empty((3, 3))
+    t = np.empty(3)
+    rl = np.empty((3, 3))
+    pl = np.empty(3)
+    for r in range(3):
+        op[0, r] = 0.0
+        for c in range(3):
+            oR[0, r, c] = 1.0 if r == c else 0.0
+    for j in range(1, KM.shape[0]):
+        par = int(KM[j, KM_PARENT])
+        _joint_motion(KM, j, q, R, t)
+        for r in range(3):
+            s = KM[j, KM_POS + r]
+            for k in range(3):
+                s += KM[j, KM_ROT + 3 * r + k] * t[k]
+            pl[r] = s
+            for c in range(3):
+                rl[r, c] = (
+                    KM[j, KM_ROT + 3 * r] * R[0, c]
+                    + KM[j, KM_ROT + 3 * r + 1] * R[1, c]
+                    + KM[j, KM_ROT + 3 * r + 2] * R[2, c]
+                )
+        for r in range(3):
+            op[j, r] = op[par, r] + (
+                oR[par, r, 0] * pl[0] + oR[par, r, 1] * pl[1] + oR[par, r, 2] * pl[2]
+            )
+            for c in range(3):
+                oR[j, r, c] = (
+                    oR[par, r, 0] * rl[0, c] + oR[par, r, 1] * rl[1, c] + oR[par, r, 2] * rl[2, c]
+                )
+
+
+@_njit
+def _jacobians(
+    KM: np.ndarray, oR: np.ndarray, op: np.ndarray, JO: np.ndarray, jac: np.ndarray
+) -> None:  # pragma: no cover
+    """Joint motion columns at the base origin ``JO`` and at the world origin ``jac`` (6, nv).
+
+    ``jac`` is Pinocchio's ``data.J`` (world frame): the free flyer's columns are its local
+    unit twists seen from the world, a revolute joint's ``[p × ω; ω]`` with ``ω`` its
+    axis in the world.
+    """
+    o0, o1, o2 = op[1, 0], op[1, 1], op[1, 2]
+    for j in range(1, KM.shape[0]):
+        iv = int(KM[j, KM_IV])
+        r0, r1, r2 = op[j, 0] - o0, op[j, 1] - o1, op[j, 2] - o2
+        if KM[j, KM_TYPE] == J_FREE:
+            for k in range(3):
+                for r in range(3):
+                    JO[r, iv + k] = oR[j, r, k]
+                    JO[3 + r, iv + k] = 0.0
+                    JO[3 + r, iv + 3 + k] = oR[j, r, k]
+            cols = range(iv + 3, iv + 6)
+        else:
+            for r in range(3):
+                JO[3 + r, iv] = (
+                    oR[j, r, 0] * KM[j, KM_AXIS]
+                    + oR[j, r, 1] * KM[j, KM_AXIS + 1]
+                    + oR[j, r, 2] * KM[j, KM_AXIS + 2]
+                )
+                JO[r, iv] = 0.0
+            cols = range(iv, iv + 1)
+        for k in cols:
+            w0, w1, w2 = JO[3, k], JO[4, k], JO[5, k]
+            JO[0, k] += r1 * w2 - r2 * w1
+            JO[1, k] += r2 * w0 - r0 * w2
+            JO[2, k] += r0 * w1 - r1 * w0
+    for k in range(JO.shape[1]):
+        w0, w1, w2 = JO[3, k], JO[4, k], JO[5, k]
+        jac[0, k] = JO[0, k] + (o1 * w2 - o2 * w1)
+        jac[1, k] = JO[1, k] + (o2 * w0 - o0 * w2)
+        jac[2, k] = JO[2, k] + (o0 * w1 - o1 * w0)
+        for r in range(3, 6):
+            jac[r, k] = JO[r, k]
+
+
+@_njit
+def _bodies(
+    KM: np.ndarray, oR: np.ndarray, op: np.ndarray, KW: np.ndarray
+) -> None:  # pragma: no cover
+    """Every body's CoM and inertia in the world, and the composite inertia of each subtree.
+
+    Positions relative to the base origin ``o`` (no cancellation far from the world origin).
+    """
+    n = KM.shape[0]
+    ri = np.empty((3, 3))
+    for j in range(1, n):
+        m = KM[j, KM_MASS]
+        for r in range(3):
+            KW[j, KW_COM + r] = (
+                op[j, r]
+                - op[1, r]
+                + oR[j, r, 0] * KM[j, KM_LEVER]
+                + oR[j, r, 1] * KM[j, KM_LEVER + 1]
+                + oR[j, r, 2] * KM[j, KM_LEVER + 2]
+            )
+        for r in range(3):  # R I (into ri), then (R I) Rᵀ
+            for c in range(3):
+                ri[r, c] = (
+                    oR[j, r, 0] * KM[j, KM_INERTIA + c]
+                    + oR[j, r, 1] * KM[j, KM_INERTIA + 3 + c]
+                    + oR[j, r, 2] * KM[j, KM_INERTIA + 6 + c]
+                )
+        for r in range(3):
+            for c in range(3):
+                KW[j, KW_INERTIA + 3 * r + c] = (
+                    ri[r, 0] * oR[j, c, 0] + ri[r, 1] * oR[j, c, 1] + ri[r, 2] * oR[j, c, 2]
+                )
+        c0, c1, c2 = KW[j, KW_COM], KW[j, KW_COM + 1], KW[j, KW_COM + 2]
+        cc = c0 * c0 + c1 * c1 + c2 * c2
+        KW[j, KW_MASS] = m
+        for r in range(3):
+            KW[j, KW_MOM + r] = m * KW[j, KW_COM + r]
+            for c in range(3):
+                ccr = KW[j, KW_COM + r] * KW[j, KW_COM + c]
+                KW[j, KW_SUBI + 3 * r + c] = KW[j, KW_INERTIA + 3 * r + c] + m * (
+                    (cc if r == c else 0.0) - ccr
+                )
+    for j in range(n - 1, 1, -1):
+        par = int(KM[j, KM_PARENT])
+        for k in range(KW_MASS, KW_SUBI + 9):
+            KW[par, k] += KW[j, k]
+
+
+@_njit
+def _centroidal_map(
+    KM: np.ndarray,
+    op: np.ndarray,
+    JO: np.ndarray,
+    KW: np.ndarray,
+    ag: np.ndarray,
+    com: np.ndarray,
+    inertia: np.ndarray,
+) -> None:  # pragma: no cover
+    """``A_G`` (6, nv) (``h_G = A_G v``), the CoM ``com`` [m] and the locked inertia about it.
+
+    A column ``[v; ω]`` (at ``o``) of joint ``j`` moves the subtree of ``j`` rigidly: linear
+    momentum ``M v + ω × s``, angular momentum about ``o`` ``s × v + I_o ω``, then about the CoM.
+    """
+    mass = KW[1, KW_MASS]
+    g0, g1, g2 = KW[1, KW_MOM] / mass, KW[1, KW_MOM + 1] / mass, KW[1, KW_MOM + 2] / mass
+    com[0], com[1], com[2] = op[1, 0] + g0, op[1, 1] + g1, op[1, 2] + g2
+    gg = g0 * g0 + g1 * g1 + g2 * g2
+    g = (g0, g1, g2)
+    for r in range(3):
+        for c in range(3):
+            inertia[r, c] = KW[1, KW_SUBI + 3 * r + c] - mass * (
+                (gg if r == c else 0.0) - g[r] * g[c]
+            )
+    for j in range(1, KM.shape[0]):
+        iv = int(KM[j, KM_IV])
+        nc = 6 if KM[j, KM_TYPE] == J_FREE else 1
+        m = KW[j, KW_MASS]
+        s0, s1, s2 = KW[j, KW_MOM], KW[j, KW_MOM + 1], KW[j, KW_MOM + 2]
+        for k in range(iv, iv + nc):
+            v0, v1, v2 = JO[0, k], JO[1, k], JO[2, k]
+            w0, w1, w2 = JO[3, k], JO[4, k], JO[5, k]
+            p0 = m * v0 + (w1 * s2 - w2 * s1)
+            p1 = m * v1 + (w2 * s0 - w0 * s2)
+            p2 = m * v2 + (w0 * s1 - w1 * s0)
+            ag[0, k], ag[1, k], ag[2, k] = p0, p1, p2
+            for r in range(3):
+                ag[3 + r, k] = (
+                    KW[j, KW_SUBI + 3 * r] * w0
+                    + KW[j, KW_SUBI + 3 * r + 1] * w1
+                    + KW[j, KW_SUBI + 3 * r + 2] * w2
+                )
+            ag[3, k] += (s1 * v2 - s2 * v1) - (g1 * p2 - g2 * p1)
+            ag[4, k] += (s2 * v0 - s0 * v2) - (g2 * p0 - g0 * p2)
+            ag[5, k] += (s0 * v1 - s1 * v0) - (g0 * p1 - g1 * p0)
+
+
+@_njit
+def kinematics(
+    KM: np.ndarray,
+    q: np.ndarray,
+    oR: np.ndarray,
+    op: np.ndarray,
+    JO: np.ndarray,
+    jac: np.ndarray,
+    KW: np.ndarray,
+    ag: np.ndarray,
+    com: np.ndarray,
+    inertia: np.ndarray,
+) -> None:  # pragma: no cover
+    """Placements, Jacobians, the centroidal map, CoM and locked inertia at ``q``.
+
+    What Pinocchio's ``computeJointJacobians`` and ``ccrba`` give (``data.oMi``, ``data.J``,
+    ``data.Ag``, ``data.com[0]``, ``data.Ig``), to rounding.
+    """
+    _placements(KM, q, oR, op)
+    _jacobians(KM, oR, op, JO, jac)
+    _bodies(KM, oR, op, KW)
+    _centroidal_map(KM, op, JO, KW, ag, com, inertia)
+
+
+@_njit
+def _spatial_cross(
+    KW: np.ndarray, j: int, col: int, u: np.ndarray, out: int
+) -> None:  # pragma: no cover
+    """``KW[j, out:out+6] += V_j × u`` (motion cross product; ``V_j`` at ``KW[j, col]``)."""
+    v0, v1, v2 = KW[j, col], KW[j, col + 1], KW[j, col + 2]
+    w0, w1, w2 = KW[j, col + 3], KW[j, col + 4], KW[j, col + 5]
+    KW[j, out] += (w1 * u[2] - w2 * u[1]) + (v1 * u[5] - v2 * u[4])
+    KW[j, out + 1] += (w2 * u[0] - w0 * u[2]) + (v2 * u[3] - v0 * u[5])
+    KW[j, out + 2] += (w0 * u[1] - w1 * u[0]) + (v0 * u[4] - v1 * u[3])
+    KW[j, out + 3] += w1 * u[5] - w2 * u[4]
+    KW[j, out + 4] += w2 * u[3] - w0 * u[5]
+    KW[j, out + 5] += w0 * u[4] - w1 * u[3]
+
+
+@_njit
+def _body_force(KM: np.ndarray, KW: np.ndarray, j: int) -> None:  # pragma: no cover
+    """``F_j = I_j A_j + V_j ×* (I_j V_j)`` at ``o`` (body ``j``'s inertia, no subtree)."""
+    m = KM[j, KM_MASS]
+    c0, c1, c2 = KW[j, KW_COM], KW[j, KW_COM + 1], KW[j, KW_COM + 2]
+    h = np.empty(6)
+    for src in range(2):
+        col = KW_A if src == 0 else KW_V
+        v0, v1, v2 = KW[j, col], KW[j, col + 1], KW[j, col + 2]
+        w0, w1, w2 = KW[j, col + 3], KW[j, col + 4], KW[j, col + 5]
+        l0 = m * (v0 - (c1 * w2 - c2 * w1))
+        l1 = m * (v1 - (c2 * w0 - c0 * w2))
+        l2 = m * (v2 - (c0 * w1 - c1 * w0))
+        h[0], h[1], h[2] = l0, l1, l2
+        for r in range(3):
+            h[3 + r] = (
+                KW[j, KW_INERTIA + 3 * r] * w0
+                + KW[j, KW_INERTIA + 3 * r + 1] * w1
+                + KW[j, KW_INERTIA + 3 * r + 2] * w2
+            )
+        h[3] += c1 * l2 - c2 * l1
+        h[4] += c2 * l0 - c0 * l2
+        h[5] += c0 * l1 - c1 * l0
+        if src == 0:
+            for r in range(6):
+                KW[j, KW_F + r] = h[r]
+    vv0, vv1, vv2 = KW[j, KW_V], KW[j, KW_V + 1], KW[j, KW_V + 2]
+    ww0, ww1, ww2 = KW[j, KW_V + 3], KW[j, KW_V + 4], KW[j, KW_V + 5]
+    KW[j, KW_F] += ww1 * h[2] - ww2 * h[1]
+    KW[j, KW_F + 1] += ww2 * h[0] - ww0 * h[2]
+    KW[j, KW_F + 2] += ww0 * h[1] - ww1 * h[0]
+    KW[j, KW_F + 3] += (vv1 * h[2] - vv2 * h[1]) + (ww1 * h[5] - ww2 * h[4])
+    KW[j, KW_F + 4] += (vv2 * h[0] - vv0 * h[2]) + (ww2 * h[3] - ww0 * h[5])
+    KW[j, KW_F + 5] += (vv0 * h[1] - vv1 * h[0]) + (ww0 * h[4] - ww1 * h[3])
+
+
+@_njit
+def local_twist(
+    KM: np.ndarray,
+    oR: np.ndarray,
+    op: np.ndarray,
+    JO: np.ndarray,
+    v: np.ndarray,
+    joint: int,
+    lin: np.ndarray,
+    ang: np.ndarray,
+) -> None:  # pragma: no cover
+    """Joint ``joint``'s twist at velocity ``v`` in its own frame (Pinocchio's ``data.v``).
+
+    ``lin`` [m/s]: the velocity of the joint's origin, ``ang`` [rad/s]; both in the joint
+    frame. The joint columns of the joint's support summed at the base origin, then moved
+    to the joint.
+    """
+    tw = np.zeros(6)
+    j = joint
+    while j > 0:
+        iv = int(KM[j, KM_IV])
+        nc = 6 if KM[j, KM_TYPE] == J_FREE else 1
+        for k in range(iv, iv + nc):
+            for r in range(6):
+                tw[r] += JO[r, k] * v[k]
+        j = int(KM[j, KM_PARENT])
+    r0, r1, r2 = op[joint, 0] - op[1, 0], op[joint, 1] - op[1, 1], op[joint, 2] - op[1, 2]
+    w0, w1, w2 = tw[3], tw[4], tw[5]
+    l0 = tw[0] + (w1 * r2 - w2 * r1)
+    l1 = tw[1] + (w2 * r0 - w0 * r2)
+    l2 = tw[2] + (w0 * r1 - w1 * r0)
+    for c in range(3):
+        lin[c] = oR[joint, 0, c] * l0 + oR[joint, 1, c] * l1 + oR[joint, 2, c] * l2
+        ang[c] = oR[joint, 0, c] * w0 + oR[joint, 1, c] * w1 + oR[joint, 2, c] * w2
+
+
+@_njit
+def rnea(
+    KM: np.ndarray,
+    JO: np.ndarray,
+    KW: np.ndarray,
+    gravity: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    tau: np.ndarray,
+) -> None:  # pragma: no cover
+    """Inverse dynamics ``tau = M(q) a + n(q, v)`` (nv,) (Pinocchio's ``rnea``), at the q of KW.
+
+    Recursive Newton–Euler at the base origin in world axes; ``gravity`` [m/s²] the
+    gravity vector; the kinematics (:func:`kinematics`) at ``q`` first.
+    """
+    u = np.empty(6)
+    for r in range(6):
+        KW[0, KW_V + r] = 0.0
+        KW[0, KW_A + r] = -gravity[r] if r < 3 else 0.0
+    for j in range(1, KM.shape[0]):
+        par = int(KM[j, KM_PARENT])
+        iv = int(KM[j, KM_IV])
+        nc = 6 if KM[j, KM_TYPE] == J_FREE else 1
+        for r in range(6):
+            s = 0.0
+            t = KW[par, KW_A + r]
+            for k in range(iv, iv + nc):
+                s += JO[r, k] * v[k]
+                t += JO[r, k] * a[k]
+            u[r] = s
+            KW[j, KW_V + r] = KW[par, KW_V + r] + s
+            KW[j, KW_A + r] = t
+        _spatial_cross(KW, j, KW_V, u, KW_A)
+        _body_force(KM, KW, j)
+    for j in range(KM.shape[0] - 1, 0, -1):
+        iv = int(KM[j, KM_IV])
+        nc = 6 if KM[j, KM_TYPE] == J_FREE else 1
+        for k in range(iv, iv + nc):
+            s = 0.0
+            for r in range(6):
+                s += JO[r, k] * KW[j, KW_F + r]
+            tau[k] = s
+        par = int(KM[j, KM_PARENT])
+        if par > 0:
+            for r in range(6):
+                KW[par, KW_F + r] += KW[j, KW_F + r]
+
+
+# ---------------------------------------------------------------- the control period
+# Rows of the torque array TQ (N_TROWS, n_joints).
+T_MAX, T_WATCH, T_TAU, T_TRIAL = range(4)  # limits [N·m]; watch threshold; reported; trial
+N_TROWS = 4
+
+
+@_njit
+def commit(
+    KM: np.ndarray,
+    oR: np.ndarray,
+    op: np.ndarray,
+    JO: np.ndarray,
+    jac: np.ndarray,
+    KW: np.ndarray,
+    ag: np.ndarray,
+    com: np.ndarray,
+    inertia: np.ndarray,
+    MATS: np.ndarray,
+    ST: np.ndarray,
+    PI: np.ndarray,
+    F: np.ndarray,
+    impulse: np.ndarray,
+    qnew: np.ndarray,
+    vnew: np.ndarray,
+) -> None:  # pragma: no cover
+    """The substep's end: kinematics at ``qnew``, then :func:`finish` (base velocity at it)."""
+    kinematics(KM, qnew, oR, op, JO, jac, KW, ag, com, inertia)
+    finish(inertia, com, MATS, ST, ag, vnew, F, PI, impulse)
+
+
+@_njit
+def substep_torques(
+    P: np.ndarray,
+    G3: np.ndarray,
+    PI: np.ndarray,
+    ST: np.ndarray,
+    MATS: np.ndarray,
+    body_force: np.ndarray,
+    body_moment: np.ndarray,
+    wrenches: np.ndarray,
+    gen: np.ndarray,
+    MASK: np.ndarray,
+    KIN: Any,
+    v: np.ndarray,
+    vnew: np.ndarray,
+    momentum_base: bool,
+    out: np.ndarray,
+) -> None:  # pragma: no cover
+    """Joint torques [N·m] ``out`` of the substep from ``v`` to ``vnew``, at the current q.
+
+    :func:`rnea` at ``v̇ = (vnew − v) / h`` (``KIN`` the kinematics arrays ``(KM, oR, op,
+    JO, jac, KW, ag, com, inertia)`` at q), then :func:`joint_torques`: the contact
+    forces' share and, with ``momentum_base``, the base coupling (see
+    ``ContactSimulator._joint_torques``); the body wrenches on the way.
+    """
+    KM, oR, op, JO, jac, KW, ag = KIN[0], KIN[1], KIN[2], KIN[3], KIN[4], KIN[5], KIN[6]
+    h = ST[S_H]
+    nv = v.shape[0]
+    vdot = np.empty(nv)
+    for k in range(nv):
+        vdot[k] = (vnew[k] - v[k]) / h
+    rn = np.empty(nv)
+    rnea(KM, JO, KW, ST[S_GRAV : S_GRAV + 3], v, vdot, rn)
+    joint_torques(
+        P[FORCE : FORCE + 3], G3, PI, ST, MATS, body_force, body_moment, wrenches, jac, MASK,
+        gen, rn, oR[1], op[1], ag, momentum_base, out,
+    )  # fmt: skip
+
+
+@_njit
+def _torque_check(
+    TQ: np.ndarray, check: bool, watch: bool, last: bool
+) -> tuple[bool, bool]:  # pragma: no cover
+    """``(watch, over)`` from the trial torques ``TQ[T_TRIAL]`` (see ``_check_torques``)."""
+    nj = TQ.shape[1]
+    if check and not watch:
+        for k in range(nj):
+            if abs(TQ[T_TRIAL, k]) > TQ[T_WATCH, k]:
+                watch = True
+    over = False
+    if watch:
+        for k in range(nj):
+            if abs(TQ[T_TRIAL, k]) > TQ[T_MAX, k]:
+                over = True
+    return watch, over
+
+
+@_njit
+def period(
+    P: np.ndarray,
+    PI: np.ndarray,
+    G3: np.ndarray,
+    JC: np.ndarray,
+    TW: np.ndarray,
+    MASK: np.ndarray,
+    JA: np.ndarray,
+    ST: np.ndarray,
+    MATS: np.ndarray,
+    BX: np.ndarray,
+    FL: np.ndarray,
+    PL: np.ndarray,
+    impulse: np.ndarray,
+    starts: np.ndarray,
+    threshold: float,
+    KIN: Any,
+    readout: Any,
+    TQ: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    qnew: np.ndarray,
+    vnew: np.ndarray,
+    i0: int,
+    n: int,
+    flags: Any,
+) -> tuple[int, bool]:  # pragma: no cover
+    """Substeps ``i0 .. n−1`` of the period, ``q`` and ``v`` updated in place.
+
+    ``flags = (refresh, ideal, check_pos, limit_torque, watch, impact)``: refresh the
+    active bodies at substep 0; the servo flags; the torque limits on, the period watched
+    and the contact force [N] above which it becomes watched. Torques are checked as in
+    ``ContactSimulator._check_torques``; the reported ones (``TQ[T_TAU]``) are the last
+    substep's. Stops before committing a substep whose torques exceed a limit.
+
+    Returns:
+        ``(i, watch)``: ``i = n`` when done, else the substep to saturate (its trial
+        torques in ``TQ[T_TRIAL]``, its trial state in ``qnew``, ``vnew``); the watch.
+    """
+    refresh, ideal, check_pos, limit_torque, watch, impact = flags
+    KM, oR, op, JO, jac, KW, ag, com, inertia = KIN
+    body_force, body_moment, wrenches, gen = readout
+    h = ST[S_H]
+    for i in range(i0, n):
+        last = i == n - 1
+        phase = 11 if (refresh and i == 0) else 3
+        substep(
+            P, PI, G3, JC, TW, MASK, JA, ST, MATS, oR, op, jac, ag, BX, FL, PL, impulse,
+            starts, threshold, q, v, vnew, i * h, phase, ideal, check_pos, last, inertia,
+            com, qnew,
+        )  # fmt: skip
+        if limit_torque and not watch and ST[S_WRENCH + 2] > impact:
+            watch = True
+        check = i == 0 or last
+        trial = limit_torque and (watch or check)
+        if trial or last:
+            substep_torques(
+                P, G3, PI, ST, MATS, body_force, body_moment, wrenches, gen, MASK, KIN, v,
+                vnew, True, TQ[T_TRIAL],
+            )  # fmt: skip
+        if trial:
+            watch, over = _torque_check(TQ, check, watch, last)
+            if over:
+                return i, watch
+        if last:
+            TQ[T_TAU] = TQ[T_TRIAL]
+        commit(KM, oR, op, JO, jac, KW, ag, com, inertia, MATS, ST, PI, P[FORCE : FORCE + 3],
+               impulse, qnew, vnew)  # fmt: skip
+        q[:] = qnew
+        v[:] = vnew
+    return n, watch

@@ -81,6 +81,7 @@ from ..exceptions import FrameError, ParameterError, SimulationError
 from ..interfaces import Backend, GroundTruth, ImuReading, Observation, Wrench, frozen_array
 from . import _kernels as _k
 from .actions import Action, ActionConfig, make_action
+from .builtin.kinematics import Kinematics
 from .contact import ContactConfig, ContactModel
 from .mujoco.config import MujocoConfig
 from .plant_state import PlantState
@@ -260,8 +261,6 @@ class ContactSimulator(PlantState, Backend):
         self._sat: np.ndarray = np.zeros(self.nj, dtype=bool)
         self._any_sat = False
         self._watch = False
-        self._finish_pending = False
-        self._placements_at_q = False
         self.reset()
         self._reset_done = False
 
@@ -270,6 +269,11 @@ class ContactSimulator(PlantState, Backend):
         if not self.model.existFrame(name):
             raise FrameError(name, [f.name for f in self.model.frames])
         return int(self.model.getFrameId(name))
+
+    def _frame_pose(self, fid: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(R_world_frame, p_world_frame [m])`` of model frame ``fid`` at the current q."""
+        frame = self.model.frames[fid]
+        return self.kin.frame(int(frame.parentJoint), frame.placement)
 
     def _setup_frames(self) -> None:
         """Frame ids of the contact bodies, actions and roles; the frames' dof masks."""
@@ -296,30 +300,12 @@ class ContactSimulator(PlantState, Backend):
         self._mask = mask
 
     def _setup_placements(self) -> None:
-        """The placements the kernels read: ``data.oMi[j]`` arrays of the joints used.
-
-        Pinocchio's bindings return ``rotation`` and ``translation`` as arrays on the
-        placement's own storage, updated in place by every kinematics call on
-        ``self.data``; the base comes first.
-        """
-        model, data = self.model, self.data
-        used = [1]
-        for fid in self._body_fids + list(self._role_fids.values()):
-            joint = int(model.frames[fid].parentJoint)
-            if joint not in used:
-                used.append(joint)
-        self._placement_index = {j: u for u, j in enumerate(used)}
-        self._rots = tuple(data.oMi[j].rotation for j in used)
-        self._trans = tuple(data.oMi[j].translation for j in used)
-        imu_joint = int(model.frames[self._role_fids["imu"]].parentJoint)
-        self._imu_twist = (data.v[imu_joint].linear, data.v[imu_joint].angular)
-        # Views of the centroidal map, CoM, inertia and Jacobians (updated in place).
-        self._ag: np.ndarray = data.Ag
-        self._agj: np.ndarray = self._ag[:, 6:]
-        self._agb: np.ndarray = self._ag[:, :6]
-        self._com_view: np.ndarray = data.com[0]
-        self._ig = data.Ig
-        self._jac: np.ndarray = data.J
+        """The kinematic state the kernels fill and read (placements indexed by joint id)."""
+        self.kin = kin = Kinematics(self.model)
+        self._imu_joint = int(self.model.frames[self._role_fids["imu"]].parentJoint)
+        self._ag: np.ndarray = kin.ag
+        self._agj: np.ndarray = kin.ag[:, 6:]
+        self._agb: np.ndarray = kin.ag[:, :6]
 
     def _setup_points(self) -> None:
         """The per-point array ``P`` (parameters, state) and its integer companion ``PI``."""
@@ -335,7 +321,7 @@ class ContactSimulator(PlantState, Backend):
             pts = np.asarray(body.points, dtype=float).reshape(-1, 3).T
             rot, pos = frame.placement.rotation, frame.placement.translation
             P[_k.LOC : _k.LOC + 3, sel] = rot @ pts + pos[:, None]  # in the parent joint
-            PI[_k.JOINT, sel] = self._placement_index[int(frame.parentJoint)]
+            PI[_k.JOINT, sel] = int(frame.parentJoint)
         starts = np.flatnonzero(np.diff(contact.body_index, prepend=-1))
         self._body_starts = np.ascontiguousarray(starts, dtype=np.int64)
         self._setup_plates(P, starts)
@@ -363,7 +349,7 @@ class ContactSimulator(PlantState, Backend):
             frame = model.frames[self._body_fids[b]]
             local = corners[body.name][1] @ frame.placement.rotation.T + frame.placement.translation
             row = np.zeros(_k.N_PLCOLS)
-            row[_k.PL_JOINT] = self._placement_index[int(frame.parentJoint)]
+            row[_k.PL_JOINT] = int(frame.parentJoint)
             row[_k.PL_LO], row[_k.PL_HI] = lo, hi
             row[_k.PL_CORNERS : _k.PL_CORNERS + 12] = local.ravel()
             row[_k.PL_DMAX], row[_k.PL_DRIFT] = cfg.plate_depth, cfg.plate_drift
@@ -411,10 +397,12 @@ class ContactSimulator(PlantState, Backend):
         self._body_com = ST[_k.S_BCOM : _k.S_BCOM + 3]
         self._gen_force = np.zeros(self.nv)
         self._vbufs = (np.zeros(self.nv), np.zeros(self.nv))
+        self._TQ = np.zeros((_k.N_TROWS, self.nj))
+        self._TQ[_k.T_MAX], self._TQ[_k.T_WATCH] = self.servo.tau_max, self._tau_watch
         # The kernels' leading arguments: the same objects every substep.
         self._kargs = (
             self._kP, self._kPI, self._g3, self._jc, self._twists, self._mask, JA, ST,
-            self._mats, self._rots, self._trans, self._jac, self._ag, terrain.boxes, FL,
+            self._mats, self.kin.oR, self.kin.op, self.kin.jac, self._ag, terrain.boxes, FL,
             self._kPL, self._impulse, self._body_starts, self._threshold,
         )  # fmt: skip
         self._wrench = ST[_k.S_WRENCH : _k.S_WRENCH + 6]
@@ -423,9 +411,7 @@ class ContactSimulator(PlantState, Backend):
         """The role frames and F/T sensors the observation and the ground truth read."""
         model, roles = self.model, self._roles
         frames = [model.frames[self._role_fids[r]] for r in roles]
-        self._role_joint = np.array(
-            [self._placement_index[int(f.parentJoint)] for f in frames], dtype=np.int64
-        )
+        self._role_joint = np.array([int(f.parentJoint) for f in frames], dtype=np.int64)
         self._role_rot_local = np.array([f.placement.rotation for f in frames])
         self._role_trans_local = np.array([f.placement.translation for f in frames])
         self._role_rot = np.zeros((len(roles), 3, 3))
@@ -439,29 +425,14 @@ class ContactSimulator(PlantState, Backend):
         self._gt_size = self.nq + self.nv + 36 + self.nj + 7 * self._n_b + 3 * len(roles)
 
     # ------------------------------------------------------------------ dynamics core
-    def _joint_jacobians(self) -> None:
-        """``computeJointJacobians`` at ``self._q`` (data.J and the joint placements).
-
-        When the placements at ``self._q`` are already in ``self.data`` (the substep's
-        final ``ccrba`` computed them with the same formula), only the Jacobian pass runs.
-        ``self.data`` is the simulator's own: Pinocchio calls on it from outside at another
-        configuration between two steps would make that shortcut wrong (call
-        :meth:`reset`, which clears it).
-        """
-        if self._placements_at_q:
-            pin.computeJointJacobians(self.model, self.data)
-        else:
-            pin.computeJointJacobians(self.model, self.data, self._q)
-
     def _update_active(self) -> None:
         """Every contact point at q; the bodies close enough to the terrain to touch it."""
         _k.update_active(
-            self._kP, self._kPI, self._rots, self._trans, self._body_starts, self._threshold
+            self._kP, self._kPI, self.kin.oR, self.kin.op, self._body_starts, self._threshold
         )
 
     def _actions_wrench(self, t: float, twists: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Force [N] and moment about the CoM [N·m] of the actions; their columns in _wrenches."""
-        model, data = self.model, self.data
         force = np.zeros(3)
         moment = np.zeros(3)
         c = self._com
@@ -473,9 +444,8 @@ class ContactSimulator(PlantState, Backend):
                 w[:, col] = 0.0
                 self._action_wrench_com[:, a] = 0.0
                 continue
-            oMf = pin.updateFramePlacement(model, data, self._action_fids[a])
-            rot = oMf.rotation
-            p = oMf.translation + rot @ action.offset
+            rot, pos = self._frame_pose(self._action_fids[a])
+            p = pos + rot @ action.offset
             omega = twists[3:, col]
             vp = twists[:3, col] + _cross3(omega, p - c)  # twists are at the CoM
             fa, ta = action.wrench(t, p, rot, vp, omega)
@@ -494,7 +464,7 @@ class ContactSimulator(PlantState, Backend):
         """Per-body wrenches of the point forces; generalized forces J^T w if asked."""
         _k.aggregate(
             self._f, self._g3, self._kPI, self._kST, self._mats, self._body_force,
-            self._body_moment, self._wrenches, self._jac, self._mask, self._gen_force,
+            self._body_moment, self._wrenches, self.kin.jac, self._mask, self._gen_force,
             generalized,
         )  # fmt: skip
 
@@ -516,13 +486,11 @@ class ContactSimulator(PlantState, Backend):
         ``momentum_base=False``: ``v_new`` already satisfies the full base rows (the
         saturated solve).
         """
-        vdot = (v_new - self._v) / self._h
-        rnea = pin.rnea(self.model, self.data, self._q, self._v, vdot)
         out = np.empty(self.nj)
-        _k.joint_torques(
-            self._f, self._g3, self._kPI, self._kST, self._mats, self._body_force,
-            self._body_moment, self._wrenches, self._jac, self._mask, self._gen_force, rnea,
-            self._rots[0], self._trans[0], self._ag, momentum_base, out,
+        _k.substep_torques(
+            self._kP, self._g3, self._kPI, self._kST, self._mats, self._body_force,
+            self._body_moment, self._wrenches, self._gen_force, self._mask, self.kin.arrays,
+            self._v, v_new, momentum_base, out,
         )  # fmt: skip
         return out
 
@@ -620,12 +588,12 @@ class ContactSimulator(PlantState, Backend):
             ``(v_new (nv,), corrected point forces (3, n))``.
         """
         mass, wn, kbody, loaded, wrenches = setup
-        q, v, h = self._q, self._v, self._h
+        v, h = self._v, self._h
         idx_s = np.flatnonzero(sat)
         x = np.concatenate((np.arange(6), 6 + idx_s))
         a_u = a0.copy()
         a_u[6 + idx_s] = 0.0
-        bias = pin.rnea(self.model, self.data, q, v, a_u)
+        bias = self.kin.rnea(v, a_u)
         jx = self._jc[:, x]
         mask_x = self._mask[x]  # (x, n_frames)
         kx = np.zeros((x.size, x.size))
@@ -775,54 +743,78 @@ class ContactSimulator(PlantState, Backend):
     def _substep(self, ih: float, t: float, last: bool, refresh: bool) -> None:
         """One substep ``ih`` [s] into the period starting at ``t - ih`` (see the module).
 
-        ``refresh``: every contact point and the bodies near the terrain first.
+        ``refresh``: every contact point and the bodies near the terrain first. The
+        substep of the actions and of the torque-saturated joints; the others run in
+        :func:`~wbcomp.sim._kernels.period`.
         """
-        model, data, servo = self.model, self.data, self.servo
+        servo = self.servo
         q, v = self._q, self._v
-        watch = self._watch
         v_new = self._vbufs[0] if self._vbufs[0] is not v else self._vbufs[1]
-        self._joint_jacobians()
         any_sat = self._any_sat
-        first = (4 if self._finish_pending else 0) | (8 if refresh else 0)
-        self._finish_pending = False
-        phase = 1 if (self.actions or any_sat) else 3
+        phase = (1 if (self.actions or any_sat) else 3) | (8 if refresh else 0)
         q_new = np.empty(self.nq)  # (written by phase 2)
         args = (q, v, v_new, ih)
         flags = (servo.ideal, servo.limit_position and servo.check_position, last)
-        ig = (self._ig.inertia, self._com_view, q_new)
-        _k.substep(*self._kargs, *args, phase | first, *flags, *ig)
+        ig = (self.kin.inertia, self.kin.com, q_new)
+        _k.substep(*self._kargs, *args, phase, *flags, *ig)
         wrench = self._wrench
         if self.actions:  # evaluated mid-substep, held over it
             fa, ma = self._actions_wrench(t + 0.5 * self._h, self._twists)
             wrench[:3] += fa
             wrench[3:] += ma
-        if not watch and servo.limit_torque and wrench[2] > self._impact_force:
-            watch = self._watch = True  # an impact (contact force > 1.5 m g)
-        sat = self._sat
+        if not self._watch and servo.limit_torque and wrench[2] > self._impact_force:
+            self._watch = True  # an impact (contact force > 1.5 m g)
         tau = None
         if not any_sat:
-            if phase == 1:
+            if phase & 1 and not phase & 2:
                 _k.substep(*self._kargs, *args, 2, *flags, *ig)
-            tau, over = self._check_torques(v_new, ih == 0.0 or last, watch)
+            tau, over = self._check_torques(v_new, ih == 0.0 or last, self._watch)
             if over is not None:
-                sat, any_sat = over, True
-        if any_sat and not servo.ideal:
-            v_new, q_new, momentum, sat, any_sat, tau = self._saturated_solve(sat, v_new)
+                self._sat, self._any_sat = over, True
+        self._finish_substep(v_new, q_new, tau, last)
+
+    def _finish_substep(
+        self, v_new: np.ndarray, q_new: np.ndarray, tau: np.ndarray | None, last: bool
+    ) -> None:
+        """The saturated solve if some joint is saturated; the reported torques; commit."""
+        if self._any_sat and not self.servo.ideal:
+            v_new, q_new, momentum, sat, any_sat, tau = self._saturated_solve(self._sat, v_new)
             self._kST[_k.S_MOMNEW : _k.S_MOMNEW + 6] = momentum
-        self._sat = sat
-        self._any_sat = any_sat
+            self._sat, self._any_sat = sat, any_sat
         if last:
             self._tau = self._joint_torques(v_new) if tau is None else tau
-        pin.ccrba(model, data, q_new, v_new)
+        kin = self.kin
+        _k.commit(
+            *kin.arrays, self._mats, self._kST, self._kPI, self._f, self._impulse, q_new, v_new
+        )
         self._q, self._v = q_new, v_new
-        self._placements_at_q = True
-        if last:  # (else the next substep's kernel call finishes this one)
-            _k.finish(
-                self._ig.inertia, self._com_view, self._mats, self._kST, self._ag, v_new,
-                self._f, self._kPI, self._impulse,
-            )  # fmt: skip
-        else:
-            self._finish_pending = True
+
+    def _compiled_substeps(self, i: int, refresh: bool) -> int:
+        """Substeps ``i ..`` in one kernel call, up to the period's end or a saturated one.
+
+        Returns the next substep to run (a saturated one has been finished here).
+        """
+        servo = self.servo
+        q_new, v_new = np.empty(self.nq), np.empty(self.nv)
+        flags = (
+            refresh, servo.ideal, servo.limit_position and servo.check_position,
+            servo.limit_torque, self._watch, self._impact_force,
+        )  # fmt: skip
+        readout = (self._body_force, self._body_moment, self._wrenches, self._gen_force)
+        k = self._kargs
+        kargs = (*k[:9], *k[13:19])  # (without the placements, Jacobians and A_G)
+        stop, self._watch = _k.period(
+            *kargs, self.kin.arrays, readout, self._TQ, self._q, self._v, q_new, v_new, i,
+            self._n_sub, flags,
+        )  # fmt: skip
+        if stop == self._n_sub:
+            self._tau = self._TQ[_k.T_TAU].copy()
+            return stop
+        tau = self._TQ[_k.T_TRIAL].copy()
+        self._tau_sign = np.where(tau > 0.0, 1.0, -1.0)
+        self._sat, self._any_sat = np.abs(tau) > servo.tau_max, True
+        self._finish_substep(v_new, q_new, tau, stop == self._n_sub - 1)
+        return stop + 1
 
     def _take_command(self, q_cmd: np.ndarray) -> np.ndarray:
         """The validated command of this period (after the configured command delay).
@@ -860,8 +852,13 @@ class ContactSimulator(PlantState, Backend):
         t0 = self._k * self.dt
         n, h = self._n_sub, self._h
         self._impulse[:] = 0.0
-        for i in range(n):
-            self._substep(i * h, t0 + i * h, i == n - 1, refresh and i == 0)
+        i = 0
+        while i < n:
+            if self.actions or self._any_sat:
+                self._substep(i * h, t0 + i * h, i == n - 1, refresh and i == 0)
+                i += 1
+            else:
+                i = self._compiled_substeps(i, refresh)
         self._cmd = cmd
         self._k += 1
         self._end_period()
@@ -895,12 +892,9 @@ class ContactSimulator(PlantState, Backend):
             The observation at t = 0.
         """
         q, v = self._checked_state(q, v)
-        model, data = self.model, self.data
         self._q, self._v = q, v
-        self._placements_at_q = False
         self._k = 0
         self._reset_done = True
-        self._finish_pending = False
         self._action_force: dict[str, np.ndarray] = {a.name: np.zeros(3) for a in self.actions}
         self._saturated = np.zeros(self.nj, dtype=bool)
         self.active_set_fallbacks = 0
@@ -909,13 +903,12 @@ class ContactSimulator(PlantState, Backend):
         self._tau_sign = np.ones(self.nj)
         self._sat = np.zeros(self.nj, dtype=bool)
         self._watch = self.servo.limit_torque
-        pin.ccrba(model, data, q, v)
-        _k.centroidal(self._ig.inertia, self._com_view, self._mats, self._kST)
+        self.kin.update(q)
+        _k.centroidal(self.kin.inertia, self.kin.com, self._mats, self._kST)
         self._momentum[:] = self._ag @ v
         self._kST[_k.S_MOMNEW : _k.S_MOMNEW + 6] = self._momentum
         self._kST[_k.S_HASPREV] = 0.0  # (the IMU has no previous velocity yet)
         # Anchors start under the points; forces of the initial state (no step).
-        pin.computeJointJacobians(model, data, q)
         self._update_active()
         self.contact.reset(self._points)
         P, PI, G3, JC, TW, MASK, _, ST, MATS, rots, trans, jac, _, BX, FL, PL = self._kargs[:16]
@@ -926,8 +919,8 @@ class ContactSimulator(PlantState, Backend):
         self.contact.reset(self._points)
         self._f[...] = self._kP[_k.FSTAR : _k.FSTAR + 3]
         for action, fid in zip(self.actions, self._action_fids, strict=True):
-            oMf = pin.updateFramePlacement(model, data, fid)
-            action.reset(oMf.translation + oMf.rotation @ action.offset, oMf.rotation)
+            rot, pos = self._frame_pose(fid)
+            action.reset(pos + rot @ action.offset, rot)
         if self.actions:
             self._actions_wrench(0.0, self._twists)
         self._aggregate(generalized=True)
@@ -958,10 +951,10 @@ class ContactSimulator(PlantState, Backend):
     # ------------------------------------------------------------------ sensors
     def _observe(self) -> Observation:
         """The observation now: one fresh buffer filled by the kernel, read-only views."""
-        pin.forwardKinematics(self.model, self.data, self._q, self._v)
+        imu_twist = self.kin.joint_twist(self._v, self._imu_joint)
         buf = np.empty(self._obs_size)
         _k.observe(
-            self._rots, self._trans, *self._imu_twist, self._role_joint, self._role_rot_local,
+            self.kin.oR, self.kin.op, *imu_twist, self._role_joint, self._role_rot_local,
             self._role_trans_local, self._role_pos, self._role_rot, self._body_force,
             self._body_moment, self._kST, self._ft_body, self._ft_role, self._imu, self._q,
             self._v, buf,
@@ -1066,7 +1059,7 @@ class ContactSimulator(PlantState, Backend):
         buf = np.empty(self._gt_size)
         _k.ground_truth(
             self._kP, self._f, self._body_starts, self._flat, self._impulse / self.dt, self._kST,
-            self._rots[0], self._role_rot[self._torso], self._role_pos, self._q, self._v,
+            self.kin.oR[1], self._role_rot[self._torso], self._role_pos, self._q, self._v,
             self._tau, buf,
         )  # fmt: skip
         buf.flags.writeable = False
