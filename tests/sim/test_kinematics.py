@@ -74,3 +74,29 @@ def test_a_prismatic_joint_is_refused():
     model.addJoint(root, pin.JointModelPX(), pin.SE3.Identity(), "slide")
     with pytest.raises(ParameterError, match="revolute"):
         Kinematics(model)
+
+
+def test_unaligned_axes_and_rotated_placements_match_pinocchio():
+    """The general joint path (Rodrigues, a rotated placement) as well as the aligned one."""
+    rng = np.random.default_rng(1)
+    model = pin.Model()
+    parent = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")
+    joints = [
+        pin.JointModelRevoluteUnaligned(0.3, -0.5, 0.8),
+        pin.JointModelRX(),
+        pin.JointModelRZ(),
+    ]
+    for k, joint in enumerate(joints):
+        placement = pin.SE3(pin.rpy.rpyToMatrix(*rng.normal(size=3)), rng.normal(size=3))
+        parent = model.addJoint(parent, joint, placement, f"j{k}")
+        model.appendBodyToJoint(parent, pin.Inertia.Random(), pin.SE3.Identity())
+    model.appendBodyToJoint(1, pin.Inertia.Random(), pin.SE3.Identity())
+    data, kin = model.createData(), Kinematics(model)
+    q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+    v, a = rng.normal(size=model.nv), rng.normal(size=model.nv)
+    kin.update(q)
+    pin.computeJointJacobians(model, data, q)
+    pin.ccrba(model, data, q, v)
+    np.testing.assert_allclose(kin.jac, data.J, atol=1e-12)
+    np.testing.assert_allclose(kin.ag, data.Ag, atol=1e-11)
+    np.testing.assert_allclose(kin.rnea(v, a), pin.rnea(model, data, q, v, a), atol=1e-10)

@@ -1699,7 +1699,8 @@ KM_AXIS = 16  # 16..18: revolute axis (unit, joint frame)
 KM_MASS = 19  # body mass [kg]
 KM_LEVER = 20  # 20..22: body CoM in the joint frame [m]
 KM_INERTIA = 23  # 23..31: rotational inertia about the body CoM, joint frame [kg·m²]
-N_KCOLS = 32
+KM_ALIGNED = 32  # 0, 1, 2: a revolute axis x, y or z with an unrotated placement; else -1
+N_KCOLS = 33
 J_FREE, J_REVOLUTE = 1.0, 2.0
 # Columns of the per-joint work array KW (n_joints + 1, N_WCOLS); positions relative to the
 # base origin o, world axes.
@@ -1748,6 +1749,30 @@ def _joint_motion(
 
 
 @_njit
+def _aligned_placement(
+    KM: np.ndarray, j: int, par: int, q: np.ndarray, oR: np.ndarray, op: np.ndarray
+) -> None:  # pragma: no cover
+    """:func:`_placements` of a revolute joint about a frame axis, its placement unrotated.
+
+    Only the two columns of ``R_world_parent`` that the rotation mixes change.
+    """
+    a = int(KM[j, KM_ALIGNED])
+    b = (a + 1) % 3
+    d = (a + 2) % 3
+    s = math.sin(q[int(KM[j, KM_IQ])])
+    c = math.cos(q[int(KM[j, KM_IQ])])
+    for r in range(3):
+        op[j, r] = op[par, r] + (
+            oR[par, r, 0] * KM[j, KM_POS]
+            + oR[par, r, 1] * KM[j, KM_POS + 1]
+            + oR[par, r, 2] * KM[j, KM_POS + 2]
+        )
+        oR[j, r, a] = oR[par, r, a]
+        oR[j, r, b] = c * oR[par, r, b] + s * oR[par, r, d]
+        oR[j, r, d] = c * oR[par, r, d] - s * oR[par, r, b]
+
+
+@_njit
 def _placements(
     KM: np.ndarray, q: np.ndarray, oR: np.ndarray, op: np.ndarray
 ) -> None:  # pragma: no cover
@@ -1765,6 +1790,9 @@ def _placements(
             oR[0, r, c] = 1.0 if r == c else 0.0
     for j in range(1, KM.shape[0]):
         par = int(KM[j, KM_PARENT])
+        if KM[j, KM_ALIGNED] >= 0.0:
+            _aligned_placement(KM, j, par, q, oR, op)
+            continue
         _joint_motion(KM, j, q, R, t)
         for r in range(3):
             s = KM[j, KM_POS + r]
@@ -1967,39 +1995,37 @@ def _spatial_cross(
 
 
 @_njit
-def _body_force(KM: np.ndarray, KW: np.ndarray, j: int) -> None:  # pragma: no cover
-    """``F_j = I_j A_j + V_j ×* (I_j V_j)`` at ``o`` (body ``j``'s inertia, no subtree)."""
+def _inertia_times(
+    KM: np.ndarray, KW: np.ndarray, j: int, col: int
+) -> tuple[float, float, float, float, float, float]:  # pragma: no cover
+    """``I_j u`` at ``o`` for the spatial vector ``u = KW[j, col:col+6]`` (body ``j`` only)."""
     m = KM[j, KM_MASS]
     c0, c1, c2 = KW[j, KW_COM], KW[j, KW_COM + 1], KW[j, KW_COM + 2]
-    h = np.empty(6)
-    for src in range(2):
-        col = KW_A if src == 0 else KW_V
-        v0, v1, v2 = KW[j, col], KW[j, col + 1], KW[j, col + 2]
-        w0, w1, w2 = KW[j, col + 3], KW[j, col + 4], KW[j, col + 5]
-        l0 = m * (v0 - (c1 * w2 - c2 * w1))
-        l1 = m * (v1 - (c2 * w0 - c0 * w2))
-        l2 = m * (v2 - (c0 * w1 - c1 * w0))
-        h[0], h[1], h[2] = l0, l1, l2
-        for r in range(3):
-            h[3 + r] = (
-                KW[j, KW_INERTIA + 3 * r] * w0
-                + KW[j, KW_INERTIA + 3 * r + 1] * w1
-                + KW[j, KW_INERTIA + 3 * r + 2] * w2
-            )
-        h[3] += c1 * l2 - c2 * l1
-        h[4] += c2 * l0 - c0 * l2
-        h[5] += c0 * l1 - c1 * l0
-        if src == 0:
-            for r in range(6):
-                KW[j, KW_F + r] = h[r]
-    vv0, vv1, vv2 = KW[j, KW_V], KW[j, KW_V + 1], KW[j, KW_V + 2]
-    ww0, ww1, ww2 = KW[j, KW_V + 3], KW[j, KW_V + 4], KW[j, KW_V + 5]
-    KW[j, KW_F] += ww1 * h[2] - ww2 * h[1]
-    KW[j, KW_F + 1] += ww2 * h[0] - ww0 * h[2]
-    KW[j, KW_F + 2] += ww0 * h[1] - ww1 * h[0]
-    KW[j, KW_F + 3] += (vv1 * h[2] - vv2 * h[1]) + (ww1 * h[5] - ww2 * h[4])
-    KW[j, KW_F + 4] += (vv2 * h[0] - vv0 * h[2]) + (ww2 * h[3] - ww0 * h[5])
-    KW[j, KW_F + 5] += (vv0 * h[1] - vv1 * h[0]) + (ww0 * h[4] - ww1 * h[3])
+    v0, v1, v2 = KW[j, col], KW[j, col + 1], KW[j, col + 2]
+    w0, w1, w2 = KW[j, col + 3], KW[j, col + 4], KW[j, col + 5]
+    l0 = m * (v0 - (c1 * w2 - c2 * w1))
+    l1 = m * (v1 - (c2 * w0 - c0 * w2))
+    l2 = m * (v2 - (c0 * w1 - c1 * w0))
+    i = KW_INERTIA
+    a0 = KW[j, i] * w0 + KW[j, i + 1] * w1 + KW[j, i + 2] * w2 + (c1 * l2 - c2 * l1)
+    a1 = KW[j, i + 3] * w0 + KW[j, i + 4] * w1 + KW[j, i + 5] * w2 + (c2 * l0 - c0 * l2)
+    a2 = KW[j, i + 6] * w0 + KW[j, i + 7] * w1 + KW[j, i + 8] * w2 + (c0 * l1 - c1 * l0)
+    return l0, l1, l2, a0, a1, a2
+
+
+@_njit
+def _body_force(KM: np.ndarray, KW: np.ndarray, j: int) -> None:  # pragma: no cover
+    """``F_j = I_j A_j + V_j ×* (I_j V_j)`` at ``o`` (body ``j``'s inertia, no subtree)."""
+    f0, f1, f2, n0, n1, n2 = _inertia_times(KM, KW, j, KW_A)
+    h0, h1, h2, h3, h4, h5 = _inertia_times(KM, KW, j, KW_V)
+    v0, v1, v2 = KW[j, KW_V], KW[j, KW_V + 1], KW[j, KW_V + 2]
+    w0, w1, w2 = KW[j, KW_V + 3], KW[j, KW_V + 4], KW[j, KW_V + 5]
+    KW[j, KW_F] = f0 + (w1 * h2 - w2 * h1)
+    KW[j, KW_F + 1] = f1 + (w2 * h0 - w0 * h2)
+    KW[j, KW_F + 2] = f2 + (w0 * h1 - w1 * h0)
+    KW[j, KW_F + 3] = n0 + (v1 * h2 - v2 * h1) + (w1 * h5 - w2 * h4)
+    KW[j, KW_F + 4] = n1 + (v2 * h0 - v0 * h2) + (w2 * h3 - w0 * h5)
+    KW[j, KW_F + 5] = n2 + (v0 * h1 - v1 * h0) + (w0 * h4 - w1 * h3)
 
 
 @_njit

@@ -52,8 +52,12 @@ def model_array(model: Any) -> np.ndarray:
         KM[j, _k.KM_IQ], KM[j, _k.KM_IV] = joint.idx_q, joint.idx_v
         KM[j, _k.KM_ROT : _k.KM_ROT + 9] = placement.rotation.ravel()
         KM[j, _k.KM_POS : _k.KM_POS + 3] = placement.translation
+        KM[j, _k.KM_ALIGNED] = -1.0
         if not free:
-            KM[j, _k.KM_AXIS : _k.KM_AXIS + 3] = _axis(joint)
+            axis = _axis(joint)
+            KM[j, _k.KM_AXIS : _k.KM_AXIS + 3] = axis
+            if joint.shortname() in _AXES and np.array_equal(placement.rotation, np.eye(3)):
+                KM[j, _k.KM_ALIGNED] = float(np.argmax(axis))
         KM[j, _k.KM_MASS] = body.mass
         KM[j, _k.KM_LEVER : _k.KM_LEVER + 3] = body.lever
         KM[j, _k.KM_INERTIA : _k.KM_INERTIA + 9] = body.inertia.ravel()
