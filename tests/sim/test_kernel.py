@@ -140,3 +140,32 @@ def test_hard_stops_velocity_limits_and_command_delay(bhr6p):
     q_arm = sim.q[7:][arm]
     assert np.all(q_arm <= np.asarray(bhr6p.q_max)[arm] + 1e-12)
     assert np.any(q_arm >= np.asarray(bhr6p.q_max)[arm] - 1e-9)  # at the stop
+
+
+def test_period_kernel_equals_substep_by_substep(bhr6p):
+    """One kernel call per period gives the run of the substep-by-substep path."""
+    fast = ContactSimulator(bhr6p)
+    slow = ContactSimulator(bhr6p)
+    n, h = slow._n_sub, slow._h
+
+    def one_by_one(i: int, refresh: bool) -> int:
+        slow._substep(i * h, slow.t + i * h, i == n - 1, refresh and i == 0)
+        return i + 1
+
+    slow._compiled_substeps = one_by_one  # type: ignore[method-assign]
+    fast.reset()
+    slow.reset()
+    rng = np.random.default_rng(5)
+    q_cmd = np.asarray(bhr6p.q_stand[7:], dtype=float)
+    for _ in range(40):
+        q_cmd = q_cmd + rng.normal(0.0, 3e-3, q_cmd.shape)
+        a, b = fast.step(q_cmd), slow.step(q_cmd)
+        np.testing.assert_allclose(a.q_joints, b.q_joints, rtol=0.0, atol=1e-12)
+        np.testing.assert_allclose(a.ft["l_ft"].force, b.ft["l_ft"].force, rtol=0.0, atol=1e-8)
+        np.testing.assert_allclose(
+            a.imu.linear_acceleration, b.imu.linear_acceleration, rtol=0.0, atol=1e-8
+        )
+    np.testing.assert_allclose(fast.q, slow.q, rtol=0.0, atol=1e-12)
+    ga, gb = fast.ground_truth(), slow.ground_truth()
+    np.testing.assert_allclose(ga.joint_torques, gb.joint_torques, rtol=0.0, atol=1e-8)
+    assert ga.contact_forces["l_sole"][2] > 100.0  # standing: the contacts did work

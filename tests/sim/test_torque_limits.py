@@ -86,7 +86,6 @@ def test_torques_are_those_of_the_full_equations_of_motion(bhr6p):
     v[6:] = rng.uniform(-3.0, 3.0, bhr6p.nv - 6)  # fast joints: large Coriolis terms
     sim.reset(q, v)
     sim.step(bhr6p.q_stand[7:])
-    sim._joint_jacobians()  # the substep's kinematics at the current q
     q, v = sim.q, sim.v
     h = sim.config.substep
     a_j = rng.normal(0.0, 50.0, bhr6p.nv - 6)

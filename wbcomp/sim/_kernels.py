@@ -3,8 +3,11 @@
 Each kernel is a plain Python function on preallocated arrays, compiled with
 ``numba.njit`` when numba is available and run as Python otherwise (or with
 ``NUMBA_DISABLE_JIT=1``): the compiled function is the reference. The simulator
-(:class:`~wbcomp.sim.ContactSimulator`) calls them between its Pinocchio calls:
+(:class:`~wbcomp.sim.ContactSimulator`, its parts in :mod:`wbcomp.sim.builtin`) calls:
 
+* :func:`period`: the substeps of a control period in one call (stops at a substep whose
+  torques exceed a limit), each one :func:`substep`, the torque check
+  (:func:`substep_torques`) and :func:`commit`;
 * :func:`substep`: the servo law and its limits (:func:`_servo`), the contact points
   from the joint placements, ``G_i = [I; [r_i]x]``, the frame twists and point
   velocities from the joint Jacobians, the terrain penetration (flat ground or yawed
@@ -13,8 +16,11 @@ Each kernel is a plain Python function on preallocated arrays, compiled with
   the linearly implicit 6×6 momentum step, the force correction, the release of pulling
   points (and the optional cone projection), the base velocity and the free-flyer
   integration (:func:`_implicit_step`, phase 2);
-* :func:`finish`: the centroidal quantities after ``ccrba`` (Λ, CoM, X_c) and the base
-  velocity consistent with the momentum at the new configuration;
+* :func:`kinematics`: joint placements, Jacobians, the centroidal map ``A_G``, CoM and
+  locked inertia (Pinocchio's ``computeJointJacobians`` and ``ccrba``, to rounding);
+  :func:`rnea`: inverse dynamics; :func:`local_twist`: a joint's twist;
+* :func:`commit`: the kinematics at the new configuration, then :func:`finish` (the
+  centroidal quantities, Λ, CoM, X_c, and the base velocity consistent with the momentum);
 * :func:`aggregate`: per-body wrenches and the generalized contact forces ``Jᵀ w``;
 * :func:`base_coupling`: the joint torques of a base-acceleration correction (the
   velocity-product terms the momentum form of the base rows leaves out);
@@ -24,12 +30,11 @@ Each kernel is a plain Python function on preallocated arrays, compiled with
 * :func:`observe`: the role frames, F/T wrenches and IMU readings of the observation;
 * :func:`ground_truth`: the ground-truth vectors, per-body CoPs and penetrations.
 
-Joint placements come in as two tuples, ``rots`` and ``trans``: the ``rotation`` and
-``translation`` arrays of ``data.oMi[j]`` for the joints the simulator reads (the base
-first), which Pinocchio's Python bindings return as arrays on its own storage and which
-therefore follow every kinematics call. Everything else is passed in arrays laid out by
-the row constants below. Every kernel and every helper it calls live in this file, so
-numba's on-disk cache (``cache=True``, keyed on this file) cannot go stale.
+Joint placements are the kernels' own arrays ``oR`` (n_joints, 3, 3) and ``op``
+(n_joints, 3), indexed by Pinocchio's joint id (:func:`kinematics` fills them).
+Everything else is passed in arrays laid out by the row constants below. Every kernel
+and every helper it calls live in this file, so numba's on-disk cache (``cache=True``,
+keyed on this file) cannot go stale.
 """
 
 from __future__ import annotations
@@ -1234,21 +1239,16 @@ def substep(
     ideal: bool,
     check_pos: bool,
     last: bool,
-    inertia: np.ndarray,
-    com: np.ndarray,
     qnew: np.ndarray,
 ) -> None:  # pragma: no cover
-    """One substep's work between the Pinocchio calls (see the module docstring).
+    """One substep's work (see the module docstring).
 
-    ``phase & 4``: first :func:`finish` the previous substep (``inertia``, ``com`` of its
-    ``ccrba``; the base velocity of ``v``); ``phase & 8``: first :func:`update_active`;
+    ``phase & 8``: first :func:`update_active`;
     ``phase & 1``: servo (``ih`` [s] into the period), kinematics of the points, forces,
     wrench (into ``ST``); ``phase & 2``: implicit momentum step, correction, projection,
     base velocity and the new configuration ``qnew``. The joint Jacobians and placements
     (``jac``, ``rots``, ``trans``) must be at ``q``.
     """
-    if phase & 4:
-        finish(inertia, com, MATS, ST, ag, v, P[FORCE : FORCE + 3], PI, impulse)
     if phase & 8:
         update_active(P, PI, rots, trans, starts, threshold)
     if phase & 1:
@@ -2248,8 +2248,7 @@ def period(
         phase = 11 if (refresh and i == 0) else 3
         substep(
             P, PI, G3, JC, TW, MASK, JA, ST, MATS, oR, op, jac, ag, BX, FL, PL, impulse,
-            starts, threshold, q, v, vnew, i * h, phase, ideal, check_pos, last, inertia,
-            com, qnew,
+            starts, threshold, q, v, vnew, i * h, phase, ideal, check_pos, last, qnew,
         )  # fmt: skip
         if limit_torque and not watch and ST[S_WRENCH + 2] > impact:
             watch = True
