@@ -1433,10 +1433,11 @@ def joint_torques(
 
 @_njit
 def observe(
-    rots: Any,
-    trans: Any,
-    imu_lin: np.ndarray,
-    imu_ang: np.ndarray,
+    KM: np.ndarray,
+    rots: np.ndarray,
+    trans: np.ndarray,
+    JO: np.ndarray,
+    imu_joint: int,
     role_joint: np.ndarray,
     role_rot: np.ndarray,
     role_trans: np.ndarray,
@@ -1457,8 +1458,8 @@ def observe(
     ``out`` = ``[q_joints, v_joints, (force, torque) of each F/T sensor in its frame
     (moment transported from the CoM to the sensor), R_world_imu (row-major), gyro (imu
     frame), specific force (imu frame)]``. ``rot_out[r]`` is ``R_world_role``, ``role_pos``
-    the role positions. ``imu_lin``, ``imu_ang``: the twist of the IMU's parent joint in its
-    own frame (``data.v``).
+    the role positions. ``imu_joint``: the IMU's parent joint (its twist from
+    :func:`local_twist`).
     """
     for u in range(role_joint.shape[0]):
         rot = rots[role_joint[u]]
@@ -1483,6 +1484,9 @@ def observe(
     for s in range(ft_body.shape[0]):
         _ft_reading(body_force, body_moment, ST, role_pos, rot_out, ft_body[s], ft_role[s], out, o)
         o += 6
+    imu_lin = np.empty(3)
+    imu_ang = np.empty(3)
+    local_twist(KM, rots, trans, JO, v, imu_joint, imu_lin, imu_ang)
     _imu_reading(imu_lin, imu_ang, role_trans[imu], role_rot[imu], rot_out[imu], ST, out, o)
 
 

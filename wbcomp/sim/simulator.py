@@ -238,6 +238,8 @@ class ContactSimulator(PlantState, Backend):
     _wrenches: np.ndarray
     _normal: np.ndarray | None
     _kargs: tuple[Any, ...]
+    _pargs: tuple[Any, ...]
+    _trial: tuple[np.ndarray, np.ndarray]
     _vbufs: tuple[np.ndarray, np.ndarray]
     _ft_names: tuple[str, ...]
     _threshold: float

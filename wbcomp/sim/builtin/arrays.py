@@ -60,3 +60,8 @@ def setup_state_arrays(sim: ContactSimulator) -> None:
         sim._kPL, sim._impulse, sim._body_starts, sim._threshold,
     )  # fmt: skip
     sim._wrench = ST[_k.S_WRENCH : _k.S_WRENCH + 6]
+    # The period kernel's leading arguments (no placements, Jacobians, A_G: in sim.kin).
+    readout = (sim._body_force, sim._body_moment, sim._wrenches, sim._gen_force)
+    k = sim._kargs
+    sim._pargs = (*k[:9], *k[13:19], sim.kin.arrays, readout, sim._TQ)
+    sim._trial = (np.empty(sim.nq), np.empty(sim.nv))  # a substep's trial q, v

@@ -40,10 +40,10 @@ def setup_readout(sim: ContactSimulator) -> None:
 
 def observe(sim: ContactSimulator) -> Observation:
     """The observation now: one fresh buffer filled by the kernel, read-only views."""
-    imu_twist = sim.kin.joint_twist(sim._v, sim._imu_joint)
+    kin = sim.kin
     buf = np.empty(sim._obs_size)
     _k.observe(
-        sim.kin.oR, sim.kin.op, *imu_twist, sim._role_joint, sim._role_rot_local,
+        kin.KM, kin.oR, kin.op, kin.JO, sim._imu_joint, sim._role_joint, sim._role_rot_local,
         sim._role_trans_local, sim._role_pos, sim._role_rot, sim._body_force,
         sim._body_moment, sim._kST, sim._ft_body, sim._ft_role, sim._imu, sim._q,
         sim._v, buf,

@@ -113,17 +113,13 @@ def compiled_substeps(sim: ContactSimulator, i: int, refresh: bool) -> int:
     Returns the next substep to run (a saturated one has been finished here).
     """
     servo = sim.servo
-    q_new, v_new = np.empty(sim.nq), np.empty(sim.nv)
+    q_new, v_new = sim._trial
     flags = (
         refresh, servo.ideal, servo.limit_position and servo.check_position,
         servo.limit_torque, sim._watch, sim._impact_force,
     )  # fmt: skip
-    readout = (sim._body_force, sim._body_moment, sim._wrenches, sim._gen_force)
-    k = sim._kargs
-    kargs = (*k[:9], *k[13:19])  # (without the placements, Jacobians and A_G)
     stop, sim._watch = _k.period(
-        *kargs, sim.kin.arrays, readout, sim._TQ, sim._q, sim._v, q_new, v_new, i,
-        sim._n_sub, flags,
+        *sim._pargs, sim._q, sim._v, q_new, v_new, i, sim._n_sub, flags
     )  # fmt: skip
     if stop == sim._n_sub:
         sim._tau = sim._TQ[_k.T_TAU].copy()
@@ -131,7 +127,7 @@ def compiled_substeps(sim: ContactSimulator, i: int, refresh: bool) -> int:
     tau = sim._TQ[_k.T_TRIAL].copy()
     sim._tau_sign = np.where(tau > 0.0, 1.0, -1.0)
     sim._sat, sim._any_sat = np.abs(tau) > servo.tau_max, True
-    sim._finish_substep(v_new, q_new, tau, stop == sim._n_sub - 1)
+    sim._finish_substep(v_new.copy(), q_new.copy(), tau, stop == sim._n_sub - 1)
     return stop + 1
 
 
