@@ -68,7 +68,6 @@ Sensors (sampled once per control period, then passed through
 
 from __future__ import annotations
 
-import dataclasses
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -163,6 +162,22 @@ def resolve_frame(robot: Any, name: str) -> str:
     if robot.model.existFrame(name):
         return name
     raise FrameError(name, list(roles) + list(robot.frame_names))
+
+
+def _make_actions(robot: Any, actions: Sequence[ActionConfig | Action]) -> tuple[Action, ...]:
+    """The actions of configs (their frames resolved) or objects.
+
+    Raises:
+        ParameterError: Two actions share a name.
+    """
+    out = tuple(
+        a if isinstance(a, Action) else make_action(a, resolve_frame(robot, a.frame))
+        for a in actions
+    )
+    names = [a.name for a in out]
+    if len(set(names)) != len(names):
+        raise ParameterError("actions", names, "action names must be unique")
+    return out
 
 
 class ContactSimulator(PlantState, Backend):
@@ -277,26 +292,12 @@ class ContactSimulator(PlantState, Backend):
         self.servo = Servo(cfg.servo, robot.q_min, robot.q_max, robot.v_max, robot.tau_max)
         self._tau_watch = self.TORQUE_WATCH * self.servo.tau_max
         self._tau_limit_tol = self.servo.tau_max * (1.0 + 1e-9)
-        self._plate_bodies = (
-            () if self._flat or not cfg.contact.plates else tuple(sole_corners(robot))
-        )
-        self._contact_bodies = tuple(
-            dataclasses.replace(
-                b, points=np.vstack([b.points, np.zeros((cfg.contact.plate_slots, 3))])
-            )
-            if b.name in self._plate_bodies
-            else b
-            for b in robot.contact_bodies
+        self._plate_bodies, self._contact_bodies = _contact.contact_bodies(
+            robot, cfg.contact, self._flat
         )
         self.contact = ContactModel(self._contact_bodies, cfg.contact)
         self._project_cone = bool(cfg.contact.project_cone)
-        self.actions: tuple[Action, ...] = tuple(
-            a if isinstance(a, Action) else make_action(a, resolve_frame(robot, a.frame))
-            for a in actions
-        )
-        names = [a.name for a in self.actions]
-        if len(set(names)) != len(names):
-            raise ParameterError("actions", names, "action names must be unique")
+        self.actions = _make_actions(robot, actions)
         self._setup_frames()
         self._setup_placements()
         self._setup_points()

@@ -9,15 +9,35 @@ columns, the slots that hold terrain features reaching through its face
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+import dataclasses
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .. import _kernels as _k
+from ..contact import ContactConfig
 from ..plates import sole_corners, sole_penetrations
 
 if TYPE_CHECKING:
     from ..simulator import ContactSimulator
+
+
+def contact_bodies(
+    robot: Any, config: ContactConfig, flat: bool
+) -> tuple[tuple[str, ...], tuple[Any, ...]]:
+    """``(plate bodies, contact bodies)``: the soles with plate slots, and every body.
+
+    A sole with plate contacts (``config.plates``, on terrain with boxes) gets
+    ``config.plate_slots`` more points (the slots, at its origin until they hold a feature).
+    """
+    plates = () if flat or not config.plates else tuple(sole_corners(robot))
+    bodies = tuple(
+        dataclasses.replace(b, points=np.vstack([b.points, np.zeros((config.plate_slots, 3))]))
+        if b.name in plates
+        else b
+        for b in robot.contact_bodies
+    )
+    return plates, bodies
 
 
 def setup_points(sim: ContactSimulator) -> None:

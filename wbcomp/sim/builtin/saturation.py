@@ -189,7 +189,7 @@ def saturated_solve(
     Returns:
         ``(v_new, q_new, momentum, sat, any_sat, tau)``.
     """
-    q, v, h, P = sim._q, sim._v, sim._h, sim._kP
+    v, h, P = sim._v, sim._h, sim._kP
     f_star, gain_n, gain_t = P[_k.FSTAR : _k.FSTAR + 3], P[_k.GAINS + 2], P[_k.GAINS]
     v_star = v_star.copy()
     v_star[:6] = v[:6]  # the trial forces' linearisation point (not a base re-solve)
@@ -216,11 +216,26 @@ def saturated_solve(
         raise SimulationError(f"torque-limit active set did not end at t={sim.t:.4f} s")
     tau[sat] = sim._tau_sign[sat] * sim.servo.tau_max[sat]  # (the solve's, exactly)
     sim._saturated |= sat
-    # Pulling points released (with project_cone: every force onto its cone); the
-    # joint rates keep the solve, the momentum below has the forces that act.
+    q_new, momentum = _after_solve(sim, f_star, v_new)
+    return v_new, q_new, momentum, sat, bool(sat.any()), tau
+
+
+def _after_solve(
+    sim: ContactSimulator, f_star: np.ndarray, v_new: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The saturated substep's end: forces that act, momentum, base velocity, positions.
+
+    Pulling points are released (with ``project_cone`` every force goes onto its cone);
+    the joint rates keep the solve, the momentum is integrated by Newton–Euler with the
+    forces that act (``f_star`` the trial forces of the substep's wrench), the hard stops
+    act on the joint rates and the base velocity ``v_new[:6]`` follows from the momentum.
+
+    Returns:
+        ``(q_new (nq,), momentum (6,))``.
+    """
+    q, h, P = sim._q, sim._h, sim._kP
     if _k.project_cone(P, sim._g3, sim._flat, h, np.zeros(6), sim._project_cone):
         sim._aggregate(generalized=False)  # the wrenches of the forces that act
-    # Momentum by Newton-Euler with the corrected forces; the base velocity follows.
     gf = sim._gf
     wrench = sim._kST[_k.S_WRENCH : _k.S_WRENCH + 6]
     momentum = sim._momentum + h * (wrench - gf @ f_star.ravel() + gf @ sim._f.ravel())
@@ -231,4 +246,4 @@ def saturated_solve(
     v_new[:6] = np.linalg.solve(sim._agb, momentum - sim._agj @ vj)
     q_new = np.empty(sim.nq)
     _k.integrate(q, v_new, h, qj, q_new)
-    return v_new, q_new, momentum, sat, bool(sat.any()), tau
+    return q_new, momentum
