@@ -52,6 +52,16 @@ class MujocoConfig(ConfigBase):
         plate_thickness: [m] thickness of a plate, into the body (wbcomp's estimate:
             2 cm, a sole's thickness; it bounds the depth at which a plate still finds
             the terrain's nearest face).
+        sole_ribs: (lengthwise, crosswise) capsules on each sole's face with
+            ``sole: plate`` (:mod:`~wbcomp.sim.mujoco.geoms`): a box edge under a sole is
+            held at every rib it crosses, where the box–box collider alone holds it at
+            one end of the edge. (3, 1): 8 contacts on flat ground, like the 3 × 3 points
+            (wbcomp's choice); (0, 0): the bare plate.
+        rib_radius: [m] radius of the sole ribs (wbcomp's estimate: 3 mm, the contact
+            spheres' radius).
+        plate_recess: [m] how far a ribbed sole's plate face lies behind the ribs'
+            bottoms (wbcomp's estimate: 0.5 mm, within the standing sink of a rib): the
+            plate carries what rises between the ribs.
         sphere_radius: [m] radius of the contact spheres; a sphere's bottom lies on its
             contact point; with ``sole: points`` the terrain boxes are shrunk by it.
         armature: [kg·m²] rotor inertia added to every actuated joint (wbcomp's
@@ -83,6 +93,9 @@ class MujocoConfig(ConfigBase):
     condim: Literal[3, 4, 6] = 4
     sole: Literal["plate", "points"] = "plate"
     plate_thickness: Annotated[float, Positive] = 0.02
+    sole_ribs: tuple[int, int] = (3, 1)
+    rib_radius: Annotated[float, Positive] = 0.003
+    plate_recess: Annotated[float, NonNegative] = 0.0005
     sphere_radius: Annotated[float, Positive] = 0.003
     armature: Annotated[float, NonNegative] = 0.2
     servo_inertia: Literal["joint", "whole_robot"] = "joint"
@@ -91,6 +104,8 @@ class MujocoConfig(ConfigBase):
     tolerance: Annotated[float, Positive] = 1e-8
 
     def _validate(self, path: str) -> None:
+        if min(self.sole_ribs) < 0 or (self.sole_ribs[0] == 0) != (self.sole_ribs[1] == 0):
+            fail(f"{path}.sole_ribs" if path else "sole_ribs", "needs two counts >= 1, or (0, 0)")
         d0, dwidth, width, mid, power = self.solimp
         where = f"{path}.solimp" if path else "solimp"
         if not (0.0 < d0 < 1.0 and 0.0 < dwidth < 1.0 and width > 0.0):
