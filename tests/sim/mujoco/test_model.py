@@ -49,8 +49,8 @@ def test_contact_spheres_sit_on_the_contact_points(bhr6p):
 
 
 def test_soles_and_pads_are_plates_and_hands_spheres(bhr6p):
-    thickness = 0.02
-    model, data = _load(bhr6p, MujocoConfig(plate_thickness=thickness))
+    thickness, recess = 0.02, 0.0005
+    model, data = _load(bhr6p, MujocoConfig(plate_thickness=thickness, plate_recess=recess))
     q = bhr6p.q_stand
     sole = bhr6p.sole
     for name in ("l_sole", "r_sole"):
@@ -59,13 +59,40 @@ def test_soles_and_pads_are_plates_and_hands_spheres(bhr6p):
         half = [0.5 * sole.length, 0.5 * sole.width, 0.5 * thickness]
         np.testing.assert_allclose(np.sort(model.geom_size[gid]), np.sort(half), atol=1e-9)
         T = bhr6p.frame_placement(q, name)
-        centre = T.act(np.array([0.5 * (sole.front - sole.back), 0.0, 0.5 * thickness]))
+        mid = 0.5 * (sole.front - sole.back)
+        centre = T.act(np.array([mid, 0.0, 0.5 * thickness + recess]))
         np.testing.assert_allclose(data.geom_xpos[gid], centre, atol=1e-9)
     for pad in ("l_knee", "r_knee", "chest"):
         assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{pad}_plate") >= 0
     for hand in ("l_hand", "r_hand"):
         gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{hand}_0")
         assert model.geom_type[gid] == mujoco.mjtGeom.mjGEOM_SPHERE
+
+
+def test_sole_ribs_lie_on_the_sole_face_and_reach_its_outline(bhr6p):
+    radius = 0.003
+    model, data = _load(bhr6p, MujocoConfig(sole_ribs=(3, 1), rib_radius=radius))
+    sole = bhr6p.sole
+    for name in ("l_sole", "r_sole"):
+        T_inv = bhr6p.frame_placement(bhr6p.q_stand, name).inverse()
+        ends = []
+        for k in range(4):
+            gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{name}_rib_{k}")
+            assert model.geom_type[gid] == mujoco.mjtGeom.mjGEOM_CAPSULE
+            r, half = model.geom_size[gid][:2]
+            axis = data.geom_xmat[gid].reshape(3, 3)[:, 2]
+            for sign in (-1.0, 1.0):
+                end = T_inv.act(data.geom_xpos[gid] + sign * half * axis)
+                assert end[2] == pytest.approx(r)  # the capsule's bottom in the sole plane
+                ends.append(end[:2])
+        ends = np.array(ends)
+        x0, x1, y0, y1 = sole.bounds("left" if name == "l_sole" else "right")
+        np.testing.assert_allclose(ends[:, 0].min() - radius, x0, atol=1e-9)
+        np.testing.assert_allclose(ends[:, 0].max() + radius, x1, atol=1e-9)
+        np.testing.assert_allclose(ends[:, 1].min() - radius, y0, atol=1e-9)
+        np.testing.assert_allclose(ends[:, 1].max() + radius, y1, atol=1e-9)
+    bare, _ = _load(bhr6p, MujocoConfig(sole_ribs=(0, 0)))
+    assert mujoco.mj_name2id(bare, mujoco.mjtObj.mjOBJ_GEOM, "l_sole_rib_0") == -1
 
 
 def test_boxes_are_kept_with_plates(bhr6p):

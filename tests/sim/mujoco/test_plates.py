@@ -1,8 +1,9 @@
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
-from wbcomp.sim import SimConfig
+from wbcomp.sim import BoxConfig, SimConfig, TerrainConfig
 
 pytest.importorskip("mujoco")
 
@@ -34,3 +35,42 @@ def test_blocks_between_the_contact_points_carry_the_standing_robot(bhr6p):
 def test_a_rough_field_never_reaches_through_a_sole_plate(bhr6p, seed):
     _, _, deepest = _stand(bhr6p, "plate", rough_under_the_feet(seed), 0.035, seconds=0.6)
     assert deepest <= 0.002
+
+
+def _sole_across_an_edge(robot, config, roll, depth=0.001, pitch=-0.02, ahead=0.05):
+    """The right sole's centre of pressure, the sole resting across a box edge.
+
+    The sole is rolled by ``roll`` [rad] and pitched toes up by ``-pitch`` [rad] about the
+    box's back edge, which lies ``ahead`` [m] in front of the sole's centre (the toes of
+    ``walk_uneven``'s first step onto its box), the sole's face ``depth`` [m] into the box
+    top at the edge. The rest of the robot touches nothing.
+    """
+    import pinocchio as pin
+
+    height, p_sole = 0.025, robot.frame_placement(robot.q_stand, robot.frames.r_sole)
+    edge = p_sole.translation[0] + ahead
+    box = BoxConfig(center=(edge + 0.2, p_sole.translation[1]), size=(0.4, 0.2), height=height)
+    sim = MujocoBackend(robot, SimConfig(mujoco=config), terrain=TerrainConfig(boxes=(box,)))
+    rot = pin.rpy.rpyToMatrix(roll, pitch, 0.0)
+    corner = rot @ np.array([ahead, 0.0, 0.0])
+    pos = np.array([*p_sole.translation[:2], height - depth - corner[2]])
+    T_base = pin.SE3(rot, pos) * p_sole.inverse() * pin.XYZQUATToSE3(robot.q_stand[:7])
+    q = robot.q_stand.copy()
+    q[:3], q[3:7] = T_base.translation, pin.Quaternion(T_base.rotation).coeffs()
+    sim.reset(q)
+    gt = sim.ground_truth()
+    return gt.contact_cops["r_sole"] - pos, gt.contact_forces["r_sole"]
+
+
+def test_a_box_edge_under_a_sole_is_held_along_it_as_the_sole_rolls(bhr6p):
+    rolls = np.radians(np.linspace(-0.3, 0.3, 13))
+    lateral = []
+    for roll in rolls:
+        cop, force = _sole_across_an_edge(bhr6p, MujocoConfig(), roll)
+        assert force[2] > 0.0
+        lateral.append(cop[1])
+    lateral = np.array(lateral)
+    # a rigid plate on a straight edge: the centre of pressure follows the roll smoothly
+    # (the bare box plate puts it at one end of the edge or the other, 16 cm apart)
+    assert np.abs(np.diff(lateral)).max() < 0.02
+    assert abs(lateral[len(rolls) // 2]) < 0.01

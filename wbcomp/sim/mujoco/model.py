@@ -3,15 +3,16 @@
 :func:`mjcf_from_robot` writes an MJCF with the same kinematic tree, masses, CoMs and
 inertias as ``robot.model`` (a free joint plus one hinge per actuated joint, in
 Pinocchio's order, so ``qpos[7:]`` is ``q[7:]``), the contact geoms of
-:mod:`wbcomp.sim.mujoco.geoms` (by default a rigid plate per sole and pad, spheres on the
-hands' points), the ground plane and the terrain boxes, and one actuator per joint.
+:mod:`wbcomp.sim.mujoco.geoms` (by default a rigid plate per sole and pad, the soles'
+plates with capsule ribs on their faces, spheres on the hands' points), the ground plane
+and the terrain boxes, and one actuator per joint.
 
 Contact geometry:
 
 * Only the contact geoms collide, and only with the terrain (no self-collision), like the
-  built-in simulator. A plate's face lies in its body's contact plane: on flat ground a
-  sole rests at the same height as with point contacts. The terrain boxes are the
-  boxes of the task (no shrink) when the soles are plates.
+  built-in simulator. A plate's face (a sole's: its ribs' bottoms) lies in its body's
+  contact plane: on flat ground a sole rests at the same height as with point contacts.
+  The terrain boxes are the boxes of the task (no shrink) when the soles are plates.
 * * **Box edges with spheres** (``sim.mujoco.sole: points``). In the built-in simulator a
   point is held up by a box top only when it lies inside the box footprint (a point
   exactly on an edge is not, and one within its penetration depth of an edge is pushed out
