@@ -1,4 +1,4 @@
-description: Walking blind over an unknown box of 0.5-4 cm at 6 positions relative to the footsteps, across an ensemble of plants on both backends.
+description: Walking blind over an unknown box of 0.5-4 cm, yawed 0-15 deg, at 6 positions relative to the footsteps, across an ensemble of plants on both backends.
 # The box of walk_uneven (x from 0.95 to 1.36 m, the right sole's toes on it, the left sole
 # fully) moved by -0.15 ... +0.10 m: half of the 0.30 m step length either way, so every
 # footfall falls once on each part of the box (front edge, top, back edge).
@@ -6,6 +6,9 @@ tasks: [walk_uneven]
 grid:
   terrain.boxes.0.height: [0.005, 0.01, 0.015, 0.02, 0.025, 0.03, 0.035, 0.04]   # [m]
   terrain.boxes.0.center.0: {offset: [-0.15, -0.1, -0.05, 0.0, 0.05, 0.1]}       # [m]
+  # The box turned about the vertical by 0 ... 15 deg (one draw per plant draw): its edges
+  # then cross the two soles at different distances along the walk.
+  terrain.boxes.0.yaw: {uniform: [0.0, 0.2618]}                                  # [rad]
 plants:
   sim.backend: [builtin, mujoco]
   # Ranges from the robustness requirement (wbcomp's estimates of what a real BHR-6P may

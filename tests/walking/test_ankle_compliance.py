@@ -224,9 +224,29 @@ def test_landed_force_limit_lets_the_z_axis_absorb_an_impact():
     assert out_cap.offset[1, 0] > 0.0  # yields (moves up, away from the obstacle)
 
 
+def test_landed_height_limit_bounds_the_yield_while_a_foot_is_landed_early():
+    """An impact on a foot landed early moves the z offsets by at most the limit, then ±0.02 m."""
+    free = AnkleCompliance(AnkleComplianceConfig(landed_height_limit=None), DT)
+    bounded = AnkleCompliance(AnkleComplianceConfig(landed_height_limit=0.003), DT)
+    landed = np.array([False, True])
+    impact = wrench(490.0, 1500.0)
+    for _ in range(40):
+        out_free = free.update(impact, np.array([490.0, 0.0]), np.zeros((2, 2)), landed=landed)
+        out_b = bounded.update(impact, np.array([490.0, 0.0]), np.zeros((2, 2)), landed=landed)
+    assert out_free.offset[1, 0] > 0.003
+    assert out_b.offset[1, 0] == pytest.approx(0.003)
+    assert out_b.offset[0, 0] == pytest.approx(-0.003)
+    for _ in range(40):  # the planned touch-down: the full clamp again
+        out_b = bounded.update(impact, np.array([245.0, 245.0]), np.zeros((2, 2)))
+    assert out_b.offset[1, 0] > 0.003
+    bounded.reset()
+    assert bounded.controller.bounds[1][0::3] == pytest.approx([0.02, 0.02])
+
+
 @pytest.mark.parametrize(
     ("data", "path"),
     [
+        ({"landed_height_limit": 0}, "ankle_compliance.landed_height_limit"),
         ({"landed_force_limit": 0}, "ankle_compliance.landed_force_limit"),
         ({"landed_force_limit": "x"}, "ankle_compliance.landed_force_limit"),
     ],

@@ -119,6 +119,16 @@ class AnkleComplianceConfig(ConfigBase):
             Above it the z axis of Eq. (18) sees the excess, so the impact of a swing foot
             on an unknown obstacle is absorbed (the foot yields) instead of being treated
             as load it should carry (wbcomp's estimate).
+        landed_height_limit: [m] while a foot is landed early (it touched unknown
+            terrain before its planned touch-down), the z offsets of both feet are kept
+            within ±this (``None``: the ±0.02 m clamp alone). The foot is already held at
+            the height it touched (:class:`~wbcomp.walking.landing.LandingAdapter`); a
+            yield on top of that only lifts it off the obstacle: the 1-2 kN of a swing
+            foot meeting a 2.5 cm box at 0.27 m/s give Eq. (18)'s z axes a velocity that
+            carries the offsets to ±15 mm after the impact is over, the landed foot
+            hovers above the box for 0.3 s and meets it a second time when its planned
+            double support begins (wbcomp's estimate, from the built-in plant's
+            robustness study).
         damping: [N·m·s/rad] foot damping control on roll and pitch (Kajita et al.,
             the paper's ref. [4]), in parallel with Eq. (18): a loaded foot turns at
             ``Δθ̇ = (τ - τ^d) / damping`` on top of its Eq. (18) offset, so that a sole
@@ -173,6 +183,7 @@ class AnkleComplianceConfig(ConfigBase):
     desired_force: Literal["measured_total", "pattern"] = "measured_total"
     min_total_force: Annotated[float, Positive] = 10.0
     landed_force_limit: Annotated[float, Positive] = 100.0
+    landed_height_limit: Annotated[float, Positive] | None = 0.003
     damping: Annotated[float, Positive] | None = 400.0
     damping_leak_time: Annotated[float, Positive] = 1.0
     damping_min_force: Annotated[float, Positive] = 100.0
@@ -252,6 +263,8 @@ class AnkleCompliance:
         self._damp_gain = 0.0 if c.damping is None else self.dt / c.damping
         self._damp_leak = math.exp(-self.dt / c.damping_leak_time)
         self._limits2 = np.array([axes[1].dp_limit, axes[2].dp_limit])
+        self._z_clamp = float(axes[0].dp_limit)
+        self._z_bounded = False
         self._desired = np.zeros((2, 3))
         self._desired6 = self._desired.reshape(6)
         self._share = np.zeros((2, 2))
@@ -285,6 +298,7 @@ class AnkleCompliance:
         """Zero the offsets and forget the filters."""
         self.controller.reset()
         self._rates.reset()
+        self._bound_landed(None)
         bufs = (self._dp, self._damp, self._desired, self._share, self._measured, self._err)
         for buf in (*bufs, self._dcm_tau):
             buf.fill(0.0)
@@ -335,10 +349,23 @@ class AnkleCompliance:
         if not self.config.enabled:
             return self.output
         rate_des = self._rate_error()
+        self._bound_landed(landed)
         self.controller.step(self._feed6, self._desired6, self._f_dot, rate_des, out=self._dp)
         if self.config.damping is not None:
             self._damping(m)
         return self.output
+
+    def _bound_landed(self, landed: np.ndarray | None) -> None:
+        """The z offsets' bounds: ``±landed_height_limit`` while a foot is landed early."""
+        y = self.config.landed_height_limit
+        early = y is not None and landed is not None and bool(landed[0] or landed[1])
+        if early == self._z_bounded:
+            return
+        self._z_bounded = early
+        z = min(y, self._z_clamp) if early and y is not None else self._z_clamp
+        lo, up = self.controller.bounds
+        lo[0::3], up[0::3] = -z, z
+        self.controller.set_dp_bounds(lo, up)
 
     def _hold_wrench(self, m: np.ndarray) -> None:
         """The measured wrench as the input of Eq. (18), the last finite one held.

@@ -70,6 +70,7 @@ from ..ik.targets import offset_sole_poses
 from ..interfaces import Command
 from ..runner.controller import ControllerContext
 from .ankle import AnkleCompliance, AnkleOutput
+from .com_height import CoMHeightAdapter
 from .conformation import SoleConformation
 from .controller_config import WalkingControllerConfig
 from .dynamics_filter import CoMCorrection, multibody_correction
@@ -261,6 +262,7 @@ class WalkingController:
         self.posture = PostureFeedback(cfg.posture)
         self.ankle = AnkleCompliance(cfg.ankle_compliance, self.dt)
         self.landing = LandingAdapter(cfg.landing)
+        self.com_height = CoMHeightAdapter(cfg.com_height, self.dt)
         self.leveler = SoleLeveler(cfg.leveling, self.dt)
         self.conformation = SoleConformation(cfg.conformation, self.dt)
         self._tilt_limits = np.asarray(self.ankle.limits[1:], dtype=float).copy()
@@ -317,7 +319,8 @@ class WalkingController:
         q = self.q_init.copy()
         q[7:] = obs.q_joints
         self.ik.reset(q)
-        for stage in (self.stabilizer, self.posture, self.ankle, self.landing, self.leveler):
+        stages = (self.stabilizer, self.posture, self.ankle, self.landing, self.leveler)
+        for stage in (*stages, self.com_height):
             stage.reset()
         self.conformation.reset()
         if self.step_adjuster is not None:
@@ -334,11 +337,13 @@ class WalkingController:
         """One control tick: estimate -> references -> compliance -> IK."""
         k = self.pattern_index(float(obs.t))
         est = self._estimate(obs, k)
+        feet = self.pattern.feet
         h = self.landing.update(
-            est.fz, self.pattern.feet.contact[k], self.pattern.feet.swing_phase[k], self._z_plan[k]
+            est.fz, feet.contact[k], feet.swing_phase[k], self._z_plan[k], est.sole_position[:, 2]
         )
         refs = self._references(est, k)
         com_cmd = self._stabilize(est, refs)
+        com_cmd[2] += self.com_height.update(est.fz, h)
         if self.config.posture.enabled and est.supported:
             delta_tau = self.posture.update(est.tilt, est.tilt_rate).delta_tau
         else:

@@ -10,6 +10,7 @@ from ..config import ConfigBase, NonNegative, from_dict
 from ..exceptions import ConfigError
 from ..ik import IKConfig
 from .ankle import AnkleComplianceConfig
+from .com_height import CoMHeightConfig
 from .config import PostureConfig, StabilizerConfig, WalkingConfig
 from .conformation import SoleConformationConfig
 from .dynamics_filter import DynamicsFilterConfig
@@ -32,6 +33,7 @@ _SWITCHED = (
     "posture",
     "ankle_compliance",
     "landing",
+    "com_height",
     "leveling",
     "conformation",
     "step_adjustment",
@@ -67,6 +69,9 @@ class WalkingControllerConfig(ConfigBase):
         landing: Early-contact handling of the swing foot (:class:`~wbcomp.walking.landing.
             LandingAdapter`): a swing foot that touches unknown terrain early is held at
             the height it touched.
+        com_height: CoM height over unknown terrain (:mod:`~wbcomp.walking.com_height`;
+            not in the paper, on by default): the CoM reference is raised by the height at
+            which the loaded feet landed.
         leveling: Swing-foot leveling by the measured torso tilt
             (:class:`~wbcomp.walking.leveling.SoleLeveler`; not in the paper, on by default):
             the swing sole's orientation and, by ``position_gain``, its position about
@@ -94,6 +99,7 @@ class WalkingControllerConfig(ConfigBase):
     ankle_compliance: AnkleComplianceConfig = field(default_factory=AnkleComplianceConfig)
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
     landing: LandingConfig = field(default_factory=LandingConfig)
+    com_height: CoMHeightConfig = field(default_factory=CoMHeightConfig)
     leveling: LevelingConfig = field(default_factory=LevelingConfig)
     conformation: SoleConformationConfig = field(default_factory=SoleConformationConfig)
     step_adjustment: StepAdjustmentConfig = field(default_factory=StepAdjustmentConfig)

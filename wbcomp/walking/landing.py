@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Annotated
+from typing import Annotated, Literal
 
 import numpy as np
 
@@ -43,6 +43,14 @@ class LandingConfig(ConfigBase):
         rise_end: [-] ``None``: the plain height bump; otherwise the end of the rise of the
             rise-hold-fall height profile (:func:`foot_trajectories`).
         fall_start: [-] start of its descent.
+        touch_height: Height the foot is held at once it touched: ``"measured"``, its
+            sole's height by kinematics (encoders and IMU, the other foot's assumed height
+            as the anchor), or ``"commanded"``, its commanded height at the confirming
+            sample. The command runs ahead of the foot by the confirmation samples, the
+            command latency and the servo lag: on the built-in plant with 40 Hz servos and
+            8 ms of latency a foot that touched a 2.5 cm box was held 6-15 mm below it, so
+            that the next swing, planned from that height, took the ankle to its pitch
+            limit (wbcomp's estimate).
         decay_start: [-] normalised swing time until which a foot that stood on an
             obstacle keeps its height offset; it then decays over the rest of the swing
             (0: from lift-off). With ``decay_start`` at ``horizontal_end`` and
@@ -59,6 +67,7 @@ class LandingConfig(ConfigBase):
     rise_end: Annotated[float, Range(0.0, 1.0, lo_open=True)] | None = 0.35
     fall_start: Annotated[float, Range(0.0, 1.0)] | None = 0.45
     decay_start: Annotated[float, Range(0.0, 1.0, hi_open=True)] = 0.0
+    touch_height: Literal["measured", "commanded"] = "measured"
 
 
 class LandingAdapter:
@@ -103,7 +112,12 @@ class LandingAdapter:
         self._was_swinging.fill(False)
 
     def update(
-        self, fz: np.ndarray, contact: np.ndarray, swing_phase: np.ndarray, z_planned: np.ndarray
+        self,
+        fz: np.ndarray,
+        contact: np.ndarray,
+        swing_phase: np.ndarray,
+        z_planned: np.ndarray,
+        z_measured: np.ndarray | None = None,
     ) -> np.ndarray:
         """One tick: the sole height offsets (2,) [m] to add to the planned soles.
 
@@ -112,6 +126,9 @@ class LandingAdapter:
             contact: Planned contact per foot (2,) bool.
             swing_phase: Normalised swing time per foot (2,) [-] (0 when standing).
             z_planned: Planned sole height per foot (2,) [m].
+            z_measured: Estimated sole height per foot (2,) [m], by kinematics; with
+                ``touch_height: measured`` a touching foot is held there (``None``: at
+                its commanded height).
         """
         cfg = self.config
         if not cfg.enabled:
@@ -127,8 +144,10 @@ class LandingAdapter:
             decay = float(h0[i]) * (1.0 - _quintic(s, cfg.decay_start))
             self._above[i] = self._above[i] + 1 if fz[i] > cfg.force_threshold else 0
             early = s >= cfg.min_swing_phase and self._above[i] >= cfg.confirm_samples
-            if swing and not touched[i] and early:  # touched: held at its commanded height
+            if swing and not touched[i] and early:  # touched: held where it touched
                 z_touch[i] = z_planned[i] + decay
+                if z_measured is not None and cfg.touch_height == "measured":
+                    z_touch[i] = float(z_measured[i])
                 touched[i] = True
             if swing:
                 offset[i] = max(float(z_touch[i] - z_planned[i]), 0.0) if touched[i] else decay
