@@ -9,22 +9,23 @@ from wbcomp.walking.com_height import CoMHeightAdapter, CoMHeightConfig
 DT = 0.004
 
 
-def settle(adapter, fz, height, n=1000):
+def settle(adapter, fz, height, standing=(True, True), n=1000):
     for _ in range(n):
-        lift = adapter.update(np.asarray(fz, float), np.asarray(height, float))
+        lift = adapter.update(np.asarray(fz, float), np.asarray(height, float), np.array(standing))
     return lift
 
 
-def test_the_lift_is_the_force_weighted_landing_height():
+def test_the_lift_is_the_highest_standing_foot():
     adapter = CoMHeightAdapter(CoMHeightConfig(), DT)
-    assert settle(adapter, [490.0, 0.0], [0.025, 0.0]) == pytest.approx(0.025, abs=1e-6)
-    assert settle(adapter, [245.0, 245.0], [0.025, 0.0]) == pytest.approx(0.0125, abs=1e-6)
+    assert settle(adapter, [245.0, 245.0], [0.025, 0.0]) == pytest.approx(0.025, abs=1e-6)
+    # the foot on the box swings: the other one's ground
+    assert settle(adapter, [0.0, 490.0], [0.025, 0.0], (False, True)) == pytest.approx(0, abs=1e-6)
 
 
 def test_the_lift_is_low_passed_and_held_while_hoisted():
     cfg = CoMHeightConfig(time_constant=0.2)
     adapter = CoMHeightAdapter(cfg, DT)
-    first = adapter.update(np.array([490.0, 0.0]), np.array([0.02, 0.0]))
+    first = adapter.update(np.array([490.0, 0.0]), np.array([0.02, 0.0]), np.array([True, True]))
     assert 0.0 < first < 0.02 * DT / 0.2 * 1.01
     lift = settle(adapter, [490.0, 0.0], [0.02, 0.0])
     assert settle(adapter, [0.0, 0.0], [0.0, 0.0]) == pytest.approx(lift)  # hoisted: held

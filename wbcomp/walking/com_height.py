@@ -9,13 +9,16 @@ leaves the box, and the IK, its soles a hard task, turns hips and waist at their
 limits to keep the swing sole flat.
 
 The landing adapter (:class:`~wbcomp.walking.landing.LandingAdapter`) knows the height at
-which each foot touched; the ground height under the robot is their mean weighted by the
-measured vertical forces,
+which each foot touched; the ground height under the robot is the highest of the feet
+standing (planned in contact, or touched early),
 
-    h_s = Σ_i max(f_z,i, 0) h_i / Σ_i max(f_z,i, 0),
+    h_s = max_{i standing} h_i,
 
-low-passed (first order, ``time_constant``) and added, times ``gain``, to the CoM reference's
-height. A hoisted robot (total force below ``min_force``) holds the last value.
+so that the leg on the higher ground keeps its flat-ground geometry, in single support and
+in the first part of its swing (the trailing foot leaving a box: the CoM comes down over the
+filter's time constant), low-passed (first order, ``time_constant``) and added, times
+``gain``, to the CoM reference's height. A hoisted robot (total measured vertical force
+below ``min_force``) holds the last value.
 """
 
 from __future__ import annotations
@@ -71,20 +74,20 @@ class CoMHeightAdapter:
         """Back to flat ground."""
         self.height = 0.0
 
-    def update(self, fz: np.ndarray, foot_height: np.ndarray) -> float:
+    def update(self, fz: np.ndarray, foot_height: np.ndarray, standing: np.ndarray) -> float:
         """One tick: the lift [m] to add to the CoM reference's height.
 
         Args:
             fz: Measured vertical force per foot (2,) [N].
             foot_height: Height of each foot above its planned placement (2,) [m] (the
                 landing adapter's offsets).
+            standing: Feet standing (2,) bool: planned in contact or touched early.
         """
         cfg = self.config
         if not cfg.enabled:
             return 0.0
-        w0, w1 = max(float(fz[0]), 0.0), max(float(fz[1]), 0.0)
-        total = w0 + w1
-        if total >= cfg.min_force:
-            target = (w0 * float(foot_height[0]) + w1 * float(foot_height[1])) / total
+        total = max(float(fz[0]), 0.0) + max(float(fz[1]), 0.0)
+        if total >= cfg.min_force and (standing[0] or standing[1]):
+            target = max(float(h) for h, s in zip(foot_height, standing, strict=True) if s)
             self.height += self._alpha * (target - self.height)
         return cfg.gain * self.height

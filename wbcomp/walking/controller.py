@@ -339,11 +339,16 @@ class WalkingController:
         est = self._estimate(obs, k)
         feet = self.pattern.feet
         h = self.landing.update(
-            est.fz, feet.contact[k], feet.swing_phase[k], self._z_plan[k], est.sole_position[:, 2]
+            est.fz,
+            feet.contact[k],
+            feet.swing_phase[k],
+            self._z_plan[k],
+            self._sole_heights(est, k),
         )
         refs = self._references(est, k)
         com_cmd = self._stabilize(est, refs)
-        com_cmd[2] += self.com_height.update(est.fz, h)
+        standing = self.landing.touched | feet.contact[k]
+        com_cmd[2] += self.com_height.update(est.fz, h, standing)
         if self.config.posture.enabled and est.supported:
             delta_tau = self.posture.update(est.tilt, est.tilt_rate).delta_tau
         else:
@@ -374,6 +379,17 @@ class WalkingController:
             feet,
             self.pattern.feet.contact[k],
         )
+
+    def _sole_heights(self, est: StateEstimate, k: int) -> np.ndarray:
+        """Each sole's height [m] by kinematics, from the other one's assumed height (2,).
+
+        The difference of the two soles' heights is kinematics and IMU only, whatever the
+        base estimate's anchor (a swing foot hitting a box carries the load, and would
+        anchor itself at its planned height).
+        """
+        z_assumed = self._z_plan[k] + self.landing.offset
+        dz = float(est.sole_position[0, 2] - est.sole_position[1, 2])
+        return np.array([z_assumed[1] + dz, z_assumed[0] - dz])
 
     def _references(self, est: StateEstimate, k: int) -> _References:
         """The CoM, DCM and VRP references of sample ``k``, moved by the step adjustment."""
