@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
@@ -83,6 +84,18 @@ def test_task_files_are_relative_to_the_study(tmp_path: Path):
 def test_shipped_studies_validate(name):
     study = load_study(STUDIES / f"{name}.yaml")
     assert study.config.tasks and study.config.description
+
+
+def test_robustness_study_covers_the_required_ranges():
+    cfg = load_study(STUDIES / "robustness.yaml").config
+    heights = cfg.grid["terrain.boxes.0.height"].values
+    assert heights is not None and min(heights) <= 0.005 and max(heights) >= 0.04
+    positions = cfg.grid["terrain.boxes.0.center.0"].offset
+    assert positions is not None and len(positions) >= 5
+    assert cfg.grid["terrain.boxes.0.yaw"].uniform == pytest.approx(
+        (0.0, math.radians(15.0)), abs=1e-4
+    )
+    assert cfg.split.tuning  # a tuning part and a held-out part
 
 
 def test_faults_study_is_the_fault_campaign():

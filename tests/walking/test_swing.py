@@ -160,14 +160,16 @@ def test_landing_adapter_holds_a_touching_foot_at_its_measured_height():
     contact, phase = np.array([True, False]), np.array([0.0, 0.7])
     heights = {}
     for mode in ("measured", "commanded"):
-        land = LandingAdapter(LandingConfig(confirm_samples=1, touch_height=mode))
+        land = LandingAdapter(
+            LandingConfig(confirm_samples=1, touch_height=mode, touch_margin=0.002)
+        )
         # commanded 18 mm (the command runs ahead), the sole measured on a 25 mm box
         land.update(
             np.array([300.0, 100.0]), contact, phase, np.array([0.0, 0.018]), np.array([0, 0.025])
         )
         h = land.update(np.array([300.0, 200.0]), contact, np.array([0.0, 0.9]), np.zeros(2))
         heights[mode] = float(h[1])
-    assert heights["measured"] == pytest.approx(0.025)
+    assert heights["measured"] == pytest.approx(0.023)  # the margin below the measured height
     assert heights["commanded"] == pytest.approx(0.018)
 
 

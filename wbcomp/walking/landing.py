@@ -51,6 +51,11 @@ class LandingConfig(ConfigBase):
             8 ms of latency a foot that touched a 2.5 cm box was held 6-15 mm below it, so
             that the next swing, planned from that height, took the ankle to its pitch
             limit (wbcomp's estimate).
+        touch_margin: [m] with ``touch_height: measured``, the foot is held this far below
+            its measured height, and never below its commanded one: the soles' height
+            difference by kinematics includes the loaded sole's sinkage into its contact
+            (1.6-2 mm on the built-in plant's flat ground), and a foot held at it would
+            unload right after its touch-down (wbcomp's estimate).
         decay_start: [-] normalised swing time until which a foot that stood on an
             obstacle keeps its height offset; it then decays over the rest of the swing
             (0: from lift-off). With ``decay_start`` at ``horizontal_end`` and
@@ -68,6 +73,7 @@ class LandingConfig(ConfigBase):
     fall_start: Annotated[float, Range(0.0, 1.0)] | None = 0.45
     decay_start: Annotated[float, Range(0.0, 1.0, hi_open=True)] = 0.0
     touch_height: Literal["measured", "commanded"] = "measured"
+    touch_margin: Annotated[float, Range(0.0, None)] = 0.003
 
 
 class LandingAdapter:
@@ -147,7 +153,7 @@ class LandingAdapter:
             if swing and not touched[i] and early:  # touched: held where it touched
                 z_touch[i] = z_planned[i] + decay
                 if z_measured is not None and cfg.touch_height == "measured":
-                    z_touch[i] = float(z_measured[i])
+                    z_touch[i] = max(z_touch[i], float(z_measured[i]) - cfg.touch_margin)
                 touched[i] = True
             if swing:
                 offset[i] = max(float(z_touch[i] - z_planned[i]), 0.0) if touched[i] else decay
