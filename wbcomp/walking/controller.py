@@ -70,6 +70,7 @@ from ..ik.targets import offset_sole_poses
 from ..interfaces import Command
 from ..runner.controller import ControllerContext
 from .ankle import AnkleCompliance, AnkleOutput
+from .com_height import CoMHeightAdapter
 from .conformation import SoleConformation
 from .controller_config import WalkingControllerConfig
 from .dynamics_filter import CoMCorrection, multibody_correction
@@ -261,6 +262,7 @@ class WalkingController:
         self.posture = PostureFeedback(cfg.posture)
         self.ankle = AnkleCompliance(cfg.ankle_compliance, self.dt)
         self.landing = LandingAdapter(cfg.landing)
+        self.com_height = CoMHeightAdapter(cfg.com_height, self.dt)
         self.leveler = SoleLeveler(cfg.leveling, self.dt)
         self.conformation = SoleConformation(cfg.conformation, self.dt)
         self._tilt_limits = np.asarray(self.ankle.limits[1:], dtype=float).copy()
@@ -317,7 +319,8 @@ class WalkingController:
         q = self.q_init.copy()
         q[7:] = obs.q_joints
         self.ik.reset(q)
-        for stage in (self.stabilizer, self.posture, self.ankle, self.landing, self.leveler):
+        stages = (self.stabilizer, self.posture, self.ankle, self.landing, self.leveler)
+        for stage in (*stages, self.com_height):
             stage.reset()
         self.conformation.reset()
         if self.step_adjuster is not None:
@@ -334,11 +337,18 @@ class WalkingController:
         """One control tick: estimate -> references -> compliance -> IK."""
         k = self.pattern_index(float(obs.t))
         est = self._estimate(obs, k)
+        feet = self.pattern.feet
         h = self.landing.update(
-            est.fz, self.pattern.feet.contact[k], self.pattern.feet.swing_phase[k], self._z_plan[k]
+            est.fz,
+            feet.contact[k],
+            feet.swing_phase[k],
+            self._z_plan[k],
+            self._sole_heights(est, k),
         )
         refs = self._references(est, k)
         com_cmd = self._stabilize(est, refs)
+        standing = self.landing.touched | feet.contact[k]
+        com_cmd[2] += self.com_height.update(est.fz, h, standing)
         if self.config.posture.enabled and est.supported:
             delta_tau = self.posture.update(est.tilt, est.tilt_rate).delta_tau
         else:
@@ -369,6 +379,17 @@ class WalkingController:
             feet,
             self.pattern.feet.contact[k],
         )
+
+    def _sole_heights(self, est: StateEstimate, k: int) -> np.ndarray:
+        """Each sole's height [m] by kinematics, from the other one's assumed height (2,).
+
+        The difference of the two soles' heights is kinematics and IMU only, whatever the
+        base estimate's anchor (a swing foot hitting a box carries the load, and would
+        anchor itself at its planned height).
+        """
+        z_assumed = self._z_plan[k] + self.landing.offset
+        dz = float(est.sole_position[0, 2] - est.sole_position[1, 2])
+        return np.array([z_assumed[1] + dz, z_assumed[0] - dz])
 
     def _references(self, est: StateEstimate, k: int) -> _References:
         """The CoM, DCM and VRP references of sample ``k``, moved by the step adjustment."""
