@@ -85,11 +85,6 @@ ADDITIONS: dict[str, tuple[str, dict[str, Any]]] = {
     "swing leveling": ("leveling", {"enabled": True}),
     "landing adapter": ("landing", {"enabled": True}),
     "multi-body CoM": ("dynamics_filter", {"enabled": True}),
-    "landed height limit": (
-        "ankle_compliance",
-        {"landed_height_limit": _DEFAULT.landed_height_limit},
-    ),
-    "CoM height": ("com_height", {"enabled": True}),
 }
 #: Additions without effect on a robot that does not step.
 WALK_ONLY = ("swing profile", "swing leveling", "landing adapter", "multi-body CoM")

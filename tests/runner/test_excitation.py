@@ -108,16 +108,18 @@ def _servo_compliance(robot, cfg: ExcitationConfig) -> np.ndarray:
 def test_z_on_mujoco_is_the_servo_in_series_with_the_sole(bhr6p) -> None:
     """MuJoCo's joints are torque-driven servos (stiffness I_j ω²): the commanded sole
     height reaches the ground through the leg's servo stiffness in series with the sole
-    contact, which MuJoCo's contact settings match to the built-in's; Eq. (5) fits it in
-    the band below the servo-and-leg mode, and Eq. (18) with its ḟ term and Table I's R is
-    unstable at T = 4 ms on it, as on the built-in plant."""
+    contact, at least as stiff as the built-in's sole (the ribbed plate has more contacts
+    than the built-in's 9 points); Eq. (5) fits it in the band below the servo-and-leg
+    mode, and Eq. (18) with its ḟ term and Table I's R is unstable at T = 4 ms on it, as on
+    the built-in plant."""
     pytest.importorskip("mujoco")
     cfg = ExcitationConfig.from_dict({**MUJOCO, "axis": "z", "duration": 4.0})
     fit = fit_viscoelastic(run_excitation(bhr6p, cfg))
     assert fit.nrmse < 0.08
     sole = sum(b.stiffness * len(b.points) for b in bhr6p.contact_bodies if b.name == "l_sole")
     servo = 1.0 / _servo_compliance(bhr6p, cfg)[2, 2]
-    assert fit.model.static_stiffness == pytest.approx(1.0 / (1.0 / sole + 1.0 / servo), rel=0.2)
+    series = 1.0 / (1.0 / sole + 1.0 / servo)
+    assert 0.9 * series < fit.model.static_stiffness < 1.1 * servo
     axis = PRESETS["ankle_z"]
     kappa = lqr_gains(fit.model, axis.Q, axis.R).kappa
     radius = np.max(np.abs(np.linalg.eigvals(discrete_loop_matrix(fit.model, kappa, cfg.sim.dt))))

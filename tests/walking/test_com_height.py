@@ -16,14 +16,14 @@ def settle(adapter, fz, height, standing=(True, True), n=1000):
 
 
 def test_the_lift_is_the_highest_standing_foot():
-    adapter = CoMHeightAdapter(CoMHeightConfig(), DT)
+    adapter = CoMHeightAdapter(CoMHeightConfig(enabled=True), DT)
     assert settle(adapter, [245.0, 245.0], [0.025, 0.0]) == pytest.approx(0.025, abs=1e-6)
     # the foot on the box swings: the other one's ground
     assert settle(adapter, [0.0, 490.0], [0.025, 0.0], (False, True)) == pytest.approx(0, abs=1e-6)
 
 
 def test_the_lift_is_low_passed_and_held_while_hoisted():
-    cfg = CoMHeightConfig(time_constant=0.2)
+    cfg = CoMHeightConfig(enabled=True, time_constant=0.2)
     adapter = CoMHeightAdapter(cfg, DT)
     first = adapter.update(np.array([490.0, 0.0]), np.array([0.02, 0.0]), np.array([True, True]))
     assert 0.0 < first < 0.02 * DT / 0.2 * 1.01
@@ -34,7 +34,7 @@ def test_the_lift_is_low_passed_and_held_while_hoisted():
 
 
 def test_gain_and_switch():
-    half = CoMHeightAdapter(CoMHeightConfig(gain=0.5), DT)
+    half = CoMHeightAdapter(CoMHeightConfig(enabled=True, gain=0.5), DT)
     assert settle(half, [490.0, 0.0], [0.02, 0.0]) == pytest.approx(0.01, abs=1e-6)
     off = CoMHeightAdapter(CoMHeightConfig(enabled=False), DT)
     assert settle(off, [490.0, 0.0], [0.02, 0.0]) == 0.0

@@ -46,7 +46,7 @@ def report(
     write_readme: bool,
     readme: Path | None,
 ) -> None:
-    """Run Fig. 7a, 7b, 8a, 8b and walk_flat on every plant; write results.json.
+    """Run Fig. 7a, 7b, 8a, 8b and the other shipped tasks on every plant; write results.json.
 
     Prints the Markdown block (results table and example output) the README carries
     between its results markers; --write-readme puts it there.

@@ -128,7 +128,9 @@ class AnkleComplianceConfig(ConfigBase):
             carries the offsets to ±15 mm after the impact is over, the landed foot
             hovers above the box for 0.3 s and meets it a second time when its planned
             double support begins (wbcomp's estimate, from the built-in plant's
-            robustness study).
+            robustness study). Off (``None``) by default, with
+            ``landing.touch_height: commanded`` and ``com_height: off``: together they
+            fail MuJoCo's nominal ``walk_uneven`` (``docs/studies.md``).
         damping: [N·m·s/rad] foot damping control on roll and pitch (Kajita et al.,
             the paper's ref. [4]), in parallel with Eq. (18): a loaded foot turns at
             ``Δθ̇ = (τ - τ^d) / damping`` on top of its Eq. (18) offset, so that a sole
@@ -183,7 +185,7 @@ class AnkleComplianceConfig(ConfigBase):
     desired_force: Literal["measured_total", "pattern"] = "measured_total"
     min_total_force: Annotated[float, Positive] = 10.0
     landed_force_limit: Annotated[float, Positive] = 100.0
-    landed_height_limit: Annotated[float, Positive] | None = 0.003
+    landed_height_limit: Annotated[float, Positive] | None = None
     damping: Annotated[float, Positive] | None = 400.0
     damping_leak_time: Annotated[float, Positive] = 1.0
     damping_min_force: Annotated[float, Positive] = 100.0

@@ -41,7 +41,9 @@ class CoMHeightConfig(ConfigBase):
     Every number here is wbcomp's estimate.
 
     Attributes:
-        enabled: Raise the CoM reference with the ground under the loaded feet.
+        enabled: Raise the CoM reference with the ground under the loaded feet (off by
+            default, like ``landing.touch_height: measured`` and
+            ``ankle_compliance.landed_height_limit``: ``docs/studies.md`` has why).
         gain: [-] share of the ground height added to the CoM reference (1: the legs keep
             the geometry they have on flat ground).
         time_constant: [s] first-order filter of the ground height (a quarter of the
@@ -50,7 +52,7 @@ class CoMHeightConfig(ConfigBase):
             hoisted and the height is held.
     """
 
-    enabled: bool = True
+    enabled: bool = False
     gain: Annotated[float, Range(0.0, 1.0)] = 1.0
     time_constant: Annotated[float, Positive] = 0.2
     min_force: Annotated[float, Positive] = 100.0

@@ -50,7 +50,10 @@ class LandingConfig(ConfigBase):
             command latency and the servo lag: on the built-in plant with 40 Hz servos and
             8 ms of latency a foot that touched a 2.5 cm box was held 6-15 mm below it, so
             that the next swing, planned from that height, took the ankle to its pitch
-            limit (wbcomp's estimate).
+            limit (wbcomp's estimate). ``commanded`` by default: with ``measured``, the
+            landed height limit and the CoM height on, MuJoCo's nominal ``walk_uneven``
+            falls (8.63 s; 8.97° with all three off) and the built-in's 4 cm robustness
+            cells lose 4 of 12 (``docs/studies.md``).
         touch_margin: [m] with ``touch_height: measured``, the foot is held this far below
             its measured height, and never below its commanded one: the soles' height
             difference by kinematics includes the loaded sole's sinkage into its contact
@@ -72,7 +75,7 @@ class LandingConfig(ConfigBase):
     rise_end: Annotated[float, Range(0.0, 1.0, lo_open=True)] | None = 0.35
     fall_start: Annotated[float, Range(0.0, 1.0)] | None = 0.45
     decay_start: Annotated[float, Range(0.0, 1.0, hi_open=True)] = 0.0
-    touch_height: Literal["measured", "commanded"] = "measured"
+    touch_height: Literal["measured", "commanded"] = "commanded"
     touch_margin: Annotated[float, Range(0.0, None)] = 0.003
 
 
