@@ -87,6 +87,8 @@ task file:
   "sim.mujoco.sphere_radius": "wbcomp's estimate"
   "sim.mujoco.armature": "wbcomp's estimate"
   "sim.mujoco.servo_inertia": "wbcomp's choice"
+  "sim.mujoco.servo_tracking": "wbcomp's choice"
+  "sim.mujoco.servo_stiffness": "wbcomp's estimate (below a size-32 to 40 harmonic drive's torsional stiffness)"
   "sim.mujoco.joint_damping": "wbcomp's estimate"
   "sim.mujoco.iterations": "wbcomp's choice (MuJoCo's default)"
   "sim.mujoco.tolerance": "wbcomp's choice (MuJoCo's default)"

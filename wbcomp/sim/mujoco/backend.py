@@ -50,7 +50,7 @@ from ..terrain import Terrain, TerrainConfig
 from .config import MujocoConfig
 from .contacts import ContactReading, read_contacts
 from .geoms import contact_geoms
-from .model import mjcf_from_robot
+from .model import mjcf_from_robot, velocity_gains
 from .servo import TrackingServo
 
 __all__ = ["MujocoBackend", "import_mujoco"]
@@ -146,7 +146,12 @@ class MujocoBackend(PlantState, Backend):
         self.nq, self.nv, self.nj = self.model.nq, self.model.nv, self.model.nv - 6
         self.mass = float(pin.computeTotalMass(self.model))
         self._g = np.array([0.0, 0.0, -cfg.gravity])
-        self.servo = TrackingServo(cfg.servo, robot.q_min, robot.q_max, robot.v_max, robot.tau_max)
+        rate = None
+        if cfg.mujoco.servo_tracking == "stiff":
+            rate = cfg.mujoco.servo_stiffness / velocity_gains(robot, cfg.servo, cfg.mujoco)
+        self.servo = TrackingServo(
+            cfg.servo, robot.q_min, robot.q_max, robot.v_max, robot.tau_max, rate
+        )
         self._setup_contacts(robot, cfg.mujoco)
         self._setup_actions(robot, actions)
         frames = robot.frames.as_dict()
@@ -245,6 +250,7 @@ class MujocoBackend(PlantState, Backend):
         mj.mj_resetData(m, d)
         d.qpos[:], d.qvel[:] = _mujoco_state(q, v)
         d.ctrl[:] = 0.0
+        self.servo.reset(q[7:], v[6:])
         pin.forwardKinematics(self.model, self.data, q)
         pin.updateFramePlacements(self.model, self.data)
         for action in self.actions:

@@ -74,6 +74,15 @@ class MujocoConfig(ConfigBase):
             ``whole_robot`` (the whole robot about the joint's axis: stiffer stance
             joints, closer to the built-in's kinematic servo, but a foot chatters on
             the box in ``stand_on_obstacle`` and the walks land 3-5 times harder).
+        servo_tracking: How a joint follows the servo law (:mod:`~wbcomp.sim.mujoco.servo`):
+            ``law`` (default: the law as a torque on ``I_j``, so the bandwidth also sets
+            the load stiffness) or ``stiff`` (the law drives a reference state the joint
+            tracks with ``servo_stiffness``: command response and load stiffness apart).
+        servo_stiffness: [N·m/rad] load stiffness ``K`` of every joint with
+            ``servo_tracking: stiff`` (wbcomp's estimate: 3e4, below the torsional
+            stiffness of the size-32 to 40 harmonic drives of a humanoid's leg joints,
+            about 5e4 to 1.3e5, which is in series with the motor-side position loop;
+            100 N·m deflect a joint 0.19°).
         joint_damping: [N·m·s/rad] viscous damping of every actuated joint (wbcomp's
             estimate of a geared joint's friction: 5 N·m at 1 rad/s; the built-in's
             kinematic servos have none). It damps a ~90 Hz foot mode of the
@@ -99,6 +108,8 @@ class MujocoConfig(ConfigBase):
     sphere_radius: Annotated[float, Positive] = 0.003
     armature: Annotated[float, NonNegative] = 0.2
     servo_inertia: Literal["joint", "whole_robot"] = "joint"
+    servo_tracking: Literal["law", "stiff"] = "law"
+    servo_stiffness: Annotated[float, Positive] = 3.0e4
     joint_damping: Annotated[float, NonNegative] = 5.0
     iterations: Annotated[int, Positive] = 100
     tolerance: Annotated[float, Positive] = 1e-8

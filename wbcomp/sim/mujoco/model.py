@@ -196,7 +196,12 @@ def velocity_gains(robot: Any, servo: ServoConfig, config: MujocoConfig) -> np.n
     """(n_joints,) [N·m·s/rad] velocity-loop gains ``kv = 2ζω I_j`` of the actuators.
 
     ``ω = 2π·servo.bandwidth``, ``I_j`` of :func:`joint_inertia` (``servo_inertia``).
+    With ``servo_tracking: stiff``: ``kv = 2 √(K I_w)``, ``K = servo_stiffness``
+    [N·m/rad], ``I_w`` the whole robot's inertia about the joint's axis.
     """
+    if config.servo_tracking == "stiff":
+        whole_inertia = joint_inertia(robot, config.armature, whole_robot=True)
+        return 2.0 * np.sqrt(config.servo_stiffness * whole_inertia)
     whole = config.servo_inertia == "whole_robot"
     omega = 2.0 * math.pi * servo.bandwidth
     return 2.0 * servo.damping_ratio * omega * joint_inertia(robot, config.armature, whole)
@@ -205,6 +210,9 @@ def velocity_gains(robot: Any, servo: ServoConfig, config: MujocoConfig) -> np.n
 def _actuators(robot: Any, servo: ServoConfig, config: MujocoConfig) -> str:
     """One velocity-loop actuator per joint: force ``kv (ctrl − q̇)``, torque-clamped."""
     kv = velocity_gains(robot, servo, config)
+    # ``stiff``: the rate feedback ``−kv q̇`` (MuJoCo's affine bias, implicit in q̇);
+    # ``law``: MuJoCo's default bias (none), the force is ``kv ctrl``
+    bias = 'biastype="affine" ' if config.servo_tracking == "stiff" else ""
     lines = []
     for k, name in enumerate(robot.joint_names):
         tau = float(robot.tau_max[k])
@@ -214,7 +222,7 @@ def _actuators(robot: Any, servo: ServoConfig, config: MujocoConfig) -> str:
             else 'forcelimited="false"'
         )
         lines.append(
-            f"    <general name={quoteattr(name)} joint={quoteattr(name)} "
+            f"    <general name={quoteattr(name)} joint={quoteattr(name)} {bias}"
             f'gainprm="{kv[k]:.9g}" biasprm="0 0 {-kv[k]:.9g}" {limit}/>'
         )
     return "\n".join(lines)
