@@ -127,6 +127,12 @@ def test_actuators_follow_the_servo_configuration(bhr6p):
     stiff, _ = _load(bhr6p, MujocoConfig(servo_inertia="whole_robot"))
     expected = whole * joint_inertia(bhr6p, MujocoConfig().armature, True)
     np.testing.assert_allclose(stiff.actuator_gainprm[:, 0], expected)
+    tracking = MujocoConfig(servo_tracking="stiff", servo_stiffness=2.0e4)
+    drive, _ = _load(bhr6p, tracking)
+    inertia = joint_inertia(bhr6p, tracking.armature, True)
+    np.testing.assert_allclose(drive.actuator_gainprm[:, 0], 2.0 * np.sqrt(2.0e4 * inertia))
+    np.testing.assert_allclose(drive.actuator_biasprm[:, 2], -drive.actuator_gainprm[:, 0])
+    assert (drive.actuator_biastype == mujoco.mjtBias.mjBIAS_AFFINE).all()  # rate feedback
     unlimited = mujoco.MjModel.from_xml_string(
         mjcf_from_robot(bhr6p, servo=ServoConfig(torque_limits=False))
     )

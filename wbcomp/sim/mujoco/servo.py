@@ -3,11 +3,14 @@
 The built-in simulator's second-order servo (:class:`~wbcomp.sim.servo.Servo`,
 ``q̈ = ω² (r − q) + 2ζω (ṙ − q̇)``) is kinematic: the joint follows it whatever the load.
 On MuJoCo a joint is driven by a torque. :class:`TrackingServo` applies the same law as a
-torque ``τ = I_j (ω² (r − q) + 2ζω (ṙ − q̇))``, written as a velocity loop so that MuJoCo
-integrates its damping implicitly (per MuJoCo step)::
+torque ``τ = I_j (ω² (r − q) + 2ζω (ṙ − q̇))``, written as a velocity loop (per MuJoCo
+step)::
 
     u = clip(ṙ + ω / (2ζ) · (r − q), −v_max, v_max)     (rate demand, the actuator's ctrl)
     τ = clip(kv (u − q̇), −τ_max, τ_max),  kv = 2ζω I_j  (the actuator)
+
+With ``servo_tracking: law`` the actuator's bias type is MuJoCo's default (none): the
+``−kv q̇`` term is not applied and the force is ``kv u`` (damped by ``joint_damping``).
 
 ``u`` is the built-in's :meth:`~wbcomp.sim.servo.Servo.acceleration` at rest over ``2ζω``.
 ``I_j`` is :func:`~wbcomp.sim.mujoco.model.joint_inertia` (``sim.mujoco.servo_inertia``;
