@@ -117,14 +117,14 @@ def test_boxes_are_shrunk_by_the_sphere_radius(bhr6p):
 
 
 def test_actuators_follow_the_servo_configuration(bhr6p):
-    model, _ = _load(bhr6p)
+    model, _ = _load(bhr6p, MujocoConfig(servo_tracking="law"))
     servo = ServoConfig()
     _, kv = servo_gains(bhr6p, servo.bandwidth, servo.damping_ratio, MujocoConfig().armature)
     whole = 2.0 * servo.damping_ratio * 2.0 * np.pi * servo.bandwidth
-    np.testing.assert_allclose(model.actuator_gainprm[:, 0], kv)  # the default: "joint"
+    np.testing.assert_allclose(model.actuator_gainprm[:, 0], kv)  # "law" on "joint"
     np.testing.assert_allclose(model.actuator_biasprm[:, 2], -model.actuator_gainprm[:, 0])
     np.testing.assert_allclose(model.actuator_forcerange[:, 1], bhr6p.tau_max)
-    stiff, _ = _load(bhr6p, MujocoConfig(servo_inertia="whole_robot"))
+    stiff, _ = _load(bhr6p, MujocoConfig(servo_inertia="whole_robot", servo_tracking="law"))
     expected = whole * joint_inertia(bhr6p, MujocoConfig().armature, True)
     np.testing.assert_allclose(stiff.actuator_gainprm[:, 0], expected)
     tracking = MujocoConfig(servo_tracking="stiff", servo_stiffness=2.0e4)
