@@ -123,6 +123,7 @@ def test_actuators_follow_the_servo_configuration(bhr6p):
     whole = 2.0 * servo.damping_ratio * 2.0 * np.pi * servo.bandwidth
     np.testing.assert_allclose(model.actuator_gainprm[:, 0], kv)  # "law" on "joint"
     np.testing.assert_allclose(model.actuator_biasprm[:, 2], -model.actuator_gainprm[:, 0])
+    assert (model.actuator_biastype == mujoco.mjtBias.mjBIAS_AFFINE).all()  # rate feedback
     np.testing.assert_allclose(model.actuator_forcerange[:, 1], bhr6p.tau_max)
     stiff, _ = _load(bhr6p, MujocoConfig(servo_inertia="whole_robot", servo_tracking="law"))
     expected = whole * joint_inertia(bhr6p, MujocoConfig().armature, True)

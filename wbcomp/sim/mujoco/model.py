@@ -210,9 +210,8 @@ def velocity_gains(robot: Any, servo: ServoConfig, config: MujocoConfig) -> np.n
 def _actuators(robot: Any, servo: ServoConfig, config: MujocoConfig) -> str:
     """One velocity-loop actuator per joint: force ``kv (ctrl − q̇)``, torque-clamped."""
     kv = velocity_gains(robot, servo, config)
-    # ``stiff``: the rate feedback ``−kv q̇`` (MuJoCo's affine bias, implicit in q̇);
-    # ``law``: MuJoCo's default bias (none), the force is ``kv ctrl``
-    bias = 'biastype="affine" ' if config.servo_tracking == "stiff" else ""
+    # The rate feedback ``−kv q̇`` is MuJoCo's affine bias (integrated implicitly in q̇).
+    bias = 'biastype="affine" '
     lines = []
     for k, name in enumerate(robot.joint_names):
         tau = float(robot.tau_max[k])

@@ -9,8 +9,7 @@ step)::
     u = clip(ṙ + ω / (2ζ) · (r − q), −v_max, v_max)     (rate demand, the actuator's ctrl)
     τ = clip(kv (u − q̇), −τ_max, τ_max),  kv = 2ζω I_j  (the actuator)
 
-With ``servo_tracking: law`` the actuator's bias type is MuJoCo's default (none): the
-``−kv q̇`` term is not applied and the force is ``kv u`` (damped by ``joint_damping``).
+The ``−kv q̇`` term is the actuator's affine bias, which MuJoCo integrates implicitly.
 
 ``u`` is the built-in's :meth:`~wbcomp.sim.servo.Servo.acceleration` at rest over ``2ζω``.
 ``I_j`` is :func:`~wbcomp.sim.mujoco.model.joint_inertia` (``sim.mujoco.servo_inertia``;
