@@ -23,7 +23,8 @@ FORCE_FLOOR = 0.05  # fraction of m g
 #: Tasks whose peak impact forces are not converged at the default substep.
 CHAOTIC = {
     "fall_forward": "a fall onto torque-saturated arms: the impact peaks (hands, knees, "
-    "chest) change by 20-60 % between 0.5 and 0.125 ms, its tilt, verdict and 20 ms peaks do not",
+    "chest) change by 20-60 % between 0.5 and 0.125 ms; its tilt, verdict and the 20 ms peaks of "
+    "its soles and hands do not",
 }
 
 
