@@ -58,16 +58,18 @@ def test_verdict_and_tilt_agree_with_a_4x_finer_substep(runs, task):
     assert _close(*tilt, TILT_FLOOR), tilt
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(
-    "task",
-    [
-        pytest.param(t, marks=pytest.mark.xfail(reason=CHAOTIC[t], strict=True))
-        if t in CHAOTIC
+def _tasks_but(expected_failures: dict[str, str]) -> list:
+    """Every shipped task, those of ``expected_failures`` as strict xfails with its reason."""
+    return [
+        pytest.param(t, marks=pytest.mark.xfail(reason=expected_failures[t], strict=True))
+        if t in expected_failures
         else t
         for t in sorted(available_tasks())
-    ],
-)
+    ]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", _tasks_but(CHAOTIC))
 def test_peak_forces_agree_with_a_4x_finer_substep(bhr6p, runs, task):
     _assert_peaks_close(*runs(task), "peak_contact_force_N", bhr6p.mass * 9.81)
 
@@ -81,15 +83,7 @@ UNSETTLED = {
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "task",
-    [
-        pytest.param(t, marks=pytest.mark.xfail(reason=UNSETTLED[t], strict=True))
-        if t in UNSETTLED
-        else t
-        for t in sorted(available_tasks())
-    ],
-)
+@pytest.mark.parametrize("task", _tasks_but(UNSETTLED))
 def test_20ms_peak_forces_agree_with_a_4x_finer_substep(bhr6p, runs, task):
     _assert_peaks_close(*runs(task), "peak_contact_force_20ms_N", bhr6p.mass * 9.81)
 
