@@ -29,6 +29,7 @@ import numpy as np
 
 from ..config import ConfigBase, NonNegative, Positive
 from ..exceptions import ConfigError
+from ..interfaces import ImuReading, Observation, Wrench, frozen_array
 
 __all__ = [
     "ChannelFaults",
@@ -316,3 +317,38 @@ class SensorModel:
             dt,
         )
         self.enabled = any(s.enabled for s in (self.l_ft, self.r_ft, self.imu, self.encoders))
+
+    def observe(
+        self,
+        t: float,
+        q_joints: np.ndarray,
+        v_joints: np.ndarray,
+        ft: dict[str, tuple[np.ndarray, np.ndarray]],
+        rot: np.ndarray,
+        gyro: np.ndarray,
+        specific: np.ndarray,
+    ) -> Observation:
+        """The true readings at ``t`` through the sensors (faults applied), copied read-only.
+
+        Args:
+            t: [s] time of the sample.
+            q_joints: (n,) [rad] joint positions.
+            v_joints: (n,) [rad/s] joint velocities.
+            ft: ``"l_ft"``/``"r_ft"`` -> (force [N], torque [N·m]) in the sensor frames.
+            rot: (3, 3) IMU orientation in the world.
+            gyro: (3,) [rad/s] angular velocity in the IMU frame.
+            specific: (3,) [m/s²] specific force in the IMU frame.
+        """
+        if self.enabled:
+            lf = self.l_ft.apply(t, ft["l_ft"])
+            rf = self.r_ft.apply(t, ft["r_ft"])
+            rot, gyro, specific = self.imu.apply(t, (rot, gyro.copy(), specific))
+            q_joints, v_joints = self.encoders.apply(t, (q_joints.copy(), v_joints.copy()))
+            ft = {"l_ft": (lf[0], lf[1]), "r_ft": (rf[0], rf[1])}
+        return Observation(
+            t=t,
+            q_joints=frozen_array(q_joints),
+            v_joints=frozen_array(v_joints),
+            ft={k: Wrench(frozen_array(f), frozen_array(m)) for k, (f, m) in ft.items()},
+            imu=ImuReading(frozen_array(rot), frozen_array(gyro), frozen_array(specific)),
+        )

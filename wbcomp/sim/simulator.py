@@ -461,7 +461,6 @@ class ContactSimulator(PlantState, Backend):
 
     # ------------------------------------------------------------------ sensors
     _observe = _readout.observe
-    _faulty_observation = _readout.faulty_observation
 
     # ------------------------------------------------------------------ ground truth
     def contact_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -57,39 +57,13 @@ def observe(sim: ContactSimulator) -> Observation:
         o += 6
     rot, gyro, specific = buf[o : o + 9].reshape(3, 3), buf[o + 9 : o + 12], buf[o + 12 :]
     if sim.sensors.enabled:
-        return sim._faulty_observation(sim.t, buf[:nj], buf[nj : 2 * nj], ft, rot, gyro, specific)
+        return sim.sensors.observe(sim.t, buf[:nj], buf[nj : 2 * nj], ft, rot, gyro, specific)
     return Observation(
         t=sim.t,
         q_joints=buf[:nj],
         v_joints=buf[nj : 2 * nj],
         ft={k: Wrench(f, m) for k, (f, m) in ft.items()},
         imu=ImuReading(rot, gyro, specific),
-    )
-
-
-def faulty_observation(
-    sim: ContactSimulator,
-    t: float,
-    qj: np.ndarray,
-    vj: np.ndarray,
-    ft: dict[str, tuple[np.ndarray, np.ndarray]],
-    rot: np.ndarray,
-    gyro: np.ndarray,
-    specific: np.ndarray,
-) -> Observation:
-    """The true readings through the sensor model (faults enabled), copied read-only."""
-    sensors = sim.sensors
-    lf = sensors.l_ft.apply(t, ft["l_ft"])
-    rf = sensors.r_ft.apply(t, ft["r_ft"])
-    rot, gyro, specific = sensors.imu.apply(t, (rot, gyro.copy(), specific))
-    qj, vj = sensors.encoders.apply(t, (qj.copy(), vj.copy()))
-    ft = {"l_ft": (lf[0], lf[1]), "r_ft": (rf[0], rf[1])}
-    return Observation(
-        t=t,
-        q_joints=frozen_array(qj),
-        v_joints=frozen_array(vj),
-        ft={k: Wrench(frozen_array(f), frozen_array(m)) for k, (f, m) in ft.items()},
-        imu=ImuReading(frozen_array(rot), frozen_array(gyro), frozen_array(specific)),
     )
 
 

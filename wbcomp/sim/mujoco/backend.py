@@ -40,7 +40,7 @@ import numpy as np
 import pinocchio as pin
 
 from ...exceptions import ConfigError, ParameterError, SimulationError
-from ...interfaces import Backend, GroundTruth, ImuReading, Observation, Wrench, frozen_array
+from ...interfaces import Backend, GroundTruth, Observation, frozen_array
 from ..actions import Action, ActionConfig, make_action
 from ..plant_state import PlantState
 from ..plates import sole_corners, sole_penetrations
@@ -396,21 +396,7 @@ class MujocoBackend(PlantState, Backend):
         t = self.t
         ft = self._ft_wrenches()
         rot, gyro, specific = self._imu()
-        qj, vj = self._q[7:], self._v[6:]
-        s = self.sensors
-        if s.enabled:
-            lf = s.l_ft.apply(t, ft["l_ft"])
-            rf = s.r_ft.apply(t, ft["r_ft"])
-            rot, gyro, specific = s.imu.apply(t, (rot, gyro, specific))
-            qj, vj = s.encoders.apply(t, (qj.copy(), vj.copy()))
-            ft = {"l_ft": (lf[0], lf[1]), "r_ft": (rf[0], rf[1])}
-        return Observation(
-            t=t,
-            q_joints=frozen_array(qj),
-            v_joints=frozen_array(vj),
-            ft={k: Wrench(frozen_array(f), frozen_array(m)) for k, (f, m) in ft.items()},
-            imu=ImuReading(frozen_array(rot), frozen_array(gyro), frozen_array(specific)),
-        )
+        return self.sensors.observe(t, self._q[7:], self._v[6:], ft, rot, gyro, specific)
 
     # ------------------------------------------------------------------ ground truth
     def contact_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
