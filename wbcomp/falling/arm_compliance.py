@@ -87,10 +87,10 @@ def _arm_axis_default() -> ComplianceAxisConfig:
 #: b [N·m·s/rad].
 IDENTIFIED_ARM_MODEL: tuple[float, float, float] = (29449.89, 61149.16, 755.5918)
 #: Arm joint model identified on the MuJoCo plant (``wbcomp identify -a arm --backend
-#: mujoco --set f_end=10 --set taper=0.5 --set lead=0.2``; NRMSE 1.5 %; the torque-driven
-#: shoulder servo in series with the glove, k2 not identified in this band): k1, k2
-#: [N·m/rad], b [N·m·s/rad].
-IDENTIFIED_ARM_MODEL_MUJOCO: tuple[float, float, float] = (3869.35, 352715.0, 73.81)
+#: mujoco --set f_end=10 --set taper=0.5 --set lead=0.2``; NRMSE 0.18 %; the torque-driven
+#: shoulder servo, with its rate feedback, in series with the glove): k1, k2 [N·m/rad],
+#: b [N·m·s/rad].
+IDENTIFIED_ARM_MODEL_MUJOCO: tuple[float, float, float] = (4254.011, 42580.77, 69.90813)
 
 #: [rad/s] offset rate bound of the ``printed`` presets: Eq. (31) has no bound; this one is
 #: large enough never to act (the servos' own 6 rad/s limit does), wbcomp's estimate.

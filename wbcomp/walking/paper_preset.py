@@ -34,8 +34,8 @@ Design models (the presets differ only there):
   (``wbcomp identify --backend mujoco --set f_end=10 --set taper=0.5 --set lead=0.2``:
   the torque-driven servos in series with the sole, :data:`IDENTIFIED_MUJOCO`), R scaled
   so that the loop is stable with ḟ exact and with ḟ by difference
-  (:data:`PAPER_R_SCALE_MUJOCO`: 1e5 z, 100 roll, 100 pitch; with Table I's R the spectral
-  radius is 56 z, 2.1 roll, 7.0 pitch with ḟ exact, 223, 6.0 and 3.9 by difference).
+  (:data:`PAPER_R_SCALE_MUJOCO`: 1e4 z, 10 roll, 100 pitch; with Table I's R the spectral
+  radius is 187 z, 4.0 roll, 5.8 pitch with ḟ exact, 132, 1.8 and 2.7 by difference).
 * ``paper_table_i``: Table I's Q and R on the design models wbcomp uses by default: the
   torque-channel model of the public BHR code base (k1 = 1000, k2 = 500 N·m/rad, b = 100
   N·m·s/rad) for roll and pitch, and wbcomp's estimate for z (k1 = 1500, k2 = 750 N/m,
@@ -86,14 +86,15 @@ IDENTIFIED_BUILTIN: Mapping[str, ViscoelasticModel] = MappingProxyType(
 PAPER_R_SCALE: Mapping[str, float] = MappingProxyType({"z": 1e5, "roll": 100.0, "pitch": 100.0})
 
 #: Contact models identified on the MuJoCo plant by ``wbcomp identify --backend mujoco``
-#: (chirp 0.2-10 Hz, 8 s, tapered over 0.5 s, left foot; fit NRMSE 4.9 % z, 7.2 % roll,
-#: 15 % pitch; z's k2 is not identified in this band, the model is a spring and damper in
-#: parallel): [N/m, N·s/m] for z, [N·m/rad, N·m·s/rad] for roll and pitch (identified).
+#: (``--set f_end=10 --set taper=0.5 --set lead=0.2``: chirp 0.2-10 Hz, 8 s, tapered over
+#: 0.5 s, left foot; fit NRMSE 6.3 % z, 8.8 % roll, 16 % pitch; the servos' rate feedback
+#: and the ribbed soles in the plant): [N/m, N·s/m] for z, [N·m/rad, N·m·s/rad] for roll
+#: and pitch (identified).
 IDENTIFIED_MUJOCO: Mapping[str, ViscoelasticModel] = MappingProxyType(
     {
-        "z": ViscoelasticModel(k1=312293.0, k2=3.98659e7, b=8286.51),
-        "roll": ViscoelasticModel(k1=1955.48, k2=52763.3, b=57.0406),
-        "pitch": ViscoelasticModel(k1=3114.13, k2=13513.3, b=122.089),
+        "z": ViscoelasticModel(k1=561830.0, k2=1.858761e6, b=11526.60),
+        "roll": ViscoelasticModel(k1=3204.509, k2=8252.486, b=74.51680),
+        "pitch": ViscoelasticModel(k1=4403.753, k2=9856.573, b=139.1416),
     }
 )
 
@@ -101,7 +102,7 @@ IDENTIFIED_MUJOCO: Mapping[str, ViscoelasticModel] = MappingProxyType(
 #: ten for which Eq. (18) with its ḟ term, exact and by forward difference (30 Hz), is
 #: stable at T = 4 ms on :data:`IDENTIFIED_MUJOCO` (wbcomp's design; spectral radius 0.996).
 PAPER_R_SCALE_MUJOCO: Mapping[str, float] = MappingProxyType(
-    {"z": 1e5, "roll": 100.0, "pitch": 100.0}
+    {"z": 1e4, "roll": 10.0, "pitch": 100.0}
 )
 
 #: Names of the paper presets.
