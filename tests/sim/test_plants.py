@@ -67,3 +67,24 @@ def test_run_task_takes_any_backend_instance(bhr6p):
         run_task("stand_flat", backend=ContactSimulator(bhr6p, SimConfig(dt=0.002)))
     with pytest.raises(ParameterError, match="Backend"):
         run_task("stand_flat", backend=object())
+
+
+@pytest.mark.parametrize("degrees", [3.0, 5.0])
+def test_both_plants_carry_a_robot_standing_on_a_slope_alike(bhr6p, degrees):
+    from .plate_terrain import on_a_slope, stand
+
+    slope = np.radians(degrees)
+    terrain, q = on_a_slope(bhr6p, slope)
+    weight = bhr6p.mass * 9.81
+    normal = np.array([-np.sin(slope), 0.0, np.cos(slope)])  # of the slope
+    up_slope = np.array([np.cos(slope), 0.0, np.sin(slope)])
+    forces = {}
+    for name, plant in PLANTS.items():
+        gt, deepest = stand(plant(bhr6p, SimConfig(), terrain=terrain), bhr6p, 0.0, 1.0, q)
+        forces[name] = np.array([gt.contact_forces["l_sole"], gt.contact_forces["r_sole"]])
+        total = forces[name].sum(axis=0)
+        np.testing.assert_allclose(total, [0.0, 0.0, weight], atol=0.015 * weight)
+        assert total @ normal == pytest.approx(weight * np.cos(slope), rel=0.01)
+        assert total @ up_slope == pytest.approx(weight * np.sin(slope), abs=0.015 * weight)
+        assert deepest < 0.002
+    np.testing.assert_allclose(forces["mujoco"], forces["builtin"], atol=0.015 * weight)

@@ -14,8 +14,15 @@ from wbcomp.sim import (
 from wbcomp.sim import _kernels as _k
 from wbcomp.sim.contact import ContactModel
 from wbcomp.sim.plates import sole_corners, sole_penetrations
+from wbcomp.sim.terrain import RampConfig
 
-from .plate_terrain import LIFT, blocks_between_the_points, rough_under_the_feet, stand
+from .plate_terrain import (
+    LIFT,
+    across_a_crest,
+    blocks_between_the_points,
+    rough_under_the_feet,
+    stand,
+)
 
 
 def _plate(z=0.0):
@@ -44,6 +51,19 @@ def test_a_tilted_plate_is_deepest_at_a_vertex():
     block = BoxConfig(center=(0.1, 0.0), size=(0.02, 0.02), height=0.02)
     expected = 0.02 - (0.02 - np.tan(tilt) * 0.11)  # its front corners, 0.11 m ahead
     assert _depth(TerrainConfig(boxes=(block,)), corners) == pytest.approx(expected)
+
+
+def test_a_ramp_crest_reaches_through_a_plate_rocking_on_it():
+    slope, rise = 0.08, 0.05
+    ramp = RampConfig(start=(0.06 - rise / np.tan(slope), 0.0), slope=slope, rise=rise)
+    terrain = TerrainConfig(ramps=(ramp,))  # its crest at x = 0.06, under the plate
+    corners = _plate(0.0)
+    corners[:, 2] = rise - 0.001 + np.tan(0.5 * slope) * (corners[:, 0] - 0.06)
+    assert _depth(terrain, corners) == pytest.approx(0.001)  # the crest, between the corners
+    assert (Terrain(terrain).penetration(corners)[0] < 0.0).all()
+    on_the_slope = _plate(0.0)  # parallel to the slope, 2 mm into it, its toe past the crest
+    on_the_slope[:, 2] = rise - 0.002 + np.tan(slope) * (on_the_slope[:, 0] - 0.06)
+    assert _depth(terrain, on_the_slope) == pytest.approx(0.002)
 
 
 def test_soles_are_the_sole_rectangles(bhr6p):
@@ -81,6 +101,17 @@ def test_blocks_between_the_contact_points_carry_the_standing_robot(bhr6p):
     _, gt_points, deepest_points = _stand(bhr6p, plates=False)
     assert gt_points.frames["l_sole"][2] < 0.005  # the blocks pass between the points
     assert deepest_points > LIFT - 0.003
+
+
+@pytest.mark.parametrize("plates", [True, False])
+def test_a_ramp_crest_never_passes_through_a_sole_plate(bhr6p, plates):
+    terrain, q = across_a_crest(bhr6p, np.radians(5.0))
+    sim = ContactSimulator(bhr6p, SimConfig(contact=ContactConfig(plates=plates)), terrain=terrain)
+    _, deepest = stand(sim, bhr6p, 0.0, seconds=0.6, q=q)
+    if plates:
+        assert deepest < 0.0015
+    else:  # the crest passes between the centre and front points until they catch it
+        assert deepest > 0.003
 
 
 @pytest.mark.slow

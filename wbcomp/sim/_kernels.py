@@ -10,8 +10,8 @@ Each kernel is a plain Python function on preallocated arrays, compiled with
   (:func:`substep_torques`) and :func:`commit`;
 * :func:`substep`: the servo law and its limits (:func:`_servo`), the contact points
   from the joint placements, ``G_i = [I; [r_i]x]``, the frame twists and point
-  velocities from the joint Jacobians, the terrain penetration (flat ground or yawed
-  boxes) and the soles' plate contacts (:func:`plate_slots`), the penalty forces with
+  velocities from the joint Jacobians, the terrain penetration (flat ground or yawed,
+  tilted boxes) and the soles' plate contacts (:func:`plate_slots`), the penalty forces with
   anchor or viscous friction and the contact wrench (:func:`contact_forces`, phase 1);
   the linearly implicit 6×6 momentum step, the force correction, the release of pulling
   points (and the optional cone projection), the base velocity and the free-flyer
@@ -122,9 +122,10 @@ N_MATS = 3
 # Flags FL (int).
 F_FLAT, F_ANCHOR, F_PROJECT, F_LIMIT_VEL, F_SIDE = range(5)
 N_FLAGS = 5
-# Boxes BX (7, n_boxes): centre, half sizes, top, cosine and sine of the yaw.
-B_CX, B_CY, B_HX, B_HY, B_TOP, B_COS, B_SIN = range(7)
-N_BROWS = 7
+# Boxes BX (9, n_boxes): footprint centre and half sizes, top height at the centre,
+# cosine and sine of the yaw, cosine and sine of the slope (the tilt about the box's y axis).
+B_CX, B_CY, B_HX, B_HY, B_TOP, B_COS, B_SIN, B_PCOS, B_PSIN = range(9)
+N_BROWS = 9
 
 
 def _njit(fn: Any) -> Any:
@@ -286,6 +287,50 @@ def _box_local(
 
 
 @_njit
+def _box_faces(
+    BX: np.ndarray, j: int, x: float, y: float, z: float
+) -> tuple[float, float, float, float, float]:  # pragma: no cover
+    """The point ``(x, y, z)`` [m] against box ``j`` (yawed, tilted by its slope).
+
+    Returns ``(tp, sx, sy, u, w)`` [m]: its depths below the top face, inside the end faces
+    and inside the long sides (> 0: inside), and its coordinates along the box's tilted x
+    axis and its y axis, from the top face's centre.
+    """
+    dx, w = _box_local(BX, j, x, y)
+    pc = BX[B_PCOS, j]
+    ps = BX[B_PSIN, j]
+    h = z - BX[B_TOP, j]
+    u = pc * dx + ps * h
+    tp = ps * dx - pc * h
+    return tp, BX[B_HX, j] / pc - abs(u), BX[B_HY, j] - abs(w), u, w
+
+
+@_njit
+def _box_normal(
+    BX: np.ndarray, j: int, x: float, y: float, z: float, side: bool
+) -> tuple[float, float, float]:  # pragma: no cover
+    """World outward normal of box ``j``'s face nearest the point inside it.
+
+    Without ``side`` faces, the top face's normal.
+    """
+    tp, sx, sy, u, w = _box_faces(BX, j, x, y, z)
+    pc = BX[B_PCOS, j]
+    ps = BX[B_PSIN, j]
+    lx = -ps  # the top face's normal, in the box's (x, y) axes and z
+    ly = 0.0
+    nz = pc
+    if side and sx < tp and sx <= sy:  # an end face, leaning with the slope
+        sg = 1.0 if u > 0.0 else (-1.0 if u < 0.0 else 0.0)
+        lx = pc * sg
+        nz = ps * sg
+    elif side and sy < tp and sy < sx:
+        lx = 0.0
+        ly = 1.0 if w > 0.0 else (-1.0 if w < 0.0 else 0.0)
+        nz = 0.0
+    return BX[B_COS, j] * lx - BX[B_SIN, j] * ly, BX[B_SIN, j] * lx + BX[B_COS, j] * ly, nz
+
+
+@_njit
 def _terrain(P: np.ndarray, BX: np.ndarray, ground: float, side: bool) -> None:  # pragma: no cover
     """Depth and outward normal of every point (ground and boxes, Terrain.penetration)."""
     n = P.shape[1]
@@ -301,13 +346,8 @@ def _terrain(P: np.ndarray, BX: np.ndarray, ground: float, side: bool) -> None: 
         best = -1
         d_best = -np.inf
         for j in range(nbox):
-            dx, dy = _box_local(BX, j, x, y)
-            sx = BX[B_HX, j] - abs(dx)
-            if not sx > 0.0:
-                continue
-            sy = BX[B_HY, j] - abs(dy)
-            tp = BX[B_TOP, j] - z
-            if not (sy > 0.0 and tp > 0.0):
+            tp, sx, sy, _, _ = _box_faces(BX, j, x, y, z)
+            if not (sx > 0.0 and sy > 0.0 and tp > 0.0):
                 continue
             if side:
                 m = sx if sx < sy else sy
@@ -319,25 +359,18 @@ def _terrain(P: np.ndarray, BX: np.ndarray, ground: float, side: bool) -> None: 
                 d_best = d
         if best >= 0 and d_best > depth:
             depth = d_best
-            if side:
-                dx, dy = _box_local(BX, best, x, y)
-                sx = BX[B_HX, best] - abs(dx)
-                sy = BX[B_HY, best] - abs(dy)
-                tp = BX[B_TOP, best] - z
-                lx = 0.0
-                ly = 0.0
-                if sx < tp and sx <= sy:
-                    nz = 0.0
-                    lx = 1.0 if dx > 0.0 else (-1.0 if dx < 0.0 else 0.0)
-                elif sy < tp and sy < sx:
-                    nz = 0.0
-                    ly = 1.0 if dy > 0.0 else (-1.0 if dy < 0.0 else 0.0)
-                nx = BX[B_COS, best] * lx - BX[B_SIN, best] * ly
-                ny = BX[B_SIN, best] * lx + BX[B_COS, best] * ly
+            nx, ny, nz = _box_normal(BX, best, x, y, z, side)
         P[DEPTH, i] = depth
         P[NORMAL, i] = nx
         P[NORMAL + 1, i] = ny
         P[NORMAL + 2, i] = nz
+
+
+@_njit
+def _box_top(BX: np.ndarray, j: int, x: float, y: float) -> float:  # pragma: no cover
+    """Height [m] of box ``j``'s (tilted) top face above the point ``(x, y)`` [m]."""
+    u, _ = _box_local(BX, j, x, y)
+    return BX[B_TOP, j] + u * BX[B_PSIN, j] / BX[B_PCOS, j]
 
 
 @_njit
@@ -420,7 +453,6 @@ def plate_vertices(C: np.ndarray, BX: np.ndarray, j: int, V: np.ndarray) -> int:
         return 0
     B = np.empty((4, 2))
     _box_corners(BX, j, B)
-    top = BX[B_TOP, j]
     m = 0
     for k in range(4):
         if _inside_quad(C, B[k, 0], B[k, 1]):
@@ -445,7 +477,7 @@ def plate_vertices(C: np.ndarray, BX: np.ndarray, j: int, V: np.ndarray) -> int:
                 m += 1
     for i in range(m):
         face = C[0, 2] - (nx * (V[i, 0] - C[0, 0]) + ny * (V[i, 1] - C[0, 1])) / nz
-        V[i, 2] = top - face
+        V[i, 2] = _box_top(BX, j, V[i, 0], V[i, 1]) - face
     return m
 
 

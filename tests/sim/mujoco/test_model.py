@@ -170,3 +170,27 @@ def test_yawed_boxes_and_the_rough_field_are_the_builtin_terrain(bhr6p):
         np.testing.assert_allclose(model.geom_size[gid][:2], rows[2:4, j], atol=1e-9)
         rot = data.geom_xmat[gid].reshape(3, 3)
         np.testing.assert_allclose(rot[:2, 0], rows[5:7, j], atol=1e-9)
+
+
+def test_a_tilted_box_has_the_builtin_top_face(bhr6p):
+    from wbcomp.sim import Terrain
+
+    box = BoxConfig(center=(0.5, 0.1), size=(0.6, 0.3), height=0.04, yaw=0.4, slope=-0.09)
+    terrain = TerrainConfig(ground_height=0.01, boxes=(box,))
+    model, data = _load(bhr6p, terrain=terrain)
+    gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "box_0")
+    half, rot = model.geom_size[gid], data.geom_xmat[gid].reshape(3, 3)
+    signs = np.array([[x, y, z] for z in (1, -1) for x in (1, -1) for y in (1, -1)])
+    corners = data.geom_xpos[gid] + (signs * half) @ rot.T
+    top = corners[:4]
+    inside = [0.5, 0.1] + (1.0 - 1e-6) * (top[:, :2] - [0.5, 0.1])
+    heights = Terrain(terrain).height(inside[:, 0], inside[:, 1])
+    np.testing.assert_allclose(heights, top[:, 2], atol=1e-6)
+    footprint = np.abs((top[:, :2] - [0.5, 0.1]) @ _rotation_z(0.4)[:2, :2])
+    np.testing.assert_allclose(footprint, np.tile([0.3, 0.15], (4, 1)), atol=1e-9)
+    assert corners[4:, 2].max() <= 0.01 + 1e-9  # the bottom face below the ground
+
+
+def _rotation_z(yaw):
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])

@@ -9,12 +9,18 @@ pytest.importorskip("mujoco")
 
 from wbcomp.sim.mujoco import MujocoBackend, MujocoConfig
 
-from ..plate_terrain import LIFT, blocks_between_the_points, rough_under_the_feet, stand
+from ..plate_terrain import (
+    LIFT,
+    across_a_crest,
+    blocks_between_the_points,
+    rough_under_the_feet,
+    stand,
+)
 
 
-def _stand(robot, sole, terrain, lift, seconds=1.0):
+def _stand(robot, sole, terrain, lift, seconds=1.0, q=None):
     sim = MujocoBackend(robot, SimConfig(mujoco=MujocoConfig(sole=sole)), terrain=terrain)
-    return (sim, *stand(sim, robot, lift, seconds))
+    return (sim, *stand(sim, robot, lift, seconds, q))
 
 
 def test_blocks_between_the_contact_points_carry_the_standing_robot(bhr6p):
@@ -28,6 +34,16 @@ def test_blocks_between_the_contact_points_carry_the_standing_robot(bhr6p):
     _, points_gt, points_deepest = _stand(bhr6p, "points", terrain, LIFT + 0.002)
     assert points_gt.frames["l_sole"][2] < 0.005  # the blocks pass between the spheres
     assert points_deepest > LIFT - 0.003
+
+
+@pytest.mark.parametrize("sole", ["plate", "points"])
+def test_a_ramp_crest_never_passes_through_a_sole_plate(bhr6p, sole):
+    terrain, q = across_a_crest(bhr6p, np.radians(5.0))
+    _, _, deepest = _stand(bhr6p, sole, terrain, 0.0, seconds=0.6, q=q)
+    if sole == "plate":
+        assert deepest < 0.0015
+    else:  # the crest passes between the centre and front spheres until they catch it
+        assert deepest > 0.003
 
 
 @pytest.mark.slow

@@ -12,7 +12,8 @@ Contact geometry:
 * Only the contact geoms collide, and only with the terrain (no self-collision), like the
   built-in simulator. A plate's face (a sole's: its ribs' bottoms) lies in its body's
   contact plane: on flat ground a sole rests at the same height as with point contacts.
-  The terrain boxes are the boxes of the task (no shrink) when the soles are plates.
+  The terrain boxes are the boxes of the task (no shrink) when the soles are plates; a
+  tilted box (a ramp's slope) is a box geom rotated by its slope about its own y axis.
 * * **Box edges with spheres** (``sim.mujoco.sole: points``). In the built-in simulator a
   point is held up by a box top only when it lies inside the box footprint (a point
   exactly on an edge is not, and one within its penetration depth of an edge is pushed out
@@ -129,18 +130,29 @@ def _contact_geom_xml(robot: Any, config: MujocoConfig) -> dict[int, list[str]]:
 
 
 def _terrain_geoms(terrain: TerrainConfig, radius: float) -> list[str]:
-    """The ground plane and the boxes, shrunk by ``radius`` (spheres, module docstring)."""
+    """The ground plane and the boxes, shrunk by ``radius`` (spheres, module docstring).
+
+    A tilted box (``slope``) is the box rotated about its own y axis, its top face over the
+    footprint, thick enough that its bottom lies below the ground everywhere.
+    """
     g = float(terrain.ground_height)
     out = [f'<geom name="ground" class="terrain" type="plane" size="0 0 1" pos="0 0 {g:.9g}"/>']
     for i, box in enumerate(terrain.all_boxes()):
-        half = (0.5 * box.size[0] - radius, 0.5 * box.size[1] - radius, 0.5 * box.height)
+        pc, ps = math.cos(box.slope), math.sin(box.slope)
+        highest = box.height + 0.5 * box.size[0] * abs(ps) / pc  # [m] above the ground
+        half = (0.5 * box.size[0] / pc - radius, 0.5 * box.size[1] - radius, 0.5 * highest / pc)
         if min(half[:2]) <= 0.0:
             raise RobotDescriptionError(
                 f"terrain.boxes.{i}: a box narrower than two contact spheres "
                 f"({2 * radius:g} m) has no top face in the MuJoCo model"
             )
-        centre = (box.center[0], box.center[1], g + 0.5 * box.height)
-        quat = (math.cos(0.5 * box.yaw), 0.0, 0.0, math.sin(0.5 * box.yaw))
+        cy, sy = math.cos(box.yaw), math.sin(box.yaw)
+        normal = (-ps * cy, -ps * sy, pc)  # of the top face
+        top = (box.center[0], box.center[1], g + box.height)
+        centre = tuple(t - half[2] * n for t, n in zip(top, normal, strict=True))
+        cz, sz = math.cos(0.5 * box.yaw), math.sin(0.5 * box.yaw)
+        cp, sp = math.cos(0.5 * box.slope), -math.sin(0.5 * box.slope)
+        quat = (cz * cp, -sz * sp + 0.0, cz * sp + 0.0, sz * cp)  # R_z(yaw) R_y(-slope)
         out.append(
             f'<geom name="box_{i}" class="terrain" type="box" size="{_vec(half)}" '
             f'pos="{_vec(centre)}" quat="{_vec(quat)}"/>'
