@@ -9,7 +9,7 @@ import wbcomp
 from wbcomp.runner import run_task
 from wbcomp.runner.task import load_task
 
-TASKS = ("walk_flat", "stand_on_obstacle", "walk_uneven")
+TASKS = ("walk_flat", "stand_on_obstacle", "walk_uneven", "walk_ramp")
 
 
 @pytest.fixture(scope="module")
@@ -201,3 +201,20 @@ def test_sweep_setting_without_conformation_switches_it_off():
     cfg = WalkingControllerConfig.from_dict({"conformation": False})
     assert not cfg.conformation.enabled
     assert WalkingControllerConfig.from_dict({}).conformation.enabled
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("plant", ["builtin", "mujoco"])
+def test_walk_ramp_climbs_onto_the_plateau_and_comes_down(robot, plant):
+    """Blind, up the 4 deg ramp, 3 steps on the 5 cm plateau, down again: no fall."""
+    if plant == "mujoco":
+        pytest.importorskip("mujoco")
+    r = run_task("walk_ramp", overrides=[f"sim.backend={plant}"], robot=robot)
+    assert not r.metrics["fallen"], r.metrics["fall_time_s"]
+    assert r.metrics["max_torso_tilt_deg"] < 10.0
+    soles = np.stack([r.log["gt/frames/l_sole"], r.log["gt/frames/r_sole"]])
+    loaded = np.stack([r.log["gt/contact/l_sole/force"], r.log["gt/contact/r_sole/force"]])
+    on_plateau = (loaded[..., 2] > 200.0) & (soles[..., 0] > 1.45) & (soles[..., 0] < 2.05)
+    assert on_plateau.any()
+    np.testing.assert_allclose(soles[..., 2][on_plateau], 0.05, atol=0.005)
+    assert soles[:, -1, 0].min() > 3.5 and np.abs(soles[:, -1, 2]).max() < 0.003

@@ -2,8 +2,8 @@
 
 :func:`run_report` runs each :data:`EXPERIMENTS` task (Fig. 7a ``stand_on_obstacle``,
 Fig. 7b ``walk_uneven``, Fig. 8a ``arm_lowering``, Fig. 8b ``fall_forward``, and the other
-shipped tasks ``walk_flat``, ``stand_flat`` and ``drop``) on each plant the task files
-accept (:func:`available_plants`: the built-in simulator always, MuJoCo when
+shipped tasks ``walk_flat``, ``walk_ramp``, ``stand_flat`` and ``drop``) on each plant the
+task files accept (:func:`available_plants`: the built-in simulator always, MuJoCo when
 ``sim.backend=mujoco`` is a valid override) and returns a plain dictionary, written as
 ``docs/results.json`` by ``wbcomp report``: per experiment and plant the verdict, the
 headline metric and the conditions of the run, beside what the paper reports for the same
@@ -159,6 +159,14 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         _walks,
         (_TILT, _DCM),
         (("speed_kmh", 1.35),),
+    ),
+    Experiment(
+        "walk_ramp",
+        "",
+        "walks blind up a ramp onto a plateau and down again",
+        "not an experiment of the paper",
+        _walks,
+        (_TILT, _DCM),
     ),
     Experiment(
         "arm_lowering",

@@ -46,7 +46,7 @@ class BoxConfig(ConfigBase):
 
     Attributes:
         center: (x, y) [m] centre of the box footprint.
-        size: (length along the box's x, width along its y) [m] of the footprint.
+        size: (length along the box's x, width along its y) of the footprint [m].
         height: [m] of the top face above the ground (at the footprint's centre).
         yaw: [rad] rotation of the box about the vertical (its x axis from the world's).
         slope: [rad] tilt of the top face, rising along the box's x axis (negative:
