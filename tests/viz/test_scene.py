@@ -130,6 +130,27 @@ def test_simulator_terrain_config_is_drawn_on_its_ground():
         as_terrain_box({"center": [0.0, 0.0], "size": [0.1, 0.1]})
 
 
+def test_a_ramp_is_drawn_as_its_tilted_boxes_and_plateau():
+    from wbcomp.sim.terrain import RampConfig, TerrainConfig
+    from wbcomp.viz.scene import terrain_commands, terrain_parts
+
+    ramp = RampConfig(start=(0.5, 0.0), yaw=0.3, slope=0.08, rise=0.05, plateau=0.4)
+    config = TerrainConfig(ground_height=0.02, ramps=(ramp,))
+    boxes, ground = terrain_parts(config)
+    assert len(boxes) == 3
+    rising = as_terrain_box(boxes[0], ground_height=ground)
+    T = rising.transform()
+    top_centre = T @ np.array([0.0, 0.0, 0.5 * rising.size[2], 1.0])
+    np.testing.assert_allclose(top_centre[:3], [*boxes[0].center, 0.02 + 0.025], atol=1e-12)
+    np.testing.assert_allclose(
+        T[:3, 0], [np.cos(0.08) * np.cos(0.3), np.cos(0.08) * np.sin(0.3), np.sin(0.08)]
+    )
+    poses = [
+        c["matrix"] for c in terrain_commands(config, SceneStyle()) if c["type"] == "set_transform"
+    ]
+    assert len(poses) == 3
+
+
 def test_walking_footstep_plan_is_drawn_step_by_step():
     from wbcomp.viz.scene import footstep_commands
     from wbcomp.walking import straight_walk

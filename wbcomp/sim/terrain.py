@@ -65,6 +65,24 @@ class BoxConfig(ConfigBase):
         if low < -1e-9:  # [m] (rounding of a ramp's expansion)
             fail("height", f"the tilted top face's low end lies {-low:.4g} m below the ground")
 
+    def solid(self, ground: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """The box as a solid, yawed about z and then tilted by ``slope`` about its own y axis.
+
+        Args:
+            ground: [m] height of the ground the box stands on.
+
+        Returns:
+            ``(centre, size)``: its centre (3,) [m] and side lengths (3,) [m] along its own
+            axes; the top face lies over the footprint, the bottom face reaches the ground
+            under the top face's high end (and lies below it elsewhere).
+        """
+        pc, ps = math.cos(self.slope), math.sin(self.slope)
+        highest = self.height + 0.5 * self.size[0] * abs(ps) / pc  # [m] above the ground
+        size = np.array([self.size[0] / pc, self.size[1], highest / pc])
+        normal = np.array([-ps * math.cos(self.yaw), -ps * math.sin(self.yaw), pc])  # of the top
+        top = np.array([self.center[0], self.center[1], ground + self.height])
+        return top - 0.5 * size[2] * normal, size
+
 
 @dataclass(frozen=True)
 class RoughConfig(ConfigBase):

@@ -159,17 +159,26 @@ class SceneStyle:
 
 @dataclass(frozen=True)
 class TerrainBox:
-    """An axis-aligned (up to a yaw) rigid box of the terrain.
+    """An axis-aligned (up to a yaw and a slope) rigid box of the terrain.
 
     Attributes:
         center: Box centre in the world frame [m], shape (3,).
         size: Full side lengths along its x, y, z [m], shape (3,).
         yaw: Rotation about the world z axis [rad].
+        slope: Then the tilt about the box's own y axis [rad], its x axis rising.
     """
 
     center: np.ndarray
     size: np.ndarray
     yaw: float = 0.0
+    slope: float = 0.0
+
+    def transform(self) -> np.ndarray:
+        """(4, 4) homogeneous pose of the box in the world frame."""
+        T = yaw_transform(self.center, self.yaw)
+        c, s = np.cos(self.slope), np.sin(self.slope)
+        T[:3, :3] = T[:3, :3] @ np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
+        return T
 
 
 @dataclass(frozen=True)
@@ -209,10 +218,11 @@ def as_terrain_box(
 ) -> TerrainBox:
     """Coerce a terrain-box description to :class:`TerrainBox`.
 
-    Accepts a :class:`TerrainBox`; any object or mapping with ``center`` and ``size``
-    (optionally ``yaw``): 3-D centre and sizes, or the simulator's footprint form
-    (``wbcomp.sim.terrain.BoxConfig``: 2-D ``center`` and ``size`` plus ``height`` of the
-    top above the ground); or 6 numbers ``[cx, cy, cz, sx, sy, sz]``.
+    Accepts a :class:`TerrainBox`; the simulator's box (``wbcomp.sim.terrain.BoxConfig``,
+    yawed and tilted: its ``solid``); any object or mapping with ``center`` and ``size``
+    (optionally ``yaw``): 3-D centre and sizes, or the footprint form (2-D ``center`` and
+    ``size`` plus ``height`` of the top above the ground); or 6 numbers
+    ``[cx, cy, cz, sx, sy, sz]``.
 
     Args:
         box: The description.
@@ -224,6 +234,11 @@ def as_terrain_box(
     """
     if isinstance(box, TerrainBox):
         return box
+    solid = getattr(box, "solid", None)
+    if callable(solid):
+        center, size = solid(ground_height)
+        yaw, slope = float(box.yaw), float(box.slope)
+        return TerrainBox(_vec(center, f"{name}.center"), _positive_size(size, name), yaw, slope)
     if isinstance(box, Mapping):
         get = box.get
     elif hasattr(box, "center") and hasattr(box, "size"):
@@ -252,13 +267,16 @@ def as_terrain_box(
 def terrain_parts(terrain: Any) -> tuple[list[Any], float]:
     """Split a terrain description into (boxes, ground height [m]).
 
-    ``terrain`` is a sequence of boxes (ground at z = 0) or an object/mapping with
-    ``boxes`` and ``ground_height`` (``wbcomp.sim.terrain.TerrainConfig``).
+    ``terrain`` is a sequence of boxes (ground at z = 0), a mapping with ``boxes`` and
+    ``ground_height``, or an object with them (``wbcomp.sim.terrain.TerrainConfig``: all
+    its boxes, the rough field's and the ramps' too).
     """
     if terrain is None:
         return [], 0.0
     if isinstance(terrain, Mapping) and "boxes" in terrain:
         return list(terrain["boxes"]), float(terrain.get("ground_height", 0.0))
+    if hasattr(terrain, "all_boxes"):  # with its rough field and ramps
+        return list(terrain.all_boxes()), float(terrain.ground_height)
     if hasattr(terrain, "boxes"):
         return list(terrain.boxes), float(getattr(terrain, "ground_height", 0.0))
     return list(terrain), 0.0
@@ -655,7 +673,7 @@ def terrain_commands(terrain: Any, style: SceneStyle) -> list[Command]:
         box = as_terrain_box(raw, f"terrain_boxes[{i}]", ground_height)
         path = f"{TERRAIN_PATH}/boxes/box_{i}"
         cmds.append(set_object(path, mg.Box(list(box.size)), phong(style.terrain_color)))
-        cmds.append(set_transform(path, yaw_transform(box.center, box.yaw)))
+        cmds.append(set_transform(path, box.transform()))
     return cmds
 
 

@@ -132,24 +132,19 @@ def _contact_geom_xml(robot: Any, config: MujocoConfig) -> dict[int, list[str]]:
 def _terrain_geoms(terrain: TerrainConfig, radius: float) -> list[str]:
     """The ground plane and the boxes, shrunk by ``radius`` (spheres, module docstring).
 
-    A tilted box (``slope``) is the box rotated about its own y axis, its top face over the
-    footprint, thick enough that its bottom lies below the ground everywhere.
+    A tilted box (``slope``) is the box rotated about its own y axis
+    (:meth:`~wbcomp.sim.terrain.BoxConfig.solid`), its top face over the footprint.
     """
     g = float(terrain.ground_height)
     out = [f'<geom name="ground" class="terrain" type="plane" size="0 0 1" pos="0 0 {g:.9g}"/>']
     for i, box in enumerate(terrain.all_boxes()):
-        pc, ps = math.cos(box.slope), math.sin(box.slope)
-        highest = box.height + 0.5 * box.size[0] * abs(ps) / pc  # [m] above the ground
-        half = (0.5 * box.size[0] / pc - radius, 0.5 * box.size[1] - radius, 0.5 * highest / pc)
+        centre, size = box.solid(g)
+        half = (0.5 * size[0] - radius, 0.5 * size[1] - radius, 0.5 * size[2])
         if min(half[:2]) <= 0.0:
             raise RobotDescriptionError(
                 f"terrain.boxes.{i}: a box narrower than two contact spheres "
                 f"({2 * radius:g} m) has no top face in the MuJoCo model"
             )
-        cy, sy = math.cos(box.yaw), math.sin(box.yaw)
-        normal = (-ps * cy, -ps * sy, pc)  # of the top face
-        top = (box.center[0], box.center[1], g + box.height)
-        centre = tuple(t - half[2] * n for t, n in zip(top, normal, strict=True))
         cz, sz = math.cos(0.5 * box.yaw), math.sin(0.5 * box.yaw)
         cp, sp = math.cos(0.5 * box.slope), -math.sin(0.5 * box.slope)
         quat = (cz * cp, -sz * sp + 0.0, cz * sp + 0.0, sz * cp)  # R_z(yaw) R_y(-slope)
