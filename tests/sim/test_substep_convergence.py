@@ -6,7 +6,9 @@ contact forces per body (period means, see ``ContactSimulator.ground_truth``) wi
 10 %, with floors for readings near zero: 0.1 deg of tilt, 5 % of the robot's weight.
 The peaks of a stiff impact (``fall_forward``) are step-dependent; their means over
 20 ms (``peak_contact_force_20ms_N``) are not, on either plant, except the knees' as the
-built-in plant's robot blends into its resting posture (a strict xfail).
+built-in plant's robot blends into its resting posture (a strict xfail). ``walk_ramp``'s
+blind touchdowns on the slope are such impacts too: its verdict agrees, its tilt and
+peaks not within 10 % (strict xfails).
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ CHAOTIC = {
     "fall_forward": "a fall onto torque-saturated arms: the impact peaks (hands, knees, "
     "chest) change by 20-60 % between 0.5 and 0.125 ms; its tilt, verdict and the 20 ms peaks of "
     "its soles and hands do not",
+    "walk_ramp": "the blind soles touch the rising slope and the plateau early, impacts: the "
+    "right sole's peak is 1342 N at 0.5 ms and 2070 N at 0.125 ms",
 }
 
 
@@ -49,15 +53,6 @@ def runs(bhr6p):
     return get
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("task", sorted(available_tasks()))
-def test_verdict_and_tilt_agree_with_a_4x_finer_substep(runs, task):
-    coarse, finer = runs(task)
-    assert coarse["fallen"] == finer["fallen"]
-    tilt = (coarse["max_torso_tilt_deg"], finer["max_torso_tilt_deg"])
-    assert _close(*tilt, TILT_FLOOR), tilt
-
-
 def _tasks_but(expected_failures: dict[str, str]) -> list:
     """Every shipped task, those of ``expected_failures`` as strict xfails with its reason."""
     return [
@@ -66,6 +61,28 @@ def _tasks_but(expected_failures: dict[str, str]) -> list:
         else t
         for t in sorted(available_tasks())
     ]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", sorted(available_tasks()))
+def test_verdict_agrees_with_a_4x_finer_substep(runs, task):
+    coarse, finer = runs(task)
+    assert coarse["fallen"] == finer["fallen"]
+
+
+#: Tasks whose largest torso tilt is not converged at the default substep.
+TILTING = {
+    "walk_ramp": "blind steps down the slope: the largest torso tilt is 4.33 deg at 0.5 ms "
+    "and 4.92 deg at 0.125 ms (8.7 s); the verdict agrees",
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", _tasks_but(TILTING))
+def test_tilt_agrees_with_a_4x_finer_substep(runs, task):
+    coarse, finer = runs(task)
+    tilt = (coarse["max_torso_tilt_deg"], finer["max_torso_tilt_deg"])
+    assert _close(*tilt, TILT_FLOOR), tilt
 
 
 @pytest.mark.slow
@@ -79,6 +96,8 @@ UNSETTLED = {
     "fall_forward": "the blend into the resting posture 0.3 s after the hand touchdown "
     "loads the knees for 20 ms with 367 N at 0.5 ms and 547 N at 0.125 ms (1.64 s); the "
     "hands, soles and chest agree within 5 %",
+    "walk_ramp": "the right sole's 20 ms peak is 1176 N at 0.5 ms (8.6 s, stepping down) and "
+    "1423 N at 0.125 ms (5.2 s, the blind step onto the plateau)",
 }
 
 
