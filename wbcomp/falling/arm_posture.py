@@ -16,6 +16,11 @@ range as a box, warm-started along the swing); :func:`swing_range` gives the swi
 reaches. A shoulder pitch joint (BHR-6P) solves it alone; Talos, whose first shoulder joint
 turns about the vertical, solves it by its three shoulder joints together.
 
+:func:`strut_arm` poses an arm as a strut instead: the elbow on its extension stop and the
+shoulder→hand vector straight down (world), the shoulder joints inside given bounds (the
+reach of the time left at their velocity limits). A ground force along that line loads no
+joint but through the stops and the small offsets of the links from the line.
+
 :func:`compliance_joints` names the three compliant joints of each arm for Eqs. (30)-(31) in
 the order (swing, roll, elbow) the task files' ``offset_limit`` uses: the shoulder joint whose
 world axis in a given posture (the protective posture at the hand touchdown) lies closest to
@@ -37,8 +42,10 @@ from ..exceptions import ControlError
 __all__ = [
     "arm_chain",
     "compliance_joints",
+    "elbow_stop",
     "shoulder_centre",
     "shoulder_joints",
+    "strut_arm",
     "swing_arm",
     "swing_range",
 ]
@@ -109,10 +116,18 @@ def compliance_joints(robot: Any, q: np.ndarray) -> dict[str, tuple[str, str, st
     return out
 
 
-def _solve(robot: Any, q: np.ndarray, side: str, arm: np.ndarray, v_idx: np.ndarray) -> float:
+def _solve(
+    robot: Any,
+    q: np.ndarray,
+    side: str,
+    arm: np.ndarray,
+    v_idx: np.ndarray,
+    bounds: tuple[np.ndarray, np.ndarray] | None = None,
+) -> float:
     """Gauss-Newton IK of the shoulder→hand vector of ``side`` onto ``arm`` (``q`` in place).
 
-    The unknowns are the joints at ``v_idx``, kept inside their range.
+    The unknowns are the joints at ``v_idx``, kept inside their range minus ``LIMIT_MARGIN``
+    and inside ``bounds`` (lower, upper [rad] per unknown) if given.
 
     Returns:
         [m] the distance left between the shoulder→hand vector and ``arm``.
@@ -123,6 +138,8 @@ def _solve(robot: Any, q: np.ndarray, side: str, arm: np.ndarray, v_idx: np.ndar
     qi = v_idx + 1  # 1-DoF joints after the free flyer: idx_q = idx_v + 1
     lo = np.asarray(robot.q_min)[v_idx - 6] + LIMIT_MARGIN
     hi = np.asarray(robot.q_max)[v_idx - 6] - LIMIT_MARGIN
+    if bounds is not None:
+        lo, hi = np.maximum(lo, bounds[0]), np.minimum(hi, bounds[1])
     err = np.zeros(3)
     for _ in range(200):
         pin.computeJointJacobians(model, data, q)
@@ -199,3 +216,36 @@ def swing_range(robot: Any, q_bent: np.ndarray, side: str) -> tuple[float, float
             reached = swing
         ends.append(reached)
     return ends[0], ends[1]
+
+
+def elbow_stop(robot: Any, side: str) -> float:
+    """[rad] the extension stop of the elbow of ``side``: the end of its range nearer 0."""
+    i = robot.joint_q_index(robot.arm_joints[side][2]) - 7
+    lo, hi = float(robot.q_min[i]), float(robot.q_max[i])
+    return lo if abs(lo) < abs(hi) else hi
+
+
+def strut_arm(
+    robot: Any, q: np.ndarray, side: str, bounds: tuple[np.ndarray, np.ndarray]
+) -> tuple[np.ndarray, float]:
+    """Configuration ``q`` with the arm of ``side`` posed as a strut (see module).
+
+    Args:
+        robot: The :class:`wbcomp.Robot`.
+        q: (nq,) configuration (base and body; its arm joints are the IK's start).
+        side: ``"left"`` or ``"right"``.
+        bounds: (lower, upper) [rad] of the shoulder joints (``shoulder_joints`` order).
+
+    Returns:
+        The configuration (a copy), and the angle [rad] of its shoulder→hand line from the
+        downward vertical (0: the hand right under the shoulder).
+    """
+    q = np.array(q, dtype=float)
+    q[robot.joint_q_index(robot.arm_joints[side][2])] = elbow_stop(robot, side)
+    fid = robot.frame_id(robot.frames.hand(side))
+    arm = robot.fk(q).oMf[fid].translation - shoulder_centre(robot, q, side)
+    length = float(np.linalg.norm(arm))
+    v_idx = np.array([robot.joint_v_index(j) for j in shoulder_joints(robot, side)])
+    _solve(robot, q, side, np.array([0.0, 0.0, -length]), v_idx, bounds)
+    arm = robot.fk(q).oMf[fid].translation - shoulder_centre(robot, q, side)
+    return q, math.acos(min(1.0, max(-1.0, -float(arm[2]) / length)))

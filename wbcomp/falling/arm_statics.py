@@ -8,8 +8,9 @@ weight is small against the robot's and left out. A posture holds only if every
 
 :func:`resting_hand_forces` gives the vertical share of the robot's weight on the hands when
 it rests on its knees (or toes) and hands (moment balance about the rear support line);
-:func:`torque_ratio` the worst ``|τ|/τ_max`` of the arm joints. Used to choose the resting arm
-posture of the protective motion (``wbcomp/falling/protective_motion.py``).
+:func:`torque_ratio` the worst ``|τ|/τ_max`` of the arm joints, :func:`chain_torque_ratio`
+that of every joint of the arm chains (the wrists too: Talos' carry 3–6.6 N·m). Used to
+choose the resting arm posture of the protective motion (``wbcomp/falling/protective_motion.py``).
 """
 
 from __future__ import annotations
@@ -20,8 +21,15 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import ParameterError
+from .arm_posture import arm_chain
 
-__all__ = ["arm_joint_indices", "arm_static_torques", "resting_hand_forces", "torque_ratio"]
+__all__ = [
+    "arm_joint_indices",
+    "arm_static_torques",
+    "chain_torque_ratio",
+    "resting_hand_forces",
+    "torque_ratio",
+]
 
 SIDES = ("left", "right")
 
@@ -84,3 +92,25 @@ def torque_ratio(robot: Any, torques: np.ndarray) -> float:
     """Worst ``|τ_i| / τ_max,i`` [-] of the arm torques (:func:`arm_static_torques` order)."""
     limit = np.asarray(robot.tau_max, dtype=float)[arm_joint_indices(robot)]
     return float(np.max(np.abs(np.asarray(torques, dtype=float)) / limit))
+
+
+def chain_torque_ratio(robot: Any, q: np.ndarray, hand_forces: np.ndarray) -> float:
+    """Worst ``|τ_i| / τ_max,i`` [-] over every joint of both arm chains, ``τ = −Jᵀ F``.
+
+    Args:
+        robot: The :class:`wbcomp.Robot`.
+        q: (nq,) full configuration.
+        hand_forces: (2, 3) [N] ground forces on the (left, right) hand, world frame.
+    """
+    forces = np.asarray(hand_forces, dtype=float)
+    if forces.shape != (2, 3):
+        raise ParameterError("hand_forces", forces.shape, "must have shape (2, 3)")
+    q = np.asarray(q, dtype=float)
+    limit = np.asarray(robot.tau_max, dtype=float)
+    worst = 0.0
+    for k, side in enumerate(SIDES):
+        chain = arm_chain(robot, side)
+        v_idx = np.array([robot.joint_v_index(j) for j in chain])
+        tau = robot.arm_joint_torques(q, side, forces[k], v_idx)
+        worst = max(worst, float(np.max(np.abs(tau) / limit[v_idx - 6])))
+    return worst

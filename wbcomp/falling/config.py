@@ -18,7 +18,7 @@ when the dataclass is built directly.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Annotated, Any, ClassVar
+from typing import Annotated, Any, ClassVar, Literal
 
 from ..config import ConfigBase, NonNegative, Positive, Range, fail, validate
 from ..exceptions import ConfigError, ParameterError
@@ -227,6 +227,18 @@ class ProtectiveMotionConfig(ConfigBase):
             shoulders, near the friction angle atan 0.8 = 0.67 of the sliding hands, so the
             touchdown's backward friction force does not sweep the arms back under the
             body; with 0.3 they are swept back and the chest lands).
+        arm_strategy: how the arms take the landing. ``swing``: the protective posture
+            above (the arm swung to ``arm_contact_angle``, a lever on the shoulder).
+            ``strut``: each arm straight (elbow on its extension stop) with the hand under
+            the shoulder when it lands, its shoulder joints within the reach of the time
+            left at their velocity limits (a trapezoidal rate over ``arm_ramp_time``); a
+            force along the arm then loads its stops, not its actuators. ``auto``
+            (default): ``swing`` if the arm statics say its arms carry it (every arm
+            joint's ``|τ|/τ_max`` within ``arm_max_torque_ratio`` under the weight share
+            of a robot resting on its knees and hands, in the swing posture at the
+            modelled hand touchdown), else ``strut`` (``wbcomp.falling.arm_strategy``).
+        arm_max_torque_ratio: [-] the ``auto`` bound (1.0: within the torque limits).
+        arm_ramp_time: [s] rate ramp of the ``strut`` arm motion at each end.
         head_frame: frame at the head centre; the head (a sphere of ``head_radius``) must stay
             above the ground until the chest touches. Empty string: no head constraint.
         head_radius: [m] radius of the head.
@@ -252,6 +264,9 @@ class ProtectiveMotionConfig(ConfigBase):
     arm_ready_time: Annotated[float, NonNegative] = 0.3
     elbow_flexion: Annotated[float, NonNegative] = 0.15
     arm_contact_angle: float = 0.5
+    arm_strategy: Literal["auto", "swing", "strut"] = "auto"
+    arm_max_torque_ratio: Annotated[float, Positive] = 1.0
+    arm_ramp_time: Annotated[float, Positive] = 0.04
     head_frame: str = "head"
     head_radius: Annotated[float, NonNegative] = 0.09
     hip_clearance: Annotated[float, NonNegative] = 0.06

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..exceptions import ParameterError
 
-__all__ = ["ViaPointProfile", "smoothstep", "smoothstep_derivatives"]
+__all__ = ["ViaPointProfile", "smoothstep", "smoothstep_derivatives", "trapezoid"]
 
 #: A scalar or an array of samples.
 FloatOrArray = TypeVar("FloatOrArray", float, np.ndarray)
@@ -24,6 +24,22 @@ def smoothstep(s: FloatOrArray) -> FloatOrArray:
     """Quintic 10s³−15s⁴+6s⁵ of ``s`` clamped to [0, 1] (floats or arrays alike)."""
     sc = np.clip(s, 0.0, 1.0)
     return sc * sc * sc * (10.0 + sc * (-15.0 + 6.0 * sc))
+
+
+def trapezoid(s: np.ndarray, ramp: float) -> np.ndarray:
+    """Rest-to-rest step of ``s`` in [0, 1] with a trapezoidal rate (``s`` clamped).
+
+    The rate ramps up linearly over ``s`` in [0, ``ramp``], is constant at ``1/(1 − ramp)``,
+    and ramps down over the last ``ramp``; ``ramp`` in (0, 0.5].
+    """
+    if not 0.0 < ramp <= 0.5:
+        raise ParameterError("ramp", ramp, "must be in (0, 0.5]")
+    sc = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
+    peak = 1.0 / (1.0 - ramp)
+    start = 0.5 * peak * sc * sc / ramp
+    end = 1.0 - 0.5 * peak * (1.0 - sc) ** 2 / ramp
+    middle = peak * (sc - 0.5 * ramp)
+    return np.where(sc < ramp, start, np.where(sc > 1.0 - ramp, end, middle))
 
 
 def smoothstep_derivatives(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -42,11 +42,12 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import ControlError, ParameterError
-from .arm_posture import shoulder_centre, swing_arm, swing_range
+from .arm_posture import shoulder_centre, shoulder_joints, strut_arm, swing_arm, swing_range
+from .arm_strategy import choose_arm_strategy, resting_torque_ratio
 from .config import ProtectiveMotionConfig
 from .fall_optimization import FallOptimizationResult, FallProblem, ModelComparison, compare_models
 from .fall_simulation import FallSimulation
-from .profiles import smoothstep
+from .profiles import smoothstep, trapezoid
 from .wholebody import WholeBodyFallMap
 
 MODEL_VERSION = 1
@@ -219,6 +220,68 @@ class _Mapper:
             q[:, idx] = start + s * (target - start)
         return q, duration
 
+    def configuration(self, q_joints: np.ndarray, t: float) -> np.ndarray:
+        """(nq,) modelled configuration at the grid sample of ``t`` [s]."""
+        i = min(int(np.searchsorted(self.times, t)), len(self.times) - 1)
+        T = self.base[i]
+        return self.robot.configuration(q_joints[i], T.translation, T.rotation)
+
+    def strut_targets(self, t_land: float) -> tuple[dict[str, np.ndarray], float]:
+        """Strut arm posture per side (arm chain angles) for hands landing at ``t_land`` [s].
+
+        Each shoulder joint stays within the reach of ``t_land`` at 95 % of its velocity
+        limit (less the rate ramps). Returns the targets and the largest angle [rad] of a
+        shoulder→hand line from the downward vertical.
+        """
+        robot, ramp = self.robot, self.cfg.arm_ramp_time
+        q = self.configuration(self.q_body, t_land)
+        stand, vmax = np.asarray(robot.q_stand), np.asarray(robot.v_max)
+        out, tilt = {}, 0.0
+        for side in ("left", "right"):
+            qi = np.array([robot.joint_q_index(j) for j in shoulder_joints(robot, side)])
+            reach = 0.95 * vmax[qi - 7] * max(t_land - ramp, 0.0)
+            q_side, angle = strut_arm(robot, q, side, (stand[qi] - reach, stand[qi] + reach))
+            out[side] = q_side[7:][self.arm_idx[side]]
+            tilt = max(tilt, angle)
+        return out, tilt
+
+    def strut_trajectory(self, t_land: float) -> tuple[np.ndarray, float]:
+        """(n, n_joints) joint targets with the strut arm motion, and its duration [s].
+
+        Every arm joint moves on one trapezoidal-rate step (:func:`trapezoid`) whose
+        duration lets the one of the largest travel run at 95 % of its velocity limit.
+        """
+        targets, _ = self.strut_targets(t_land)
+        vmax, ramp = np.asarray(self.robot.v_max), self.cfg.arm_ramp_time
+        need = 2.0 * ramp
+        for side, target in targets.items():
+            idx = self.arm_idx[side]
+            delta = np.abs(target - self.wmap.q_stand_joints[idx])
+            need = max(need, float(np.max(delta / (0.95 * vmax[idx]))) + ramp)
+        s = trapezoid(self.times / need, ramp / need)[:, None]
+        q = self.q_body.copy()
+        for side, target in targets.items():
+            idx = self.arm_idx[side]
+            start = self.wmap.q_stand_joints[idx]
+            q[:, idx] = start + s * (target - start)
+        return q, need
+
+    def solve_strut(self) -> float:
+        """Hand touchdown time [s] of the strut: fixed point of the planned and the reached.
+
+        The posture planned for a touchdown at ``t`` lands the hands at ``t'``; ``t`` ← ``t'``
+        (halfway steps) from the knee touchdown on, within the chest touchdown.
+        """
+        t = self.t_knee
+        for _ in range(60):
+            q, _ = self.strut_trajectory(t)
+            reached = self.first_contact(self.hand_heights(q))
+            new = min(reached, self.t_chest)
+            if abs(new - t) < 1e-4:
+                return new
+            t = 0.5 * (t + new)
+        return t
+
     def hand_heights(self, q_joints: np.ndarray) -> np.ndarray:
         """(n,) [m] lowest hand contact point height along the modelled motion."""
         robot = self.robot
@@ -377,6 +440,15 @@ def map_to_whole_body(
     mapper = _Mapper(wmap, simulation, config)
     forward, t_hand = mapper.solve_forward()
     q, arm_duration = mapper.joint_trajectory(forward)
+    t_eval = t_hand if math.isfinite(t_hand) else mapper.t_chest
+    swing_ratio = resting_torque_ratio(robot, mapper.configuration(q, t_eval))
+    t_strut = mapper.solve_strut()
+    q_strut, strut_duration = mapper.strut_trajectory(t_strut)
+    strut_ratio = resting_torque_ratio(robot, mapper.configuration(q_strut, t_strut))
+    ratio_max = config.arm_max_torque_ratio
+    strategy = choose_arm_strategy(config.arm_strategy, swing_ratio, strut_ratio, ratio_max)
+    if strategy == "strut":
+        q, arm_duration, t_hand = q_strut, strut_duration, t_strut
     base = mapper.base
     times = mapper.times
     # hold the final posture
@@ -391,7 +463,16 @@ def map_to_whole_body(
         names = [robot.joint_names[i] for i in bad]
         raise ControlError(f"protective motion leaves the joint range of {names}")
     meta = dict(metadata or {})
-    meta.update(shoulder_forward_swing_rad=forward, arm_duration_s=arm_duration)
+    meta.update(
+        shoulder_forward_swing_rad=forward,
+        arm_duration_s=arm_duration,
+        arm_strategy=strategy,
+        arms_carry=min(swing_ratio, strut_ratio) <= ratio_max,
+        swing_torque_ratio=swing_ratio,
+        strut_torque_ratio=strut_ratio,
+        strut_tilt_rad=mapper.strut_targets(t_strut)[1],
+        strut_hand_contact_time_s=t_strut,
+    )
     return ProtectiveMotion(
         times=times,
         q=q,
