@@ -9,7 +9,13 @@ import pytest
 
 from wbcomp.exceptions import ParameterError
 from wbcomp.falling import arm_statics
-from wbcomp.falling.arm_posture import elbow_stop, shoulder_centre, shoulder_joints, strut_arm
+from wbcomp.falling.arm_posture import (
+    elbow_stop,
+    shoulder_centre,
+    shoulder_joints,
+    strut_arm,
+    strut_length,
+)
 from wbcomp.falling.arm_strategy import choose_arm_strategy, resting_torque_ratio
 from wbcomp.falling.config import ProtectiveMotionConfig
 from wbcomp.falling.profiles import trapezoid
@@ -45,19 +51,26 @@ def test_auto_keeps_the_swing_unless_only_the_strut_carries():
         choose_arm_strategy("legs", 0.5, 0.5, 1.0)
 
 
-def test_the_statics_say_bhr6p_arms_carry_its_swing_and_talos_do_not(bhr6p, talos):
+def test_the_statics_say_bhr6p_arms_carry_its_swing_and_talos_its_strut(bhr6p, talos):
     _, q_bhr = _touchdown(bhr6p)
-    _, q_talos = _touchdown(talos)
+    talos_motion, q_talos = _touchdown(talos)
     assert resting_torque_ratio(bhr6p, q_bhr) < 1.0
-    assert resting_torque_ratio(talos, q_talos) > 2.0
+    assert talos_motion.metadata["arm_strategy"] == "strut"
+    assert resting_torque_ratio(talos, q_talos) < 1.0
 
 
 def test_the_committed_motions_record_the_choice(bhr6p, talos):
     bhr, _ = _touchdown(bhr6p)
     tal, _ = _touchdown(talos)
     assert bhr.metadata["arm_strategy"] == "swing" and bhr.metadata["arms_carry"]
-    assert tal.metadata["arm_strategy"] == "swing" and not tal.metadata["arms_carry"]
-    assert tal.metadata["strut_torque_ratio"] < tal.metadata["swing_torque_ratio"]
+    assert "shoulder_hold" not in bhr.metadata
+    assert tal.metadata["arm_strategy"] == "strut" and tal.metadata["arms_carry"]
+    swing, strut = tal.metadata["unconstrained_torque_ratios"]
+    assert swing > 1.0 and strut > 1.0  # neither carries Talos on the first fall
+    height, hold = tal.metadata["shoulder_hold"]
+    assert height == pytest.approx(strut_length(talos) + 0.09)
+    assert hold == pytest.approx(tal.metadata["strut_travel_s"] + 0.07)
+    assert tal.hand_contact_time > tal.metadata["strut_travel_s"]
 
 
 def test_chain_ratio_is_the_arm_ratio_where_the_chain_is_the_three_arm_joints(bhr6p):
@@ -89,7 +102,7 @@ def test_a_strut_under_the_shoulder_loads_no_arm_joint(bhr6p):
 
 
 def test_the_strut_stays_within_the_bounds_it_is_given(talos):
-    _, q = _touchdown(talos)
+    q = np.array(talos.q_stand, dtype=float)
     wide_lo, wide_hi = _wide(talos, "left")
     idx = [talos.joint_q_index(j) for j in shoulder_joints(talos, "left")]
     tight = (q[idx] - 0.3, q[idx] + 0.3)  # the IK starts from q: inside its bounds
@@ -115,15 +128,8 @@ def test_trapezoid_steps_from_rest_to_rest_at_its_peak_rate():
         trapezoid(s, 0.6)
 
 
-@pytest.mark.slow
 def test_talos_strut_motion_reaches_within_its_velocity_limits(talos):
-    committed = ProtectiveMotion.load(packaged_path("talos"))
-    config = dataclasses.replace(ProtectiveMotionConfig(), arm_strategy="strut")
-    wmap = WholeBodyFallMap(talos, config)
-    sim = fall_problem(wmap, config).simulate(np.array(committed.metadata["two_phase"]["x"]))
-    motion = map_to_whole_body(wmap, sim, config)
-    assert motion.metadata["arm_strategy"] == "strut"
-    assert motion.hand_contact_time < committed.hand_contact_time - 0.1
+    motion = ProtectiveMotion.load(packaged_path("talos"))
     rates = np.abs(np.diff(motion.q, axis=0)) / np.diff(motion.times)[:, None]
     assert np.all(rates <= np.asarray(talos.v_max) + 1e-9)
     for side in SIDES:
@@ -131,3 +137,16 @@ def test_talos_strut_motion_reaches_within_its_velocity_limits(talos):
         assert motion.sample(motion.hand_contact_time)[elbow] == pytest.approx(
             elbow_stop(talos, side), abs=1e-3
         )
+
+
+@pytest.mark.slow
+def test_on_the_unconstrained_fall_talos_strut_comes_too_late(talos):
+    committed = ProtectiveMotion.load(packaged_path("talos"))
+    first = committed.metadata["unconstrained_two_phase"]
+    config = dataclasses.replace(ProtectiveMotionConfig(), arm_strategy="strut")
+    wmap = WholeBodyFallMap(talos, config)
+    sim = fall_problem(wmap, config).simulate(np.array(first["x"]))
+    motion = map_to_whole_body(wmap, sim, config)
+    assert motion.metadata["strut_torque_ratio"] > 1.0
+    assert motion.metadata["strut_tilt_rad"] > 0.3  # the shoulder yaw has not turned
+    assert motion.hand_contact_time < motion.metadata["strut_travel_s"]

@@ -104,3 +104,15 @@ def test_an_extra_start_bounds_the_result(packaged_motion, bhr6p):
     assert warm.feasible
     assert warm.objective <= objective_value(problem, x, start) + 1e-12
     assert warm.objective < plain.objective  # the few random starts alone do worse
+
+
+def test_a_shoulder_hold_adds_its_clearance_as_the_last_constraint(packaged_motion, bhr6p):
+    config = ProtectiveMotionConfig()
+    wmap = WholeBodyFallMap(bhr6p, config)
+    x = np.array(packaged_motion.metadata["two_phase"]["x"])
+    free = fall_problem(wmap, config)
+    held = fall_problem(wmap, config, (0.9, 0.3))
+    sim = free.simulate(x)
+    base, more = constraint_values(free, sim), constraint_values(held, sim)
+    np.testing.assert_allclose(more[:-1], base)
+    assert more[-1] == pytest.approx(np.min(sim.shoulder_z[sim.t <= 0.3]) - 0.9)

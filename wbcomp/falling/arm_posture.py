@@ -46,6 +46,7 @@ __all__ = [
     "shoulder_centre",
     "shoulder_joints",
     "strut_arm",
+    "strut_length",
     "swing_arm",
     "swing_range",
 ]
@@ -249,3 +250,14 @@ def strut_arm(
     _solve(robot, q, side, np.array([0.0, 0.0, -length]), v_idx, bounds)
     arm = robot.fk(q).oMf[fid].translation - shoulder_centre(robot, q, side)
     return q, math.acos(min(1.0, max(-1.0, -float(arm[2]) / length)))
+
+
+def strut_length(robot: Any) -> float:
+    """[m] the longer shoulder-centre→hand distance of the two arms, elbows on their stops."""
+    q = np.array(robot.q_stand, dtype=float)
+    out = 0.0
+    for side in SIDES:
+        q[robot.joint_q_index(robot.arm_joints[side][2])] = elbow_stop(robot, side)
+        hand = robot.fk(q).oMf[robot.frame_id(robot.frames.hand(side))].translation
+        out = max(out, float(np.linalg.norm(hand - shoulder_centre(robot, q, side))))
+    return out

@@ -237,8 +237,18 @@ class ProtectiveMotionConfig(ConfigBase):
             joint's ``|τ|/τ_max`` within ``arm_max_torque_ratio`` under the weight share
             of a robot resting on its knees and hands, in the swing posture at the
             modelled hand touchdown), else ``strut`` (``wbcomp.falling.arm_strategy``).
+            If neither carries, the fall is optimised again with the shoulders above the
+            straight arm's length plus ``strut_clearance`` until the strut's travel time
+            plus ``strut_hold_margin`` (the hands then land once posed), and its strut is
+            taken if it carries (``strut`` forced: always, if that fall is feasible).
         arm_max_torque_ratio: [-] the ``auto`` bound (1.0: within the torque limits).
         arm_ramp_time: [s] rate ramp of the ``strut`` arm motion at each end.
+        strut_clearance: [m] shoulder height kept above the straight arm's length
+            (wbcomp's estimate, set on Talos' ``fall_forward``: with less, the modelled hands
+            land before the arms are posed).
+        strut_hold_margin: [s] time the shoulders stay up after the strut's travel time
+            (wbcomp's estimate, set on Talos' ``fall_forward``: the hands land 0.07 s
+            before the end of the hold, the arms posed).
         head_frame: frame at the head centre; the head (a sphere of ``head_radius``) must stay
             above the ground until the chest touches. Empty string: no head constraint.
         head_radius: [m] radius of the head.
@@ -267,6 +277,8 @@ class ProtectiveMotionConfig(ConfigBase):
     arm_strategy: Literal["auto", "swing", "strut"] = "auto"
     arm_max_torque_ratio: Annotated[float, Positive] = 1.0
     arm_ramp_time: Annotated[float, Positive] = 0.04
+    strut_clearance: Annotated[float, NonNegative] = 0.09
+    strut_hold_margin: Annotated[float, NonNegative] = 0.07
     head_frame: str = "head"
     head_radius: Annotated[float, NonNegative] = 0.09
     hip_clearance: Annotated[float, NonNegative] = 0.06

@@ -29,7 +29,11 @@ simulated fall:
   knees touch, so that the knees land before the hands (the paper's sequence: the knees
   are on the ground while the arms cushion);
 * the fall ends (chest contact) within the horizon and, for the two-phase model, the knees
-  touch before the chest.
+  touch before the chest;
+* optionally (``FallProblem.shoulder_hold`` > 0) the shoulders above
+  ``FallProblem.shoulder_height`` until ``shoulder_hold``: the straight arms of the strut
+  strategy then reach the ground only once they are posed
+  (:mod:`wbcomp.falling.arm_strategy`).
 
 Objective: w_c (F_chest / F_s)² + w_k (F_knee / F_s)² + r·(ψ₁² + ψ₂²), with the impact-force
 estimates of :mod:`wbcomp.falling.pendulum`. The run is deterministic: the fixed initial
@@ -70,6 +74,8 @@ class FallProblem:
         min_duration: [s] shortest profile segment.
         max_duration: [s] longest profile segment.
         settings: optimiser and objective settings.
+        shoulder_height: [m] height the shoulders keep until ``shoulder_hold``.
+        shoulder_hold: [s] end of that constraint (0: none).
     """
 
     model: FallModel
@@ -80,6 +86,8 @@ class FallProblem:
     min_duration: float = 0.08
     max_duration: float = 1.0
     settings: OptimizerConfig = field(default_factory=OptimizerConfig)
+    shoulder_height: float = 0.0
+    shoulder_hold: float = 0.0
 
     @property
     def leg_varies(self) -> bool:
@@ -157,7 +165,8 @@ def constraint_values(problem: FallProblem, sim: FallSimulation) -> np.ndarray:
     telescopes for the single TIPF model; none for the single IPF model), flywheel
     torque, flywheel rate, knee range, knee rate, knee torque, head clearance, hip
     clearance, shoulder clearance before the knees touch (two-phase model), and for the
-    two-phase model knee before chest. Torques and rates are
+    two-phase model knee before chest, then the shoulder hold if the problem has one.
+    Torques and rates are
     normalised by their limits (1 - |x|/limit).
     """
     m = problem.model
@@ -195,6 +204,9 @@ def constraint_values(problem: FallProblem, sim: FallSimulation) -> np.ndarray:
     if problem.two_phase:
         knee_first = 0.0 if math.isfinite(sim.events.knee_time) else -float(sim.knee_z[-1])
         values.append(knee_first)
+    if problem.shoulder_hold > 0.0:
+        held = sim.shoulder_z[sim.t <= problem.shoulder_hold]
+        values.append(float(np.min(held)) - problem.shoulder_height)
     return np.array(values)
 
 

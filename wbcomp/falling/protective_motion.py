@@ -34,7 +34,7 @@ import json
 import math
 import os
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -42,10 +42,23 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import ControlError, ParameterError
-from .arm_posture import shoulder_centre, shoulder_joints, strut_arm, swing_arm, swing_range
+from .arm_posture import (
+    shoulder_centre,
+    shoulder_joints,
+    strut_arm,
+    strut_length,
+    swing_arm,
+    swing_range,
+)
 from .arm_strategy import choose_arm_strategy, resting_torque_ratio
 from .config import ProtectiveMotionConfig
-from .fall_optimization import FallOptimizationResult, FallProblem, ModelComparison, compare_models
+from .fall_optimization import (
+    FallOptimizationResult,
+    FallProblem,
+    ModelComparison,
+    compare_models,
+    optimize_fall,
+)
 from .fall_simulation import FallSimulation
 from .profiles import smoothstep, trapezoid
 from .wholebody import WholeBodyFallMap
@@ -226,12 +239,15 @@ class _Mapper:
         T = self.base[i]
         return self.robot.configuration(q_joints[i], T.translation, T.rotation)
 
-    def strut_targets(self, t_land: float) -> tuple[dict[str, np.ndarray], float]:
+    def strut_targets(
+        self, t_land: float, bounded: bool = True
+    ) -> tuple[dict[str, np.ndarray], float]:
         """Strut arm posture per side (arm chain angles) for hands landing at ``t_land`` [s].
 
         Each shoulder joint stays within the reach of ``t_land`` at 95 % of its velocity
-        limit (less the rate ramps). Returns the targets and the largest angle [rad] of a
-        shoulder→hand line from the downward vertical.
+        limit (less the rate ramps), or anywhere in its range if not ``bounded``. Returns
+        the targets and the largest angle [rad] of a shoulder→hand line from the downward
+        vertical.
         """
         robot, ramp = self.robot, self.cfg.arm_ramp_time
         q = self.configuration(self.q_body, t_land)
@@ -239,11 +255,21 @@ class _Mapper:
         out, tilt = {}, 0.0
         for side in ("left", "right"):
             qi = np.array([robot.joint_q_index(j) for j in shoulder_joints(robot, side)])
-            reach = 0.95 * vmax[qi - 7] * max(t_land - ramp, 0.0)
+            reach = 0.95 * vmax[qi - 7] * max(t_land - ramp, 0.0) if bounded else math.inf
             q_side, angle = strut_arm(robot, q, side, (stand[qi] - reach, stand[qi] + reach))
             out[side] = q_side[7:][self.arm_idx[side]]
             tilt = max(tilt, angle)
         return out, tilt
+
+    def travel_time(self, targets: Mapping[str, np.ndarray]) -> float:
+        """[s] shortest trapezoidal-rate step to ``targets`` at 95 % of the velocity limits."""
+        vmax, ramp = np.asarray(self.robot.v_max), self.cfg.arm_ramp_time
+        need = 2.0 * ramp
+        for side, target in targets.items():
+            idx = self.arm_idx[side]
+            delta = np.abs(target - self.wmap.q_stand_joints[idx])
+            need = max(need, float(np.max(delta / (0.95 * vmax[idx]))) + ramp)
+        return need
 
     def strut_trajectory(self, t_land: float) -> tuple[np.ndarray, float]:
         """(n, n_joints) joint targets with the strut arm motion, and its duration [s].
@@ -252,12 +278,8 @@ class _Mapper:
         duration lets the one of the largest travel run at 95 % of its velocity limit.
         """
         targets, _ = self.strut_targets(t_land)
-        vmax, ramp = np.asarray(self.robot.v_max), self.cfg.arm_ramp_time
-        need = 2.0 * ramp
-        for side, target in targets.items():
-            idx = self.arm_idx[side]
-            delta = np.abs(target - self.wmap.q_stand_joints[idx])
-            need = max(need, float(np.max(delta / (0.95 * vmax[idx]))) + ramp)
+        ramp = self.cfg.arm_ramp_time
+        need = self.travel_time(targets)
         s = trapezoid(self.times / need, ramp / need)[:, None]
         q = self.q_body.copy()
         for side, target in targets.items():
@@ -403,10 +425,19 @@ def _round_floats(obj: Any) -> Any:
     return obj
 
 
-def fall_problem(wmap: WholeBodyFallMap, config: ProtectiveMotionConfig) -> FallProblem:
-    """The reduced-model fall of a robot for a configuration (initial state after the trigger)."""
+def fall_problem(
+    wmap: WholeBodyFallMap,
+    config: ProtectiveMotionConfig,
+    shoulder_hold: tuple[float, float] = (0.0, 0.0),
+) -> FallProblem:
+    """The reduced-model fall of a robot for a configuration (initial state after the trigger).
+
+    ``shoulder_hold``: (height [m], until [s]) the shoulders keep (0 s: no constraint).
+    """
     model = wmap.model
     return FallProblem(
+        shoulder_height=shoulder_hold[0],
+        shoulder_hold=shoulder_hold[1],
         model=model,
         initial_angle=model.stand_angle + config.initial_tilt,
         initial_rate=config.initial_tilt_rate,
@@ -472,6 +503,7 @@ def map_to_whole_body(
         strut_torque_ratio=strut_ratio,
         strut_tilt_rad=mapper.strut_targets(t_strut)[1],
         strut_hand_contact_time_s=t_strut,
+        strut_travel_s=mapper.travel_time(mapper.strut_targets(t_strut, bounded=False)[0]),
     )
     return ProtectiveMotion(
         times=times,
@@ -518,7 +550,46 @@ def generate(
         "reduced_model": json.loads(json.dumps(asdict(wmap.model), default=float)),
     }
     motion = map_to_whole_body(wmap, comparison.two_phase.simulation, config, metadata)
-    return motion, comparison
+    return strut_fall(wmap, config, motion, metadata) or motion, comparison
+
+
+def strut_fall(
+    wmap: WholeBodyFallMap,
+    config: ProtectiveMotionConfig,
+    motion: ProtectiveMotion,
+    metadata: Mapping[str, Any],
+) -> ProtectiveMotion | None:
+    """The strut motion on a fall re-optimised to keep the shoulders up until the arms are posed.
+
+    Tried when the first fall leaves the robot unsupported: ``auto`` with neither arm
+    posture carrying it, or a forced ``strut`` that does not. The shoulders then keep the
+    straight arm's length plus ``strut_clearance`` until the strut's travel time at the
+    velocity limits plus ``strut_hold_margin`` (:class:`FallProblem` ``shoulder_hold``).
+
+    Returns:
+        The strut motion, or None if not tried, infeasible, or (``auto``) not carried.
+    """
+    meta, ratio_max = motion.metadata, config.arm_max_torque_ratio
+    if config.arm_strategy == "swing" or meta["strut_torque_ratio"] <= ratio_max:
+        return None
+    if config.arm_strategy == "auto" and meta["swing_torque_ratio"] <= ratio_max:
+        return None
+    height = strut_length(wmap.robot) + config.strut_clearance
+    hold = float(meta["strut_travel_s"]) + config.strut_hold_margin
+    result = optimize_fall(fall_problem(wmap, config, (height, hold)))
+    if not result.feasible:
+        return None
+    extra = {
+        "two_phase": _events_dict(result),
+        "unconstrained_two_phase": metadata.get("two_phase"),
+        "unconstrained_torque_ratios": [meta["swing_torque_ratio"], meta["strut_torque_ratio"]],
+        "shoulder_hold": [height, hold],
+    }
+    forced = replace(config, arm_strategy="strut")
+    strut = map_to_whole_body(wmap, result.simulation, forced, {**metadata, **extra})
+    if config.arm_strategy == "auto" and strut.metadata["strut_torque_ratio"] > ratio_max:
+        return None
+    return strut
 
 
 def cache_dir() -> Path:

@@ -365,6 +365,8 @@ controller.config of fall_protection:
   "protective_motion.motion.arm_strategy": "wbcomp's choice (auto: computed from the robot's arm statics, wbcomp.falling.arm_strategy)"
   "protective_motion.motion.arm_max_torque_ratio": "wbcomp's choice (1.0: the torque limits)"
   "protective_motion.motion.arm_ramp_time": "wbcomp's estimate"
+  "protective_motion.motion.strut_clearance": "wbcomp's estimate (set on Talos' fall_forward)"
+  "protective_motion.motion.strut_hold_margin": "wbcomp's estimate (set on Talos' fall_forward)"
   "protective_motion.motion.head_frame": "robot description (its head frame)"
   "protective_motion.motion.head_radius": "wbcomp's estimate"
   "protective_motion.motion.hip_clearance": "wbcomp's estimate"
