@@ -24,6 +24,7 @@ from wbcomp.falling.protective_motion import (
     fall_problem,
     map_to_whole_body,
     packaged_path,
+    strut_fall,
 )
 from wbcomp.falling.wholebody import WholeBodyFallMap
 from wbcomp.robot import load_robot
@@ -150,3 +151,18 @@ def test_on_the_unconstrained_fall_talos_strut_comes_too_late(talos):
     assert motion.metadata["strut_torque_ratio"] > 1.0
     assert motion.metadata["strut_tilt_rad"] > 0.3  # the shoulder yaw has not turned
     assert motion.hand_contact_time < motion.metadata["strut_travel_s"]
+
+
+@pytest.mark.slow
+def test_talos_committed_strut_fall_is_reproduced_from_its_first_fall(talos):
+    committed = ProtectiveMotion.load(packaged_path("talos"))
+    config = ProtectiveMotionConfig()
+    wmap = WholeBodyFallMap(talos, config)
+    first = committed.metadata["unconstrained_two_phase"]
+    sim = fall_problem(wmap, config).simulate(np.array(first["x"]))
+    meta = {"two_phase": first}
+    motion = map_to_whole_body(wmap, sim, config, meta)
+    assert motion.metadata["arm_strategy"] == "swing" and not motion.metadata["arms_carry"]
+    strut = strut_fall(wmap, config, motion, meta)
+    assert strut is not None and strut.metadata["arm_strategy"] == "strut"
+    np.testing.assert_allclose(strut.q, committed.q, atol=1e-6)
