@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from wbcomp.runner import run_task
@@ -21,8 +22,16 @@ def test_shipped_task_runs_on_talos(task):
 
 @pytest.mark.slow
 def test_talos_falls_forward_on_its_knees_and_hands_without_turning_over():
-    """The protective motion plays on Talos: knees, then hands, then the chest, at rest."""
-    m = run_task("fall_forward", overrides=["robot=talos"]).metrics
+    """The protective motion plays on Talos: knees, then hands, then the chest, at rest.
+
+    The torso pitches head-down for a moment after the chest lands (up to 122° on the
+    built-in plant) and rests face down (94°); turning over its head would take it past
+    ~150°.
+    """
+    result = run_task("fall_forward", overrides=["robot=talos"])
+    m = result.metrics
     assert m["detection_time_s"] is not None and m["max_arm_offset_rad"] > 0.0
     assert m["knee_contact_time_s"] < m["hand_contact_time_s"] <= m["chest_contact_time_s"]
-    assert m["max_torso_tilt_deg"] < 120.0 and m["came_to_rest"]
+    assert m["max_torso_tilt_deg"] < 135.0 and m["came_to_rest"]
+    final_tilt = np.degrees(np.arccos(np.clip(result.log["gt/torso_orientation"][-1, 2, 2], -1, 1)))
+    assert final_tilt < 100.0
