@@ -84,6 +84,7 @@ from .posture import PostureFeedback
 from .stabilizer import CoMStabilizer
 from .step_adjustment import StepAdjuster, plan_sensitivities
 from .swing import foot_trajectories
+from .swing_ankle import SwingAnkleRelief, sole_pitch_per_ankle
 
 __all__ = ["WalkingController", "WalkingControllerConfig", "initial_stance"]
 
@@ -265,6 +266,7 @@ class WalkingController:
         self.com_height = CoMHeightAdapter(cfg.com_height, self.dt)
         self.leveler = SoleLeveler(cfg.leveling, self.dt)
         self.conformation = SoleConformation(cfg.conformation, self.dt)
+        self.swing_ankle = self._swing_ankle()
         self._tilt_limits = np.asarray(self.ankle.limits[1:], dtype=float).copy()
         self.ik = WholeBodyIK(robot, cfg.ik)
         self.q_arms = {
@@ -272,6 +274,21 @@ class WalkingController:
             for side, names in robot.arm_joints.items()
         }
         self.metrics_tracker = WalkingMetrics(cfg.metrics, robot, self.pattern, self.dt)
+
+    def _swing_ankle(self) -> SwingAnkleRelief:
+        """The swing ankle relief on the robot's two ankle pitch joints."""
+        robot = self.robot
+        q_index = [robot.joint_q_index(f"{s}_ankle_pitch") for s in ("l", "r")]
+        gain = [sole_pitch_per_ankle(robot, self.q_init, side) for side in ("left", "right")]
+        joint = (q_index[0] - 7, q_index[1] - 7)  # in the IK's joint command
+        return SwingAnkleRelief(
+            self.config.swing_ankle,
+            joint,
+            np.asarray(robot.q_min)[list(joint)],
+            np.asarray(robot.q_max)[list(joint)],
+            np.array(gain),
+            self.dt,
+        )
 
     def _precompute_references(self) -> None:
         """Per-sample references: sole poses, multi-body-corrected CoM/DCM, torso heading."""
@@ -323,6 +340,7 @@ class WalkingController:
         for stage in (*stages, self.com_height):
             stage.reset()
         self.conformation.reset()
+        self.swing_ankle.reset()
         if self.step_adjuster is not None:
             self.step_adjuster.reset()
         self.metrics_tracker.reset()
@@ -470,6 +488,8 @@ class WalkingController:
                 contact,
                 self.landing.touched,
             )
+        if cfg.swing_ankle.enabled:  # after the clamp: a kinematic limit, not a compliance
+            off_ik[:, 2] += self.swing_ankle.update(self.ik.q_cmd, standing)
         Tt = offset_sole_poses(T, off_ik)  # Eq. (21), both soles
         if cfg.leveling.enabled:  # a levelled swing foot's path kept in the real world too
             self.leveler.level_positions(T, Tt, standing)
@@ -512,6 +532,8 @@ class WalkingController:
             info["leveling_shift"] = self.leveler.shift.copy()
         if cfg.conformation.enabled:
             info["conformation"] = self.conformation.correction.copy()
+        if cfg.swing_ankle.enabled:
+            info["swing_ankle"] = self.swing_ankle.relief.copy()
         info["phase"] = float(self.pattern.phase[k])
         info["supported"] = float(est.supported)
         info["ik_ok"] = float(self.ik.ok)

@@ -20,6 +20,7 @@ from .leveling import LevelingConfig
 from .metrics import WalkingMetricsConfig
 from .paper_preset import PAPER_PRESETS, apply_paper_preset
 from .step_adjustment import StepAdjustmentConfig
+from .swing_ankle import SwingAnkleReliefConfig
 
 __all__ = ["WalkingControllerConfig"]
 
@@ -36,6 +37,7 @@ _SWITCHED = (
     "com_height",
     "leveling",
     "conformation",
+    "swing_ankle",
     "step_adjustment",
     "dynamics_filter",
 )
@@ -81,6 +83,10 @@ class WalkingControllerConfig(ConfigBase):
             paper): a loaded sole the compliance turns beyond a fraction of its clamp is
             followed by the IK's sole target up to its real orientation, so that the body
             does not turn with a sole resting on an edge.
+        swing_ankle: Swing ankle relief (:mod:`~wbcomp.walking.swing_ankle`; not in the
+            paper, on by default): a swinging sole whose ankle pitch nears its joint limit
+            is pitched (toes down) by what the ankle lacks, so that the IK does not turn
+            the hips and the waist to hold it level.
         step_adjustment: DCM step adjustment of the swing foot's landing
             (:mod:`~wbcomp.walking.step_adjustment`; not in the paper, off by default).
         dynamics_filter: Multi-body correction of the CoM reference
@@ -103,6 +109,7 @@ class WalkingControllerConfig(ConfigBase):
     com_height: CoMHeightConfig = field(default_factory=CoMHeightConfig)
     leveling: LevelingConfig = field(default_factory=LevelingConfig)
     conformation: SoleConformationConfig = field(default_factory=SoleConformationConfig)
+    swing_ankle: SwingAnkleReliefConfig = field(default_factory=SwingAnkleReliefConfig)
     step_adjustment: StepAdjustmentConfig = field(default_factory=StepAdjustmentConfig)
     dynamics_filter: DynamicsFilterConfig = field(default_factory=DynamicsFilterConfig)
     ik: IKConfig = field(default_factory=lambda: IKConfig(on_failure="best_effort"))

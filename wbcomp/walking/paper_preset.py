@@ -11,8 +11,9 @@ controller runs Eqs. (16)-(29) as printed and nothing else:
   landed early (``damping: null``, ``dcm_cop_gain: [0, 0]``, ``landed_height_limit: null``);
 * the plain polynomial swing of the pattern (Sec. III-B; ``landing: {horizontal_end: 1,
   horizontal_start: 0, rise_end: null, fall_start: null}``), not the rise-hold-fall profile;
-* no landing adapter, CoM height adaptation, swing leveling, sole conformation, step
-  adjustment or multi-body correction of the CoM reference (all ``off``).
+* no landing adapter, CoM height adaptation, swing leveling, sole conformation, swing
+  ankle relief, step adjustment or multi-body correction of the CoM reference (all
+  ``off``).
 
 The CoM stabilizer (Eq. (27)) and the posture feedback (Eq. (19) with ref. [15]) stay: they
 are the paper's. Their clamps, the ḟ filters of the axes and the estimator's thresholds are
@@ -160,6 +161,7 @@ def apply_paper_preset(config: WalkingControllerConfig, name: str) -> WalkingCon
         leveling=dataclasses.replace(config.leveling, enabled=False),
         com_height=dataclasses.replace(config.com_height, enabled=False),
         conformation=dataclasses.replace(config.conformation, enabled=False),
+        swing_ankle=dataclasses.replace(config.swing_ankle, enabled=False),
         step_adjustment=dataclasses.replace(config.step_adjustment, enabled=False),
         dynamics_filter=dataclasses.replace(config.dynamics_filter, enabled=False),
     )
