@@ -16,8 +16,9 @@ or from Python::
 controller, with the ankle compliance off (``ankle_compliance: off``), with the CoM
 stabilizer off (``stabilizer: off``), with both off, with the sole conformation off
 (``conformation: off``; an addition, not in the paper, which acts only through the
-compliance's offsets) and with the swing position leveling off (``leveling.position_gain:
-0``; an addition, not in the paper). ``walk_flat_push`` is
+compliance's offsets), with the swing position leveling off (``leveling.position_gain:
+0``; an addition, not in the paper) and with the swing ankle relief off (``swing_ankle:
+off``; an addition, not in the paper). ``walk_flat_push`` is
 ``walk_flat`` with a lateral shove (:data:`PUSH`) during the third step.
 
 **Robustness sweep** (:func:`sweep`): ``walk_uneven`` with the box height from 0 to 4 cm
@@ -96,6 +97,7 @@ ABLATION_VARIANTS: dict[str, dict[str, Any]] = {
     },
     "conformation off": {"controller.config.conformation": False},
     "position leveling off": {"controller.config.leveling.position_gain": 0.0},
+    "swing ankle relief off": {"controller.config.swing_ankle": False},
 }
 
 #: Setting name -> overrides of the sweep's runs: the ankle compliance on (with every
