@@ -351,3 +351,13 @@ def test_reset_zeroes_the_sole_conformation(standing):
     ctrl.conformation.tilt[:] = 0.1
     ctrl.reset(obs)
     assert not ctrl.conformation.correction.any() and not ctrl.conformation.tilt.any()
+
+
+def test_the_swing_ankle_relief_is_logged_and_reset(standing):
+    ctrl, obs = standing
+    ctrl.reset(obs)
+    info = ctrl.step(obs).info
+    np.testing.assert_array_equal(info["swing_ankle"], [0.0, 0.0])  # both feet stand
+    ctrl.swing_ankle.relief[:] = 0.1
+    ctrl.reset(obs)
+    assert not ctrl.swing_ankle.relief.any()
