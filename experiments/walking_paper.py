@@ -85,9 +85,16 @@ ADDITIONS: dict[str, tuple[str, dict[str, Any]]] = {
     "swing leveling": ("leveling", {"enabled": True}),
     "landing adapter": ("landing", {"enabled": True}),
     "multi-body CoM": ("dynamics_filter", {"enabled": True}),
+    "swing ankle relief": ("swing_ankle", {"enabled": True}),
 }
 #: Additions without effect on a robot that does not step.
-WALK_ONLY = ("swing profile", "swing leveling", "landing adapter", "multi-body CoM")
+WALK_ONLY = (
+    "swing profile",
+    "swing leveling",
+    "landing adapter",
+    "multi-body CoM",
+    "swing ankle relief",
+)
 #: Experiments: Fig. 7(a), Fig. 7(b), flat walking.
 TASKS: tuple[str, ...] = ("stand_on_obstacle", "walk_uneven", "walk_flat")
 #: Tasks :func:`single` adds each addition to.
