@@ -26,7 +26,12 @@ import pandas as pd
 __all__ = ["falling_targets", "load_results", "to_markdown"]
 
 #: Compliant mode -> the rigid mode it is paired with.
-PAIRS = {"compliant": "rigid", "compliant_no_rest": "rigid_no_rest", "compliant_reextend": "rigid"}
+PAIRS = {
+    "compliant": "rigid",
+    "compliant_no_rest": "rigid_no_rest",
+    "compliant_reextend": "rigid",
+    "compliant_no_lead": "rigid",
+}
 #: Smallest resting torque margin that counts (the requirement's 20 %).
 MARGIN = 0.2
 

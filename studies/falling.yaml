@@ -11,6 +11,8 @@ grid:
       compliant_no_rest: {controller.config.rest: false}       # ablation: no resting posture
       # ablation: the resting blend re-extends the arms' frozen yield
       compliant_reextend: {controller.config.rest.keep_offsets: false}
+      # ablation: Eq. (32) on the measured hand height (no anticipation of the touchdown)
+      compliant_no_lead: {controller.config.arm_compliance.lead_time: 0.0}
       rigid_no_rest:
         {controller.config.arm_compliance: {preset: rigid}, controller.config.rest: false}
 plants:

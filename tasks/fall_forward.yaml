@@ -18,35 +18,32 @@ controller:
     inner: {name: hold, config: {posture: initial}}   # normal control: stand
     detection: on                   # off: never leave normal control (no protection)
     protective_motion: on           # off: freeze the last command after the detection
-    # Compliant arms: the paper's Eq. (32) K 2e5 N/m, B 1e5 N s/m (implicit stepping) with a
-    # 5.5 rad/s offset rate instead of Table I's 5 (just under the 6 rad/s arm joint limit;
-    # with 5: the same chest and a 44 % instead of 50 % median hand cut, within the scatter
-    # of single pushes) and a rest height h0 of 0.10 m instead of 0.06. With K and B this
-    # large the offsets move at the rate limit as soon as the hand is below h0, so the
-    # 0.38 rad stroke (arm_hold) lasts 0.38 / 5.5 = 69 ms: it must not end more than ~10 ms
-    # before the touchdown, or the elbow stops and the hand re-accelerates to the body's
-    # ~4 m/s (h0 0.14: start 88 ms before the touchdown, 2.3 m/s at the contact). From
-    # 0.10 m the touchdown comes 52-80 ms after the start, the elbow (which reaches its
-    # 6 rad/s limit in ~12 ms and does the vertical work) yielding until ~then: ~1 m/s.
-    # The window is narrow: 0.09-0.10 m (0.11: 6/21 pushes cut >= 40 %; chest 0 throughout).
-    # docs/falling.md, "Arm support". false (or {preset: rigid}): rigid arms, same motion.
-    arm_compliance: {preset: paper, axis: {dp_dot_limit: 5.5}, impact: {rest_height: 0.10}}
-    # Cushion, then support: each arm yields at most 0.38 rad in shoulder pitch, and neither
-    # in roll nor in the elbow (a bound of the compliance core itself, limit_mode: core). The
-    # roll moves the hand sideways (2.3 m/s at its 5.5 rad/s) for almost no height (dz/dq
-    # 0.03 m/rad), and the sliding glove's lateral friction then loads the arm. The elbow
-    # (30 N m) is the weakest joint: a yield there tilts the forearm, the hand load's lever
-    # about the elbow grows with the tilt and the torque-limited elbow is back-driven until
-    # the arm folds and the chest lands (with an elbow stroke 0.38: chest 5.9 kN built-in).
-    # A yield once made is kept (latch), its offsets are frozen 0.05 s after its hand touches
-    # down and then re-extended to 80 % of the frozen yield over 0.5 s, so that the straighter
+    # Compliant arms: the paper's Eq. (32) K 2e5 N/m, B 1e5 N s/m, h0 0.06 m (implicit
+    # stepping) with a 5.5 rad/s offset rate instead of Table I's 5 (just under the 6 rad/s
+    # arm joint limit), on the hand height anticipated 30 ms ahead (lead_time): the yield
+    # starts ~45 ms before the touchdown at the ~4 m/s the hands fall at, whatever that speed,
+    # so that the torque-limited joints are still moving when the hand lands (h0 alone
+    # starts it 15 ms before: the elbow barely moves). false (or {preset: rigid}): rigid arms.
+    arm_compliance:
+      {preset: paper, axis: {dp_dot_limit: 5.5}, lead_time: 0.03}
+    # Cushion with a bent elbow, then straighten: each arm yields at most 0.3 rad in
+    # shoulder pitch and in the elbow, and not in roll (a bound of the compliance core itself,
+    # limit_mode: core). The roll moves the hand sideways (2.3 m/s at its 5.5 rad/s) for
+    # almost no height (dz/dq 0.03 m/rad), and the sliding glove's lateral friction then
+    # loads the arm. The shoulder alone moves the hand 1.7x more forwards than up (the arm is
+    # ~30 deg ahead of vertical at the touchdown): a straight arm whose contact force lies
+    # inside the friction cone is a strut that couples the whole torso to the hand. The
+    # elbow's flexion lifts the hand and moves it back, and a bent elbow gives the contact
+    # force a lever about the torque-limited elbow (30 N m), which gives way at the impact.
+    # A yield once made is kept (latch), its offsets are frozen 0.01 s after its hand touches
+    # down and then returned to zero over 0.1 s (support_fraction 0): the straightened
     # arms carry the torso (off: the compliance acts until the end, as in the paper).
     arm_hold:
-      offset_limit: [0.38, 0.0, 0.0]
-      delay: 0.05
+      offset_limit: [0.3, 0.0, 0.3]
+      delay: 0.01
       latch: true
-      support_fraction: 0.8
-      support_time: 0.5
+      support_fraction: 0.0
+      support_time: 0.1
     # Rest on the knees and hands: 0.05 s after the first hand touchdown the whole body
     # blends (0.3 s) into the posture of the modelled touchdown (the legs keep their kneel
     # instead of extending to the posture of the modelled chest touchdown), 0.3 s after it

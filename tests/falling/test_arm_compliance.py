@@ -222,6 +222,30 @@ def test_arms_yield_upwards_when_the_hands_are_below_h0(bhr6p, kneeling, preset)
         assert np.all(jz * state.offsets[3 * i : 3 * i + 3] >= -1e-12)
 
 
+def test_lead_time_starts_the_yield_ahead_of_a_fast_approach(bhr6p, kneeling):
+    """Eq. (32) on h + T_a·min(ḣ, 0): a hand above h0 but due there within T_a yields."""
+    robot = bhr6p
+    q = lowered(robot, kneeling, 0.09)  # hands ~9 cm above the ground, above h0 = 6 cm
+    plain = ArmCompliance(robot, DT, ArmComplianceConfig())
+    lead = ArmCompliance(robot, DT, ArmComplianceConfig(lead_time=0.05))
+    v = pitch_velocity(robot, q, 3.0, np.zeros(6), plain)  # pitching forwards: hands fall
+    obs = sensors(robot, q, v)
+    q_des = q[7:][plain.joint_indices]
+    a, b = plain.update(*obs, q_des), lead.update(*obs, q_des)
+    assert np.all(a.hand_rate < -0.5)  # approaching ...
+    assert np.all(a.hand_height > 0.06)  # above h0 ...
+    assert np.all(a.hand_height + 0.05 * a.hand_rate < 0.06)  # ... and due there within T_a
+    assert np.all(a.force == 0.0) and np.all(a.offsets == 0.0)
+    assert np.all(b.force > 0.0) and np.any(b.offsets != 0.0)
+    np.testing.assert_allclose(b.hand_height, a.hand_height)  # the logged height is measured
+    # at rest the anticipated height is the height: the same estimate
+    still = sensors(robot, q)
+    fresh = ArmCompliance(robot, DT, ArmComplianceConfig(lead_time=0.05))
+    np.testing.assert_allclose(
+        fresh.update(*still, q_des).force, ArmCompliance(robot, DT).update(*still, q_des).force
+    )
+
+
 def test_disabled_arms_estimate_but_do_not_move(bhr6p, kneeling):
     arms = ArmCompliance(bhr6p, DT, ArmComplianceConfig.from_dict({"preset": "rigid"}))
     q = lowered(bhr6p, kneeling, 0.16)

@@ -163,6 +163,11 @@ class ArmComplianceConfig(ConfigBase):
             ``B·ḣ`` and the model ``τ̇``, are taken at the end of the period, solved in
             closed form through ``J_z``) or ``"explicit"`` (the paper's Eq. (16) with
             the terms of this tick's measurement).
+        lead_time: [s] anticipation ``T_a`` of the hand height: Eq. (32) takes the height
+            predicted ``T_a`` ahead on approach, ``h + T_a·min(ḣ, 0)``, so that the virtual
+            contact (and the yield it drives) starts ``T_a + h0/|ḣ|`` before the touchdown
+            whatever the speed of the fall; 0 (default): the measured height, as printed.
+            Once the hand stops (on the ground, or rising) the prediction is the height.
     """
 
     enabled: bool = True
@@ -173,6 +178,7 @@ class ArmComplianceConfig(ConfigBase):
     ground_bodies: tuple[str, ...] = ("l_knee", "r_knee", "l_sole", "r_sole")
     torque_rate: TorqueRate = "approach"
     integration: Integration = "implicit"
+    lead_time: Annotated[float, NonNegative] = 0.0
 
     #: Named starting points of ``from_dict``'s ``preset`` key (set below the class).
     presets: ClassVar[Mapping[str, ArmComplianceConfig]] = MappingProxyType({})
@@ -475,6 +481,9 @@ class ArmCompliance:
         q = est.configuration(R_world_imu, q_joints)
         v = est.velocity(q, angular_velocity_imu, v_joints)
         h, hd = est.heights(q, v)
+        h_meas = h
+        if cfg.lead_time > 0.0:  # Eq. (32) on the anticipated height (lead_time)
+            h = h + cfg.lead_time * np.minimum(hd, 0.0)
         u = self._u
         for i, side in enumerate(SIDES):
             u[i] = robot.arm_joint_torques(q, side, self._unit, self._v_idx[i])  # J_z,iᵀ (30)
@@ -485,7 +494,7 @@ class ArmCompliance:
         force = self.impact.force(h, rate)
         tau = (u * force[:, None]).reshape(6)
         if not self.config.enabled:
-            return ArmComplianceState(self._zero6.copy(), h, hd, force, tau.copy())
+            return ArmComplianceState(self._zero6.copy(), h_meas, hd, force, tau.copy())
         qd = np.asarray(q_desired, dtype=float)
         if qd.shape != (6,):
             raise ParameterError("q_desired", qd.shape, "must have shape (6,)")
@@ -506,4 +515,4 @@ class ArmCompliance:
             # f^d = 0 is constant, so its estimated rate is 0: pass it (same result, skips
             # the f^d half of the rate filter).
             dq = self.controller.step(tau, 0.0, None, 0.0)
-        return ArmComplianceState(dq, h, hd, force, tau.copy())
+        return ArmComplianceState(dq, h_meas, hd, force, tau.copy())

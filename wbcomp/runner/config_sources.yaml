@@ -329,6 +329,7 @@ controller.config of arm_compliance:
   "arm_compliance.ground_bodies": "wbcomp's choice (the paper's knees, Sec. IV-B, and the soles)"
   "arm_compliance.torque_rate": "wbcomp's choice"
   "arm_compliance.integration": "wbcomp's choice (Eq. (31) as printed is explicit)"
+  "arm_compliance.lead_time": "wbcomp's choice (0: Eq. (32) on the measured height, as printed)"
 controller.config of fall_protection:
   "inner.name": "wbcomp's choice"
   "inner.config": "wbcomp's choice"
@@ -405,6 +406,7 @@ controller.config of fall_protection:
   "arm_compliance.ground_bodies": "wbcomp's choice (the paper's knees, Sec. IV-B, and the soles)"
   "arm_compliance.torque_rate": "wbcomp's choice"
   "arm_compliance.integration": "wbcomp's choice (Eq. (31) as printed is explicit)"
+  "arm_compliance.lead_time": "wbcomp's choice (0: Eq. (32) on the measured height, as printed)"
   "arm_hold.enabled": "wbcomp's choice (the paper holds no offsets)"
   "arm_hold.contact_height": "wbcomp's estimate"
   "arm_hold.delay": "wbcomp's estimate"
