@@ -16,7 +16,7 @@ Modes (overrides of the task's controller configuration):
 
 ``compliant``
     The task as written (``fall_forward``: fall_protection with the ``paper`` arm preset,
-    a 5.5 rad/s offset rate and h0 = 0.10 m; ``arm_lowering``: arm_compliance with the
+    a 5.5 rad/s offset rate and a 30 ms lead; ``arm_lowering``: arm_compliance with the
     ``paper`` preset).
 ``paper``
     The ``paper`` preset as it is (Eq. (32) values and the Table I axis, 5 rad/s), in

@@ -62,8 +62,8 @@ ADDITIONS: Mapping[str, Mapping[str, Any]] = {
 TASK_ADDITIONS: Mapping[str, Mapping[str, Mapping[str, Any] | None]] = {
     "arm_lowering": {},
     "fall_forward": {
-        "task tuning (h0 0.10 m, 5.5 rad/s)": {
-            "impact": {"rest_height": 0.10},
+        "task tuning (30 ms lead, 5.5 rad/s)": {
+            "lead_time": 0.03,
             "axis": {"dp_dot_limit": 5.5},
         },
         "arm_hold stage": None,

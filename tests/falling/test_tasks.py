@@ -112,11 +112,6 @@ def test_landed_arms_hold_their_offsets(fall):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="on torque-limited arms with the elbow held straight the compliant hands' peak is "
-    "4.2 kN against 6.1 kN rigid (30 % less, not 40 %); the chest check alone holds",
-)
 def test_compliant_arms_cut_the_hand_impact_and_protection_cuts_the_chest_impact(fall):
     c, r, n = (fall[k].metrics for k in ("compliant", "rigid", "none"))
     assert c["peak_hand_force_N"] <= 0.6 * r["peak_hand_force_N"]  # >= 40 % less

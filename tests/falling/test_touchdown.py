@@ -1,9 +1,9 @@
 """Why the compliant arms cut the hand impact of ``fall_forward`` under the torque limits.
 
-After the touchdown both arm modes are held by the arm joints' 6 rad/s velocity limit (the
-body drives the hand down faster than the arm can fold), so the compliance acts before it:
-its stroke must still be yielding when the hand lands, and the hand must land slower than
-a rigid arm's (``docs/falling.md``).
+The per-period peak is the hand's first touch, so the compliance acts before it: the yield
+starts ``lead_time`` ahead of the touchdown on the anticipated hand height, the shoulder
+pitch and the elbow have yielded when the hand lands, and the hand lands slower than a
+rigid arm's (``docs/falling.md``).
 """
 
 from __future__ import annotations
@@ -37,28 +37,28 @@ def _hand_descent_speed_before_touchdown(result) -> float:
 
 
 @pytest.mark.slow
-def test_compliant_arms_still_yield_when_the_hands_touch_down(landing):
-    """Every joint with a stroke is still yielding at the touchdown; the others never move.
+def test_compliant_arms_have_yielded_when_the_hands_touch_down(landing):
+    """Every joint with a stroke has yielded by the touchdown; the others never move.
 
-    The task gives the elbow no stroke: the torque-limited elbow (30 N·m) is the arm's weakest
-    joint, and a yield there tilts the forearm and lengthens the hand load's lever about it
-    until the elbow is back-driven and the arm folds; the shoulder pitch does the cushioning.
+    The task gives the shoulder pitch and the elbow a stroke and the roll none: the elbow's
+    flexion lifts the hand and moves it back, and a bent elbow gives the contact force a
+    lever about the torque-limited elbow, so the straight arm is no strut at the impact.
     """
     result = landing["compliant"]
     i = _touchdown_index(result)
     offsets = np.abs(np.asarray(result.log["ctrl/arm/offsets"]))
     stroke = np.tile(result.task.controller.config["arm_hold"]["offset_limit"], 2)
-    pitch = [0, 3]  # shoulder pitch of both arms
-    assert np.all(offsets[i, pitch] > 0.1)  # the yield is under way ...
-    assert np.all(offsets[i, pitch] < stroke[pitch])  # ... its stroke not used up
-    assert np.all(offsets[: i + 1] <= stroke + 1e-12)  # no joint beyond its stroke
+    moving = stroke > 0.0
+    assert np.all(offsets[i, moving] > 0.5 * stroke[moving])  # the yield is made ...
+    assert np.all(offsets[: i + 1] <= stroke + 1e-12)  # ... no joint beyond its stroke
+    assert np.all(offsets[:, ~moving] == 0.0)
 
 
 @pytest.mark.slow
 @pytest.mark.xfail(
     strict=True,
-    reason="on torque-limited arms with the elbow held straight the compliant hands land at "
-    "3.3 m/s against 4.4 m/s rigid (77 %, not under half)",
+    reason="on torque-limited arms the compliant hands land at 2.5 m/s against 4.4 m/s "
+    "rigid (57 %, not under half): the joints brake at the end of their stroke",
 )
 def test_compliant_hands_land_at_less_than_half_the_rigid_speed(landing):
     compliant = _hand_descent_speed_before_touchdown(landing["compliant"])
