@@ -49,9 +49,9 @@ controller:
     # instead of extending to the posture of the modelled chest touchdown), 0.3 s after it
     # into the posture the arm statics choose for the knee-to-hand distance measured then
     # (wbcomp/falling/rest_posture.py: every arm joint within 60 % of its torque limit
-    # under the resting load where the grid has one). The arms' frozen yield stays on top
-    # (keep_offsets; false: the blend re-extends the yielded arms against the ground and
-    # the built-in plant's shoulders rest at their torque limit, margin 0 instead of 0.72).
+    # under the resting load where the grid has one). The arms' offsets stay on top
+    # (keep_offsets; arm_hold returns them to zero 0.11 s after the touchdown, early in the
+    # first blend; false: the blend takes the command with them).
     # off: the robot rests on its toes and hands with the shoulders at their torque limit.
     rest: {enabled: true, keep_offsets: true}
 # The hands slide forwards at 3-4 m/s while the arms yield (the shoulder pitch moves the

@@ -6,7 +6,8 @@ Per control tick, from the sensors only (IMU and joint encoders, no hand force s
    above the knees and its rate ``ḣ``;
 2. the :class:`~wbcomp.falling.impact.VirtualImpactModel` turns them into the vertical
    force on each hand, ``F = -K·min(h - h0, 0) - B·min(ḣ, 0)`` (Eq. (32), damping gated by
-   ``h < h0``);
+   ``h < h0``), optionally on the height anticipated ``lead_time`` ahead on approach,
+   ``h + T_a·min(ḣ, 0)`` (the yield then starts a fixed time before the touchdown);
 3. ``τ = Jᵀ F`` maps it to the 3 compliant joints of each side (Eq. (30), through
    :meth:`wbcomp.Robot.arm_joint_torques` with ``F = [0, 0, F]`` the force *on* the hand);
 4. one compliance axis per arm joint, six axes in one vectorised
