@@ -74,12 +74,8 @@ def test_peak_forces_agree_with_a_4x_finer_substep(bhr6p, runs, task):
     _assert_peaks_close(*runs(task), "peak_contact_force_N", bhr6p.mass * 9.81)
 
 
-#: Tasks whose 20 ms peaks are not converged at the default substep.
-UNSETTLED = {
-    "fall_forward": "the blend into the resting posture 0.3 s after the hand touchdown "
-    "loads the knees for 20 ms with 367 N at 0.5 ms and 547 N at 0.125 ms (1.64 s); the "
-    "hands, soles and chest agree within 5 %",
-}
+#: Tasks whose 20 ms peaks are not converged at the default substep (none at present).
+UNSETTLED: dict[str, str] = {}
 
 
 @pytest.mark.slow
