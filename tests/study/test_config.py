@@ -117,7 +117,7 @@ def test_faults_study_is_the_fault_campaign():
     [
         ("smoke", 8),
         ("faults", 80),
-        ("falling", 80),
+        ("falling", 96),
         pytest.param("robustness", 1152, marks=pytest.mark.slow),
     ],
 )
