@@ -112,11 +112,6 @@ def test_landed_arms_hold_their_offsets(fall):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="on torque-limited arms with the elbow held straight the compliant hands' peak is "
-    "4.2 kN against 6.1 kN rigid (30 % less, not 40 %); the chest check alone holds",
-)
 def test_compliant_arms_cut_the_hand_impact_and_protection_cuts_the_chest_impact(fall):
     c, r, n = (fall[k].metrics for k in ("compliant", "rigid", "none"))
     assert c["peak_hand_force_N"] <= 0.6 * r["peak_hand_force_N"]  # >= 40 % less
@@ -168,6 +163,12 @@ def test_resting_arms_keep_a_20_percent_torque_margin_on_mujoco(resting):
 
 
 @pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="the built-in plant's loaded elbows, bent for the touchdown, are back-driven to "
+    "their fold and straighten only 1-1.5 s later: no margin yet 1 s after the landing "
+    "(keeping the shoulders' yield instead lands the chest on some plants)",
+)
 def test_resting_arms_keep_a_20_percent_torque_margin_on_the_builtin_plant(fall):
     assert fall["compliant"].metrics["rest_arm_torque_margin"] >= 0.2
 

@@ -93,9 +93,6 @@ def test_peak_forces_agree_with_a_4x_finer_substep(bhr6p, runs, task):
 
 #: Tasks whose 20 ms peaks are not converged at the default substep.
 UNSETTLED = {
-    "fall_forward": "the blend into the resting posture 0.3 s after the hand touchdown "
-    "loads the knees for 20 ms with 367 N at 0.5 ms and 547 N at 0.125 ms (1.64 s); the "
-    "hands, soles and chest agree within 5 %",
     "walk_ramp": "the right sole's 20 ms peak is 1176 N at 0.5 ms (8.6 s, stepping down) and "
     "1423 N at 0.125 ms (5.2 s, the blind step onto the plateau)",
 }
