@@ -44,6 +44,15 @@ controller:
       latch: true
       support_fraction: 0.0
       support_time: 0.1
+    # The hold of arms that land as struts (arm_strategy: strut, the hands under the
+    # shoulders: Talos): the shoulders yield, the straight elbows do not; frozen 0.05 s after
+    # the touchdown, then 80 % of the yield is kept while the arms carry the torso.
+    strut_hold:
+      offset_limit: [0.38, 0.0, 0.0]
+      delay: 0.05
+      latch: true
+      support_fraction: 0.8
+      support_time: 0.5
     # Rest on the knees and hands: 0.05 s after the first hand touchdown the whole body
     # blends (0.3 s) into the posture of the modelled touchdown (the legs keep their kneel
     # instead of extending to the posture of the modelled chest touchdown), 0.3 s after it

@@ -166,3 +166,24 @@ def test_talos_committed_strut_fall_is_reproduced_from_its_first_fall(talos):
     strut = strut_fall(wmap, config, motion, meta)
     assert strut is not None and strut.metadata["arm_strategy"] == "strut"
     np.testing.assert_allclose(strut.q, committed.q, atol=1e-6)
+
+
+@pytest.mark.parametrize(("strategy", "strut"), [("swing", False), ("strut", True), (None, False)])
+def test_a_strut_motion_takes_the_strut_hold_and_the_measured_hand_height(strategy, strut):
+    """A strut yields on the measured hand height (no lead_time) under ``strut_hold``."""
+    from types import SimpleNamespace
+
+    from wbcomp.falling.controller_config import FallProtectionConfig
+    from wbcomp.falling.controllers import FallProtectionController
+
+    config = FallProtectionConfig.from_dict(
+        {"arm_compliance": {"lead_time": 0.03}, "strut_hold": {"delay": 0.2}}
+    )
+    controller = FallProtectionController.__new__(FallProtectionController)
+    controller.config = config
+    metadata = {} if strategy is None else {"arm_strategy": strategy}
+    controller.motion = SimpleNamespace(metadata=metadata)  # type: ignore[assignment]
+    arms = controller._arm_config()
+    assert arms.lead_time == (0.0 if strut else 0.03)
+    assert dataclasses.replace(arms, lead_time=0.03) == config.arm_compliance
+    assert controller._arm_hold() == (config.strut_hold if strut else config.arm_hold)

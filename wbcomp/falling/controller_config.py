@@ -235,6 +235,9 @@ class FallProtectionConfig(ConfigBase):
         protective_motion: Protective motion stage.
         arm_compliance: Arm compliance stage (active after the detection only).
         arm_hold: When each arm's compliance offsets are frozen (after its touchdown).
+        strut_hold: ``arm_hold`` for a protective motion whose arms land as struts
+            (straight, the hands under the shoulders: ``arm_strategy``): a strut carries by
+            its alignment and is not cushioned by a bent elbow.
         rest: The resting posture after the touchdown (off by default).
     """
 
@@ -245,6 +248,7 @@ class FallProtectionConfig(ConfigBase):
     )
     arm_compliance: ArmComplianceConfig = field(default_factory=ArmComplianceConfig)
     arm_hold: ArmHoldStageConfig = field(default_factory=ArmHoldStageConfig)
+    strut_hold: ArmHoldStageConfig = field(default_factory=ArmHoldStageConfig)
     rest: RestStageConfig = field(default_factory=RestStageConfig)
 
     default_path: ClassVar[str] = "controller.config"

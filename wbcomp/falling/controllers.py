@@ -61,6 +61,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -219,11 +220,12 @@ class FallProtectionController:
             raise ParameterError(
                 "protective_motion", self.motion.joint_names, "joint names differ from robot"
             )
-        self.arms = ArmCompliance(robot, dt, cfg.arm_compliance, self._compliant_joints())
+        self.arms = ArmCompliance(robot, dt, self._arm_config(), self._compliant_joints())
         self._idx = self.arms.joint_indices
-        limit = cfg.arm_hold.offset_limit
+        self._hold = self._arm_hold()
+        limit = self._hold.offset_limit
         self._offset_limit = None if limit is None else np.tile(np.asarray(limit, float), 2)
-        if self._offset_limit is not None and cfg.arm_hold.limit_mode == "core":
+        if self._offset_limit is not None and self._hold.limit_mode == "core":
             self.arms.set_stroke_limit(self._offset_limit)
         self._rest_candidates: list[RestCandidate] = []
         self._rest_first: RestCandidate | None = None
@@ -236,6 +238,24 @@ class FallProtectionController:
                     self._rest_candidates, distance, cfg.rest.posture
                 )
         self._reset_state()
+
+    def _arm_config(self) -> Any:
+        """The arm compliance settings for the motion's arm strategy.
+
+        A strut lands on straight arms, the hands under the shoulders: its contact force
+        passes along the arm, and a yield started early (``lead_time``) would fold the
+        elbows before the touchdown. Eq. (32) then acts on the measured hand height.
+        """
+        arms = self.config.arm_compliance
+        return replace(arms, lead_time=0.0) if self._struts() else arms
+
+    def _struts(self) -> bool:
+        """Whether the protective motion lands the arms as struts (``arm_strategy``)."""
+        return self.motion is not None and self.motion.metadata.get("arm_strategy") == "strut"
+
+    def _arm_hold(self) -> Any:
+        """``strut_hold`` for a strut motion, else ``arm_hold``."""
+        return self.config.strut_hold if self._struts() else self.config.arm_hold
 
     def _compliant_joints(self) -> dict[str, tuple[str, str, str]] | None:
         """(swing, roll, elbow) per arm in the motion's posture at the hand touchdown."""
@@ -311,7 +331,7 @@ class FallProtectionController:
 
     def _hold_offsets(self, t: float, state: Any) -> np.ndarray:
         """Compliance offsets with the sides that have landed frozen (``arm_hold``)."""
-        hold = self.config.arm_hold
+        hold = self._hold
         offsets = np.asarray(state.offsets, dtype=float)
         limit = self._offset_limit
         if limit is not None and hold.limit_mode == "clip":
