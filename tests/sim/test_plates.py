@@ -13,7 +13,7 @@ from wbcomp.sim import (
 )
 from wbcomp.sim import _kernels as _k
 from wbcomp.sim.contact import ContactModel
-from wbcomp.sim.plates import sole_corners, sole_penetrations
+from wbcomp.sim.plates import plate_row, sole_corners, sole_penetrations
 
 from .plate_terrain import LIFT, blocks_between_the_points, rough_under_the_feet, stand
 
@@ -91,40 +91,121 @@ def test_a_rough_field_never_reaches_through_a_sole_plate(bhr6p, seed):
     assert deepest <= 0.002
 
 
-def _edge_plate(yaw):
-    """A sole plate 2 mm into a box whose edge runs under it along x, turned by ``yaw``."""
-    sole = np.array(
-        [[0.135, -0.08, 0.0], [0.135, 0.08, 0.0], [-0.135, 0.08, 0.0], [-0.135, -0.08, 0.0]]
-    )
-    n_slots = 8
+_K_OWN = 1e5  # [N/m] per own point of the test sole: 9 points, 9e5 N/m flat
+_SOLE = np.array(
+    [[0.135, -0.08, 0.0], [0.135, 0.08, 0.0], [-0.135, 0.08, 0.0], [-0.135, -0.08, 0.0]]
+)
+
+
+def _slots(box, rot=None, n_slots=8, config=None):
+    """A sole plate's slots against ``box`` (the plate at z = 0, its 9 own points aside)."""
+    config = config if config is not None else ContactConfig(friction=0.8, plate_share=False)
     body = type(
-        "B", (), {"name": "s", "points": np.zeros((n_slots, 3)), "stiffness": 1e5, "damping": 0.0}
+        "B", (), {"name": "s", "points": np.zeros((n_slots, 3)), "stiffness": 1.0, "damping": 0.0}
     )
-    P = ContactModel([body], ContactConfig(friction=0.8)).point_array(5e-4)
+    P = ContactModel([body], config).point_array(5e-4)
     P[_k.FEAT] = -1.0
-    PL = np.zeros((1, _k.N_PLCOLS))
-    PL[0, _k.PL_LO], PL[0, _k.PL_HI] = 0, n_slots
-    PL[0, _k.PL_CORNERS : _k.PL_CORNERS + 12] = sole.ravel()
-    PL[0, _k.PL_DMAX], PL[0, _k.PL_DRIFT] = 0.01, 0.005
-    box = BoxConfig(center=(0.0, -0.5), size=(1.0, 1.0), height=0.002)  # edge at y = 0
+    own = (np.full(9, _K_OWN), np.full(9, 0.01 * _K_OWN))
+    PL = plate_row(_SOLE, 0, (0, n_slots), own, config, 5e-4)[None]
     BX = Terrain(TerrainConfig(boxes=(box,))).boxes
     trans = (np.zeros(3),)
-    _k.plate_slots(P, PL, BX, (np.eye(3),), trans)  # the slots take the edge, anchors set
-    c, s = np.cos(yaw), np.sin(yaw)
-    _k.plate_slots(P, PL, BX, (np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]),), trans)
+    _k.plate_slots(P, PL, BX, (np.eye(3),), trans)  # the slots take the features, anchors set
+    if rot is not None:
+        _k.plate_slots(P, PL, BX, (rot,), trans)
     P[_k.VEL : _k.VEL + 3] = 0.0
     _k.point_forces(P, True, 0.01)
-    held = P[_k.DEPTH] > 0.0
+    return P, P[_k.DEPTH] > 0.0
+
+
+def _edge_plate(yaw):
+    """A sole plate 2 mm into a box whose edge runs under it along x, turned by ``yaw``."""
+    box = BoxConfig(center=(0.0, -0.5), size=(1.0, 1.0), height=0.002)  # edge at y = 0
+    c, s = np.cos(yaw), np.sin(yaw)
+    P, held = _slots(box, np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]))
     f, r = P[_k.FSTAR : _k.FSTAR + 3, held], P[_k.PTS : _k.PTS + 3, held]
     moment = float(np.sum(r[0] * f[1] - r[1] * f[0]))
     limit = float(np.sum(0.8 * P[_k.FN, held] * np.hypot(r[0], r[1])))
     return moment, limit, int(held.sum())
 
 
+def _slot_stiffness(length):
+    """[N/m] of one end of ``length`` [m] of edge under the test sole (module docstring)."""
+    return _K_OWN + 9 * _K_OWN / 0.16 * length / 2
+
+
 def test_a_sole_on_one_edge_resists_a_yaw_moment_up_to_its_friction_limit():
     small, limit, n_held = _edge_plate(1e-4)
     assert n_held == 2  # where the box edge crosses the sole's front and back edges
-    assert small == pytest.approx(-1e5 * 1e-4 * 2 * 0.135**2, rel=0.02)  # the stick springs
+    k = _slot_stiffness(0.27)
+    assert small == pytest.approx(-k * 1e-4 * 2 * 0.135**2, rel=0.02)  # the stick springs
     large, limit, _ = _edge_plate(0.03)
-    assert limit == pytest.approx(0.8 * 2 * 200.0 * 0.135, rel=0.02)  # 2 × 200 N at 0.135 m
+    assert limit == pytest.approx(0.8 * 2 * k * 0.002 * 0.135, rel=0.02)  # 2 ends at 0.135 m
     assert large == pytest.approx(-limit, rel=1e-3)  # (the slip is a chord of the turn)
+
+
+def test_an_edge_under_the_sole_is_a_line_foundation_along_it():
+    d = 0.002  # [m]
+    across = BoxConfig(center=(0.5 + 0.05, 0.0), size=(1.0, 1.0), height=d)  # x > 0.05
+    P, held = _slots(across)
+    assert held.sum() == 2
+    # as stiff as the sole flat on the ground (9e5 N/m), plus one own point at each end
+    assert P[_k.FN, held].sum() == pytest.approx((9 * _K_OWN + 2 * _K_OWN) * d)
+    np.testing.assert_allclose(P[_k.C_N, held], 0.01 * P[_k.K_N, held])  # the sole's ratio
+    block = BoxConfig(center=(0.05, 0.02), size=(0.03, 0.02), height=d)  # inside the sole
+    P, held = _slots(block)
+    assert held.sum() == 4  # its corners, each with half of its two edges
+    expected = 4 * _K_OWN + 9 * _K_OWN / 0.16 * 2 * (0.03 + 0.02)
+    assert P[_k.FN, held].sum() == pytest.approx(expected * d)
+
+
+def test_only_the_part_of_an_edge_through_the_sole_is_lumped():
+    tilt = 0.01  # [rad] about x: the plate's +y side higher
+    rot = np.array(
+        [[1.0, 0.0, 0.0], [0.0, np.cos(tilt), -np.sin(tilt)], [0.0, np.sin(tilt), np.cos(tilt)]]
+    )
+    box = BoxConfig(center=(0.5 + 0.05, 0.0), size=(1.0, 1.0), height=0.0004)  # x > 0.05
+    P, held = _slots(box, rot, config=ContactConfig(plate_point_ratio=1e-9, plate_share=False))
+    assert held.sum() == 1  # the edge's -y end; the +y end is above the box
+    # the edge reaches through the plate from its -y end (y = -0.08 m) to y = 0.04 m
+    inside = (0.08 + 0.0004 / np.sin(tilt)) * np.cos(tilt)  # [m]
+    assert inside == pytest.approx(0.12, rel=1e-3)
+    k_l = 9 * _K_OWN / 0.16
+    assert P[_k.K_N, held][0] == pytest.approx(k_l * inside / 2, rel=1e-3)  # a triangle
+    assert P[_k.DEPTH, held][0] == pytest.approx(0.0004 + 0.08 * np.sin(tilt), rel=1e-3)
+
+
+def test_a_sliver_of_a_box_beside_the_sole_counts_as_its_side_is_reached():
+    box = BoxConfig(center=(0.135 + 0.2 - 0.001, 0.0), size=(0.4, 0.4), height=0.02)
+    assert _depth(TerrainConfig(boxes=(box,)), _plate(0.0)) == pytest.approx(0.001)
+
+
+def _shared(depths, share=True):
+    """Stiffness [N/m] of 9 own points of the test sole at ``depths`` [m] after the plates."""
+    config = ContactConfig(plate_share=share)
+    body = type(
+        "B", (), {"name": "s", "points": np.zeros((13, 3)), "stiffness": _K_OWN, "damping": 1e3}
+    )
+    P = ContactModel([body], config).point_array(5e-4)
+    P[_k.FEAT] = -1.0
+    own = (P[_k.K_N, :9].copy(), P[_k.C_N, :9].copy())
+    PL = plate_row(_SOLE, 0, (9, 13), own, config, 5e-4)[None]
+    P[_k.DEPTH, :9] = depths
+    _k.plate_slots(P, PL, Terrain(TerrainConfig()).boxes, (np.eye(3),), (np.zeros(3),))
+    return P[_k.K_N, :9], P[_k.C_N, :9]
+
+
+def test_a_sole_on_one_edge_is_as_stiff_as_flat():
+    k, c = _shared(np.full(9, 0.001))
+    np.testing.assert_allclose(k, _K_OWN)  # flat: the robot's own per-point value
+    np.testing.assert_allclose(c, 1e3)
+    edge = np.where(np.arange(9) < 3, 0.001, -0.001)
+    k, c = _shared(edge)
+    np.testing.assert_allclose(k[:3], 9 * _K_OWN / 3)  # the 3 points there carry it all
+    np.testing.assert_allclose(c[:3], 3e3)
+    tilted = np.linspace(0.002, -0.002, 9)
+    k, _ = _shared(tilted)
+    inside = tilted > 0
+    force = np.sum(k[inside] * tilted[inside])
+    assert force == pytest.approx(9 * _K_OWN * np.sum(tilted[inside] ** 2) / tilted[inside].sum())
+    k, _ = _shared(edge, share=False)
+    np.testing.assert_allclose(k, _K_OWN)

@@ -92,7 +92,15 @@ PL_JOINT, PL_LO, PL_HI = range(3)  # placement index; the plate's slot columns l
 PL_CORNERS = 3  # 3..14: the (4, 3) sole corners [m] in the joint frame
 PL_DMAX = 15  # [m] deepest feature a slot takes (deeper: a side face's business)
 PL_DRIFT = 16  # [m] slip of a slot's material point from its feature before it re-seats
-N_PLCOLS = 17
+PL_KLINE = 17  # [N/m²] stiffness per metre of terrain edge under the plate (plates.py)
+PL_KPOINT = 18  # [N/m] stiffness of a slot apart from its edges' (plates.py)
+PL_CN = 19  # [N·s/m] normal damping of a slot or shared point (one own point's)
+PL_KT = 20  # tangential / normal stiffness of a slot
+PL_CT = 21  # tangential / normal damping of a slot
+PL_H = 22  # [s] integration step of the slots' velocity gains
+PL_OWN = 23  # first column of the sole's own points (they end at PL_LO)
+PL_KFLAT = 24  # [N/m] the sole's flat stiffness, shared by its own points in contact
+N_PLCOLS = 25
 # Rows of the per-point int array PI (3, n_points): body, placement (index into rots), active.
 BODY, JOINT, ACTIVE = range(3)
 # Rows of the per-joint array JA (n_rows, n_joints).
@@ -450,11 +458,48 @@ def plate_vertices(C: np.ndarray, BX: np.ndarray, j: int, V: np.ndarray) -> int:
 
 
 @_njit
+def _footprint_overlap(C: np.ndarray, BX: np.ndarray, j: int) -> float:  # pragma: no cover
+    """Least horizontal shift [m] separating plate ``C``'s top view from box ``j``'s footprint.
+
+    The separating-axis test on the two parallelograms' edge normals (the box's axes and
+    the plate's projected edges): the smallest overlap of their projections (<= 0: apart).
+    """
+    B = np.empty((4, 2))
+    _box_corners(BX, j, B)
+    axes = np.empty((4, 2))
+    axes[0, 0], axes[0, 1] = BX[B_COS, j], BX[B_SIN, j]
+    axes[1, 0], axes[1, 1] = -BX[B_SIN, j], BX[B_COS, j]
+    for a, e in ((2, 1), (3, 3)):
+        ex = C[e, 0] - C[0, 0]
+        ey = C[e, 1] - C[0, 1]
+        norm = math.hypot(ex, ey)
+        axes[a, 0] = -ey / norm if norm > 0.0 else 0.0
+        axes[a, 1] = ex / norm if norm > 0.0 else 0.0
+    least = np.inf
+    for a in range(4):
+        lo_c = np.inf
+        hi_c = -np.inf
+        lo_b = np.inf
+        hi_b = -np.inf
+        for k in range(4):
+            pc = axes[a, 0] * C[k, 0] + axes[a, 1] * C[k, 1]
+            pb = axes[a, 0] * B[k, 0] + axes[a, 1] * B[k, 1]
+            lo_c, hi_c = min(lo_c, pc), max(hi_c, pc)
+            lo_b, hi_b = min(lo_b, pb), max(hi_b, pb)
+        overlap = min(hi_c - lo_b, hi_b - lo_c)
+        least = min(least, overlap)
+    return least
+
+
+@_njit
 def plate_penetration(C: np.ndarray, BX: np.ndarray, ground: float) -> float:  # pragma: no cover
     """Largest depth [m] of the terrain through the plate of corners ``C`` (4, 3) [m].
 
-    The ground against the plate's corners, every box top against the plate
-    (:func:`plate_vertices`); 0 when nothing reaches through the plate's face.
+    The ground against the plate's corners; every box against the plate: the least of
+    the box top's largest height over the plate's face (:func:`plate_vertices`) and the
+    horizontal shift that clears the box's footprint (:func:`_footprint_overlap`), so a
+    plate pressed against a box's side over a sliver of its top view counts that sliver,
+    as the box's side face does; 0 when nothing reaches through the plate's face.
     """
     depth = 0.0
     for k in range(4):
@@ -464,9 +509,13 @@ def plate_penetration(C: np.ndarray, BX: np.ndarray, ground: float) -> float:  #
     V = np.empty((24, 4))
     for j in range(BX.shape[1]):
         m = plate_vertices(C, BX, j, V)
+        top = 0.0
         for i in range(m):
-            if V[i, 2] > depth:
-                depth = V[i, 2]
+            if V[i, 2] > top:
+                top = V[i, 2]
+        if top > depth:
+            top = min(top, _footprint_overlap(C, BX, j))
+            depth = max(depth, top)
     return depth
 
 
@@ -496,16 +545,65 @@ def _plate_pose(
 
 
 @_njit
+def _edge_shares(
+    BX: np.ndarray, j: int, V: np.ndarray, m: int, S: np.ndarray
+) -> None:  # pragma: no cover
+    """Length [m] of box ``j``'s top edges under the plate lumped at each vertex of ``V``.
+
+    Each box top edge runs under the plate between two vertices of :func:`plate_vertices`
+    (box corners inside the plate, crossings with the plate's edges). Of the part of it
+    that reaches through the plate (depth > 0, affine along the edge), each end takes
+    half: ``S[i]`` sums the halves at vertex ``i`` (0 at the plate's own corners), so
+    that springs ``k_l S[i]`` at the ends give the force of a line foundation of
+    stiffness ``k_l`` [N/m²] along the edges (the trapezoidal rule, exact for the force).
+    """
+    B = np.empty((4, 2))
+    _box_corners(BX, j, B)
+    for i in range(m):
+        S[i] = 0.0
+    for k in range(4):
+        ex = B[(k + 1) % 4, 0] - B[k, 0]
+        ey = B[(k + 1) % 4, 1] - B[k, 1]
+        lo = -1
+        hi = -1
+        for i in range(m):
+            kind = int(V[i, 3])
+            on = kind == k or kind == (k + 1) % 4 or (kind >= 8 + 4 * k and kind < 12 + 4 * k)
+            if not on:
+                continue
+            t = ex * V[i, 0] + ey * V[i, 1]
+            if lo < 0 or t < ex * V[lo, 0] + ey * V[lo, 1]:
+                lo = i
+            if hi < 0 or t > ex * V[hi, 0] + ey * V[hi, 1]:
+                hi = i
+        if lo < 0 or lo == hi:
+            continue
+        length = math.hypot(V[hi, 0] - V[lo, 0], V[hi, 1] - V[lo, 1])
+        da = V[lo, 2]
+        db = V[hi, 2]
+        if da > 0.0 and db > 0.0:
+            S[lo] += 0.5 * length
+            S[hi] += 0.5 * length
+        elif da > 0.0:
+            S[lo] += 0.5 * length * da / (da - db)
+        elif db > 0.0:
+            S[hi] += 0.5 * length * db / (db - da)
+
+
+@_njit
 def _plate_candidates(
     C: np.ndarray, BX: np.ndarray, dmax: float, nz: float, CAND: np.ndarray
 ) -> int:  # pragma: no cover
-    """Box-top features reaching through plate ``C``: rows x, y [m], depth [m], feature id.
+    """Box-top features reaching through plate ``C``: x, y [m], depth [m], feature id, share [m].
 
     The box top corners over the plate and the crossings of the box top edges with the
     plate's edges (its own corners are contact points already), ``0 < depth < dmax``
-    along the plate's normal.
+    along the plate's normal and no deeper than the plate overlaps the box's footprint
+    (deeper, the box's side face is nearer, as in :func:`plate_penetration`), each with
+    its share of the edge length under the plate (:func:`_edge_shares`).
     """
     V = np.empty((24, 4))
+    S = np.empty(24)
     cx = 0.25 * (C[0, 0] + C[1, 0] + C[2, 0] + C[3, 0])
     cy = 0.25 * (C[0, 1] + C[1, 1] + C[2, 1] + C[3, 1])
     reach = 0.0
@@ -517,17 +615,69 @@ def _plate_candidates(
         if math.hypot(BX[B_CX, j] - cx, BX[B_CY, j] - cy) > reach + BX[B_HX, j] + BX[B_HY, j]:
             continue
         m = plate_vertices(C, BX, j, V)
+        _edge_shares(BX, j, V, m, S)
+        side = _footprint_overlap(C, BX, j)
         for i in range(m):
             kind = V[i, 3]
             d = V[i, 2] * nz
-            if (kind >= 4.0 and kind < 8.0) or not (d > 0.0 and d < dmax) or nc >= CAND.shape[0]:
+            if (kind >= 4.0 and kind < 8.0) or not (d > 0.0 and d < dmax and S[i] > 0.0):
+                continue
+            if d > side:  # a sliver of the box's top view: its side face's business
+                continue
+            if nc >= CAND.shape[0]:
                 continue
             CAND[nc, 0] = V[i, 0]
             CAND[nc, 1] = V[i, 1]
             CAND[nc, 2] = d
             CAND[nc, 3] = 24.0 * j + kind
+            CAND[nc, 4] = S[i]
             nc += 1
     return nc
+
+
+@_njit
+def _share_own(P: np.ndarray, PL: np.ndarray, p: int) -> None:  # pragma: no cover
+    """The sole's own points in contact share its flat stiffness ``PL_KFLAT`` by depth.
+
+    Point ``i`` of depth ``d_i > 0`` gets ``k_i = K d_i / Σ d_j`` (its force
+    ``K d_i² / Σ d_j``): flat on a face, each of the n points has ``K / n`` (the
+    robot's own value); on one edge or corner, the few points there carry the whole
+    plate's ``K``, continuously as points come into contact.
+    """
+    lo = int(PL[p, PL_OWN])
+    hi = int(PL[p, PL_LO])
+    total = 0.0
+    for i in range(lo, hi):
+        if P[DEPTH, i] > 0.0:
+            total += P[DEPTH, i]
+    if not total > 0.0:
+        return
+    for i in range(lo, hi):
+        if P[DEPTH, i] > 0.0:
+            _point_stiffness(P, i, PL, p, PL[p, PL_KFLAT] * P[DEPTH, i] / total)
+
+
+@_njit
+def _point_stiffness(
+    P: np.ndarray, c: int, PL: np.ndarray, p: int, k: float
+) -> None:  # pragma: no cover
+    """Point ``c``'s spring ``k`` [N/m] and stick spring; its damper one own point's ``PL_CN``.
+
+    The damper does not grow with the spring: a point carrying a whole sole's
+    stiffness (a lone corner in contact) with a whole sole's damper would meet the
+    ground at impact speed with that damper's force.
+    """
+    cn = PL[p, PL_CN]
+    kt = PL[p, PL_KT] * k
+    ct = PL[p, PL_CT] * cn
+    h = PL[p, PL_H]
+    P[K_N, c] = k
+    P[C_N, c] = cn
+    P[K_T, c] = kt
+    P[C_T, c] = ct
+    P[INV_KT, c] = 1.0 / kt if kt > 0.0 else 0.0
+    P[GAIN_N, c] = cn + h * k
+    P[GAIN_T, c] = ct + h * kt
 
 
 @_njit
@@ -562,12 +712,15 @@ def plate_slots(
     Each box-top feature reaching through a sole (:func:`_plate_candidates`) is held by
     one slot of that sole: a material point of the sole's face above the feature, with
     the feature's depth and the sole's normal, so a block between the sole's own points
-    carries it and several features transmit a friction moment. A slot keeps its
+    carries it and several features transmit a friction moment. Its spring is a point
+    contact's (``PL_KPOINT``) plus the line foundation of the sole along the terrain
+    edges it lumps (:func:`_edge_shares`, ``PL_KLINE``), its damper and stick spring in
+    the sole's own ratios to the stiffness. A slot keeps its
     feature while it lasts (its stick anchor too), re-seats over it when its material
     point has slipped more than ``PL_DRIFT``, and frees when the feature is gone.
     """
     C = np.empty((4, 3))
-    CAND = np.empty((96, 4))
+    CAND = np.empty((96, 5))
     used = np.zeros(96, dtype=np.bool_)
     for p in range(PL.shape[0]):
         n = _plate_pose(PL, p, rots, trans, C)
@@ -597,6 +750,7 @@ def plate_slots(
                 continue
             used[found] = True
             P[DEPTH, c] = CAND[found, 2]
+            _point_stiffness(P, c, PL, p, PL[p, PL_KPOINT] + PL[p, PL_KLINE] * CAND[found, 4])
             if (
                 math.hypot(P[PTS, c] - CAND[found, 0], P[PTS + 1, c] - CAND[found, 1])
                 > PL[p, PL_DRIFT]
@@ -612,12 +766,15 @@ def plate_slots(
                 break
             P[FEAT, c] = CAND[i, 3]
             P[DEPTH, c] = CAND[i, 2]
+            _point_stiffness(P, c, PL, p, PL[p, PL_KPOINT] + PL[p, PL_KLINE] * CAND[i, 4])
             _seat(P, c, C, n, CAND[i, 0], CAND[i, 1], rot, pos)
             for r in range(3):
                 P[ANC + r, c] = P[PTS + r, c]
         for c in range(lo, hi):
             for r in range(3):
                 P[NORMAL + r, c] = n[r]
+        if PL[p, PL_KFLAT] > 0.0:
+            _share_own(P, PL, p)
 
 
 @_njit

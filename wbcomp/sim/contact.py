@@ -83,6 +83,16 @@ class ContactConfig(ConfigBase):
             deeper, a box side face stops the sole's own points).
         plate_drift: [m] slip of a plate contact's material point from its feature
             before it re-seats over it (wbcomp's estimate).
+        plate_line_ratio: Stiffness of a sole along a terrain edge under it, per metre
+            of edge, as a fraction of the sole's flat stiffness per metre of its width
+            (:mod:`wbcomp.sim.plates`; wbcomp's estimate: 1, a terrain edge across the
+            whole sole is as stiff as the sole flat on the ground).
+        plate_point_ratio: Stiffness of a sole at a terrain feature apart from its edges
+            (a box corner pressed into the sole), as a fraction of one of the sole's own
+            points' (wbcomp's estimate: 1).
+        plate_share: A sole's own points in contact share its flat stiffness by depth
+            (:mod:`wbcomp.sim.plates`), so a sole on one edge or corner is as stiff as
+            flat; else each point keeps the robot's per-point stiffness.
     """
 
     friction: Annotated[float, NonNegative] = 0.8
@@ -96,6 +106,9 @@ class ContactConfig(ConfigBase):
     plate_slots: Annotated[int, Positive] = 16
     plate_depth: Annotated[float, Positive] = 0.01
     plate_drift: Annotated[float, Positive] = 0.005
+    plate_line_ratio: Annotated[float, Positive] = 1.0
+    plate_point_ratio: Annotated[float, Positive] = 1.0
+    plate_share: bool = True
 
 
 class ContactModel:

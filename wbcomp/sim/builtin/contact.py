@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import _kernels as _k
 from ..contact import ContactConfig
-from ..plates import sole_corners, sole_penetrations
+from ..plates import plate_row, sole_corners, sole_penetrations
 
 if TYPE_CHECKING:
     from ..simulator import ContactSimulator
@@ -82,12 +82,9 @@ def setup_plates(sim: ContactSimulator, P: np.ndarray, starts: np.ndarray) -> No
         own[lo:hi] = False
         frame = model.frames[sim._body_fids[b]]
         local = corners[body.name][1] @ frame.placement.rotation.T + frame.placement.translation
-        row = np.zeros(_k.N_PLCOLS)
-        row[_k.PL_JOINT] = int(frame.parentJoint)
-        row[_k.PL_LO], row[_k.PL_HI] = lo, hi
-        row[_k.PL_CORNERS : _k.PL_CORNERS + 12] = local.ravel()
-        row[_k.PL_DMAX], row[_k.PL_DRIFT] = cfg.plate_depth, cfg.plate_drift
-        rows.append(row)
+        own_k, own_c = P[_k.K_N, starts[b] : lo], P[_k.C_N, starts[b] : lo]
+        joint = int(frame.parentJoint)
+        rows.append(plate_row(local, joint, (lo, hi), (own_k, own_c), cfg, sim._h))
     sim._kPL = np.array(rows).reshape(-1, _k.N_PLCOLS)
     sim._own = own
     P[_k.FEAT] = -1.0
