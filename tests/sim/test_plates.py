@@ -150,7 +150,7 @@ def test_an_edge_under_the_sole_is_a_line_foundation_along_it():
     assert held.sum() == 2
     # as stiff as the sole flat on the ground (9e5 N/m), plus one own point at each end
     assert P[_k.FN, held].sum() == pytest.approx((9 * _K_OWN + 2 * _K_OWN) * d)
-    np.testing.assert_allclose(P[_k.C_N, held], 0.01 * P[_k.K_N, held])  # the sole's ratio
+    np.testing.assert_allclose(P[_k.C_N, held], 0.01 * _K_OWN)  # one own point's damper
     block = BoxConfig(center=(0.05, 0.02), size=(0.03, 0.02), height=d)  # inside the sole
     P, held = _slots(block)
     assert held.sum() == 4  # its corners, each with half of its two edges
@@ -201,7 +201,9 @@ def test_a_sole_on_one_edge_is_as_stiff_as_flat():
     edge = np.where(np.arange(9) < 3, 0.001, -0.001)
     k, c = _shared(edge)
     np.testing.assert_allclose(k[:3], 9 * _K_OWN / 3)  # the 3 points there carry it all
-    np.testing.assert_allclose(c[:3], 3e3)
+    np.testing.assert_allclose(c[:3], 1e3)  # each with one point's damper, not 3
+    k, c = _shared(np.where(np.arange(9) == 0, 0.001, -0.001))
+    assert k[0] == pytest.approx(9 * _K_OWN) and c[0] == pytest.approx(1e3)  # a lone corner
     tilted = np.linspace(0.002, -0.002, 9)
     k, _ = _shared(tilted)
     inside = tilted > 0

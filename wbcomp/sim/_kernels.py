@@ -714,10 +714,10 @@ def plate_slots(
     the feature's depth and the sole's normal, so a block between the sole's own points
     carries it and several features transmit a friction moment. Its spring is a point
     contact's (``PL_KPOINT``) plus the line foundation of the sole along the terrain
-    edges it lumps (:func:`_edge_shares`, ``PL_KLINE``), its damper and stick spring in
-    the sole's own ratios to the stiffness. A slot keeps its
-    feature while it lasts (its stick anchor too), re-seats over it when its material
-    point has slipped more than ``PL_DRIFT``, and frees when the feature is gone.
+    edges it lumps (:func:`_edge_shares`, ``PL_KLINE``), its stick spring in the sole's
+    ratio to the stiffness, its damper one own point's (:func:`_point_stiffness`). A slot
+    keeps its feature while it lasts (its stick anchor too), re-seats over it when its
+    material point has slipped more than ``PL_DRIFT``, and frees when the feature is gone.
     """
     C = np.empty((4, 3))
     CAND = np.empty((96, 5))

@@ -7,8 +7,9 @@ ground and of every box top through each sole's face (``plate_penetration`` in
 :mod:`wbcomp.sim._kernels`: the vertices of each box top over the plate, where the depth
 is largest, or the overlap of the box's and the plate's top views where that is less: a
 sole pressed against a box's side over a sliver of its top view is that far into the
-box, whatever the box's height). Both plants report it in their ground truth (the soles' entries of
-``penetration_by_body``), so a block rising between a sole's contact points shows.
+box, whatever the box's height). Both plants report it in their ground truth (the soles'
+entries of ``penetration_by_body``), so a block rising between a sole's contact points
+shows.
 
 In the built-in plant the plate is also a contact model (``sim.contact.plates``,
 ``plate_slots`` in :mod:`wbcomp.sim._kernels`): each box-top corner or edge crossing
@@ -25,8 +26,12 @@ of an edge reaching through the sole, of length ``L`` [m], is lumped at its two 
 ``k_l L / 2`` each (the trapezoidal rule: the foundation's exact force when the depth is
 affine along the edge; only the penetrating part when one end is out). Each end adds a
 point stiffness, ``plate_point_ratio`` × one own point's (a box corner clipping the sole
-over a few millimetres of edge is still a point contact). Damping and the stick spring
-keep the sole's own ratios to the stiffness (:func:`plate_row`).
+over a few millimetres of edge is still a point contact). The stick spring keeps the
+sole's ratio to the stiffness; the damper of every such point is one own point's
+(:func:`plate_row`), not the stiffness's share of the sole's: a lone corner carrying
+``K_flat`` with the whole sole's damper meets the ground at a fall's impact speed
+(7 m/s) with 9 times one point's damping force (60 kN on BHR-6P), which drove the
+torque-saturated solve of a fallen robot to diverge.
 
 The sole's own points follow the same rule against faces (``plate_share``): those in
 contact share the sole's flat stiffness ``K_flat`` by depth, point ``i`` of depth
@@ -34,9 +39,9 @@ contact share the sole's flat stiffness ``K_flat`` by depth, point ``i`` of dept
 ``K_flat / n``, the robot's own per-point value, so the sole's stiffness on flat ground
 is unchanged; rolled onto one edge or corner the few points there carry the whole
 ``K_flat`` (the total force ``K_flat Σ d_i² / Σ d_j``, continuous as points come into
-contact), where fixed per-point springs would carry a third of it on an edge. Like the
-slots, this acts on terrain with boxes; on flat terrain the simulator's flat-ground path
-keeps the fixed per-point springs.
+contact), where fixed per-point springs would carry a third of it on an edge; each
+keeps the robot's own per-point damper. Like the slots, this acts on terrain with boxes;
+on flat terrain the simulator's flat-ground path keeps the fixed per-point springs.
 """
 
 from __future__ import annotations
