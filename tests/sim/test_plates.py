@@ -150,7 +150,7 @@ def test_an_edge_under_the_sole_is_a_line_foundation_along_it():
     assert held.sum() == 2
     # as stiff as the sole flat on the ground (9e5 N/m), plus one own point at each end
     assert P[_k.FN, held].sum() == pytest.approx((9 * _K_OWN + 2 * _K_OWN) * d)
-    np.testing.assert_allclose(P[_k.C_N, held], 0.01 * _K_OWN)  # one own point's damper
+    np.testing.assert_allclose(P[_k.C_N, held], 0.01 * P[_k.K_N, held])  # the sole's ratio
     block = BoxConfig(center=(0.05, 0.02), size=(0.03, 0.02), height=d)  # inside the sole
     P, held = _slots(block)
     assert held.sum() == 4  # its corners, each with half of its two edges
@@ -179,35 +179,38 @@ def test_a_sliver_of_a_box_beside_the_sole_counts_as_its_side_is_reached():
     assert _depth(TerrainConfig(boxes=(box,)), _plate(0.0)) == pytest.approx(0.001)
 
 
-def _shared(depths, share=True):
-    """Stiffness [N/m] of 9 own points of the test sole at ``depths`` [m] after the plates."""
+def _shared(depths, share=True, boxes=()):
+    """Stiffness and damping of the test sole's 9 own points at ``depths`` [m] and 8 slots."""
     config = ContactConfig(plate_share=share)
     body = type(
-        "B", (), {"name": "s", "points": np.zeros((13, 3)), "stiffness": _K_OWN, "damping": 1e3}
+        "B", (), {"name": "s", "points": np.zeros((17, 3)), "stiffness": _K_OWN, "damping": 1e3}
     )
     P = ContactModel([body], config).point_array(5e-4)
     P[_k.FEAT] = -1.0
     own = (P[_k.K_N, :9].copy(), P[_k.C_N, :9].copy())
-    PL = plate_row(_SOLE, 0, (9, 13), own, config, 5e-4)[None]
+    PL = plate_row(_SOLE, 0, (9, 17), own, config, 5e-4)[None]
     P[_k.DEPTH, :9] = depths
-    _k.plate_slots(P, PL, Terrain(TerrainConfig()).boxes, (np.eye(3),), (np.zeros(3),))
-    return P[_k.K_N, :9], P[_k.C_N, :9]
+    BX = Terrain(TerrainConfig(boxes=boxes)).boxes
+    _k.plate_slots(P, PL, BX, (np.eye(3),), (np.zeros(3),))
+    held = P[_k.DEPTH] > 0.0
+    return P[_k.K_N, :9], P[_k.C_N, :9], P[_k.K_N, held], P[_k.C_N, held]
 
 
 def test_a_sole_on_one_edge_is_as_stiff_as_flat():
-    k, c = _shared(np.full(9, 0.001))
+    k, c, *_ = _shared(np.full(9, 0.001))
     np.testing.assert_allclose(k, _K_OWN)  # flat: the robot's own per-point value
     np.testing.assert_allclose(c, 1e3)
     edge = np.where(np.arange(9) < 3, 0.001, -0.001)
-    k, c = _shared(edge)
+    k, c, *_ = _shared(edge)
     np.testing.assert_allclose(k[:3], 9 * _K_OWN / 3)  # the 3 points there carry it all
-    np.testing.assert_allclose(c[:3], 1e3)  # each with one point's damper, not 3
-    k, c = _shared(np.where(np.arange(9) == 0, 0.001, -0.001))
-    assert k[0] == pytest.approx(9 * _K_OWN) and c[0] == pytest.approx(1e3)  # a lone corner
+    np.testing.assert_allclose(c[:3], 3e3)  # in the sole's ratio
+    k, c, *_ = _shared(np.where(np.arange(9) == 0, 0.001, -0.001))
+    assert k[0] == pytest.approx(3 * _K_OWN) and c[0] == pytest.approx(3e3)  # a lone corner
     tilted = np.linspace(0.002, -0.002, 9)
-    k, _ = _shared(tilted)
+    k, *_ = _shared(tilted)
     inside = tilted > 0
-    force = np.sum(k[inside] * tilted[inside])
-    assert force == pytest.approx(9 * _K_OWN * np.sum(tilted[inside] ** 2) / tilted[inside].sum())
-    k, _ = _shared(edge, share=False)
+    share = np.minimum(9 * _K_OWN * tilted[inside] / tilted[inside].sum(), 3 * _K_OWN)
+    assert k[inside] == pytest.approx(share)  # by depth, the deepest point capped
+    assert k[inside][0] == pytest.approx(3 * _K_OWN)
+    k, *_ = _shared(edge, share=False)
     np.testing.assert_allclose(k, _K_OWN)

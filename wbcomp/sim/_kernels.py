@@ -94,13 +94,14 @@ PL_DMAX = 15  # [m] deepest feature a slot takes (deeper: a side face's business
 PL_DRIFT = 16  # [m] slip of a slot's material point from its feature before it re-seats
 PL_KLINE = 17  # [N/m²] stiffness per metre of terrain edge under the plate (plates.py)
 PL_KPOINT = 18  # [N/m] stiffness of a slot apart from its edges' (plates.py)
-PL_CN = 19  # [N·s/m] normal damping of a slot or shared point (one own point's)
+PL_TAU = 19  # [s] normal damping / normal stiffness of a slot or a shared own point
 PL_KT = 20  # tangential / normal stiffness of a slot
 PL_CT = 21  # tangential / normal damping of a slot
 PL_H = 22  # [s] integration step of the slots' velocity gains
 PL_OWN = 23  # first column of the sole's own points (they end at PL_LO)
 PL_KFLAT = 24  # [N/m] the sole's flat stiffness, shared by its own points in contact
-N_PLCOLS = 25
+PL_KMAX = 25  # [N/m] the most of it one own point takes
+N_PLCOLS = 26
 # Rows of the per-point int array PI (3, n_points): body, placement (index into rots), active.
 BODY, JOINT, ACTIVE = range(3)
 # Rows of the per-joint array JA (n_rows, n_joints).
@@ -639,10 +640,11 @@ def _plate_candidates(
 def _share_own(P: np.ndarray, PL: np.ndarray, p: int) -> None:  # pragma: no cover
     """The sole's own points in contact share its flat stiffness ``PL_KFLAT`` by depth.
 
-    Point ``i`` of depth ``d_i > 0`` gets ``k_i = K d_i / Σ d_j`` (its force
-    ``K d_i² / Σ d_j``): flat on a face, each of the n points has ``K / n`` (the
-    robot's own value); on one edge or corner, the few points there carry the whole
-    plate's ``K``, continuously as points come into contact.
+    Point ``i`` of depth ``d_i > 0`` gets ``k_i = min(K d_i / Σ d_j, PL_KMAX)`` (its
+    force ``K d_i² / Σ d_j`` below the cap): flat on a face, each of the n points has
+    ``K / n`` (the robot's own value); on one edge, the points there carry the whole
+    plate's ``K``, continuously as points come into contact; a lone corner takes at
+    most ``PL_KMAX``.
     """
     lo = int(PL[p, PL_OWN])
     hi = int(PL[p, PL_LO])
@@ -654,20 +656,16 @@ def _share_own(P: np.ndarray, PL: np.ndarray, p: int) -> None:  # pragma: no cov
         return
     for i in range(lo, hi):
         if P[DEPTH, i] > 0.0:
-            _point_stiffness(P, i, PL, p, PL[p, PL_KFLAT] * P[DEPTH, i] / total)
+            k = PL[p, PL_KFLAT] * P[DEPTH, i] / total
+            _point_stiffness(P, i, PL, p, min(k, PL[p, PL_KMAX]))
 
 
 @_njit
 def _point_stiffness(
     P: np.ndarray, c: int, PL: np.ndarray, p: int, k: float
 ) -> None:  # pragma: no cover
-    """Point ``c``'s spring ``k`` [N/m] and stick spring; its damper one own point's ``PL_CN``.
-
-    The damper does not grow with the spring: a point carrying a whole sole's
-    stiffness (a lone corner in contact) with a whole sole's damper would meet the
-    ground at impact speed with that damper's force.
-    """
-    cn = PL[p, PL_CN]
+    """Point ``c``'s spring ``k`` [N/m], its damper and stick spring in the sole's ratios."""
+    cn = PL[p, PL_TAU] * k
     kt = PL[p, PL_KT] * k
     ct = PL[p, PL_CT] * cn
     h = PL[p, PL_H]
@@ -715,7 +713,7 @@ def plate_slots(
     carries it and several features transmit a friction moment. Its spring is a point
     contact's (``PL_KPOINT``) plus the line foundation of the sole along the terrain
     edges it lumps (:func:`_edge_shares`, ``PL_KLINE``), its stick spring in the sole's
-    ratio to the stiffness, its damper one own point's (:func:`_point_stiffness`). A slot
+    ratio to the stiffness, its damper too (:func:`_point_stiffness`). A slot
     keeps its feature while it lasts (its stick anchor too), re-seats over it when its
     material point has slipped more than ``PL_DRIFT``, and frees when the feature is gone.
     """

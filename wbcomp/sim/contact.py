@@ -91,8 +91,11 @@ class ContactConfig(ConfigBase):
             (a box corner pressed into the sole), as a fraction of one of the sole's own
             points' (wbcomp's estimate: 1).
         plate_share: A sole's own points in contact share its flat stiffness by depth
-            (:mod:`wbcomp.sim.plates`), so a sole on one edge or corner is as stiff as
-            flat; else each point keeps the robot's per-point stiffness.
+            (:mod:`wbcomp.sim.plates`), so a sole on one edge is as stiff as flat; else
+            each point keeps the robot's per-point stiffness.
+        plate_share_max: The most of the sole's flat stiffness one own point takes
+            under ``plate_share``, in own points' stiffnesses (wbcomp's estimate: 3, an
+            edge of the 3 × 3 grid carries the whole sole; a lone corner a third of it).
     """
 
     friction: Annotated[float, NonNegative] = 0.8
@@ -109,6 +112,7 @@ class ContactConfig(ConfigBase):
     plate_line_ratio: Annotated[float, Positive] = 1.0
     plate_point_ratio: Annotated[float, Positive] = 1.0
     plate_share: bool = True
+    plate_share_max: Annotated[float, Positive] = 3.0
 
 
 class ContactModel:

@@ -26,22 +26,24 @@ of an edge reaching through the sole, of length ``L`` [m], is lumped at its two 
 ``k_l L / 2`` each (the trapezoidal rule: the foundation's exact force when the depth is
 affine along the edge; only the penetrating part when one end is out). Each end adds a
 point stiffness, ``plate_point_ratio`` × one own point's (a box corner clipping the sole
-over a few millimetres of edge is still a point contact). The stick spring keeps the
-sole's ratio to the stiffness; the damper of every such point is one own point's
-(:func:`plate_row`), not the stiffness's share of the sole's: a lone corner carrying
-``K_flat`` with the whole sole's damper meets the ground at a fall's impact speed
-(7 m/s) with 9 times one point's damping force (60 kN on BHR-6P), which drove the
-torque-saturated solve of a fallen robot to diverge.
+over a few millimetres of edge is still a point contact). Damping and the stick spring
+keep the sole's own ratios to the stiffness (:func:`plate_row`), so the contact's time
+constant, and with it the substep it needs, does not change with its stiffness.
 
 The sole's own points follow the same rule against faces (``plate_share``): those in
 contact share the sole's flat stiffness ``K_flat`` by depth, point ``i`` of depth
-``d_i > 0`` getting ``K_flat d_i / Σ d_j``. Flat on a face each of the ``n`` points has
-``K_flat / n``, the robot's own per-point value, so the sole's stiffness on flat ground
-is unchanged; rolled onto one edge or corner the few points there carry the whole
-``K_flat`` (the total force ``K_flat Σ d_i² / Σ d_j``, continuous as points come into
-contact), where fixed per-point springs would carry a third of it on an edge; each
-keeps the robot's own per-point damper. Like the slots, this acts on terrain with boxes;
-on flat terrain the simulator's flat-ground path keeps the fixed per-point springs.
+``d_i > 0`` getting ``min(K_flat d_i / Σ d_j, plate_share_max k)`` (``k`` [N/m] one own
+point's). Flat on a face each of the ``n`` points has ``K_flat / n``, the robot's own
+per-point value, so the sole's stiffness on flat ground is unchanged; rolled onto one
+edge the few points there carry the whole ``K_flat`` (the total force
+``K_flat Σ d_i² / Σ d_j``, continuous as points come into contact), where fixed
+per-point springs would carry a third of it on an edge. No point takes more than
+``plate_share_max`` own points' stiffness (3: an edge of the 3 × 3 grid carries the
+whole ``K_flat``, a lone corner a third of it): a lone corner carrying the whole
+``K_flat``, and with it the whole sole's damper, met the ground at a fall's 7 m/s with
+60 kN and drove the torque-saturated solve of the fallen robot to diverge. Like the
+slots, this acts on terrain with boxes; on flat terrain the simulator's flat-ground
+path keeps the fixed per-point springs.
 """
 
 from __future__ import annotations
@@ -131,10 +133,11 @@ def plate_row(
     row[_k.PL_DMAX], row[_k.PL_DRIFT] = config.plate_depth, config.plate_drift
     row[_k.PL_KLINE] = line_stiffness(corners, stiffness, config.plate_line_ratio)
     row[_k.PL_KPOINT] = config.plate_point_ratio * float(np.mean(stiffness))
-    row[_k.PL_CN] = float(np.mean(damping))
+    row[_k.PL_TAU] = float(np.sum(damping) / np.sum(stiffness))
     row[_k.PL_KT] = config.tangential_stiffness_ratio
     row[_k.PL_CT] = config.tangential_damping_ratio
     row[_k.PL_H] = step
     row[_k.PL_OWN] = slots[0] - stiffness.size
     row[_k.PL_KFLAT] = float(np.sum(stiffness)) if config.plate_share else 0.0
+    row[_k.PL_KMAX] = config.plate_share_max * float(np.mean(stiffness))
     return row
