@@ -6,9 +6,7 @@ terrain:
   # 16 blocks along the 10 footfalls of each foot (x from 0.5 to 3.0 m, |y| < 0.25 m):
   # a block under about every third footfall, the controller not told about them;
   # --set terrain.rough.seed=N draws another field (seed 0 is walked on both plants at
-  # the default and a 4x finer step; seeds 1 and 2 fall on the built-in plant at both
-  # steps, after the walk drifts sideways; MuJoCo walks seed 1 at both steps and seed 2
-  # at the finer one only)
+  # the default and a 4x finer step)
   rough:
     seed: 0
     count: 16

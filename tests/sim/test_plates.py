@@ -99,7 +99,9 @@ _SOLE = np.array(
 
 def _slots(box, rot=None, n_slots=8, config=None):
     """A sole plate's slots against ``box`` (the plate at z = 0, its 9 own points aside)."""
-    config = config if config is not None else ContactConfig(friction=0.8, plate_share=False)
+    config = (
+        config if config is not None else ContactConfig(plate_line_ratio=1.0, plate_share=False)
+    )
     body = type(
         "B", (), {"name": "s", "points": np.zeros((n_slots, 3)), "stiffness": 1.0, "damping": 0.0}
     )
@@ -164,7 +166,11 @@ def test_only_the_part_of_an_edge_through_the_sole_is_lumped():
         [[1.0, 0.0, 0.0], [0.0, np.cos(tilt), -np.sin(tilt)], [0.0, np.sin(tilt), np.cos(tilt)]]
     )
     box = BoxConfig(center=(0.5 + 0.05, 0.0), size=(1.0, 1.0), height=0.0004)  # x > 0.05
-    P, held = _slots(box, rot, config=ContactConfig(plate_point_ratio=1e-9, plate_share=False))
+    P, held = _slots(
+        box,
+        rot,
+        config=ContactConfig(plate_line_ratio=1.0, plate_point_ratio=1e-9, plate_share=False),
+    )
     assert held.sum() == 1  # the edge's -y end; the +y end is above the box
     # the edge reaches through the plate from its -y end (y = -0.08 m) to y = 0.04 m
     inside = (0.08 + 0.0004 / np.sin(tilt)) * np.cos(tilt)  # [m]

@@ -20,17 +20,13 @@ from wbcomp.sim.mujoco import MujocoConfig
 REL = 0.10
 TILT_FLOOR = 0.1  # [deg]
 FORCE_FLOOR = 0.05  # fraction of m g
-_ROUGH_LANDING = (
-    "the right sole's landing at 8.44 s on a 4 mm block under its heel (the walk has drifted 0.2 m "
-    "to the right by then): 2.9 kN per tick and 1.5 kN over 20 ms at 0.5 ms, 1.2 and 0.9 kN "
-    "at 0.125 ms; the verdict and the tilt agree"
-)
 #: Tasks whose peak impact forces are not converged at the default substep.
 CHAOTIC = {
     "fall_forward": "a fall onto torque-saturated arms: the impact peaks (hands, knees, "
     "chest) change by 20-60 % between 0.5 and 0.125 ms; its tilt, verdict and the 20 ms peaks of "
     "its soles and hands do not",
-    "walk_rough": _ROUGH_LANDING,
+    "walk_rough": "the right sole's per-tick peak on the blocks, 1.07 kN at 0.5 ms and "
+    "1.38 kN at 0.125 ms; the verdict, the tilt and the 20 ms peaks agree",
 }
 
 
@@ -85,7 +81,6 @@ UNSETTLED = {
     "fall_forward": "the blend into the resting posture 0.3 s after the hand touchdown "
     "loads the knees for 20 ms with 367 N at 0.5 ms and 547 N at 0.125 ms (1.64 s); the "
     "hands, soles and chest agree within 5 %",
-    "walk_rough": _ROUGH_LANDING,
 }
 
 

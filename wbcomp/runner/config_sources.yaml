@@ -66,7 +66,7 @@ task file:
   "sim.contact.plate_slots": "wbcomp's estimate"
   "sim.contact.plate_depth": "wbcomp's estimate"
   "sim.contact.plate_drift": "wbcomp's estimate"
-  "sim.contact.plate_line_ratio": "wbcomp's estimate"
+  "sim.contact.plate_line_ratio": "wbcomp's choice"
   "sim.contact.plate_point_ratio": "wbcomp's estimate"
   "sim.contact.plate_share": "wbcomp's choice"
   "sim.contact.plate_share_max": "wbcomp's estimate"

@@ -177,6 +177,15 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         (_HAND, _CHEST),
     ),
     Experiment(
+        "walk_rough",
+        "",
+        "walks blind over a seeded field of small blocks",
+        "not an experiment of the paper",
+        _walks,
+        (_TILT, Headline("max_penetration_m", "max penetration", "mm", 1000.0, 1)),
+        (("speed_kmh", 1.35),),
+    ),
+    Experiment(
         "stand_flat",
         "",
         "stands still on flat ground",

@@ -85,14 +85,20 @@ class ContactConfig(ConfigBase):
             before it re-seats over it (wbcomp's estimate).
         plate_line_ratio: Stiffness of a sole along a terrain edge under it, per metre
             of edge, as a fraction of the sole's flat stiffness per metre of its width
-            (:mod:`wbcomp.sim.plates`; wbcomp's estimate: 1, a terrain edge across the
-            whole sole is as stiff as the sole flat on the ground).
+            (:mod:`wbcomp.sim.plates`; 1: a terrain edge across the whole sole is as
+            stiff as the sole flat on the ground, walk_uneven's box edge 2.0 mm through
+            the sole with ``plate_share``; wbcomp's choice: 0, the edge held at its ends
+            by point contacts, 4.6 mm: at 0.5 and above the walking controller's
+            early-contact hold on ``walk_uneven``'s box and its walk over a 4 cm box
+            fail, at 0 and 0.25 with ``plate_share`` walk_uneven's tilt and peak forces
+            depend on the substep).
         plate_point_ratio: Stiffness of a sole at a terrain feature apart from its edges
             (a box corner pressed into the sole), as a fraction of one of the sole's own
             points' (wbcomp's estimate: 1).
         plate_share: A sole's own points in contact share its flat stiffness by depth
             (:mod:`wbcomp.sim.plates`), so a sole on one edge is as stiff as flat; else
-            each point keeps the robot's per-point stiffness.
+            (wbcomp's choice, see ``plate_line_ratio``) each point keeps the robot's
+            per-point stiffness.
         plate_share_max: The most of the sole's flat stiffness one own point takes
             under ``plate_share``, in own points' stiffnesses (wbcomp's estimate: 3, an
             edge of the 3 × 3 grid carries the whole sole; a lone corner a third of it).
@@ -109,9 +115,9 @@ class ContactConfig(ConfigBase):
     plate_slots: Annotated[int, Positive] = 16
     plate_depth: Annotated[float, Positive] = 0.01
     plate_drift: Annotated[float, Positive] = 0.005
-    plate_line_ratio: Annotated[float, Positive] = 1.0
+    plate_line_ratio: Annotated[float, NonNegative] = 0.0
     plate_point_ratio: Annotated[float, Positive] = 1.0
-    plate_share: bool = True
+    plate_share: bool = False
     plate_share_max: Annotated[float, Positive] = 3.0
 
 

@@ -13,7 +13,9 @@ shows.
 
 In the built-in plant the plate is also a contact model (``sim.contact.plates``,
 ``plate_slots`` in :mod:`wbcomp.sim._kernels`): each box-top corner or edge crossing
-reaching through a sole becomes a contact point of it. Its stiffness follows the contact's
+reaching through a sole becomes a contact point of it, by default with one own point's
+stiffness. Opt-in (``plate_line_ratio`` > 0, ``plate_share``; off by default, see
+:class:`~wbcomp.sim.contact.ContactConfig`), its stiffness follows the contact's
 extent, not the number of points that happen to lie on it: a terrain edge under the sole
 is a line contact, the sole a line foundation along it of stiffness
 
