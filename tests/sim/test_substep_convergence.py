@@ -29,6 +29,8 @@ CHAOTIC = {
     "its soles and hands do not",
     "walk_ramp": "the blind soles touch the rising slope and the plateau early, impacts: the "
     "right sole's peak is 1342 N at 0.5 ms and 2070 N at 0.125 ms",
+    "walk_rough": "the right sole's per-tick peak on the blocks, 1.07 kN at 0.5 ms and "
+    "1.38 kN at 0.125 ms; the verdict, the tilt and the 20 ms peaks agree",
 }
 
 
