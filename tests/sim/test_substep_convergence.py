@@ -7,8 +7,8 @@ contact forces per body (period means, see ``ContactSimulator.ground_truth``) wi
 The peaks of a stiff impact (``fall_forward``) are step-dependent; their means over
 20 ms (``peak_contact_force_20ms_N``) are not, on either plant, except the knees' as the
 built-in plant's robot blends into its resting posture (a strict xfail). ``walk_ramp``'s
-blind touchdowns on the slope are such impacts too: its verdict agrees, its tilt and
-peaks not within 10 % (strict xfails).
+blind touchdowns on the slope are such impacts too: its verdict, tilt and 20 ms peaks
+agree, its per-tick peaks not within 10 % (a strict xfail).
 """
 
 from __future__ import annotations
@@ -29,8 +29,6 @@ CHAOTIC = {
     "its soles and hands do not",
     "walk_ramp": "the blind soles touch the rising slope and the plateau early, impacts: the "
     "right sole's peak is 1342 N at 0.5 ms and 2070 N at 0.125 ms",
-    "walk_rough": "the right sole's per-tick peak on the blocks, 1.07 kN at 0.5 ms and "
-    "1.38 kN at 0.125 ms; the verdict, the tilt and the 20 ms peaks agree",
 }
 
 
@@ -73,10 +71,7 @@ def test_verdict_agrees_with_a_4x_finer_substep(runs, task):
 
 
 #: Tasks whose largest torso tilt is not converged at the default substep.
-TILTING = {
-    "walk_ramp": "blind steps down the slope: the largest torso tilt is 4.33 deg at 0.5 ms "
-    "and 4.92 deg at 0.125 ms (8.7 s); the verdict agrees",
-}
+TILTING: dict[str, str] = {}
 
 
 @pytest.mark.slow
@@ -94,10 +89,7 @@ def test_peak_forces_agree_with_a_4x_finer_substep(bhr6p, runs, task):
 
 
 #: Tasks whose 20 ms peaks are not converged at the default substep.
-UNSETTLED = {
-    "walk_ramp": "the right sole's 20 ms peak is 1176 N at 0.5 ms (8.6 s, stepping down) and "
-    "1423 N at 0.125 ms (5.2 s, the blind step onto the plateau)",
-}
+UNSETTLED: dict[str, str] = {}
 
 
 @pytest.mark.slow
