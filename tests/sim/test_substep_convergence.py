@@ -28,7 +28,7 @@ CHAOTIC = {
     "chest) change by 20-60 % between 0.5 and 0.125 ms; its tilt, verdict and the 20 ms peaks of "
     "its soles and hands do not",
     "walk_ramp": "the blind soles touch the rising slope and the plateau early, impacts: the "
-    "right sole's peak is 1342 N at 0.5 ms and 2070 N at 0.125 ms",
+    "right sole's peak is 1897 N at 0.5 ms and 1639 N at 0.125 ms",
 }
 
 
