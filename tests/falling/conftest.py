@@ -14,6 +14,11 @@ def bhr6p() -> Robot:
 
 
 @pytest.fixture(scope="session")
+def talos() -> Robot:
+    return load_robot("talos")
+
+
+@pytest.fixture(scope="session")
 def packaged_motion() -> ProtectiveMotion:
     """The committed BHR-6P protective motion (loaded, never regenerated here)."""
     return ProtectiveMotion.load(packaged_path("bhr6p"))

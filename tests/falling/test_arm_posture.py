@@ -17,14 +17,8 @@ from wbcomp.falling.arm_posture import (
     swing_range,
 )
 from wbcomp.falling.wholebody import WholeBodyFallMap
-from wbcomp.robot import load_robot
 
 SIDES = ("left", "right")
-
-
-@pytest.fixture(scope="module")
-def talos():
-    return load_robot("talos")
 
 
 def _arm_vector(robot, q, side):

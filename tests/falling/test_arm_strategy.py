@@ -27,14 +27,8 @@ from wbcomp.falling.protective_motion import (
     strut_fall,
 )
 from wbcomp.falling.wholebody import WholeBodyFallMap
-from wbcomp.robot import load_robot
 
 SIDES = ("left", "right")
-
-
-@pytest.fixture(scope="module")
-def talos():
-    return load_robot("talos")
 
 
 def _touchdown(robot):
