@@ -213,25 +213,35 @@ class _Mapper:
 
     def arm_duration(self, targets: Mapping[str, np.ndarray]) -> float:
         """Duration of the arm swing: ``arm_ready_time``, longer if the velocity limits need it."""
+        return max(self.cfg.arm_ready_time, self._slowest(targets, 1.875), 1e-3)
+
+    def _slowest(self, targets: Mapping[str, np.ndarray], factor: float) -> float:
+        """[s] largest ``factor`` x travel / (95 % of the velocity limit) of any arm joint."""
         vmax = np.asarray(self.robot.v_max)
         need = 0.0
         for side, target in targets.items():
             idx = self.arm_idx[side]
             delta = np.abs(target - self.wmap.q_stand_joints[idx])
-            need = max(need, float(np.max(1.875 * delta / (0.95 * vmax[idx]))))
-        return max(self.cfg.arm_ready_time, need, 1e-3)
+            need = max(need, float(np.max(factor * delta / (0.95 * vmax[idx]))))
+        return need
 
-    def joint_trajectory(self, forward: float) -> tuple[np.ndarray, float]:
-        """(n, n_joints) joint targets with the arm swing, and the arm duration."""
-        targets = self.arm_targets(forward)
-        duration = self.arm_duration(targets)
-        s = smoothstep(self.times / duration)[:, None]
+    def _arm_motion(self, targets: Mapping[str, np.ndarray], s: np.ndarray) -> np.ndarray:
+        """(n, n_joints) body targets, each arm moved from standing to ``targets`` by ``s``.
+
+        ``s`` is the (n, 1) profile, from 0 to 1.
+        """
         q = self.q_body.copy()
         for side, target in targets.items():
             idx = self.arm_idx[side]
             start = self.wmap.q_stand_joints[idx]
             q[:, idx] = start + s * (target - start)
-        return q, duration
+        return q
+
+    def joint_trajectory(self, forward: float) -> tuple[np.ndarray, float]:
+        """(n, n_joints) joint targets with the arm swing, and the arm duration."""
+        targets = self.arm_targets(forward)
+        duration = self.arm_duration(targets)
+        return self._arm_motion(targets, smoothstep(self.times / duration)[:, None]), duration
 
     def configuration(self, q_joints: np.ndarray, t: float) -> np.ndarray:
         """(nq,) modelled configuration at the grid sample of ``t`` [s]."""
@@ -263,13 +273,8 @@ class _Mapper:
 
     def travel_time(self, targets: Mapping[str, np.ndarray]) -> float:
         """[s] shortest trapezoidal-rate step to ``targets`` at 95 % of the velocity limits."""
-        vmax, ramp = np.asarray(self.robot.v_max), self.cfg.arm_ramp_time
-        need = 2.0 * ramp
-        for side, target in targets.items():
-            idx = self.arm_idx[side]
-            delta = np.abs(target - self.wmap.q_stand_joints[idx])
-            need = max(need, float(np.max(delta / (0.95 * vmax[idx]))) + ramp)
-        return need
+        ramp = self.cfg.arm_ramp_time
+        return max(2.0 * ramp, self._slowest(targets, 1.0) + ramp)
 
     def strut_trajectory(self, t_land: float) -> tuple[np.ndarray, float]:
         """(n, n_joints) joint targets with the strut arm motion, and its duration [s].
@@ -280,13 +285,7 @@ class _Mapper:
         targets, _ = self.strut_targets(t_land)
         ramp = self.cfg.arm_ramp_time
         need = self.travel_time(targets)
-        s = trapezoid(self.times / need, ramp / need)[:, None]
-        q = self.q_body.copy()
-        for side, target in targets.items():
-            idx = self.arm_idx[side]
-            start = self.wmap.q_stand_joints[idx]
-            q[:, idx] = start + s * (target - start)
-        return q, need
+        return self._arm_motion(targets, trapezoid(self.times / need, ramp / need)[:, None]), need
 
     def solve_strut(self) -> float:
         """Hand touchdown time [s] of the strut: fixed point of the planned and the reached.
