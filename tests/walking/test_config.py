@@ -62,3 +62,19 @@ def test_from_dict_needs_a_mapping():
     assert err.value.path == "walking"
     with pytest.raises(ConfigError):
         WalkingConfig(step_width=-0.1)
+
+
+def test_posture_gains_scale_with_the_robot_mass():
+    base = PostureConfig()
+    heavy = base.for_mass(90.0)
+    s = 90.0 / base.reference_mass
+    assert heavy.kp_roll == pytest.approx(base.kp_roll * s)
+    assert heavy.kp_pitch == pytest.approx(base.kp_pitch * s)
+    assert heavy.kd_roll == pytest.approx(base.kd_roll * s)
+    assert heavy.kd_pitch == pytest.approx(base.kd_pitch * s)
+    assert heavy.torque_limit == pytest.approx(base.torque_limit * s)
+    assert heavy.min_total_force == base.min_total_force  # a threshold, not a gain
+    assert heavy.for_mass(90.0) == heavy  # the same law again
+    assert base.for_mass(base.reference_mass) == base
+    with pytest.raises(ConfigError, match="walking.mass"):
+        base.for_mass(0.0)

@@ -23,6 +23,7 @@ when the dataclass is built directly in code (``__post_init__``, path = the fiel
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Annotated, ClassVar, Literal
@@ -187,6 +188,12 @@ class PostureConfig(ConfigBase):
         torque_limit: Clamp of |Δτ^d| per axis [N·m].
         min_total_force: Below this total measured vertical force the Eq. (19) split falls
             back to half-half [N].
+        reference_mass: [kg] mass of the robot that ``kp_*``, ``kd_*`` and
+            ``torque_limit`` are given for (BHR-6P's 50 kg, the paper). The walking
+            controller applies them scaled by m / ``reference_mass`` (m: ``walking.mass``,
+            the robot's mass unless the task sets it; :meth:`for_mass`), so that a torso
+            tilt shifts the feet's centre of pressure (Δτ^d / (m g)) by the same distance
+            per radian, up to the same limit, on every robot (wbcomp's choice).
     """
 
     enabled: bool = True
@@ -196,8 +203,32 @@ class PostureConfig(ConfigBase):
     kd_pitch: Annotated[float, NonNegative] = 30.0
     torque_limit: Annotated[float, Positive] = 40.0
     min_total_force: Annotated[float, Positive] = 10.0
+    reference_mass: Annotated[float, Positive] = 50.0
 
     def __post_init__(self) -> None:
         validate(self)
+
+    def for_mass(self, mass: float) -> PostureConfig:
+        """The gains and the torque limit scaled to a robot of ``mass`` [kg].
+
+        Returns:
+            A copy with ``kp_*``, ``kd_*`` and ``torque_limit`` multiplied by
+            ``mass / reference_mass`` and ``reference_mass = mass`` (the same law again).
+
+        Raises:
+            ConfigError: ``mass`` is not a finite number > 0.
+        """
+        if not (math.isfinite(mass) and mass > 0.0):
+            fail("walking.mass", f"must be a finite number > 0 [kg], got {mass!r}")
+        s = mass / self.reference_mass
+        return dataclasses.replace(
+            self,
+            kp_roll=self.kp_roll * s,
+            kp_pitch=self.kp_pitch * s,
+            kd_roll=self.kd_roll * s,
+            kd_pitch=self.kd_pitch * s,
+            torque_limit=self.torque_limit * s,
+            reference_mass=float(mass),
+        )
 
     default_path: ClassVar[str] = "posture"

@@ -10,7 +10,8 @@ One control tick (paper Sec. III, Figs. 3-4), from sensor readings only:
    and DCM include the multi-body correction computed at construction
    (:mod:`~wbcomp.walking.dynamics_filter`).
 3. **Posture feedback** (:class:`~wbcomp.walking.posture.PostureFeedback`): torso roll/pitch
-   PD -> Δτ^d.
+   PD -> Δτ^d, its gains scaled to the robot's mass
+   (:meth:`~wbcomp.walking.config.PostureConfig.for_mass`).
 4. **Ankle compliance** Eqs. (18)-(20) with Eq. (19)
    (:class:`~wbcomp.walking.ankle.AnkleCompliance`): per foot Δp_z, Δθ_r, Δθ_p.
 5. **Landing** (:class:`~wbcomp.walking.landing.LandingAdapter`): a swing foot that touches
@@ -260,7 +261,7 @@ class WalkingController:
         self.stabilizer = CoMStabilizer(
             cfg.stabilizer, com_height=wc.com_height, g=wc.g, dt=self.dt, n_axes=2
         )
-        self.posture = PostureFeedback(cfg.posture)
+        self.posture = PostureFeedback(cfg.posture.for_mass(wc.mass))  # gains per robot mass
         self.ankle = AnkleCompliance(cfg.ankle_compliance, self.dt)
         self.landing = LandingAdapter(cfg.landing)
         self.com_height = CoMHeightAdapter(cfg.com_height, self.dt)
