@@ -391,27 +391,3 @@ def test_dcm_cop_settings_are_validated(data, path):
     with pytest.raises(ConfigError) as err:
         AnkleComplianceConfig.from_dict(data, "ankle_compliance")
     assert err.value.path == path
-
-
-def test_a_heavier_robot_moves_its_feet_alike_for_the_same_share_of_its_weight():
-    """Wrenches scaled with the mass give the reference robot's offsets (reference_mass)."""
-    cfg = AnkleComplianceConfig()
-    light = AnkleCompliance(cfg, DT)
-    heavy = AnkleCompliance(cfg, DT, mass=1.8 * cfg.reference_mass)
-    assert heavy.weight_scale == pytest.approx(1.8)
-    rng = np.random.default_rng(1)
-    for k in range(300):
-        s = 0.5 + 0.4 * math.sin(2 * math.pi * k * DT)
-        measured = wrench(490.0 * s, 490.0 * (1 - s), rng.normal(scale=8.0, size=2), (3.0, -6.0))
-        if k == 100:  # an impact: one sample of 1 kN on the left foot
-            measured[0, 0] += 1000.0
-        fz_des, tau_des = np.array([245.0, 245.0]), np.array([[0.0, -5.0], [0.0, 5.0]])
-        dtau, err = np.array([4.0, -2.0]), np.array([0.02, 0.01])
-        a = light.update(measured, fz_des, tau_des, dtau, dcm_error=err)
-        b = heavy.update(1.8 * measured, 1.8 * fz_des, 1.8 * tau_des, 1.8 * dtau, dcm_error=err)
-        np.testing.assert_allclose(b.offset, a.offset, rtol=1e-9, atol=1e-12)
-        np.testing.assert_allclose(b.desired, 1.8 * a.desired, rtol=1e-9, atol=1e-9)
-        np.testing.assert_allclose(b.delta_tau, 1.8 * a.delta_tau, rtol=1e-9, atol=1e-9)
-    assert np.abs(a.offset).max() > 1e-4  # the feet did move
-    with pytest.raises(ParameterError, match="mass"):
-        AnkleCompliance(cfg, DT, mass=0.0)

@@ -241,7 +241,6 @@ controller.config of walking:
   "ankle_compliance.damping_min_force": "wbcomp's estimate"
   "ankle_compliance.dcm_cop_gain": "wbcomp's estimate"
   "ankle_compliance.dcm_cop_limit": "wbcomp's estimate"
-  "ankle_compliance.reference_mass": "the paper (BHR-6P's 50 kg, Sec. V-A)"
   "estimator.contact_force": "wbcomp's estimate"
   "estimator.support_force": "wbcomp's estimate"
   "landing.enabled": "wbcomp's choice"

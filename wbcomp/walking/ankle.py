@@ -164,13 +164,6 @@ class AnkleComplianceConfig(ConfigBase):
             (wbcomp's estimate).
         dcm_cop_limit: [m] clamp of each component of that CoP shift Δc (0.1 m: inside the
             0.135 m from the sole centre to its heel and toe edges; wbcomp's estimate).
-        reference_mass: [kg] mass of the robot the force and torque figures here are given
-            for (BHR-6P's 50 kg, the paper): the axes' design models and gains, the
-            force-rate deadband and clamp, ``min_total_force``, ``landed_force_limit``,
-            ``damping`` and ``damping_min_force``. A robot of mass m runs the compliance on
-            its wrenches times ``reference_mass / m`` (:class:`AnkleCompliance`'s
-            ``mass``), so that a sole moves by the same amount for the same share of the
-            robot's weight, on every robot (wbcomp's choice).
 
     The printed Eq. (18) alone (no rate deadband, pattern f^d, no damping, no CoP term) is
     the walking controller's ``preset: paper`` (:mod:`~wbcomp.walking.paper_preset`).
@@ -198,7 +191,6 @@ class AnkleComplianceConfig(ConfigBase):
     damping_min_force: Annotated[float, Positive] = 100.0
     dcm_cop_gain: tuple[float, float] = (1.0, 0.0)
     dcm_cop_limit: Annotated[float, Positive] = 0.1
-    reference_mass: Annotated[float, Positive] = 50.0
 
     def _validate(self, path: str) -> None:
         for name in ("rate_deadband", "rate_error_limit", "dcm_cop_gain"):
@@ -243,9 +235,6 @@ class AnkleCompliance:
     Args:
         config: Axes, force-rate filtering, reference policy and Eq. (19) threshold.
         dt: Control period T [s].
-        mass: [kg] the robot's mass (``None``: ``config.reference_mass``): the input
-            wrenches are scaled by ``reference_mass / mass`` before Eqs. (18)-(20) and the
-            output wrenches back (see ``AnkleComplianceConfig.reference_mass``).
 
     Example::
 
@@ -255,19 +244,9 @@ class AnkleCompliance:
                                    out.offset[0, 0])
     """
 
-    def __init__(
-        self,
-        config: AnkleComplianceConfig | None = None,
-        dt: float = 0.004,
-        mass: float | None = None,
-    ) -> None:
+    def __init__(self, config: AnkleComplianceConfig | None = None, dt: float = 0.004) -> None:
         self.config = config if config is not None else AnkleComplianceConfig()
         c = self.config
-        m = c.reference_mass if mass is None else float(mass)
-        if not (math.isfinite(m) and m > 0.0):
-            raise ParameterError("mass", mass, "must be a finite number > 0 [kg]")
-        #: [-] the robot's mass over ``reference_mass``: its wrenches are divided by it.
-        self.weight_scale = m / c.reference_mass
         axes = c.axes()
         names = [f"{side}_{axis}" for side in ("left", "right") for axis in AXES]
         #: The six-axis compliance controller (order ``[l_z, l_roll, l_pitch, r_z, ...]``).
@@ -314,10 +293,7 @@ class AnkleCompliance:
 
     @property
     def measured(self) -> np.ndarray:
-        """The (filtered) measured ``[f_z, τ_r, τ_p]`` per foot fed to Eq. (18) (2, 3).
-
-        In the reference robot's units: the robot's wrench divided by :attr:`weight_scale`.
-        """
+        """The (filtered) measured ``[f_z, τ_r, τ_p]`` per foot fed to Eq. (18) (2, 3)."""
         return self._measured
 
     def reset(self) -> None:
@@ -367,26 +343,18 @@ class AnkleCompliance:
         m = np.asarray(measured, dtype=float)
         if m.shape != (2, 3):
             raise ParameterError("measured", m.shape, "must have shape (2, 3)")
-        s = self.weight_scale
-        if s != 1.0:  # the reference robot's wrenches (reference_mass)
-            m = m / s
-            pattern_fz = np.asarray(pattern_fz, dtype=float) / s
-            pattern_torque = np.asarray(pattern_torque, dtype=float) / s
-            delta_tau = None if delta_tau is None else np.asarray(delta_tau, dtype=float) / s
         self._hold_wrench(m)
         fz = self._measured[:, 0]
         total = max(float(fz[0]), 0.0) + max(float(fz[1]), 0.0)  # measured total f_z [N]
         self._desired_wrench(pattern_fz, pattern_torque, landed, total)
         self._split_torque(self._posture_torque(delta_tau, dcm_error, total))
-        if self.config.enabled:
-            rate_des = self._rate_error()
-            self._bound_landed(landed)
-            self.controller.step(self._feed6, self._desired6, self._f_dot, rate_des, out=self._dp)
-            if self.config.damping is not None:
-                self._damping(m)
-        if s != 1.0:  # the output wrenches in the robot's own units (rewritten every tick)
-            for buf in (self._desired, self._share, self._err, self._dcm_tau):
-                buf *= s
+        if not self.config.enabled:
+            return self.output
+        rate_des = self._rate_error()
+        self._bound_landed(landed)
+        self.controller.step(self._feed6, self._desired6, self._f_dot, rate_des, out=self._dp)
+        if self.config.damping is not None:
+            self._damping(m)
         return self.output
 
     def _bound_landed(self, landed: np.ndarray | None) -> None:

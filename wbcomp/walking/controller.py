@@ -262,7 +262,7 @@ class WalkingController:
             cfg.stabilizer, com_height=wc.com_height, g=wc.g, dt=self.dt, n_axes=2
         )
         self.posture = PostureFeedback(cfg.posture.for_mass(wc.mass))  # gains per robot mass
-        self.ankle = AnkleCompliance(cfg.ankle_compliance, self.dt, mass=wc.mass)
+        self.ankle = AnkleCompliance(cfg.ankle_compliance, self.dt)
         self.landing = LandingAdapter(cfg.landing)
         self.com_height = CoMHeightAdapter(cfg.com_height, self.dt)
         self.leveler = SoleLeveler(cfg.leveling, self.dt)
