@@ -76,5 +76,5 @@ def test_posture_gains_scale_with_the_robot_mass():
     assert heavy.min_total_force == base.min_total_force  # a threshold, not a gain
     assert heavy.for_mass(90.0) == heavy  # the same law again
     assert base.for_mass(base.reference_mass) == base
-    with pytest.raises(ConfigError, match="walking.mass"):
+    with pytest.raises(ConfigError, match=r"walking\.mass"):
         base.for_mass(0.0)
