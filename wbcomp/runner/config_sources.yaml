@@ -192,7 +192,7 @@ controller.config of walking:
   "posture.kd_pitch": "wbcomp's estimate (the posture feedback of the paper's ref. [15]; gains not given)"
   "posture.torque_limit": "wbcomp's estimate"
   "posture.min_total_force": "wbcomp's estimate"
-  "posture.reference_mass": "the paper (BHR-6P's 50 kg, Sec. V-A)"
+  "posture.reference_mass": "paper: Sec. V-A (BHR-6P's 50 kg, the robot the posture gains are sized for)"
   "ankle_compliance.enabled": "wbcomp's choice"
   "ankle_compliance.z.k1": "wbcomp's estimate (k1 = 1500 N/m, k2 = 750 N/m, b = 300 N·s/m)"
   "ankle_compliance.z.k2": "wbcomp's estimate (k1 = 1500 N/m, k2 = 750 N/m, b = 300 N·s/m)"
