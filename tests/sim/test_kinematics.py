@@ -44,7 +44,10 @@ def test_kinematics_match_pinocchio(bhr6p, model):
         np.testing.assert_allclose(kin.inertia, data.Ig.inertia, atol=1e-12)
 
 
-def test_inverse_dynamics_and_joint_twists_match_pinocchio(bhr6p, model):
+@pytest.mark.parametrize("armature", [0.0, 0.3])
+def test_inverse_dynamics_and_joint_twists_match_pinocchio(bhr6p, model, armature):
+    """Also with rotor inertias on the joints (Pinocchio's ``model.armature``)."""
+    model.armature[6:] = armature
     data, kin = model.createData(), Kinematics(model)
     imu = int(model.frames[model.getFrameId(bhr6p.frames.imu)].parentJoint)
     for q, v, a in _states(bhr6p, 20):

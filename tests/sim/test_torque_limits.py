@@ -8,6 +8,8 @@ landings, hand impacts of a fall, an active set that does not settle.
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -76,8 +78,10 @@ def test_torques_are_those_of_the_full_equations_of_motion(bhr6p):
     """In free flight, with the base velocity from the momentum at ``q`` (the unsaturated
     substep), the torques include the base's velocity-product terms (the centroidal
     ``Ȧ_G v`` that the next configuration's ``A_G`` brings back): they are the joint rows of
-    ``M v̇ + n = Sᵀτ`` with the base rows satisfied, not the rows at the momentum's base."""
-    sim = ContactSimulator(bhr6p, SimConfig())
+    ``M v̇ + n + D v = Sᵀτ`` with the base rows satisfied, not the rows at the momentum's
+    base (``M`` with the rotor inertias, ``D`` the joints' viscous friction)."""
+    damping = 5.0
+    sim = ContactSimulator(bhr6p, SimConfig(armature=0.2, joint_damping=damping))
     rng = np.random.default_rng(3)
     q = bhr6p.q_stand.copy()
     q[2] += 5.0  # no contact
@@ -100,10 +104,42 @@ def test_torques_are_those_of_the_full_equations_of_motion(bhr6p):
     mass = np.triu(mass) + np.triu(mass, 1).T
     nle = pin.nonLinearEffects(model, data, q, v)
     a_b = np.linalg.solve(mass[:6, :6], -(mass[:6, 6:] @ a_j + nle[:6]))
-    expected = mass[6:, :6] @ a_b + mass[6:, 6:] @ a_j + nle[6:]
+    assert np.allclose(np.diag(mass)[6:] - np.diag(pin.crba(bhr6p.model, data, q))[6:], 0.2)
+    expected = mass[6:, :6] @ a_b + mass[6:, 6:] @ a_j + nle[6:] + damping * v_new[6:]
     scale = np.abs(expected).max()
     np.testing.assert_allclose(tau, expected, rtol=0.0, atol=1e-9 * scale)
     # (the rows at the momentum's base differ by much more: what main reported)
     a_m = (v_new - v) / h
     plain = (mass @ a_m + nle)[6:]
     assert np.abs(plain - expected).max() > 1e-3 * scale
+
+
+@pytest.mark.parametrize(("armature", "damping"), [(0.0, 0.0), (0.2, 5.0)])
+def test_a_saturated_joint_accelerates_as_its_limit_over_its_inertia(bhr6p, armature, damping):
+    """One elbow commanded far away in free flight, from rest, without gravity: at its
+    torque limit it accelerates as ``τ_max / (M̃_jj + I_a + h d)``, ``M̃_jj`` its rigid-body
+    inertia with the base free (the Schur complement of the base and the joint, the other
+    joints held by their servos), ``I_a`` the rotor inertia and ``h d`` the viscous friction
+    over the (implicit) substep ``h``. (The other joints' limits are raised: the shoulder
+    would saturate too.)"""
+    h = 0.001
+    config = SimConfig(dt=h, substep=h, gravity=0.0, armature=armature, joint_damping=damping)
+    j = list(bhr6p.joint_names).index("l_elbow_pitch")
+    robot = copy.copy(bhr6p)
+    robot.tau_max = np.where(np.arange(bhr6p.nv - 6) == j, bhr6p.tau_max, 1e6)
+    sim = ContactSimulator(robot, config)
+    q = bhr6p.q_stand.copy()
+    q[2] += 5.0  # no contact
+    sim.reset(q)
+    cmd = bhr6p.q_stand[7:].copy()
+    cmd[j] -= 0.5  # (towards flexion, inside the range)
+    sim.step(cmd)
+    model = pin.Model(bhr6p.model)
+    mass = pin.crba(model, model.createData(), q)
+    mass = np.triu(mass) + np.triu(mass, 1).T
+    x = [*range(6), 6 + j]
+    rigid = 1.0 / np.linalg.inv(mass[np.ix_(x, x)])[-1, -1]
+    expected = -bhr6p.tau_max[j] / (rigid + armature + h * damping)
+    assert np.flatnonzero(sim.saturated).tolist() == [j]
+    np.testing.assert_allclose(sim.ground_truth().joint_torques[j], -bhr6p.tau_max[j])
+    np.testing.assert_allclose(sim.v[6 + j] / h, expected, rtol=1e-6)

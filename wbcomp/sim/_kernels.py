@@ -1891,7 +1891,9 @@ KM_MASS = 19  # body mass [kg]
 KM_LEVER = 20  # 20..22: body CoM in the joint frame [m]
 KM_INERTIA = 23  # 23..31: rotational inertia about the body CoM, joint frame [kg·m²]
 KM_ALIGNED = 32  # 0, 1, 2: a revolute axis x, y or z with an unrotated placement; else -1
-N_KCOLS = 33
+KM_ARMATURE = 33  # rotor inertia of a revolute joint, reflected to its axis [kg·m²]
+KM_DAMPING = 34  # viscous friction of a revolute joint [N·m·s/rad]
+N_KCOLS = 35
 J_FREE, J_REVOLUTE = 1.0, 2.0
 # Columns of the per-joint work array KW (n_joints + 1, N_WCOLS); positions relative to the
 # base origin o, world axes.
@@ -2268,7 +2270,10 @@ def rnea(
     """Inverse dynamics ``tau = M(q) a + n(q, v)`` (nv,) (Pinocchio's ``rnea``), at the q of KW.
 
     Recursive Newton–Euler at the base origin in world axes; ``gravity`` [m/s²] the
-    gravity vector; the kinematics (:func:`kinematics`) at ``q`` first.
+    gravity vector; the kinematics (:func:`kinematics`) at ``q`` first. ``M`` includes
+    the joints' rotor inertias (``KM_ARMATURE``, Pinocchio's ``model.armature``): a
+    revolute joint's row gets ``I_a a_j`` (the rotor spins with the joint; its reaction
+    on the base and its gyroscopic terms are left out, as in Pinocchio and MuJoCo).
     """
     u = np.empty(6)
     for r in range(6):
@@ -2296,7 +2301,7 @@ def rnea(
             s = 0.0
             for r in range(6):
                 s += JO[r, k] * KW[j, KW_F + r]
-            tau[k] = s
+            tau[k] = s + KM[j, KM_ARMATURE] * a[k]
         par = int(KM[j, KM_PARENT])
         if par > 0:
             for r in range(6):
@@ -2356,7 +2361,8 @@ def substep_torques(
     :func:`rnea` at ``v̇ = (vnew − v) / h`` (``KIN`` the kinematics arrays ``(KM, oR, op,
     JO, jac, KW, ag, com, inertia)`` at q), then :func:`joint_torques`: the contact
     forces' share and, with ``momentum_base``, the base coupling (see
-    ``ContactSimulator._joint_torques``); the body wrenches on the way.
+    ``ContactSimulator._joint_torques``); the body wrenches on the way. The joints'
+    viscous friction (``KM_DAMPING``) at ``vnew`` is added: the actuator overcomes it.
     """
     KM, oR, op, JO, jac, KW, ag = KIN[0], KIN[1], KIN[2], KIN[3], KIN[4], KIN[5], KIN[6]
     h = ST[S_H]
@@ -2370,6 +2376,9 @@ def substep_torques(
         P[FORCE : FORCE + 3], G3, PI, ST, MATS, body_force, body_moment, wrenches, jac, MASK,
         gen, rn, oR[1], op[1], ag, momentum_base, out,
     )  # fmt: skip
+    for j in range(2, KM.shape[0]):
+        iv = int(KM[j, KM_IV])
+        out[iv - 6] += KM[j, KM_DAMPING] * vnew[iv]
 
 
 @_njit

@@ -113,6 +113,13 @@ class SimConfig(ConfigBase):
             was 44 % off.
         gravity: [m/s²] magnitude of gravity (along −z).
         servo: Joint servo model.
+        armature: [kg·m²] rotor inertia of every actuated joint, reflected to its axis
+            (wbcomp's estimate of a geared joint's, the MuJoCo plant's
+            ``sim.mujoco.armature``): it adds ``I_a q̈_j`` to the torque a joint needs
+            to follow its servo, and a torque-saturated joint accelerates with it.
+        joint_damping: [N·m·s/rad] viscous friction of every actuated joint (wbcomp's
+            estimate, the MuJoCo plant's ``sim.mujoco.joint_damping``): the actuator
+            overcomes ``d q̇_j``; it brakes a back-driven, torque-saturated joint.
         contact: Contact and friction parameters.
         command_delay: Control periods between a command and its application (control
             latency); the posture at reset is held meanwhile.
@@ -131,6 +138,8 @@ class SimConfig(ConfigBase):
     substep: Annotated[float, Range(0.0, 0.001, lo_open=True)] = 0.0005
     gravity: Annotated[float, NonNegative] = 9.81
     servo: ServoConfig = field(default_factory=ServoConfig)
+    armature: Annotated[float, NonNegative] = 0.0
+    joint_damping: Annotated[float, NonNegative] = 0.0
     contact: ContactConfig = field(default_factory=ContactConfig)
     command_delay: Annotated[int, NonNegative] = 0
     max_speed: Annotated[float, Positive] = 50.0
@@ -284,6 +293,9 @@ class ContactSimulator(PlantState, Backend):
         self._flat = self.terrain.flat
         self.model = pin.Model(robot.model)
         self.model.gravity.linear = np.array([0.0, 0.0, -cfg.gravity])
+        self.model.armature[6:] = cfg.armature  # (pin.crba and pin.rnea include it)
+        self.model.damping[6:] = cfg.joint_damping
+        self._joint_damping = np.array(self.model.damping[6:])
         self.data = self.model.createData()
         self.nq, self.nv, self.nj = self.model.nq, self.model.nv, self.model.nv - 6
         self.mass = float(pin.computeTotalMass(self.model))

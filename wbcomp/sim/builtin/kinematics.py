@@ -3,7 +3,8 @@
 The kernels compute the kinematics themselves (:func:`wbcomp.sim._kernels.kinematics`,
 :func:`~wbcomp.sim._kernels.rnea`) from one per-joint model array, so a whole control
 period runs in one compiled call; they give Pinocchio's ``computeJointJacobians``,
-``ccrba`` and ``rnea`` to rounding (tests/sim/test_kinematics.py).
+``ccrba`` and ``rnea`` (with the joints' ``armature``) to rounding
+(tests/sim/test_kinematics.py).
 """
 
 from __future__ import annotations
@@ -38,6 +39,9 @@ def _axis(joint: Any) -> tuple[float, ...]:
 def model_array(model: Any) -> np.ndarray:
     """The kernels' per-joint model array ``KM`` (n_joints, N_KCOLS) of a Pinocchio model.
 
+    A revolute joint's rotor inertia and viscous friction are the model's ``armature``
+    [kg·m²] and ``damping`` [N·m·s/rad] (the free flyer's are not used).
+
     Raises:
         ParameterError: A joint other than a root free flyer or a revolute joint.
     """
@@ -58,6 +62,8 @@ def model_array(model: Any) -> np.ndarray:
             KM[j, _k.KM_AXIS : _k.KM_AXIS + 3] = axis
             if joint.shortname() in _AXES and np.array_equal(placement.rotation, np.eye(3)):
                 KM[j, _k.KM_ALIGNED] = float(np.argmax(axis))
+            KM[j, _k.KM_ARMATURE] = model.armature[joint.idx_v]
+            KM[j, _k.KM_DAMPING] = model.damping[joint.idx_v]
         KM[j, _k.KM_MASS] = body.mass
         KM[j, _k.KM_LEVER : _k.KM_LEVER + 3] = body.lever
         KM[j, _k.KM_INERTIA : _k.KM_INERTIA + 9] = body.inertia.ravel()

@@ -28,8 +28,9 @@ def saturated_setup(
     """What :meth:`_saturated_step` needs that does not depend on the saturated set.
 
     Computed once per substep (the active-set iterations only change the set): the
-    symmetrised mass matrix at ``q``, the contact gains per body and the wrenches of
-    the uncorrected point forces ``f`` per loaded body.
+    symmetrised mass matrix at ``q`` (with the rotor inertias on the joints' diagonal),
+    the contact gains per body and the wrenches of the uncorrected point forces ``f``
+    per loaded body.
     """
     data = sim.data
     pin.crba(sim.model, data, sim._q)  # fills the upper triangle
@@ -63,7 +64,10 @@ def saturated_step(
     With ``x`` the base and the saturated joints ``S`` (the other joints keep the
     servo's accelerations ``a_U``) and ``K_x = J_xᵀ C J_x`` the contact gains seen by
     ``x``, solves the rows ``x`` of the equations of motion linearised about ``v*``:
-    ``(M_xx + h K_x) ẍ = [0; τ_S,lim] + J_xᵀ f* + K_x (v*_x − v_x) − (M_xU a_U + n(q, v))_x``.
+    ``(M_xx + h K_x + h D_x) ẍ = [0; τ_S,lim] + J_xᵀ f* + K_x (v*_x − v_x) − D_x v_x
+    − (M_xU a_U + n(q, v))_x``. ``M`` includes the joints' rotor inertias (the armature
+    on the diagonal, ``pin.crba``), ``D_x`` the saturated joints' viscous friction
+    (zero on the base), implicit in their new rates.
     The base rows are those of the equations of motion, with their velocity-product
     terms: the base acceleration of the simulated motion (the base velocity the
     momentum gives at the *next* configuration; see :meth:`_joint_torques`), so the
@@ -100,6 +104,10 @@ def saturated_step(
     v_x = v[x]
     rhs += kx @ (v_star[x] - v_x)
     mat = mass.take(x, 0).take(x, 1) + h * kx
+    damping = sim._joint_damping[idx_s]  # the saturated joints' friction, implicit
+    rows = np.arange(6, x.size)
+    mat[rows, rows] += h * damping
+    rhs[6:] -= damping * v_x[6:]
     xdd = np.linalg.solve(mat, rhs)
     v_new = v_star.copy()
     v_new[x] = v_x + h * xdd
