@@ -53,6 +53,8 @@ task file:
   "terrain.side_faces": "wbcomp's choice"
   "sim.dt": "wbcomp's choice (4 ms control period)"
   "sim.substep": "wbcomp's estimate (convergence of the shipped tasks)"
+  "sim.armature": "wbcomp's choice (0: off on the built-in plant; MuJoCo's own is sim.mujoco.armature)"
+  "sim.joint_damping": "wbcomp's choice (0: off on the built-in plant; MuJoCo's own is sim.mujoco.joint_damping)"
   "sim.gravity": "physical constant"
   "sim.servo.model": "wbcomp's choice"
   "sim.servo.bandwidth": "wbcomp's estimate"
