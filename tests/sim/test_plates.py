@@ -128,18 +128,21 @@ _SOLE = np.array(
 )
 
 
-def _slots(box, rot=None, n_slots=8, config=None):
-    """A sole plate's slots against ``box`` (the plate at z = 0, its 9 own points aside)."""
-    config = (
-        config if config is not None else ContactConfig(plate_line_ratio=1.0, plate_share=False)
-    )
+_LINE = ContactConfig(plate_line_ratio=1.0, plate_share=False)  # the slots' own law
+
+
+def _slots(box, rot=None, n_slots=8, config=_LINE):
+    """A sole plate's slots against ``box`` (the plate at z = 0, its 9 own points above it)."""
     body = type(
-        "B", (), {"name": "s", "points": np.zeros((n_slots, 3)), "stiffness": 1.0, "damping": 0.0}
+        "B",
+        (),
+        {"name": "s", "points": np.zeros((9 + n_slots, 3)), "stiffness": 1.0, "damping": 0.0},
     )
     P = ContactModel([body], config).point_array(5e-4)
     P[_k.FEAT] = -1.0
+    P[_k.DEPTH, :9] = -1.0  # the own points out of contact
     own = (np.full(9, _K_OWN), np.full(9, 0.01 * _K_OWN))
-    PL = plate_row(_SOLE, 0, (0, n_slots), own, config, 5e-4)[None]
+    PL = plate_row(_SOLE, 0, (9, 9 + n_slots), own, config, 5e-4)[None]
     BX = Terrain(TerrainConfig(boxes=(box,))).boxes
     trans = (np.zeros(3),)
     _k.plate_slots(P, PL, BX, (np.eye(3),), trans)  # the slots take the features, anchors set
@@ -150,11 +153,11 @@ def _slots(box, rot=None, n_slots=8, config=None):
     return P, P[_k.DEPTH] > 0.0
 
 
-def _edge_plate(yaw):
+def _edge_plate(yaw, config):
     """A sole plate 2 mm into a box whose edge runs under it along x, turned by ``yaw``."""
     box = BoxConfig(center=(0.0, -0.5), size=(1.0, 1.0), height=0.002)  # edge at y = 0
     c, s = np.cos(yaw), np.sin(yaw)
-    P, held = _slots(box, np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]))
+    P, held = _slots(box, np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]), config=config)
     f, r = P[_k.FSTAR : _k.FSTAR + 3, held], P[_k.PTS : _k.PTS + 3, held]
     moment = float(np.sum(r[0] * f[1] - r[1] * f[0]))
     limit = float(np.sum(0.8 * P[_k.FN, held] * np.hypot(r[0], r[1])))
@@ -166,12 +169,16 @@ def _slot_stiffness(length):
     return _K_OWN + 9 * _K_OWN / 0.16 * length / 2
 
 
-def test_a_sole_on_one_edge_resists_a_yaw_moment_up_to_its_friction_limit():
-    small, limit, n_held = _edge_plate(1e-4)
+@pytest.mark.parametrize(
+    ("config", "k"),
+    [(ContactConfig(), 9 * _K_OWN / 2), (_LINE, _slot_stiffness(0.27))],
+    ids=["shared", "line"],
+)
+def test_a_sole_on_one_edge_resists_a_yaw_moment_up_to_its_friction_limit(config, k):
+    small, limit, n_held = _edge_plate(1e-4, config)
     assert n_held == 2  # where the box edge crosses the sole's front and back edges
-    k = _slot_stiffness(0.27)
     assert small == pytest.approx(-k * 1e-4 * 2 * 0.135**2, rel=0.02)  # the stick springs
-    large, limit, _ = _edge_plate(0.03)
+    large, limit, _ = _edge_plate(0.03, config)
     assert limit == pytest.approx(0.8 * 2 * k * 0.002 * 0.135, rel=0.02)  # 2 ends at 0.135 m
     assert large == pytest.approx(-limit, rel=1e-3)  # (the slip is a chord of the turn)
 
@@ -216,9 +223,9 @@ def test_a_sliver_of_a_box_beside_the_sole_counts_as_its_side_is_reached():
     assert _depth(TerrainConfig(boxes=(box,)), _plate(0.0)) == pytest.approx(0.001)
 
 
-def _shared(depths, share=True, boxes=()):
+def _shared(depths, boxes=(), **config):
     """Stiffness and damping of the test sole's 9 own points at ``depths`` [m] and 8 slots."""
-    config = ContactConfig(plate_share=share)
+    config = ContactConfig(**config)
     body = type(
         "B", (), {"name": "s", "points": np.zeros((17, 3)), "stiffness": _K_OWN, "damping": 1e3}
     )
@@ -229,25 +236,41 @@ def _shared(depths, share=True, boxes=()):
     P[_k.DEPTH, :9] = depths
     BX = Terrain(TerrainConfig(boxes=boxes)).boxes
     _k.plate_slots(P, PL, BX, (np.eye(3),), (np.zeros(3),))
-    held = P[_k.DEPTH] > 0.0
-    return P[_k.K_N, :9], P[_k.C_N, :9], P[_k.K_N, held], P[_k.C_N, held]
+    held = P[_k.DEPTH, 9:] > 0.0
+    return P[_k.K_N, :9], P[_k.C_N, :9], P[_k.K_N, 9:][held], P[_k.C_N, 9:][held]
 
 
-def test_a_sole_on_one_edge_is_as_stiff_as_flat():
+def test_a_sole_on_one_edge_or_corner_is_as_stiff_as_flat():
     k, c, *_ = _shared(np.full(9, 0.001))
     np.testing.assert_allclose(k, _K_OWN)  # flat: the robot's own per-point value
     np.testing.assert_allclose(c, 1e3)
     edge = np.where(np.arange(9) < 3, 0.001, -0.001)
     k, c, *_ = _shared(edge)
     np.testing.assert_allclose(k[:3], 9 * _K_OWN / 3)  # the 3 points there carry it all
-    np.testing.assert_allclose(c[:3], 3e3)  # in the sole's ratio
+    np.testing.assert_allclose(c[:3], 1e3)  # each with its own damper
     k, c, *_ = _shared(np.where(np.arange(9) == 0, 0.001, -0.001))
-    assert k[0] == pytest.approx(3 * _K_OWN) and c[0] == pytest.approx(3e3)  # a lone corner
+    assert k[0] == pytest.approx(9 * _K_OWN) and c[0] == pytest.approx(1e3)  # a lone corner
     tilted = np.linspace(0.002, -0.002, 9)
     k, *_ = _shared(tilted)
     inside = tilted > 0
-    share = np.minimum(9 * _K_OWN * tilted[inside] / tilted[inside].sum(), 3 * _K_OWN)
-    assert k[inside] == pytest.approx(share)  # by depth, the deepest point capped
-    assert k[inside][0] == pytest.approx(3 * _K_OWN)
-    k, *_ = _shared(edge, share=False)
+    assert k[inside] == pytest.approx(9 * _K_OWN * tilted[inside] / tilted[inside].sum())
+    k, *_ = _shared(tilted, plate_share_max=3.0)
+    assert k[inside][0] == pytest.approx(3 * _K_OWN)  # the deepest point capped
+    k, *_ = _shared(edge, plate_share=False)
     np.testing.assert_allclose(k, _K_OWN)
+
+
+def test_a_sole_partly_on_a_box_is_never_stiffer_than_flat():
+    d = 0.002  # [m]
+    box = BoxConfig(center=(0.5 + 0.05, 0.0), size=(1.0, 1.0), height=d)  # x > 0.05
+    front = np.where(np.arange(9) < 3, d, -0.001)  # the sole's front row on the box top
+    k_own, _, k_slots, c_slots = _shared(front, boxes=(box,))
+    assert k_slots.size == 2  # the box edge's crossings with the sole's sides
+    # the 3 own points and the 2 crossings share the sole's flat stiffness
+    assert k_own[:3].sum() + k_slots.sum() == pytest.approx(9 * _K_OWN)
+    np.testing.assert_allclose(k_slots, 9 * _K_OWN / 5)
+    np.testing.assert_allclose(c_slots, 1e3)  # one own point's damper each
+    _, _, k_edge, _ = _shared(np.full(9, -0.001), boxes=(box,))  # rolled onto the edge
+    np.testing.assert_allclose(k_edge, 9 * _K_OWN / 2)
+    _, _, k_line, _ = _shared(front, boxes=(box,), plate_share=False, plate_line_ratio=1.0)
+    assert k_own[:3].sum() + k_line.sum() > 1.5 * 9 * _K_OWN  # the line law on top of the points

@@ -8,7 +8,9 @@ The peaks of a stiff impact (``fall_forward``) are step-dependent; their means o
 20 ms (``peak_contact_force_20ms_N``) are not, on either plant, except the knees' as the
 built-in plant's robot blends into its resting posture (a strict xfail). ``walk_ramp``'s
 blind touchdowns on the slope are such impacts too: its verdict, tilt and 20 ms peaks
-agree, its per-tick peaks not within 10 % (a strict xfail).
+agree, its per-tick peaks not within 10 % (a strict xfail). The blind walk over
+``walk_rough``'s field gets the same verdict at the default and a 4x finer step on both
+plants, on three seeds of the field.
 """
 
 from __future__ import annotations
@@ -100,13 +102,35 @@ def test_20ms_peak_forces_agree_with_a_4x_finer_substep(bhr6p, runs, task):
 
 @pytest.mark.slow
 def test_fall_forward_20ms_peak_forces_agree_with_a_4x_finer_mujoco_step(bhr6p):
-    step = MujocoConfig().timestep
     coarse, finer = (
         run_task("fall_forward", overrides={"sim.backend": "mujoco", **extra}, robot=bhr6p).metrics
-        for extra in ({}, {"sim.mujoco.timestep": step / 4.0})
+        for extra in ({}, _finer_step("mujoco"))
     )
     assert coarse["fallen"] == finer["fallen"]
     _assert_peaks_close(coarse, finer, "peak_contact_force_20ms_N", bhr6p.mass * 9.81)
+
+
+#: Seeds of ``walk_rough``'s field whose verdicts are checked on both plants.
+ROUGH_SEEDS = (0, 1, 2)
+
+
+def _finer_step(backend: str) -> dict:
+    """The override of a 4x finer step on ``backend``: the substep, or MuJoCo's time step."""
+    if backend == "mujoco":
+        return {"sim.mujoco.timestep": MujocoConfig().timestep / 4.0}
+    return {"sim.substep": SimConfig().substep / 4.0}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("backend", ["builtin", "mujoco"])
+@pytest.mark.parametrize("seed", ROUGH_SEEDS)
+def test_rough_field_verdict_agrees_with_a_4x_finer_step(bhr6p, backend, seed):
+    field = {"sim.backend": backend, "terrain.rough.seed": seed}
+    coarse, finer = (
+        run_task("walk_rough", overrides={**field, **extra}, robot=bhr6p).metrics
+        for extra in ({}, _finer_step(backend))
+    )
+    assert coarse["fallen"] == finer["fallen"]
 
 
 def _assert_peaks_close(coarse: dict, finer: dict, key: str, weight: float) -> None:

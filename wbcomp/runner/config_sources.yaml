@@ -78,7 +78,7 @@ task file:
   "sim.contact.plate_line_ratio": "wbcomp's choice"
   "sim.contact.plate_point_ratio": "wbcomp's estimate"
   "sim.contact.plate_share": "wbcomp's choice"
-  "sim.contact.plate_share_max": "wbcomp's estimate"
+  "sim.contact.plate_share_max": "wbcomp's choice"
   "sim.command_delay": "wbcomp's choice"
   "sim.max_speed": "wbcomp's choice"
   "sim.activation_margin": "wbcomp's estimate"

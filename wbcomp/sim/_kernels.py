@@ -100,8 +100,9 @@ PL_CT = 21  # tangential / normal damping of a slot
 PL_H = 22  # [s] integration step of the slots' velocity gains
 PL_OWN = 23  # first column of the sole's own points (they end at PL_LO)
 PL_KFLAT = 24  # [N/m] the sole's flat stiffness, shared by its own points in contact
-PL_KMAX = 25  # [N/m] the most of it one own point takes
-N_PLCOLS = 26
+PL_KMAX = 25  # [N/m] the most of it one contact takes
+PL_COWN = 26  # [N·s/m] one own point's normal damper, kept by every shared contact
+N_PLCOLS = 27
 # Rows of the per-point int array PI (3, n_points): body, placement (index into rots), active.
 BODY, JOINT, ACTIVE = range(3)
 # Rows of the per-joint array JA (n_rows, n_joints).
@@ -669,17 +670,18 @@ def _plate_candidates(
 
 
 @_njit
-def _share_own(P: np.ndarray, PL: np.ndarray, p: int) -> None:  # pragma: no cover
-    """The sole's own points in contact share its flat stiffness ``PL_KFLAT`` by depth.
+def _share(P: np.ndarray, PL: np.ndarray, p: int) -> None:  # pragma: no cover
+    """Every contact of the sole (own points and slots) shares its flat stiffness by depth.
 
-    Point ``i`` of depth ``d_i > 0`` gets ``k_i = min(K d_i / Σ d_j, PL_KMAX)`` (its
-    force ``K d_i² / Σ d_j`` below the cap): flat on a face, each of the n points has
-    ``K / n`` (the robot's own value); on one edge, the points there carry the whole
-    plate's ``K``, continuously as points come into contact; a lone corner takes at
-    most ``PL_KMAX``.
+    Contact ``i`` of depth ``d_i > 0`` gets ``k_i = min(K d_i / Σ d_j, PL_KMAX)``
+    (``K = PL_KFLAT``, its force ``K d_i² / Σ d_j`` below the cap), its stick spring in
+    the sole's ratio, and one own point's damper (``PL_COWN``): flat on a face each of
+    the n own points has ``K / n`` (the robot's own values); on one edge, a block or a
+    corner the contacts there carry the whole plate's ``K``, continuously as contacts
+    come and go.
     """
     lo = int(PL[p, PL_OWN])
-    hi = int(PL[p, PL_LO])
+    hi = int(PL[p, PL_HI])
     total = 0.0
     for i in range(lo, hi):
         if P[DEPTH, i] > 0.0:
@@ -688,16 +690,18 @@ def _share_own(P: np.ndarray, PL: np.ndarray, p: int) -> None:  # pragma: no cov
         return
     for i in range(lo, hi):
         if P[DEPTH, i] > 0.0:
-            k = PL[p, PL_KFLAT] * P[DEPTH, i] / total
-            _point_stiffness(P, i, PL, p, min(k, PL[p, PL_KMAX]))
+            k = min(PL[p, PL_KFLAT] * P[DEPTH, i] / total, PL[p, PL_KMAX])
+            _point_stiffness(P, i, PL, p, k, PL[p, PL_COWN])
 
 
 @_njit
 def _point_stiffness(
-    P: np.ndarray, c: int, PL: np.ndarray, p: int, k: float
+    P: np.ndarray, c: int, PL: np.ndarray, p: int, k: float, cn: float
 ) -> None:  # pragma: no cover
-    """Point ``c``'s spring ``k`` [N/m], its damper and stick spring in the sole's ratios."""
-    cn = PL[p, PL_TAU] * k
+    """Point ``c``'s spring ``k`` [N/m] and damper ``cn`` [N·s/m]; its stick spring, damper too.
+
+    The stick spring and its damper keep the sole's ratios to ``k`` and ``cn``.
+    """
     kt = PL[p, PL_KT] * k
     ct = PL[p, PL_CT] * cn
     h = PL[p, PL_H]
@@ -708,6 +712,19 @@ def _point_stiffness(
     P[INV_KT, c] = 1.0 / kt if kt > 0.0 else 0.0
     P[GAIN_N, c] = cn + h * k
     P[GAIN_T, c] = ct + h * kt
+
+
+@_njit
+def _slot_stiffness(
+    P: np.ndarray, c: int, PL: np.ndarray, p: int, share: float
+) -> None:  # pragma: no cover
+    """Slot ``c``'s own law (without ``plate_share``), its damper in the sole's ratio.
+
+    A point contact (``PL_KPOINT``) plus the line foundation of ``share`` [m] of terrain
+    edge (``PL_KLINE``).
+    """
+    k = PL[p, PL_KPOINT] + PL[p, PL_KLINE] * share
+    _point_stiffness(P, c, PL, p, k, PL[p, PL_TAU] * k)
 
 
 @_njit
@@ -742,10 +759,9 @@ def plate_slots(
     Each box-top feature reaching through a sole (:func:`_plate_candidates`) is held by
     one slot of that sole: a material point of the sole's face above the feature, with
     the feature's depth and the sole's normal, so a block between the sole's own points
-    carries it and several features transmit a friction moment. Its spring is a point
-    contact's (``PL_KPOINT``) plus the line foundation of the sole along the terrain
-    edges it lumps (:func:`_edge_shares`, ``PL_KLINE``), its stick spring in the sole's
-    ratio to the stiffness, its damper too (:func:`_point_stiffness`). A slot
+    carries it and several features transmit a friction moment. With ``PL_KFLAT`` > 0
+    the slots and the sole's own points in contact share the sole's flat stiffness
+    (:func:`_share`); else a slot's spring is its own law (:func:`_slot_stiffness`). A slot
     keeps its feature while it lasts (its stick anchor too), re-seats over it when its
     material point has slipped more than ``PL_DRIFT``, and frees when the feature is gone.
     """
@@ -780,7 +796,7 @@ def plate_slots(
                 continue
             used[found] = True
             P[DEPTH, c] = CAND[found, 2]
-            _point_stiffness(P, c, PL, p, PL[p, PL_KPOINT] + PL[p, PL_KLINE] * CAND[found, 4])
+            _slot_stiffness(P, c, PL, p, CAND[found, 4])
             if (
                 math.hypot(P[PTS, c] - CAND[found, 0], P[PTS + 1, c] - CAND[found, 1])
                 > PL[p, PL_DRIFT]
@@ -796,7 +812,7 @@ def plate_slots(
                 break
             P[FEAT, c] = CAND[i, 3]
             P[DEPTH, c] = CAND[i, 2]
-            _point_stiffness(P, c, PL, p, PL[p, PL_KPOINT] + PL[p, PL_KLINE] * CAND[i, 4])
+            _slot_stiffness(P, c, PL, p, CAND[i, 4])
             _seat(P, c, C, n, CAND[i, 0], CAND[i, 1], rot, pos)
             for r in range(3):
                 P[ANC + r, c] = P[PTS + r, c]
@@ -804,7 +820,7 @@ def plate_slots(
             for r in range(3):
                 P[NORMAL + r, c] = n[r]
         if PL[p, PL_KFLAT] > 0.0:
-            _share_own(P, PL, p)
+            _share(P, PL, p)
 
 
 @_njit

@@ -83,25 +83,24 @@ class ContactConfig(ConfigBase):
             deeper, a box side face stops the sole's own points).
         plate_drift: [m] slip of a plate contact's material point from its feature
             before it re-seats over it (wbcomp's estimate).
-        plate_line_ratio: Stiffness of a sole along a terrain edge under it, per metre
-            of edge, as a fraction of the sole's flat stiffness per metre of its width
-            (:mod:`wbcomp.sim.plates`; 1: a terrain edge across the whole sole is as
-            stiff as the sole flat on the ground, walk_uneven's box edge 2.0 mm through
-            the sole with ``plate_share``; wbcomp's choice: 0, the edge held at its ends
-            by point contacts, 4.6 mm: at 0.5 and above the walking controller's
-            early-contact hold on ``walk_uneven``'s box and its walk over a 4 cm box
-            fail, at 0 and 0.25 with ``plate_share`` walk_uneven's tilt and peak forces
-            depend on the substep).
-        plate_point_ratio: Stiffness of a sole at a terrain feature apart from its edges
-            (a box corner pressed into the sole), as a fraction of one of the sole's own
-            points' (wbcomp's estimate: 1).
-        plate_share: A sole's own points in contact share its flat stiffness by depth
-            (:mod:`wbcomp.sim.plates`), so a sole on one edge is as stiff as flat; else
-            (wbcomp's choice, see ``plate_line_ratio``) each point keeps the robot's
-            per-point stiffness.
-        plate_share_max: The most of the sole's flat stiffness one own point takes
-            under ``plate_share``, in own points' stiffnesses (wbcomp's estimate: 3, an
-            edge of the 3 × 3 grid carries the whole sole; a lone corner a third of it).
+        plate_line_ratio: Without ``plate_share``, the stiffness of a sole along a
+            terrain edge under it, per metre of edge, as a fraction of the sole's flat
+            stiffness per metre of its width (:mod:`wbcomp.sim.plates`; wbcomp's choice:
+            0, the edge held at its ends by point contacts; with 1 a sole partly on a box
+            is up to twice as stiff as flat).
+        plate_point_ratio: Without ``plate_share``, the stiffness of a sole at a terrain
+            feature (a box corner pressed into the sole, an edge's end), as a fraction of
+            one of the sole's own points' (wbcomp's estimate: 1).
+        plate_share: Every contact of a sole in contact, its own points and its plate
+            slots, shares the sole's flat stiffness by depth (:mod:`wbcomp.sim.plates`):
+            the sole is a rigid plate whose compliance lies behind its face, as stiff on
+            one edge, a block or a corner as flat, never stiffer; each contact keeps one
+            own point's damper (wbcomp's choice). Else each own point keeps the robot's
+            per-point stiffness and a slot takes ``plate_point_ratio`` and
+            ``plate_line_ratio``.
+        plate_share_max: The most of the sole's flat stiffness one contact takes under
+            ``plate_share``, in own points' stiffnesses (``None``: no cap, a lone corner
+            takes the whole sole's; wbcomp's choice).
     """
 
     friction: Annotated[float, NonNegative] = 0.8
@@ -117,8 +116,8 @@ class ContactConfig(ConfigBase):
     plate_drift: Annotated[float, Positive] = 0.005
     plate_line_ratio: Annotated[float, NonNegative] = 0.0
     plate_point_ratio: Annotated[float, Positive] = 1.0
-    plate_share: bool = False
-    plate_share_max: Annotated[float, Positive] = 3.0
+    plate_share: bool = True
+    plate_share_max: Annotated[float, Positive] | None = None
 
 
 class ContactModel:

@@ -13,39 +13,40 @@ shows.
 
 In the built-in plant the plate is also a contact model (``sim.contact.plates``,
 ``plate_slots`` in :mod:`wbcomp.sim._kernels`): each box-top corner or edge crossing
-reaching through a sole becomes a contact point of it, by default with one own point's
-stiffness. Opt-in (``plate_line_ratio`` > 0, ``plate_share``; off by default, see
-:class:`~wbcomp.sim.contact.ContactConfig`), its stiffness follows the contact's
-extent, not the number of points that happen to lie on it: a terrain edge under the sole
-is a line contact, the sole a line foundation along it of stiffness
+reaching through a sole becomes a contact point of it (a slot), so a block between the
+sole's own points carries it and an edge under it holds it along the edge's ends.
+
+The sole is a rigid plate whose compliance lies behind its face (``plate_share``, on by
+default): every contact of the sole in contact, its own grid points and its slots alike,
+shares the sole's flat stiffness ``K_flat`` [N/m] (the sum of its own points') by depth,
+contact ``i`` of depth ``d_i > 0`` getting
+
+    k_i = K_flat d_i / Σ d_j      [N/m]
+
+(at most ``plate_share_max`` own points' stiffness; no cap by default). Flat on a face
+each of the ``n`` own points has ``K_flat / n``, the robot's own per-point value, so the
+sole's stiffness on flat ground is unchanged; partly on a box (its front row and the two
+crossings of the box edge) the five contacts share ``K_flat``; rolled onto one edge the
+two crossings carry the whole ``K_flat`` (fixed per-point springs would carry two
+points' worth, and the edge sank 3.5 mm under a standing robot); on one corner the
+corner does. The total force ``K_flat Σ d_i² / Σ d_j`` is continuous as contacts come
+and go, and never stiffer than the sole flat: a law that adds an edge's stiffness to the
+points' (``plate_line_ratio``) makes a sole partly on a box up to twice as stiff as flat.
+Each contact keeps one own point's damper (the sole pad's dissipation, where it touches):
+dampers shared like the stiffness (at most 3 own points' each) gave the blind touchdowns
+of ``walk_rough`` (seed 0) a per-tick peak of 2.3 kN where MuJoCo's is 1.0 kN and these
+dampers' 1.4 kN. The stick springs keep the sole's ratio to each contact's stiffness.
+
+Without ``plate_share`` each own point keeps the robot's per-point stiffness and a slot
+takes one own point's (``plate_point_ratio``) plus, with ``plate_line_ratio`` > 0, the
+line foundation of the terrain edges it lumps:
 
     k_l = plate_line_ratio × K_flat / w      [N/m²] per metre of edge
 
-(``K_flat`` [N/m] the sole's flat stiffness, the sum of its own points', ``w`` [m] its
-width, so with ratio 1 an edge across the whole sole is as stiff as the sole flat on the
-ground: a rigid plate whose compliance does not depend on what it stands on). The part
-of an edge reaching through the sole, of length ``L`` [m], is lumped at its two ends,
-``k_l L / 2`` each (the trapezoidal rule: the foundation's exact force when the depth is
-affine along the edge; only the penetrating part when one end is out). Each end adds a
-point stiffness, ``plate_point_ratio`` × one own point's (a box corner clipping the sole
-over a few millimetres of edge is still a point contact). Damping and the stick spring
-keep the sole's own ratios to the stiffness (:func:`plate_row`), so the contact's time
-constant, and with it the substep it needs, does not change with its stiffness.
-
-The sole's own points follow the same rule against faces (``plate_share``): those in
-contact share the sole's flat stiffness ``K_flat`` by depth, point ``i`` of depth
-``d_i > 0`` getting ``min(K_flat d_i / Σ d_j, plate_share_max k)`` (``k`` [N/m] one own
-point's). Flat on a face each of the ``n`` points has ``K_flat / n``, the robot's own
-per-point value, so the sole's stiffness on flat ground is unchanged; rolled onto one
-edge the few points there carry the whole ``K_flat`` (the total force
-``K_flat Σ d_i² / Σ d_j``, continuous as points come into contact), where fixed
-per-point springs would carry a third of it on an edge. No point takes more than
-``plate_share_max`` own points' stiffness (3: an edge of the 3 × 3 grid carries the
-whole ``K_flat``, a lone corner a third of it): a lone corner carrying the whole
-``K_flat``, and with it the whole sole's damper, met the ground at a fall's 7 m/s with
-60 kN and drove the torque-saturated solve of the fallen robot to diverge. Like the
-slots, this acts on terrain with boxes; on flat terrain the simulator's flat-ground
-path keeps the fixed per-point springs.
+(``w`` [m] the sole's width), the part of an edge reaching through the sole, of length
+``L`` [m], lumped at its two ends, ``k_l L / 2`` each (the trapezoidal rule: the
+foundation's exact force when the depth is affine along the edge; only the penetrating
+part when one end is out), the slot's damper in the sole's ratio to its stiffness.
 """
 
 from __future__ import annotations
@@ -141,5 +142,7 @@ def plate_row(
     row[_k.PL_H] = step
     row[_k.PL_OWN] = slots[0] - stiffness.size
     row[_k.PL_KFLAT] = float(np.sum(stiffness)) if config.plate_share else 0.0
-    row[_k.PL_KMAX] = config.plate_share_max * float(np.mean(stiffness))
+    cap = config.plate_share_max
+    row[_k.PL_KMAX] = np.sum(stiffness) if cap is None else cap * float(np.mean(stiffness))
+    row[_k.PL_COWN] = float(np.mean(damping))
     return row
