@@ -247,13 +247,14 @@ def test_a_sole_on_one_edge_or_corner_is_as_stiff_as_flat():
     edge = np.where(np.arange(9) < 3, 0.001, -0.001)
     k, c, *_ = _shared(edge)
     np.testing.assert_allclose(k[:3], 9 * _K_OWN / 3)  # the 3 points there carry it all
-    np.testing.assert_allclose(c[:3], 1e3)  # each with its own damper
+    np.testing.assert_allclose(c[:3], 1e3 * np.sqrt(3))  # a grid point's damping ratio
     k, c, *_ = _shared(np.where(np.arange(9) == 0, 0.001, -0.001))
-    assert k[0] == pytest.approx(9 * _K_OWN) and c[0] == pytest.approx(1e3)  # a lone corner
+    assert k[0] == pytest.approx(9 * _K_OWN) and c[0] == pytest.approx(3e3)  # a lone corner
     tilted = np.linspace(0.002, -0.002, 9)
-    k, *_ = _shared(tilted)
+    k, c, *_ = _shared(tilted)
     inside = tilted > 0
     assert k[inside] == pytest.approx(9 * _K_OWN * tilted[inside] / tilted[inside].sum())
+    assert c[inside] == pytest.approx(1e3 * np.sqrt(k[inside] / _K_OWN))  # the damping ratio
     k, *_ = _shared(tilted, plate_share_max=3.0)
     assert k[inside][0] == pytest.approx(3 * _K_OWN)  # the deepest point capped
     k, *_ = _shared(edge, plate_share=False)
@@ -269,7 +270,7 @@ def test_a_sole_partly_on_a_box_is_never_stiffer_than_flat():
     # the 3 own points and the 2 crossings share the sole's flat stiffness
     assert k_own[:3].sum() + k_slots.sum() == pytest.approx(9 * _K_OWN)
     np.testing.assert_allclose(k_slots, 9 * _K_OWN / 5)
-    np.testing.assert_allclose(c_slots, 1e3)  # one own point's damper each
+    np.testing.assert_allclose(c_slots, 1e3 * np.sqrt(9 / 5))  # a grid point's damping ratio
     _, _, k_edge, _ = _shared(np.full(9, -0.001), boxes=(box,))  # rolled onto the edge
     np.testing.assert_allclose(k_edge, 9 * _K_OWN / 2)
     _, _, k_line, _ = _shared(front, boxes=(box,), plate_share=False, plate_line_ratio=1.0)

@@ -101,7 +101,7 @@ PL_H = 22  # [s] integration step of the slots' velocity gains
 PL_OWN = 23  # first column of the sole's own points (they end at PL_LO)
 PL_KFLAT = 24  # [N/m] the sole's flat stiffness, shared by its own points in contact
 PL_KMAX = 25  # [N/m] the most of it one contact takes
-PL_COWN = 26  # [N·s/m] one own point's normal damper, kept by every shared contact
+PL_COWN = 26  # [N·s/m] one own point's normal damper (a shared contact's, in √ of its share)
 N_PLCOLS = 27
 # Rows of the per-point int array PI (3, n_points): body, placement (index into rots), active.
 BODY, JOINT, ACTIVE = range(3)
@@ -675,10 +675,11 @@ def _share(P: np.ndarray, PL: np.ndarray, p: int) -> None:  # pragma: no cover
 
     Contact ``i`` of depth ``d_i > 0`` gets ``k_i = min(K d_i / Σ d_j, PL_KMAX)``
     (``K = PL_KFLAT``, its force ``K d_i² / Σ d_j`` below the cap), its stick spring in
-    the sole's ratio, and one own point's damper (``PL_COWN``): flat on a face each of
-    the n own points has ``K / n`` (the robot's own values); on one edge, a block or a
-    corner the contacts there carry the whole plate's ``K``, continuously as contacts
-    come and go.
+    the sole's ratio, and a damper that keeps an own point's damping ratio,
+    ``c_i = c (k_i / k)^½`` (``c = PL_COWN``, ``k = K / n`` of the n own points): flat on
+    a face each own point has the robot's own values; on one edge, a block or a corner
+    the contacts there carry the whole plate's ``K``, continuously as contacts come and
+    go.
     """
     lo = int(PL[p, PL_OWN])
     hi = int(PL[p, PL_HI])
@@ -688,10 +689,11 @@ def _share(P: np.ndarray, PL: np.ndarray, p: int) -> None:  # pragma: no cover
             total += P[DEPTH, i]
     if not total > 0.0:
         return
+    k_own = PL[p, PL_KFLAT] / (PL[p, PL_LO] - PL[p, PL_OWN])
     for i in range(lo, hi):
         if P[DEPTH, i] > 0.0:
             k = min(PL[p, PL_KFLAT] * P[DEPTH, i] / total, PL[p, PL_KMAX])
-            _point_stiffness(P, i, PL, p, k, PL[p, PL_COWN])
+            _point_stiffness(P, i, PL, p, k, PL[p, PL_COWN] * math.sqrt(k / k_own))
 
 
 @_njit

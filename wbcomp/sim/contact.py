@@ -94,8 +94,8 @@ class ContactConfig(ConfigBase):
         plate_share: Every contact of a sole in contact, its own points and its plate
             slots, shares the sole's flat stiffness by depth (:mod:`wbcomp.sim.plates`):
             the sole is a rigid plate whose compliance lies behind its face, as stiff on
-            one edge, a block or a corner as flat, never stiffer; each contact keeps one
-            own point's damper (wbcomp's choice). Else each own point keeps the robot's
+            one edge, a block or a corner as flat, never stiffer; each contact keeps an
+            own point's damping ratio (wbcomp's choice). Else each own point keeps the robot's
             per-point stiffness and a slot takes ``plate_point_ratio`` and
             ``plate_line_ratio``.
         plate_share_max: The most of the sole's flat stiffness one contact takes under
