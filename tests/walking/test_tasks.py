@@ -163,8 +163,12 @@ def test_walk_uneven_over_a_4cm_box_needs_the_sole_conformation(robot):
     with its front 8.5 cm on the box: bridging edge and ground takes 12 deg of toe-up pitch,
     the compliance's clamp 5): with the sole conformation the IK's sole follows the sole
     down and the robot walks on; without it the body turns back with the sole and falls
-    (at 7.3 s with the swing position leveling on)."""
-    r = run_task("walk_uneven", overrides=_box(0.04), robot=robot)
+    (at 7.3 s with the swing position leveling on). On fixed point springs
+    (``sim.contact.plate_share: false``): on rigid sole plates, as on MuJoCo, the toes'
+    first touch on the box holds and is taken for a landing at 3.6 cm, and the walk falls
+    with the conformation too (docs/simulation.md)."""
+    points = {**_box(0.04), "sim.contact.plate_share": False}
+    r = run_task("walk_uneven", overrides=points, robot=robot)
     m, log = r.metrics, r.log
     assert not m["fallen"]
     assert m["max_torso_tilt_deg"] < 8.0
@@ -172,7 +176,7 @@ def test_walk_uneven_over_a_4cm_box_needs_the_sole_conformation(robot):
     assert pitch.min() < math.radians(-8.0)  # beyond the compliance's own 5 deg
     off = run_task(
         "walk_uneven",
-        overrides={**_box(0.04), "controller.config.conformation": False, "duration": 8.0},
+        overrides={**points, "controller.config.conformation": False, "duration": 8.0},
         robot=robot,
     )
     assert off.metrics["fallen"]

@@ -28,16 +28,17 @@ each of the ``n`` own points has ``K_flat / n``, the robot's own per-point value
 sole's stiffness on flat ground is unchanged; partly on a box (its front row and the two
 crossings of the box edge) the five contacts share ``K_flat``; rolled onto one edge the
 two crossings carry the whole ``K_flat`` (fixed per-point springs would carry two
-points' worth, and the edge sank 3.5 mm under a standing robot); on one corner the
+points' worth, and the edge sank 3.5 mm under the robot on one foot); on one corner the
 corner does. The total force ``K_flat Σ d_i² / Σ d_j`` is continuous as contacts come
 and go, and never stiffer than the sole flat: a law that adds an edge's stiffness to the
 points' (``plate_line_ratio``) makes a sole partly on a box up to twice as stiff as flat.
 Each contact keeps a grid point's damping ratio: its damper is ``c (k_i / k)^½`` (``c``,
 ``k`` one own point's damper and spring; a viscoelastic pad whose loss is a fraction of
 its stiffness per cycle), so a lone corner has 3 own points' damper. Dampers in a fixed
-ratio to the share (``c k_i / k``) gave the blind touchdowns of ``walk_rough`` (seed 0)
-a per-tick peak of 2.3 kN where MuJoCo's is 1.0 kN, and one own point's damper on every
-contact left a lone corner at a third of the damping ratio: with either,
+ratio to the share (``c k_i / k``, at most 3 own points') gave the blind touchdowns of
+``walk_rough`` (seed 0) a per-tick peak of 2.3 kN where MuJoCo's is 1.0 kN, and one own
+point's damper on every contact left a lone corner at a third of the damping ratio: with
+either,
 ``walk_uneven``'s largest tilt changed by 20-60 % with a 4× finer substep. The stick
 springs keep the sole's ratio to each contact's stiffness, their dampers to its damper.
 
