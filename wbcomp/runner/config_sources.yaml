@@ -285,7 +285,6 @@ controller.config of walking:
   "step_adjustment.max_inward": "wbcomp's estimate"
   "step_adjustment.commit_time": "wbcomp's estimate"
   "step_adjustment.min_sensitivity": "wbcomp's estimate"
-  "step_adjustment.prediction": "wbcomp's choice"
   "dynamics_filter.enabled": "wbcomp's choice"
   "dynamics_filter.iterations": "wbcomp's choice"
   "dynamics_filter.gain": "wbcomp's estimate"

@@ -417,8 +417,7 @@ class WalkingController:
             return refs
         sup = int(self.pattern.support[k])
         touched = sup >= 0 and bool(self.landing.touched[1 - sup])
-        vrp_err = est.vrp[:2] - refs.vrp[:2] - adj.offsets[2]  # the last tick's reference
-        adj.update(k, est.dcm, refs.dcm, est.supported, touched, vrp_err)
+        adj.update(k, est.dcm, refs.dcm, est.supported, touched)
         self.metrics_tracker.record_shift(k, adj.feet, adj.final_com_offset)
         com, dcm, vrp = (r.copy() for r in (refs.com, refs.dcm, refs.vrp))
         for ref, offset in zip((com, dcm, vrp), adj.offsets, strict=True):

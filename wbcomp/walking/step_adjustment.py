@@ -31,18 +31,6 @@ step's heading frame, to ``max_forward``/``max_backward`` and to ``max_outward``
 CoM/DCM/VRP references take step j's shift s_j(t) Δ_j in over ``commit_time`` once its
 adjustment ends (freeze or touch-down). The desired contact wrenches stay those of the
 original plan (their split in double support moves a little with the feet; neglected).
-
-**Prediction with the measured CoP** (``prediction: measured_cop``). The law above assumes
-the ZMP stays at the planned VRP until touch-down. The CoM stabilizer moves it against the
-error, and a stance sole on an edge cannot move it at all. With the measured VRP v held
-until touch-down, the LIPM gives the touch-down DCM error
-``e_td = e E + (v - v_d)(1 - E)`` with ``E = s_j^dcm(t_td) / s_j^dcm(t)`` (in single support
-the VRP is constant and s_j^dcm grows as e^(ω t)), i.e. the error of the law becomes
-
-    ê = e + (v - v_d) (s_j^dcm(t) / s_j^dcm(t_td) - 1):
-
-the part of the DCM error the stance sole does not answer. Its ankle takes what it can and
-the step takes the rest; with ``v = v_d`` the law is the one above.
 """
 
 from __future__ import annotations
@@ -50,7 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import Annotated, Any, Literal, NamedTuple
+from typing import Annotated, Any, NamedTuple
 
 import numpy as np
 
@@ -85,9 +73,6 @@ class StepAdjustmentConfig(ConfigBase):
             once its adjustment has ended.
         min_sensitivity: [-] the law is not applied while s_j^dcm is below this (early in a
             single support the division would amplify noise).
-        prediction: Touch-down DCM predicted with the ZMP at the planned VRP
-            (``"planned_vrp"``) or held at the measured one (``"measured_cop"``, module
-            docstring).
     """
 
     enabled: bool = False
@@ -101,7 +86,6 @@ class StepAdjustmentConfig(ConfigBase):
     max_inward: Annotated[float, NonNegative] = 0.02
     commit_time: Annotated[float, Positive] = 0.1
     min_sensitivity: Annotated[float, Range(0.0, 1.0, lo_open=True)] = 0.05
-    prediction: Literal["planned_vrp", "measured_cop"] = "planned_vrp"
 
 
 class PlanSensitivities(NamedTuple):
@@ -195,11 +179,6 @@ class StepAdjuster:
             [int(np.flatnonzero((support >= 0) & (step == j))[0]) for j in range(m)],
             dtype=int,
         )
-        #: Last single-support sample of each step, its touch-down (n_steps,).
-        self._ss_end = np.array(
-            [int(np.flatnonzero((support >= 0) & (step == j))[-1]) for j in range(m)],
-            dtype=int,
-        )
         #: Translation of each step and the steps after it (n_steps, 2) [m].
         self.delta = np.zeros((m, 2))
         #: Share of each step's shift in the CoM/DCM/VRP references, 0..1 (n_steps,).
@@ -224,13 +203,7 @@ class StepAdjuster:
         return self._active
 
     def update(
-        self,
-        k: int,
-        dcm_meas: np.ndarray,
-        dcm_plan: np.ndarray,
-        enabled: bool,
-        touched: bool,
-        vrp_error: np.ndarray | None = None,
+        self, k: int, dcm_meas: np.ndarray, dcm_plan: np.ndarray, enabled: bool, touched: bool
     ) -> None:
         """Adjust the current step and refresh :attr:`offsets` and :attr:`feet`.
 
@@ -240,8 +213,6 @@ class StepAdjuster:
             dcm_plan: DCM of the original plan at k, corrections included (>= 2,) [m].
             enabled: Adjust at this tick (e.g. the robot stands on its feet).
             touched: The swing foot already touched (its landing point is fixed).
-            vrp_error: Measured minus applied VRP reference (>= 2,) [m], the one the
-                stabilizer sees; used with ``prediction: measured_cop`` (``None``: zero).
         """
         cfg = self.config
         s = self.s
@@ -272,10 +243,6 @@ class StepAdjuster:
             j = active
             ex = float(dcm_meas[0]) - float(dcm_plan[0]) - float(self.offsets[1, 0])
             ey = float(dcm_meas[1]) - float(dcm_plan[1]) - float(self.offsets[1, 1])
-            if cfg.prediction == "measured_cop" and vrp_error is not None:
-                r = s_j / float(s.dcm[self._ss_end[j], j]) - 1.0  # E^-1 - 1 <= 0
-                ex += r * float(vrp_error[0])
-                ey += r * float(vrp_error[1])
             db = cfg.deadband
             ex = math.copysign(max(abs(ex) - db, 0.0), ex)
             ey = math.copysign(max(abs(ey) - db, 0.0), ey)
