@@ -157,6 +157,16 @@ def test_a_robot_that_tracks_the_reference_does_not_feed_the_step_back(walk, gai
     assert adj.delta[1, 0] < 2.0 * gain * err[0] / adj.config.min_sensitivity
 
 
+def test_single_support_sensitivity_grows_as_the_lipm(walk):
+    """In single support s_j^dcm grows as e^(ω t): the law's e / s_j(t) is e^(ω τ) e / s_j(t_td)."""
+    _plan, pattern, sens = walk
+    ss = _ss_samples(pattern, 1)
+    omega = math.sqrt(CFG.g / CFG.com_height)
+    k, k_td = ss[len(ss) // 2], ss[-1]
+    ratio = sens.dcm[k_td, 1] / sens.dcm[k, 1]
+    assert ratio == pytest.approx(math.exp(omega * (pattern.t[k_td] - pattern.t[k])), rel=1e-3)
+
+
 @pytest.mark.parametrize(
     ("key", "value"),
     [("gain", 0.0), ("gain", 1.5), ("max_inward", -0.01), ("freeze_phase", 2.0)],
