@@ -54,6 +54,17 @@ def _where(items: tuple[str, ...]) -> dict[str, Any]:
     return dict(parse_override(text) for text in items)
 
 
+def _with_overrides(loaded: Any, items: tuple[str, ...]) -> Any:
+    """The study with ``--set KEY=VALUE`` added to its ``overrides`` (every cell)."""
+    if not items:
+        return loaded
+    import dataclasses
+
+    overrides = {**loaded.config.overrides, **_where(items)}
+    config = dataclasses.replace(loaded.config, overrides=overrides)
+    return dataclasses.replace(loaded, config=config)
+
+
 @click.command()
 @click.argument("file", type=click.Path(path_type=Path))
 @click.option(
@@ -85,6 +96,14 @@ def _where(items: tuple[str, ...]) -> dict[str, Any]:
     help="Only the cells where AXIS has VALUE (repeatable), e.g. sim.backend=builtin.",
 )
 @click.option(
+    "--set",
+    "sets",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="Override a task field in every cell (repeatable; value parsed as YAML), e.g. "
+    "--set controller.config.step_adjustment.enabled=true.",
+)
+@click.option(
     "--dry-run", is_flag=True, help="Print the cell count and the estimated wall time; run nothing."
 )
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar and no summary on stdout.")
@@ -94,18 +113,20 @@ def study(
     workers: int | None,
     scheduler: str | None,
     where: tuple[str, ...],
+    sets: tuple[str, ...],
     dry_run: bool,
     quiet: bool,
 ) -> None:
     """Run the study FILE: every cell (task x grid x plant) on Dask, resumable.
 
-    Cells already stored in the output folder's cache are not run again; a failing cell
-    is recorded with its error. Writes results.parquet (or .csv), summary.md, heatmap.png.
+    Cells already stored in the output folder's cache are not run again (``--set`` changes
+    the cells' tasks, hence their cache keys); a failing cell is recorded with its error.
+    Writes results.parquet (or .csv), summary.md, heatmap.png.
     """
     from ..study import load_study, run_study
     from ..study.cache import ResultCache
 
-    loaded = load_study(file)
+    loaded = _with_overrides(load_study(file), sets)
     folder = out if out is not None else Path("runs") / "study" / loaded.name
     filters = _where(where)
     if dry_run:
