@@ -284,6 +284,21 @@ class ComplianceController:
         self._lower[:] = lo
         self._upper[:] = hi
 
+    def set_state(self, dp: ArrayLike, dp_dot: ArrayLike) -> None:
+        """Overwrite ``Δp`` and ``Δṗ`` (a constraint across axes applied by the caller).
+
+        Args:
+            dp: New ``Δp`` [m] or [rad], scalar or (N,), finite; clamped to the bounds.
+            dp_dot: New ``Δṗ`` [m/s] or [rad/s], scalar or (N,), finite; clamped to
+                ``±dp_dot_limit``.
+        """
+        x = _vector("dp", dp, self.n)
+        v = _vector("dp_dot", dp_dot, self.n)
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(v))):
+            raise ParameterError("dp/dp_dot", (dp, dp_dot), "must be finite")
+        np.clip(x, self._lower, self._upper, out=self._dp)
+        np.clip(v, -self.dp_dot_limit, self.dp_dot_limit, out=self._dp_dot)
+
     def reset(self) -> None:
         """Zero ``Δp``, ``Δṗ``, forget held samples, filter history and faults (not bounds)."""
         for buf in (self._dp, self._dp_dot, self._dp_ddot):

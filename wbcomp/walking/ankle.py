@@ -47,6 +47,31 @@ and makes the foot yield at once. With the clamp L the residual limit cycle has 
 amplitude ≈ 0.36 · (T |κ2| K / 2) · L, kept below D by the defaults (z: D = 1.5e5 N/s,
 L = 1e3 N/s; roll/pitch: D = 2e3 N·m/s, L = 100 N·m/s). ``rate_deadband: 0`` and
 ``rate_error_limit: .inf`` give the plain Eq. (18).
+
+**Leg-length difference** (``tilt_guard``). With both feet on the ground, a difference s =
+Δp_z,l - Δp_z,r of the z offsets does not move the feet: it tilts the whole robot by about
+s / w (w the feet's lateral distance) towards the retracted foot, which moves the CoM, by
+h s / w at CoM height h, over that foot and loads it by F h s / w² more (F the total
+vertical force). The z axes answer an excess load by retracting the foot further: for
+Eq. (18)'s static compliance -κ1/κ3 (2.1e-4 m/N with the Table I z axis) the loop gain
+2 (-κ1/κ3) F h / w² is about 6 for BHR-6P and 12 for Talos, so the split is held only
+while the posture feedback keeps the torso upright; once it saturates, the offsets run to
+their clamps and the robot falls onto the retracted foot. The guard removes that positive
+feedback: while both feet carry more than ``damping_min_force``, a tick of Eq. (18) that
+would grow s in the sense of the measured torso roll keeps the mean of the two z offsets
+(and of their rates) and holds s.
+
+**Sole capacity** (``cop_margin``). Eq. (18)'s roll and pitch axes, with the foot damping,
+turn a loaded sole until its measured torque is the desired one. A desired torque beyond
+f_z times the distance from the torque reference point to a sole edge cannot be carried
+flat: the sole turns onto that edge and keeps turning, the robot leans with it, and the
+posture feedback, seeing the larger tilt, asks for more. On Talos (sole edges 0.069 m to
+the side of its ankle, 90 kg) the posture feedback's Δτ^d alone asks for 6-7 cm of lateral
+shift in single support on ``walk_rough``, and the stance sole stands on its outer edge
+for 0.8 s at a time while the torso rolls to 6°. The desired CoP of each foot is therefore
+kept inside its sole rectangle less ``cop_margin`` (``sole_bounds`` given), the torques
+about a reference point above the sole being taken as f_z times the CoP's lever (the
+shear's moment about the reference height neglected).
 """
 
 from __future__ import annotations
@@ -58,7 +83,7 @@ from typing import Annotated, Literal
 
 import numpy as np
 
-from ..config import ConfigBase, Positive, fail
+from ..config import ConfigBase, NonNegative, Positive, fail
 from ..control import (
     PRESETS,
     ComplianceAxisConfig,
@@ -164,6 +189,16 @@ class AnkleComplianceConfig(ConfigBase):
             (wbcomp's estimate).
         dcm_cop_limit: [m] clamp of each component of that CoP shift Δc (0.1 m: inside the
             0.135 m from the sole centre to its heel and toe edges; wbcomp's estimate).
+        tilt_guard: While both feet are loaded, the difference of the two z offsets
+            Δp_z,l - Δp_z,r is not let grow in the sense that tilts the torso further
+            the way it already leans (``False``: Eq. (18) alone; see the module
+            docstring, *leg-length difference*). Not in the paper (wbcomp's choice).
+        cop_margin: [m] each foot's desired torques (the pattern's, the Eq. (19) share and
+            the DCM torque) are clamped so that the centre of pressure they ask for,
+            ``(-τ_p, τ_r) / f_z`` at the measured f_z, stays at least this far inside the
+            sole rectangle (the ``sole_bounds`` the ankle is built with; ``None``: no
+            clamp). See the module docstring, *sole capacity*. 0.02 m, the walking
+            metrics' ZMP margin (not in the paper; wbcomp's choice).
 
     The printed Eq. (18) alone (no rate deadband, pattern f^d, no damping, no CoP term) is
     the walking controller's ``preset: paper`` (:mod:`~wbcomp.walking.paper_preset`).
@@ -191,6 +226,8 @@ class AnkleComplianceConfig(ConfigBase):
     damping_min_force: Annotated[float, Positive] = 100.0
     dcm_cop_gain: tuple[float, float] = (1.0, 0.0)
     dcm_cop_limit: Annotated[float, Positive] = 0.1
+    cop_margin: Annotated[float, NonNegative] | None = 0.02
+    tilt_guard: bool = True
 
     def _validate(self, path: str) -> None:
         for name in ("rate_deadband", "rate_error_limit", "dcm_cop_gain"):
@@ -235,6 +272,9 @@ class AnkleCompliance:
     Args:
         config: Axes, force-rate filtering, reference policy and Eq. (19) threshold.
         dt: Control period T [s].
+        sole_bounds: ``(x_min, x_max, y_min, y_max)`` of each sole rectangle (2, 4) [m],
+            left then right, in the sole frame about the torque reference point, for
+            ``cop_margin`` (``None``: no clamp).
 
     Example::
 
@@ -244,9 +284,15 @@ class AnkleCompliance:
                                    out.offset[0, 0])
     """
 
-    def __init__(self, config: AnkleComplianceConfig | None = None, dt: float = 0.004) -> None:
+    def __init__(
+        self,
+        config: AnkleComplianceConfig | None = None,
+        dt: float = 0.004,
+        sole_bounds: np.ndarray | None = None,
+    ) -> None:
         self.config = config if config is not None else AnkleComplianceConfig()
         c = self.config
+        self._cop_box = self._cop_bounds(sole_bounds)
         axes = c.axes()
         names = [f"{side}_{axis}" for side in ("left", "right") for axis in AXES]
         #: The six-axis compliance controller (order ``[l_z, l_roll, l_pitch, r_z, ...]``).
@@ -313,6 +359,7 @@ class AnkleCompliance:
         delta_tau: np.ndarray | None = None,
         landed: np.ndarray | None = None,
         dcm_error: np.ndarray | None = None,
+        tilt: np.ndarray | None = None,
     ) -> AnkleOutput:
         """One control tick.
 
@@ -332,6 +379,8 @@ class AnkleCompliance:
             dcm_error: Estimated DCM error ξ - ξ^d ``[along, across]`` the heading (2,) [m]
                 (``None``: no DCM torque, e.g. while the robot is hoisted); see
                 ``dcm_cop_gain``. A non-finite component counts as zero.
+            tilt: Measured torso ``[roll, pitch]`` in the heading frame (2,) [rad] for
+                ``tilt_guard`` (``None``: no guard).
 
         Returns:
             Offsets, desired wrench, Eq. (19) shares and the force-rate error (buffers
@@ -348,11 +397,15 @@ class AnkleCompliance:
         total = max(float(fz[0]), 0.0) + max(float(fz[1]), 0.0)  # measured total f_z [N]
         self._desired_wrench(pattern_fz, pattern_torque, landed, total)
         self._split_torque(self._posture_torque(delta_tau, dcm_error, total))
+        self._clamp_cop()
         if not self.config.enabled:
             return self.output
         rate_des = self._rate_error()
         self._bound_landed(landed)
+        s_prev = float(self._dp[0] - self._dp[3])
         self.controller.step(self._feed6, self._desired6, self._f_dot, rate_des, out=self._dp)
+        if tilt is not None and self.config.tilt_guard:
+            self._guard_tilt(s_prev, float(tilt[0]))
         if self.config.damping is not None:
             self._damping(m)
         return self.output
@@ -368,6 +421,26 @@ class AnkleCompliance:
         lo, up = self.controller.bounds
         lo[0::3], up[0::3] = -z, z
         self.controller.set_dp_bounds(lo, up)
+
+    def _guard_tilt(self, s_prev: float, roll: float) -> None:
+        """``tilt_guard``: hold s = Δp_z,l - Δp_z,r if it grew towards the torso's lean.
+
+        ``s_prev`` is last tick's s [m], ``roll`` the torso roll [rad] (> 0: leaning to
+        the right, where the right foot is). A retracted left foot (s > 0) leans the robot
+        to the left, so s growing while ``roll < 0`` (or falling while ``roll > 0``) is
+        held. Only while both feet are loaded (``damping_min_force``).
+        """
+        fz = self._measured[:, 0]
+        if not (math.isfinite(roll) and min(fz[0], fz[1]) > self.config.damping_min_force):
+            return
+        dp = self._dp
+        if (float(dp[0] - dp[3]) - s_prev) * roll >= 0.0:
+            return
+        mean = 0.5 * float(dp[0] + dp[3])
+        dp[0], dp[3] = mean + 0.5 * s_prev, mean - 0.5 * s_prev
+        rate = self.controller.dp_dot
+        rate[0] = rate[3] = 0.5 * float(rate[0] + rate[3])
+        self.controller.set_state(dp, rate)  # before the damping adds to roll/pitch
 
     def _hold_wrench(self, m: np.ndarray) -> None:
         """The measured wrench as the input of Eq. (18), the last finite one held.
@@ -440,6 +513,34 @@ class AnkleCompliance:
         share[0] = left * d
         share[1] = d - share[0]
         des[:, 1:] += share
+
+    def _cop_bounds(self, sole_bounds: np.ndarray | None) -> np.ndarray | None:
+        """``[[x_lo, x_hi, y_lo, y_hi]] x 2`` the desired CoP is kept in [m], or None."""
+        margin = self.config.cop_margin
+        if sole_bounds is None or margin is None:
+            return None
+        b = np.array(sole_bounds, dtype=float)
+        if b.shape != (2, 4) or not np.all(np.isfinite(b)):
+            raise ParameterError("sole_bounds", sole_bounds, "must be a finite (2, 4) array")
+        b += np.array([margin, -margin, margin, -margin])
+        if np.any(b[:, 0] > b[:, 1]) or np.any(b[:, 2] > b[:, 3]):
+            raise ParameterError("cop_margin", margin, "leaves no sole area inside the margin")
+        return b
+
+    def _clamp_cop(self) -> None:
+        """``cop_margin``: each foot's desired [τ_r, τ_p] inside its sole, at the measured f_z.
+
+        τ_r = f_z c_y and τ_p = -f_z c_x for a CoP c about the torque reference point.
+        """
+        box = self._cop_box
+        if box is None:
+            return
+        des, fz = self._desired, self._measured[:, 0]
+        for i in range(2):
+            f = max(float(fz[i]), 0.0)
+            x_lo, x_hi, y_lo, y_hi = box[i].tolist()
+            des[i, 1] = min(max(float(des[i, 1]), f * y_lo), f * y_hi)
+            des[i, 2] = min(max(float(des[i, 2]), -f * x_hi), -f * x_lo)
 
     def _rate_error(self) -> np.ndarray:
         """ḟ - ḟ^d by the limiting filters, then the deadband and clamp; returns ḟ^d.

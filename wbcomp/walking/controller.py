@@ -262,7 +262,10 @@ class WalkingController:
             cfg.stabilizer, com_height=wc.com_height, g=wc.g, dt=self.dt, n_axes=2
         )
         self.posture = PostureFeedback(cfg.posture.for_mass(wc.mass))  # gains per robot mass
-        self.ankle = AnkleCompliance(cfg.ankle_compliance, self.dt)
+        ref = self.torque_reference[:, :2]
+        soles = np.array([robot.sole.bounds(side) for side in ("left", "right")])
+        soles -= np.column_stack((ref[:, 0], ref[:, 0], ref[:, 1], ref[:, 1]))
+        self.ankle = AnkleCompliance(cfg.ankle_compliance, self.dt, soles)
         self.landing = LandingAdapter(cfg.landing)
         self.com_height = CoMHeightAdapter(cfg.com_height, self.dt)
         self.leveler = SoleLeveler(cfg.leveling, self.dt)
@@ -456,6 +459,7 @@ class WalkingController:
             delta_tau,
             landed=self.landing.touched & ~contact,
             dcm_error=dcm_err,
+            tilt=est.tilt,
         )
 
     def _sole_targets(
