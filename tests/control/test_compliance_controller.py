@@ -189,6 +189,23 @@ def test_run_time_bounds() -> None:
         ctrl.set_dp_bounds([-np.inf, 0.0], [0.0, 0.0])
 
 
+def test_set_state_clamps_and_is_what_the_next_step_starts_from() -> None:
+    a = ComplianceController.from_axes([PRESETS["ankle_z"]] * 2, dt=0.004)
+    b = ComplianceController.from_axes([PRESETS["ankle_z"]] * 2, dt=0.004)
+    for _ in range(50):
+        a.step([300.0, 200.0], 250.0, 0.0, 0.0)
+    b.set_state(a.dp, a.dp_dot)
+    np.testing.assert_array_equal(b.dp, a.dp)
+    np.testing.assert_allclose(
+        a.step([300.0, 200.0], 250.0, 0.0, 0.0), b.step([300.0, 200.0], 250.0, 0.0, 0.0)
+    )
+    b.set_state([1.0, -1.0], [1e3, -1e3])
+    np.testing.assert_array_equal(b.dp, [0.02, -0.02])
+    np.testing.assert_array_equal(b.dp_dot, [b.dp_dot_limit[0], -b.dp_dot_limit[1]])
+    with pytest.raises(ParameterError):
+        b.set_state([np.nan, 0.0], 0.0)
+
+
 def test_non_finite_sample_is_held_and_counted() -> None:
     axes = [PRESETS["ankle_z"], PRESETS["ankle_roll"]]
     a = ComplianceController.from_axes(axes, dt=0.004)

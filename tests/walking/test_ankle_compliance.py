@@ -391,3 +391,64 @@ def test_dcm_cop_settings_are_validated(data, path):
     with pytest.raises(ConfigError) as err:
         AnkleComplianceConfig.from_dict(data, "ankle_compliance")
     assert err.value.path == path
+
+
+SOLES = np.array([[-0.11, 0.10, -0.069, 0.069]] * 2)  # Talos-sized rectangles [m]
+
+
+def test_desired_cop_is_kept_inside_the_sole_less_the_margin():
+    """A posture torque beyond the sole's capacity is cut at the edge less ``cop_margin``."""
+    cfg = AnkleComplianceConfig(desired_force="pattern")
+    ankle = AnkleCompliance(cfg, DT, SOLES)
+    measured = wrench(800.0, 100.0)
+    fz = np.array([800.0, 100.0])
+    out = ankle.update(measured, fz, np.zeros((2, 2)), np.array([-120.0, 200.0]))
+    # CoP asked for: (-τ_p, τ_r) / f_z, each inside [edge + 0.02, edge - 0.02]
+    np.testing.assert_allclose(out.desired[:, 1], -fz * (0.069 - 0.02))
+    np.testing.assert_allclose(out.desired[:, 2], fz * (0.11 - 0.02))
+    np.testing.assert_allclose(out.delta_tau.sum(axis=0), [-120.0, 200.0])  # Eq. (19) as is
+    small = ankle.update(measured, fz, np.zeros((2, 2)), np.array([9.0, -9.0]))
+    np.testing.assert_allclose(small.desired[:, 1:], small.delta_tau)  # inside: unchanged
+    free = AnkleCompliance(AnkleComplianceConfig(desired_force="pattern", cop_margin=None), DT)
+    wide = free.update(measured, fz, np.zeros((2, 2)), np.array([-120.0, 200.0]))
+    np.testing.assert_allclose(wide.desired[:, 1:], wide.delta_tau)
+
+
+def test_a_margin_that_leaves_no_sole_or_bad_bounds_raise():
+    with pytest.raises(ParameterError, match="cop_margin"):
+        AnkleCompliance(AnkleComplianceConfig(cop_margin=0.07), DT, SOLES)
+    with pytest.raises(ParameterError, match="sole_bounds"):
+        AnkleCompliance(AnkleComplianceConfig(), DT, SOLES[:, :3])
+
+
+def z_difference(ankle, roll, n=250):
+    measured = wrench(550.0, 350.0)  # the left foot carries more than half of 900 N
+    for _ in range(n):
+        out = ankle.update(measured, np.array([450.0, 450.0]), np.zeros((2, 2)), tilt=roll)
+    return float(out.offset[0, 0] - out.offset[1, 0]), out
+
+
+def test_tilt_guard_holds_the_z_difference_that_leans_the_robot_further():
+    """Retracting the loaded left foot leans the robot left (roll < 0): held there only."""
+    s, out = z_difference(AnkleCompliance(dt=DT), np.array([-0.05, 0.0]))
+    assert s == pytest.approx(0.0, abs=1e-12)
+    s_right, _ = z_difference(AnkleCompliance(dt=DT), np.array([0.05, 0.0]))
+    s_free, _ = z_difference(AnkleCompliance(AnkleComplianceConfig(tilt_guard=False), DT), None)
+    assert s_right > 0.005 and s_right == pytest.approx(s_free)
+    # the mirrored case: the right foot loaded, the robot leaning right
+    ankle = AnkleCompliance(dt=DT)
+    for _ in range(250):
+        out = ankle.update(
+            wrench(350.0, 550.0), np.array([450.0, 450.0]), np.zeros((2, 2)), tilt=[0.05, 0.0]
+        )
+    assert out.offset[0, 0] - out.offset[1, 0] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_tilt_guard_leaves_a_single_support_alone():
+    ankle = AnkleCompliance(dt=DT)
+    out = ankle.update(wrench(900.0, 0.0), np.array([450.0, 450.0]), np.zeros((2, 2)))
+    for _ in range(100):
+        out = ankle.update(
+            wrench(900.0, 0.0), np.array([450.0, 450.0]), np.zeros((2, 2)), tilt=[-0.05, 0.0]
+        )
+    assert out.offset[0, 0] - out.offset[1, 0] > 0.005

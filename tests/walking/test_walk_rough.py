@@ -36,3 +36,13 @@ def test_talos_walks_the_rough_field(talos):
     m = run_task("walk_rough", overrides={"robot": "talos"}, robot=talos).metrics
     assert not m["fallen"]
     assert m["max_torso_tilt_deg"] < 8.0
+
+
+@pytest.mark.slow
+def test_talos_walks_the_rough_field_on_mujoco_and_stands_after_it(talos):
+    """On MuJoCo too: the sole capacity and the z-difference guard keep it standing."""
+    pytest.importorskip("mujoco")
+    overrides = ["robot=talos", "sim.backend=mujoco"]
+    m = run_task("walk_rough", overrides=overrides, robot=talos).metrics
+    assert not m["fallen"]
+    assert m["max_torso_tilt_deg"] < 10.0

@@ -241,6 +241,8 @@ controller.config of walking:
   "ankle_compliance.damping_min_force": "wbcomp's estimate"
   "ankle_compliance.dcm_cop_gain": "wbcomp's estimate"
   "ankle_compliance.dcm_cop_limit": "wbcomp's estimate"
+  "ankle_compliance.cop_margin": "wbcomp's choice (the walking metrics' 0.02 m ZMP margin)"
+  "ankle_compliance.tilt_guard": "wbcomp's choice"
   "estimator.contact_force": "wbcomp's estimate"
   "estimator.support_force": "wbcomp's estimate"
   "landing.enabled": "wbcomp's choice"
