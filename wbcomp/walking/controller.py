@@ -82,6 +82,7 @@ from .leveling import SoleLeveler
 from .metrics import WalkingMetrics
 from .pattern import WalkingPattern, generate_pattern
 from .posture import PostureFeedback
+from .schedule import PhaseKind
 from .stabilizer import CoMStabilizer
 from .step_adjustment import StepAdjuster, plan_sensitivities
 from .swing import foot_trajectories
@@ -446,7 +447,12 @@ class WalkingController:
     def _ankle_compliance(
         self, est: StateEstimate, k: int, refs: _References, delta_tau: np.ndarray
     ) -> AnkleOutput:
-        """Eqs. (18)-(20) with Eq. (19); the DCM error in the path's heading frame."""
+        """Eqs. (18)-(20) with Eq. (19); the DCM error in the path's heading frame.
+
+        The torso tilt goes to the ankle's ``tilt_guard`` while the pattern stands (its
+        force split constant); in a walking double support the split is the plan's weight
+        transfer and the next step ends the leg-length loop.
+        """
         contact = self.pattern.feet.contact[k]
         dcm_err = None
         if est.supported and self.config.ankle_compliance.dcm_cop_gain != (0.0, 0.0):
@@ -459,7 +465,7 @@ class WalkingController:
             delta_tau,
             landed=self.landing.touched & ~contact,
             dcm_error=dcm_err,
-            tilt=est.tilt,
+            tilt=est.tilt if self.pattern.phase[k] == PhaseKind.STAND else None,
         )
 
     def _sole_targets(
