@@ -8,7 +8,9 @@ controller runs Eqs. (16)-(29) as printed and nothing else:
 * f^d and τ^d from the pattern (``desired_force: pattern``), plus the posture feedback's
   Δτ^d split by Eq. (19);
 * no foot damping, no DCM term in the desired CoP, no bound on the z offsets of a foot
-  landed early (``damping: null``, ``dcm_cop_gain: [0, 0]``, ``landed_height_limit: null``);
+  landed early (``damping: null``, ``dcm_cop_gain: [0, 0]``, ``landed_height_limit: null``),
+  no clamp of the desired CoP to the sole and no guard on the z offsets' difference
+  (``cop_margin: null``, ``tilt_guard: false``);
 * the plain polynomial swing of the pattern (Sec. III-B; ``landing: {horizontal_end: 1,
   horizontal_start: 0, rise_end: null, fall_start: null}``), not the rise-hold-fall profile;
 * no landing adapter, CoM height adaptation, swing leveling, sole conformation, swing
@@ -135,6 +137,8 @@ def _printed_ankle(ankle: AnkleComplianceConfig, name: str) -> AnkleComplianceCo
         damping=None,
         dcm_cop_gain=(0.0, 0.0),
         landed_height_limit=None,
+        cop_margin=None,
+        tilt_guard=False,
         **axes,
     )
 
