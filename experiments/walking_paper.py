@@ -86,6 +86,8 @@ ADDITIONS: dict[str, tuple[str, dict[str, Any]]] = {
     "landing adapter": ("landing", {"enabled": True}),
     "multi-body CoM": ("dynamics_filter", {"enabled": True}),
     "swing ankle relief": ("swing_ankle", {"enabled": True}),
+    "sole capacity": ("ankle_compliance", {"cop_margin": _DEFAULT.cop_margin}),
+    "z-difference guard": ("ankle_compliance", {"tilt_guard": _DEFAULT.tilt_guard}),
 }
 #: Additions without effect on a robot that does not step.
 WALK_ONLY = (
