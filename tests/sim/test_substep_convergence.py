@@ -5,10 +5,9 @@ gives the same verdict (fallen or not), the same largest torso tilt and the same
 contact forces per body (period means, see ``ContactSimulator.ground_truth``) within
 10 %, with floors for readings near zero: 0.1 deg of tilt, 5 % of the robot's weight.
 The peaks of a stiff impact (``fall_forward``) are step-dependent; their means over
-20 ms (``peak_contact_force_20ms_N``) are not, on either plant, except the knees' as the
-built-in plant's robot blends into its resting posture (a strict xfail). ``walk_ramp``'s
-blind touchdowns on the slope are such impacts too: its verdict and tilt agree, its
-per-tick and 20 ms peaks not within 10 % (strict xfails). The blind walk over
+20 ms (``peak_contact_force_20ms_N``) are not, on either plant. The blind touchdown of
+``walk_uneven``'s right toes on the box edge is such an impact too: its verdict, tilt and
+20 ms peaks agree, its per-tick peak not within 10 % (a strict xfail). The blind walk over
 ``walk_rough``'s field gets the same verdict at the default and a 4x finer step on both
 plants, on three seeds of the field (not on every seed: ``ROUGH_SEEDS``).
 """
@@ -29,8 +28,9 @@ CHAOTIC = {
     "fall_forward": "a fall onto torque-saturated arms: the impact peaks (hands, knees, "
     "chest) change by 20-60 % between 0.5 and 0.125 ms; its tilt, verdict and the 20 ms peaks of "
     "its soles and hands do not",
-    "walk_ramp": "the blind soles touch the rising slope and the plateau early, impacts: the "
-    "right sole's peak is 2224 N at 0.5 ms and 1546 N at 0.125 ms",
+    "walk_uneven": "the right toes meet the box edge blind, an impact on a rigid sole plate: "
+    "the right sole's peak is 1891 N at 0.5 ms and 2235 N at 0.125 ms (over 20 ms 1444 and "
+    "1553 N)",
 }
 
 
@@ -91,11 +91,7 @@ def test_peak_forces_agree_with_a_4x_finer_substep(bhr6p, runs, task):
 
 
 #: Tasks whose 20 ms peaks are not converged at the default substep.
-UNSETTLED = {
-    "walk_ramp": "the right sole standing alone on the falling slope chatters at 8.5 s at "
-    "0.5 ms (1455 N over 20 ms, contact lost for 40 ms) and stands at 0.125 ms (1077 N): "
-    "the rigid sole plate's stiffness on one contact; its verdict and tilt agree",
-}
+UNSETTLED: dict[str, str] = {}
 
 
 @pytest.mark.slow
