@@ -111,9 +111,7 @@ def test_fall_forward_20ms_peak_forces_agree_with_a_4x_finer_mujoco_step(bhr6p):
 
 
 #: Seeds of ``walk_rough``'s field whose verdicts are checked on both plants: 0 and 1 walked,
-#: 3 falls on both (seed 2, on which every plant drifts 0.4 m to the right, walks on the
-#: built-in plant at the default substep and falls at 8.3 s at the finer one;
-#: docs/simulation.md).
+#: 3 falls on both (docs/simulation.md has seeds 2 and 4 as well).
 ROUGH_SEEDS = (0, 1, 3)
 
 
