@@ -2,9 +2,10 @@
 
 :func:`run_report` runs each :data:`EXPERIMENTS` task (Fig. 7a ``stand_on_obstacle``,
 Fig. 7b ``walk_uneven``, Fig. 8a ``arm_lowering``, Fig. 8b ``fall_forward``, and the other
-shipped tasks ``walk_flat``, ``walk_ramp``, ``stand_flat`` and ``drop``) on each plant the
-task files accept (:func:`available_plants`: the built-in simulator always, MuJoCo when
-``sim.backend=mujoco`` is a valid override) and returns a plain dictionary, written as
+shipped tasks ``walk_flat``, ``walk_ramp``, ``walk_rough``, ``stand_flat`` and ``drop``) on
+each plant the task files accept (:func:`available_plants`: the built-in simulator always,
+MuJoCo when ``sim.backend=mujoco`` is a valid override) and returns a plain dictionary,
+written as
 ``docs/results.json`` by ``wbcomp report``: per experiment and plant the verdict, the
 headline metric and the conditions of the run, beside what the paper reports for the same
 experiment (each labelled with its source).
@@ -130,6 +131,7 @@ _TILT = Headline("max_torso_tilt_deg", "max torso tilt", "°", 1.0, 2)
 _DCM = Headline("max_dcm_error_m", "max DCM error", "cm", 100.0, 1)
 _HAND = Headline("peak_hand_force_N", "peak hand force", "N", 1.0, 0)
 _CHEST = Headline("peak_chest_force_N", "peak chest force", "N", 1.0, 0)
+_PENETRATION = Headline("max_penetration_m", "max penetration", "mm", 1000.0, 1)
 
 #: The experiments of the report, in the order of the table.
 EXPERIMENTS: tuple[Experiment, ...] = (
@@ -190,7 +192,7 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         "walks blind over a seeded field of small blocks",
         "not an experiment of the paper",
         _walks,
-        (_TILT, Headline("max_penetration_m", "max penetration", "mm", 1000.0, 1)),
+        (_TILT, _PENETRATION),
         (("speed_kmh", 1.35),),
     ),
     Experiment(
@@ -199,7 +201,7 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         "stands still on flat ground",
         "not an experiment of the paper",
         _stands,
-        (_TILT, Headline("max_penetration_m", "max penetration", "mm", 1000.0, 1)),
+        (_TILT, _PENETRATION),
     ),
     Experiment(
         "drop",
@@ -207,7 +209,7 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         "released above the ground while the arms swing, lands and stands",
         "not an experiment of the paper",
         _stands,
-        (_TILT, Headline("max_penetration_m", "max penetration", "mm", 1000.0, 1)),
+        (_TILT, _PENETRATION),
     ),
 )
 
