@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import shutil
 import sys
 import time
@@ -58,8 +59,6 @@ def _with_overrides(loaded: Any, items: tuple[str, ...]) -> Any:
     """The study with ``--set KEY=VALUE`` added to its ``overrides`` (every cell)."""
     if not items:
         return loaded
-    import dataclasses
-
     overrides = {**loaded.config.overrides, **_where(items)}
     config = dataclasses.replace(loaded.config, overrides=overrides)
     return dataclasses.replace(loaded, config=config)
