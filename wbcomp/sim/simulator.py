@@ -114,11 +114,11 @@ class SimConfig(ConfigBase):
         gravity: [m/s²] magnitude of gravity (along −z).
         servo: Joint servo model.
         armature: [kg·m²] rotor inertia of every actuated joint, reflected to its axis
-            (wbcomp's estimate of a geared joint's, the MuJoCo plant's
-            ``sim.mujoco.armature``): it adds ``I_a q̈_j`` to the torque a joint needs
+            (0, off, by default; MuJoCo's own is ``sim.mujoco.armature``, 0.2, wbcomp's
+            estimate of a geared joint's): it adds ``I_a q̈_j`` to the torque a joint needs
             to follow its servo, and a torque-saturated joint accelerates with it.
-        joint_damping: [N·m·s/rad] viscous friction of every actuated joint (wbcomp's
-            estimate, the MuJoCo plant's ``sim.mujoco.joint_damping``): the actuator
+        joint_damping: [N·m·s/rad] viscous friction of every actuated joint (0, off, by
+            default; MuJoCo's own is ``sim.mujoco.joint_damping``, 5): the actuator
             overcomes ``d q̇_j``; it brakes a back-driven, torque-saturated joint.
         contact: Contact and friction parameters.
         command_delay: Control periods between a command and its application (control
