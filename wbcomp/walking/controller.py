@@ -37,6 +37,7 @@ is switched by its ``enabled`` field, ``on``/``off`` for short in the task file 
         posture: on                # off, or a PostureConfig mapping
         ankle_compliance: on       # off, or an AnkleComplianceConfig mapping
         step_adjustment: off       # on: DCM-error step adjustment (capture stepping)
+        step_timing: off           # on: a single support ends early when the DCM runs ahead
         ik: {com: {weight: 1000}}
 
 The pattern is generated at construction from the task's initial configuration: its feet,
@@ -85,6 +86,7 @@ from .posture import PostureFeedback
 from .schedule import PhaseKind
 from .stabilizer import CoMStabilizer
 from .step_adjustment import StepAdjuster, plan_sensitivities
+from .step_timing import StepTimer
 from .swing import foot_trajectories
 from .swing_ankle import SwingAnkleRelief, sole_pitch_per_ankle
 
@@ -186,6 +188,11 @@ class WalkingController:
                 pat.feet.swing_phase,
                 self.dt,
             )
+        #: DCM step timing (``None``: off): the lead of the pattern's clock.
+        self.step_timer: StepTimer | None = None
+        if cfg.step_timing.enabled:
+            omega = math.sqrt(cfg.walking.g / cfg.walking.com_height)
+            self.step_timer = StepTimer(cfg.step_timing, omega, self.dt)
         self._build_stages()
         self._precompute_references()
         self._t0 = 0.0
@@ -348,13 +355,16 @@ class WalkingController:
         self.swing_ankle.reset()
         if self.step_adjuster is not None:
             self.step_adjuster.reset()
+        if self.step_timer is not None:
+            self.step_timer.reset()
         self.metrics_tracker.reset()
         self._t0 = float(obs.t)
 
     def pattern_index(self, t: float) -> int:
-        """Pattern sample used at time ``t`` [s] of the run."""
+        """Pattern sample used at time ``t`` [s] of the run (ahead by the step timing's lead)."""
         tau = t - self._t0 - self.config.start_time
-        return self.pattern.index(max(tau, 0.0))
+        lead = 0.0 if self.step_timer is None else self.step_timer.lead
+        return self.pattern.index(max(tau, 0.0) + lead)
 
     def step(self, obs: Any) -> Command:
         """One control tick: estimate -> references -> compliance -> IK."""
@@ -369,6 +379,7 @@ class WalkingController:
             self._sole_heights(est, k),
         )
         refs = self._references(est, k)
+        self._time_steps(est, k, refs)
         com_cmd = self._stabilize(est, refs)
         standing = self.landing.touched | feet.contact[k]
         com_cmd[2] += self.com_height.update(est.fz, h, standing)
@@ -428,6 +439,14 @@ class WalkingController:
         for ref, offset in zip((com, dcm, vrp), adj.offsets, strict=True):
             ref[:2] += offset
         return _References(com, dcm, vrp)
+
+    def _time_steps(self, est: StateEstimate, k: int, refs: _References) -> None:
+        """Advance the pattern's clock by the DCM's lead in single support (step timing)."""
+        if self.step_timer is None:
+            return
+        single = bool(est.supported and self.pattern.phase[k] == PhaseKind.SS)
+        heading = self._R_torso[k, :2, 0]
+        self.step_timer.update((est.dcm, refs.dcm), refs.vrp, heading, single)
 
     def _stabilize(self, est: StateEstimate, refs: _References) -> np.ndarray:
         """The commanded CoM: the reference plus the stabilizer's offset, Eq. (27).
@@ -538,6 +557,8 @@ class WalkingController:
         }
         if self.step_adjuster is not None:
             info["foot_shift"] = self.step_adjuster.feet.copy()
+        if self.step_timer is not None:
+            info["timing_lead"] = self.step_timer.lead
         if cfg.leveling.enabled:
             info["leveling"] = self.leveler.offset.copy()
             info["leveling_shift"] = self.leveler.shift.copy()

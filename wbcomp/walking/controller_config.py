@@ -20,6 +20,7 @@ from .leveling import LevelingConfig
 from .metrics import WalkingMetricsConfig
 from .paper_preset import PAPER_PRESETS, apply_paper_preset
 from .step_adjustment import StepAdjustmentConfig
+from .step_timing import StepTimingConfig
 from .swing_ankle import SwingAnkleReliefConfig
 
 __all__ = ["WalkingControllerConfig"]
@@ -39,6 +40,7 @@ _SWITCHED = (
     "conformation",
     "swing_ankle",
     "step_adjustment",
+    "step_timing",
     "dynamics_filter",
 )
 
@@ -89,6 +91,9 @@ class WalkingControllerConfig(ConfigBase):
             the hips and the waist to hold it level.
         step_adjustment: DCM step adjustment of the swing foot's landing
             (:mod:`~wbcomp.walking.step_adjustment`; not in the paper, off by default).
+        step_timing: DCM step timing (:mod:`~wbcomp.walking.step_timing`; not in the paper,
+            off by default): a single support whose DCM runs ahead of the reference ends
+            early, the pattern's clock advanced by the DCM's lead.
         dynamics_filter: Multi-body correction of the CoM reference
             (:mod:`~wbcomp.walking.dynamics_filter`).
         ik: Whole-body IK weights and limits (default ``on_failure: best_effort``).
@@ -111,6 +116,7 @@ class WalkingControllerConfig(ConfigBase):
     conformation: SoleConformationConfig = field(default_factory=SoleConformationConfig)
     swing_ankle: SwingAnkleReliefConfig = field(default_factory=SwingAnkleReliefConfig)
     step_adjustment: StepAdjustmentConfig = field(default_factory=StepAdjustmentConfig)
+    step_timing: StepTimingConfig = field(default_factory=StepTimingConfig)
     dynamics_filter: DynamicsFilterConfig = field(default_factory=DynamicsFilterConfig)
     ik: IKConfig = field(default_factory=lambda: IKConfig(on_failure="best_effort"))
     metrics: WalkingMetricsConfig = field(default_factory=WalkingMetricsConfig)

@@ -168,5 +168,6 @@ def apply_paper_preset(config: WalkingControllerConfig, name: str) -> WalkingCon
         conformation=dataclasses.replace(config.conformation, enabled=False),
         swing_ankle=dataclasses.replace(config.swing_ankle, enabled=False),
         step_adjustment=dataclasses.replace(config.step_adjustment, enabled=False),
+        step_timing=dataclasses.replace(config.step_timing, enabled=False),
         dynamics_filter=dataclasses.replace(config.dynamics_filter, enabled=False),
     )
