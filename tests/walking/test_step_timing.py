@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
+import wbcomp
 from wbcomp.exceptions import ConfigError
-from wbcomp.walking.controller_config import WalkingControllerConfig
+from wbcomp.walking.controller import WalkingController, WalkingControllerConfig
 from wbcomp.walking.step_timing import StepTimer, StepTimingConfig, clock_rate, dcm_lead
 
 OMEGA = math.sqrt(9.81 / 0.7)
@@ -60,6 +61,19 @@ def test_the_timer_leads_only_in_single_support_and_never_goes_back():
     assert timer.lead == 0.0
 
 
+def test_a_late_touch_down_stops_the_clock_and_gives_the_lead_back():
+    timer = _timer(deadband=0.0)
+    leads = [_ahead(timer, (0.1, 0.0)) for _ in range(3)]
+    # waiting: the pattern's time t + lead holds still, the lead given back down to zero
+    assert timer.update((np.zeros(2), np.zeros(2)), np.zeros(2), FORWARD, True, True) == (
+        pytest.approx(leads[-1] - DT)
+    )
+    assert timer.rate == 0.0
+    for _ in range(10):
+        timer.update((np.zeros(2), np.zeros(2)), np.zeros(2), FORWARD, True, True)
+    assert timer.lead == 0.0 and timer.rate == 1.0  # no lead: the plan's timing goes on
+
+
 def test_the_lead_is_measured_along_the_heading():
     timer = _timer(deadband=0.0)
     assert _ahead(timer, (0.05, 0.2)) == 0.0  # ahead sideways only: no lead
@@ -72,3 +86,12 @@ def test_switch_and_errors_in_the_controller_config():
     assert cfg.step_timing.enabled and not WalkingControllerConfig().step_timing.enabled
     with pytest.raises(ConfigError, match=r"step_timing\.max_rate"):
         WalkingControllerConfig.from_dict({"step_timing": {"max_rate": 1.0}})
+
+
+def test_the_controller_reads_its_pattern_ahead_by_the_lead():
+    robot = wbcomp.load_robot("bhr6p")
+    ctrl = WalkingController(robot, DT, {"step_timing": True, "walking": {"n_steps": 2}})
+    off = WalkingController(robot, DT, {"walking": {"n_steps": 2}})
+    assert off.step_timer is None and ctrl.step_timer is not None
+    ctrl.step_timer.lead = 0.1
+    assert ctrl.pattern_index(1.0) == ctrl.pattern.index(1.1) != off.pattern_index(1.0)

@@ -330,6 +330,9 @@ class WalkingController:
         self._z_plan = np.ascontiguousarray(self._sole_T[:, :, 2, 3])
         self._fz_des = np.ascontiguousarray(pat.wrenches.force_local[:, :, 2])
         self._tau_des = np.ascontiguousarray(pat.wrenches.torque_local[:, :, :2])
+        #: Pattern time left in each sample's single support, 0 outside one (n,) [s].
+        end = pat.schedule.ends[pat.schedule.phase_index(pat.t)]
+        self._ss_remaining = np.where(pat.phase == PhaseKind.SS, end - pat.t, 0.0)
 
     def _sensor_offsets(self) -> np.ndarray:
         """F/T sensor positions in their sole frames (2, 3) [m] (the torque reference points)."""
@@ -444,9 +447,17 @@ class WalkingController:
         """Advance the pattern's clock by the DCM's lead in single support (step timing)."""
         if self.step_timer is None:
             return
-        single = bool(est.supported and self.pattern.phase[k] == PhaseKind.SS)
+        pat, timer = self.pattern, self.step_timer
+        in_ss = pat.phase[k] == PhaseKind.SS
+        waiting = False
+        # the clock moves by up to max_rate samples a tick, its index rounded: stop it first
+        if in_ss and self._ss_remaining[k] < (timer.config.max_rate + 1.0) * self.dt:
+            swing = 1 - int(pat.support[k])
+            touched = est.fz[swing] > self.config.landing.force_threshold
+            waiting = not (touched or bool(self.landing.touched[swing]))
         heading = self._R_torso[k, :2, 0]
-        self.step_timer.update((est.dcm, refs.dcm), refs.vrp, heading, single)
+        single = bool(est.supported and in_ss)
+        timer.update((est.dcm, refs.dcm), refs.vrp, heading, single, waiting)
 
     def _stabilize(self, est: StateEstimate, refs: _References) -> np.ndarray:
         """The commanded CoM: the reference plus the stabilizer's offset, Eq. (27).

@@ -30,6 +30,12 @@ where the plan has it. The pattern's clock takes the lead in at the rate
 ``min_offset`` (early in a single support, where the ratio amplifies noise), outside single
 support (the DCM of double support follows a polynomial) or while the robot is not on its
 feet; a DCM behind the reference does not slow the clock.
+
+**Late touch-down.** A swing foot sped up by the lead may reach the end of its swing before
+it reaches the ground (a step down from an unknown obstacle, slow servos). At the end of a
+single support whose swing foot has not touched, the clock stops (the pattern holds its
+references) and gives back its lead, until the foot touches or the lead is spent; with no
+lead the plan's timing goes on as without the step timing.
 """
 
 from __future__ import annotations
@@ -123,6 +129,7 @@ class StepTimer:
         vrp_ref: np.ndarray,
         heading: np.ndarray,
         single_support: bool,
+        waiting: bool = False,
     ) -> float:
         """Advance the lead by one control period; returns it [s].
 
@@ -133,8 +140,15 @@ class StepTimer:
             heading: Unit forward direction of the path (2,) [-].
             single_support: The tick is in a planned single support and the robot stands
                 on its feet.
+            waiting: The single support ends at this tick and its swing foot has not
+                touched: the clock stops while it has a lead to give back.
         """
         cfg = self.config
+        if waiting and self.lead > 0.0:
+            given = min(self.lead, self.dt)
+            self.lead -= given
+            self.rate = 1.0 - given / self.dt
+            return self.lead
         lead = 0.0
         if single_support:
             xi, xi_d = dcm
