@@ -69,8 +69,8 @@ class StepTimingConfig(ConfigBase):
     """
 
     enabled: bool = False
-    time_constant: Annotated[float, Positive] = 0.05
-    max_rate: Annotated[float, Range(1.0, None, lo_open=True)] = 2.0
+    time_constant: Annotated[float, Positive] = 0.2
+    max_rate: Annotated[float, Range(1.0, None, lo_open=True)] = 1.5
     deadband: Annotated[float, NonNegative] = 0.05
     min_offset: Annotated[float, Positive] = 0.01
 
