@@ -34,7 +34,8 @@ def test_paper_preset_runs_the_printed_laws_only(name):
     assert all(math.isinf(v) for v in ankle.rate_error_limit)
     assert ankle.damping is None and ankle.dcm_cop_gain == (0.0, 0.0)
     assert ankle.cop_margin is None and not ankle.tilt_guard
-    for stage in ("landing", "leveling", "conformation", "step_adjustment", "dynamics_filter"):
+    stages = ("landing", "leveling", "conformation", "step_adjustment", "step_timing")
+    for stage in (*stages, "dynamics_filter"):
         assert not getattr(cfg, stage).enabled, stage
     assert cfg.stabilizer.enabled and cfg.posture.enabled  # the paper's Eqs. (19), (27)
 

@@ -10,6 +10,8 @@
 * :mod:`~wbcomp.walking.stabilizer`: CoM stabilizer, Eqs. (27)-(29).
 * :mod:`~wbcomp.walking.posture`: torso posture feedback and Eq. (19).
 * :mod:`~wbcomp.walking.step_adjustment`: optional DCM step adjustment (not in the paper).
+* :mod:`~wbcomp.walking.step_timing`: optional DCM step timing, a single support whose DCM
+  runs ahead ends early (not in the paper).
 * :mod:`~wbcomp.walking.conformation`: the IK's sole targets follow soles the ankle
   compliance turns beyond its clamp's reach (not in the paper; on by default).
 """
@@ -47,6 +49,7 @@ from .step_adjustment import (
     StepAdjustmentConfig,
     plan_sensitivities,
 )
+from .step_timing import StepTimer, StepTimingConfig
 from .swing import FootTrajectories, foot_trajectories
 from .wrench import ContactWrenches, contact_wrenches
 
@@ -73,6 +76,8 @@ __all__ = [
     "StabilizerOutput",
     "StepAdjuster",
     "StepAdjustmentConfig",
+    "StepTimer",
+    "StepTimingConfig",
     "StepTransition",
     "WalkingConfig",
     "WalkingPattern",
