@@ -40,6 +40,8 @@ seed: 0
 # Tune on half the positions (the shipped one among them); the other half is held out.
 split:
   tuning: {terrain.boxes.0.center.0: [-0.1, 0.0, 0.1]}
+# A cell is ok when the robot neither falls nor tilts its torso beyond 10 deg.
+ok_when: {fallen: 0, max_torso_tilt_deg: 10.0}
 metrics: [max_torso_tilt_deg, fall_time_s, max_dcm_error_m, peak_contact_force_N.l_sole, peak_contact_force_N.r_sole]
 heatmaps:
   - {x: terrain.boxes.0.center.0, y: terrain.boxes.0.height, by: sim.backend}

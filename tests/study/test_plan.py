@@ -73,6 +73,10 @@ def test_ok_when_bounds_replace_not_fallen():
     assert not verdict({"fallen": False, "peak_chest_force_N": 12.0, "a": {"b": 1.5}}, bounds)
     assert not verdict({"peak_chest_force_N": 0.0}, bounds)  # a missing metric fails
     assert not verdict(None, bounds)
+    upright = {"fallen": 0.0, "max_torso_tilt_deg": 10.0}  # a flag counts as 0 or 1
+    assert verdict({"fallen": False, "max_torso_tilt_deg": 9.9}, upright)
+    assert not verdict({"fallen": True, "max_torso_tilt_deg": 9.9}, upright)
+    assert not verdict({"fallen": False, "max_torso_tilt_deg": 10.1}, upright)
 
 
 def test_summary_names_the_ok_rule(tmp_path):

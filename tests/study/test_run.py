@@ -72,6 +72,20 @@ def test_resume_runs_nothing(first_run, monkeypatch):
     pd.testing.assert_frame_equal(again.table, outcome.table)
 
 
+def test_rerun_beside_a_baseline_writes_the_comparison(first_run, tmp_path):
+    path, out, _, _ = first_run
+    base = tmp_path / "base"
+    base.mkdir()
+    (base / "results.parquet").write_bytes((out / "results.parquet").read_bytes())
+    args = ["study", str(path), "-o", str(out), "--baseline", str(base), "-q"]
+    result = CliRunner().invoke(cli, args)
+    assert result.exit_code == 0, result.output
+    assert "ran 0 of 4 cells" in result.output
+    text = (out / "comparison.md").read_text()
+    assert "| all cells | 2/4 (50.0 %) | 2/4 (50.0 %) |" in text
+    assert "Cells after holds and before loses: 0; the reverse: 0." in text
+
+
 def test_dry_run_of_a_grown_study_on_a_running_scheduler(first_run):
     from dask.distributed import LocalCluster
 

@@ -64,6 +64,17 @@ def _with_overrides(loaded: Any, items: tuple[str, ...]) -> Any:
     return dataclasses.replace(loaded, config=config)
 
 
+def _write_comparison(outcome: Any, loaded: Any, baseline: Path, folder: Path, quiet: bool) -> None:
+    """Write ``folder/comparison.md``: the baseline's success rates beside ``outcome``'s."""
+    from ..study.compare import compare_markdown
+    from ..study.summary import read_table
+
+    text = compare_markdown(read_table(baseline), outcome.table, loaded.config)
+    (folder / "comparison.md").write_text(text + "\n")
+    if not quiet:
+        click.echo(text)
+
+
 @click.command()
 @click.argument("file", type=click.Path(path_type=Path))
 @click.option(
@@ -103,6 +114,13 @@ def _with_overrides(loaded: Any, items: tuple[str, ...]) -> Any:
     "--set controller.config.step_adjustment.enabled=true.",
 )
 @click.option(
+    "--baseline",
+    type=click.Path(path_type=Path, file_okay=False),
+    default=None,
+    metavar="DIR",
+    help="Also write comparison.md: these cells' success beside the same study's run in DIR.",
+)
+@click.option(
     "--dry-run", is_flag=True, help="Print the cell count and the estimated wall time; run nothing."
 )
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar and no summary on stdout.")
@@ -113,6 +131,7 @@ def study(
     scheduler: str | None,
     where: tuple[str, ...],
     sets: tuple[str, ...],
+    baseline: Path | None,
     dry_run: bool,
     quiet: bool,
 ) -> None:
@@ -120,7 +139,8 @@ def study(
 
     Cells already stored in the output folder's cache are not run again (``--set`` changes
     the cells' tasks, hence their cache keys); a failing cell is recorded with its error.
-    Writes results.parquet (or .csv), summary.md, heatmap.png.
+    Writes results.parquet (or .csv), summary.md, heatmap.png; with ``--baseline DIR``
+    also comparison.md (:mod:`wbcomp.study.compare`; DIR's table as that run wrote it).
     """
     from ..study import load_study, run_study
     from ..study.cache import ResultCache
@@ -145,6 +165,8 @@ def study(
         bar.close()
     if not quiet:
         click.echo(outcome.summary)
+    if baseline is not None:
+        _write_comparison(outcome, loaded, baseline, folder, quiet)
     ran = outcome.submitted
     wall = outcome.timing["total_s"]
     click.echo(f"ran {ran} of {len(outcome.plan.cells)} cells in {wall:.1f} s; wrote {folder}/")

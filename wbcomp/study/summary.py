@@ -20,11 +20,22 @@ from typing import Any
 
 import pandas as pd
 
+from ..exceptions import ConfigError
 from .cells import HELD_OUT, TUNING
 from .config import DRAW, StudyConfig
 from .plan import StudyPlan
 
-__all__ = ["build_table", "metric_value", "summary_markdown", "verdict", "write_table"]
+__all__ = [
+    "build_table",
+    "groups",
+    "markdown_table",
+    "metric_value",
+    "rate",
+    "read_table",
+    "summary_markdown",
+    "verdict",
+    "write_table",
+]
 
 #: Axis reported per backend first, when the study varies it.
 BACKEND = "sim.backend"
@@ -117,12 +128,27 @@ def write_table(table: pd.DataFrame, stem: str | Path) -> Path:
     return path
 
 
-def _rate(ok: pd.Series) -> str:
+def read_table(folder: str | Path) -> pd.DataFrame:
+    """The results table a study wrote into ``folder`` (Parquet, else CSV).
+
+    Raises:
+        ConfigError: ``folder`` holds no results table.
+    """
+    for name in ("results.parquet", "results.csv"):
+        path = Path(folder) / name
+        if path.is_file():
+            return pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
+    raise ConfigError("baseline", f"no results.parquet or results.csv in {folder}")
+
+
+def rate(ok: pd.Series) -> str:
+    """The share of ``True`` in ``ok`` as ``k/n (p %)`` (``-`` when empty)."""
     n = len(ok)
     return f"{int(ok.sum())}/{n} ({100 * ok.mean():.1f} %)" if n else "-"
 
 
-def _md(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list[str]:
+def markdown_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list[str]:
+    """The lines of a markdown table, and a blank line after it."""
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
     return [*lines, ""]
@@ -134,7 +160,7 @@ def _fmt(x: Any) -> str:
     return f"{x:.4g}" if isinstance(x, float) else str(x)
 
 
-def _groups(table: pd.DataFrame, name: str, random: bool) -> tuple[pd.Series, list[str]]:
+def groups(table: pd.DataFrame, name: str, random: bool) -> tuple[pd.Series, list[str]]:
     """Group labels of axis ``name`` and their order.
 
     The axis' values in the order of the cells, or the quartile bins of a random axis in
@@ -145,23 +171,23 @@ def _groups(table: pd.DataFrame, name: str, random: bool) -> tuple[pd.Series, li
         bins = pd.qcut(column, 4, duplicates="drop")
         labels = [str(b) for b in bins.cat.categories]
         return bins.astype(str).where(column.notna(), "-"), [*labels, "-"]
-    groups = column.map(_fmt)
-    return groups, list(pd.unique(groups))
+    keys = column.map(_fmt)
+    return keys, list(pd.unique(keys))
 
 
 def _by_axis(table: pd.DataFrame, name: str, random: bool, parts: bool) -> list[str]:
-    groups, labels = _groups(table, name, random)
+    keys, labels = groups(table, name, random)
     header = [name, "all"] + (["tuning", "held out"] if parts else [])
     rows = []
     for label in labels:
-        sel = table[groups == label]
+        sel = table[keys == label]
         if not len(sel):
             continue
-        row = [label, _rate(sel["ok"])]
+        row = [label, rate(sel["ok"])]
         if parts:
-            row += [_rate(sel["ok"][sel["part"] == p]) for p in (TUNING, HELD_OUT)]
+            row += [rate(sel["ok"][sel["part"] == p]) for p in (TUNING, HELD_OUT)]
         rows.append(row)
-    return [f"### per {name}", "", *_md(header, rows)]
+    return [f"### per {name}", "", *markdown_table(header, rows)]
 
 
 def _worst(table: pd.DataFrame, cfg: StudyConfig) -> list[str]:
@@ -181,7 +207,7 @@ def _worst(table: pd.DataFrame, cfg: StudyConfig) -> list[str]:
         ]
         for _, r in order.iterrows()
     ]
-    return [f"## worst {len(rows)} cells", "", *_md(header, rows)]
+    return [f"## worst {len(rows)} cells", "", *markdown_table(header, rows)]
 
 
 def summary_markdown(table: pd.DataFrame, cfg: StudyConfig, name: str = "study") -> str:
@@ -191,10 +217,10 @@ def summary_markdown(table: pd.DataFrame, cfg: StudyConfig, name: str = "study")
     lines = [f"# Study `{name}`", ""]
     lines += [cfg.description, ""] if cfg.description else []
     rule = ", ".join(f"{k} <= {v:g}" for k, v in cfg.ok_when.items()) or "not fallen"
-    lines += [f"Success ({rule}, no error): **{_rate(table['ok'])}**; failing runs: {errors}."]
+    lines += [f"Success ({rule}, no error): **{rate(table['ok'])}**; failing runs: {errors}."]
     if parts:
         for p, text in ((TUNING, "tuning part"), (HELD_OUT, "held-out part")):
-            lines.append(f"- {text}: {_rate(table['ok'][table['part'] == p])}")
+            lines.append(f"- {text}: {rate(table['ok'][table['part'] == p])}")
     lines += ["", "## success rate", ""]
     if len(cfg.tasks) > 1:
         lines += _by_axis(table, "task", False, parts)
@@ -208,6 +234,6 @@ def summary_markdown(table: pd.DataFrame, cfg: StudyConfig, name: str = "study")
             [m, _fmt(table[m].median()), _fmt(table[m].quantile(0.9)), _fmt(table[m].max())]
             for m in numeric
         ]
-        lines += ["## metrics", "", *_md(["metric", "median", "90 %", "max"], rows)]
+        lines += ["## metrics", "", *markdown_table(["metric", "median", "90 %", "max"], rows)]
     lines += _worst(table, cfg)
     return "\n".join(lines)
