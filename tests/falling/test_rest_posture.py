@@ -63,6 +63,28 @@ def test_touchdown_distance_is_the_placed_postures(bhr6p, touchdown):
     assert 0.0 < cand.torque_ratio < 1.0 and cand.chest_height > 0.1
 
 
+def _pads_mean(robot, q, frames):
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    out = []
+    for body in robot.contact_bodies:
+        if body.frame in frames:
+            T = data.oMf[robot.frame_id(body.frame)]
+            out.append(np.asarray(body.points) @ T.rotation.T + T.translation)
+    return np.vstack(out).mean(0)
+
+
+@pytest.mark.parametrize("pitch", [0.3, 1.57, 2.0])  # [rad] the pelvis x axis past the vertical
+def test_distance_is_forwards_whatever_the_base_pitch(bhr6p, touchdown, pitch):
+    yaw = 0.4  # [rad]
+    R = pin.rpy.rpyToMatrix(0.0, pitch, yaw)
+    q = bhr6p.configuration(touchdown[0], np.zeros(3), R)
+    f = bhr6p.frames
+    delta = _pads_mean(bhr6p, q, (f.l_hand, f.r_hand)) - _pads_mean(bhr6p, q, (f.l_knee, f.r_knee))
+    heading = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+    np.testing.assert_allclose(knee_hand_distance(bhr6p, q), delta @ heading, atol=1e-9)
+
+
 def test_selection_keeps_the_distance_and_prefers_the_smallest_change(candidates, touchdown):
     cfg = SMALL
     chosen = select_rest_posture(candidates, touchdown[1], cfg)

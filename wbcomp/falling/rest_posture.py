@@ -203,6 +203,11 @@ def rest_candidate(robot: Any, q_joints: np.ndarray) -> RestCandidate | None:
 def knee_hand_distance(robot: Any, q: np.ndarray) -> float:
     """[m] horizontal distance from the knee pads to the hand pads along the base heading.
 
+    The heading is the horizontal direction normal to the base's lateral (y) axis,
+    ``y_base × e_z``: a forward pitch, however far (the pelvis of a robot on its knees and
+    hands may point its x axis straight down or past it), leaves it forwards, where the
+    horizontal part of the base x axis vanishes and then turns backwards.
+
     Args:
         robot: The :class:`wbcomp.Robot`.
         q: (nq,) full configuration (only its orientation and joints matter).
@@ -212,7 +217,7 @@ def knee_hand_distance(robot: Any, q: np.ndarray) -> float:
     pads = _pads(robot)
     delta = _pad_points(robot, data, pads["hands"]).mean(0)
     delta -= _pad_points(robot, data, pads["knees"]).mean(0)
-    heading = _base_rotation(q)[:, 0].copy()
+    heading = np.cross(_base_rotation(q)[:, 1], np.array([0.0, 0.0, 1.0]))
     heading[2] = 0.0
     norm = float(np.linalg.norm(heading))
     heading = heading / norm if norm > 1e-9 else np.array([1.0, 0.0, 0.0])
