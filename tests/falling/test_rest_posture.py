@@ -26,15 +26,20 @@ SMALL = RestPostureConfig(
 )
 
 
-def _lowest(robot, q, frames):
+def _pad_points(robot, q, frames):
+    """World positions of the contact points of the bodies on ``frames`` (n, 3) [m]."""
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, q)
     out = []
     for body in robot.contact_bodies:
         if body.frame in frames:
             T = data.oMf[robot.frame_id(body.frame)]
-            out.append(float((np.asarray(body.points) @ T.rotation.T + T.translation)[:, 2].min()))
-    return min(out)
+            out.append(np.asarray(body.points) @ T.rotation.T + T.translation)
+    return np.vstack(out)
+
+
+def _lowest(robot, q, frames):
+    return float(_pad_points(robot, q, frames)[:, 2].min())
 
 
 @pytest.fixture(scope="module")
@@ -64,14 +69,7 @@ def test_touchdown_distance_is_the_placed_postures(bhr6p, touchdown):
 
 
 def _pads_mean(robot, q, frames):
-    data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, q)
-    out = []
-    for body in robot.contact_bodies:
-        if body.frame in frames:
-            T = data.oMf[robot.frame_id(body.frame)]
-            out.append(np.asarray(body.points) @ T.rotation.T + T.translation)
-    return np.vstack(out).mean(0)
+    return _pad_points(robot, q, frames).mean(0)
 
 
 @pytest.mark.parametrize("pitch", [0.3, 1.57, 2.0])  # [rad] the pelvis x axis past the vertical
