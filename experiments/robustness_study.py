@@ -51,8 +51,7 @@ def height_table(after: pd.DataFrame, before: pd.DataFrame | None = None) -> pd.
             counted then.
     """
     if before is not None:
-        both = after.merge(before[[*CELL, "ok"]], on=CELL, suffixes=("", "_before"))
-        after = both
+        after = after.merge(before[[*CELL, "ok"]], on=CELL, suffixes=("", "_before"))
     rows = []
     parts = {"all": after, **{str(p): g for p, g in after.groupby("part")}}
     for part, group in parts.items():
