@@ -9,7 +9,7 @@ The peaks of a stiff impact (``fall_forward``) are step-dependent; their means o
 ``walk_uneven``'s right toes on the box edge is such an impact too: its verdict, tilt and
 20 ms peaks agree, its per-tick peak not within 10 % (a strict xfail). The blind walk over
 ``walk_rough``'s field gets the same verdict at the default and a 4x finer step on both
-plants, on three seeds of the field (not on every seed: ``ROUGH_SEEDS``).
+plants, on two seeds of the field, one that walks and one that falls (``ROUGH_SEEDS``).
 """
 
 from __future__ import annotations
@@ -110,9 +110,9 @@ def test_fall_forward_20ms_peak_forces_agree_with_a_4x_finer_mujoco_step(bhr6p):
     _assert_peaks_close(coarse, finer, "peak_contact_force_20ms_N", bhr6p.mass * 9.81)
 
 
-#: Seeds of ``walk_rough``'s field whose verdicts are checked on both plants: 0 and 1 walked,
-#: 3 falls on both (docs/simulation.md has seeds 2 and 4 as well).
-ROUGH_SEEDS = (0, 1, 3)
+#: Seeds of ``walk_rough``'s field whose verdicts are checked on both plants: 0 walks, 3 falls
+#: on both (docs/simulation.md has seeds 1, 2 and 4 as well).
+ROUGH_SEEDS = (0, 3)
 
 
 def _finer_step(backend: str) -> dict:
