@@ -1,4 +1,4 @@
-"""``wbcomp study --set``: a task override in every cell of a study."""
+"""``wbcomp study --set``: a task override in every cell; ``--tasks``: the cells as task files."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ from click.testing import CliRunner
 from wbcomp.cli import cli
 from wbcomp.cli.study import _with_overrides
 from wbcomp.exceptions import ConfigError
+from wbcomp.runner.task import load_task
 from wbcomp.study import load_study
 from wbcomp.study.cache import ResultCache
 from wbcomp.study.plan import plan_study
@@ -46,3 +47,18 @@ def test_a_bad_set_key_names_the_field(tmp_path):
     result = CliRunner().invoke(cli, [*args, "--set", "sim.servo.bandwith=30"])
     assert isinstance(result.exception, ConfigError)
     assert "sim.servo.bandwith" in str(result.exception)
+
+
+def test_tasks_writes_each_selected_cell_as_a_task_file_that_loads_to_its_task(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(STUDY))
+    out = tmp_path / "tasks"
+    args = ["study", str(path), "--where", "sim.servo.bandwidth=30.0", "--tasks", str(out)]
+    result = CliRunner().invoke(cli, args)
+    assert result.exit_code == 0, result.output
+    files = sorted(out.glob("cell-*.yaml"))
+    assert [f.name for f in files] == ["cell-0001.yaml"]
+    assert "sim.servo.bandwidth=30.0" in files[0].read_text().splitlines()[0]
+    plan = plan_study(load_study(path), ResultCache(tmp_path / "cache"))
+    assert load_task(files[0]).config == plan.tasks[1]
+    assert not (out / "cache").exists() and not (tmp_path / "runs").exists()

@@ -75,6 +75,23 @@ def _write_comparison(outcome: Any, loaded: Any, baseline: Path, folder: Path, q
         click.echo(text)
 
 
+def _write_tasks(loaded: Any, filters: Mapping[str, Any], folder: Path) -> None:
+    """Write ``folder/cell-NNNN.yaml``, the resolved task of every selected cell."""
+    import yaml
+
+    from ..study.cache import ResultCache
+    from ..study.plan import plan_study
+
+    plan = plan_study(loaded, ResultCache(folder / "cache"), filters)
+    folder.mkdir(parents=True, exist_ok=True)
+    for cell, task in zip(plan.cells, plan.tasks, strict=True):
+        labels = ", ".join(f"{k}={v}" for k, v in cell.labels.items())
+        head = f"# {loaded.name} cell {cell.index} ({cell.part or 'no split'}): {labels}\n"
+        text = yaml.safe_dump(task.to_dict(), sort_keys=False)
+        (folder / f"cell-{cell.index:04d}.yaml").write_text(head + text)
+    click.echo(f"wrote {len(plan.cells)} task files to {folder}/")
+
+
 @click.command()
 @click.argument("file", type=click.Path(path_type=Path))
 @click.option(
@@ -123,6 +140,15 @@ def _write_comparison(outcome: Any, loaded: Any, baseline: Path, folder: Path, q
 @click.option(
     "--dry-run", is_flag=True, help="Print the cell count and the estimated wall time; run nothing."
 )
+@click.option(
+    "--tasks",
+    "tasks_dir",
+    type=click.Path(path_type=Path, file_okay=False),
+    default=None,
+    metavar="DIR",
+    help="Write the resolved task file of every selected cell to DIR (cell-NNNN.yaml, for "
+    "`wbcomp run DIR/cell-NNNN.yaml -o OUT` with its full log); run nothing.",
+)
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar and no summary on stdout.")
 def study(
     file: Path,
@@ -133,6 +159,7 @@ def study(
     sets: tuple[str, ...],
     baseline: Path | None,
     dry_run: bool,
+    tasks_dir: Path | None,
     quiet: bool,
 ) -> None:
     """Run the study FILE: every cell (task x grid x plant) on Dask, resumable.
@@ -141,6 +168,7 @@ def study(
     the cells' tasks, hence their cache keys); a failing cell is recorded with its error.
     Writes results.parquet (or .csv), summary.md, heatmap.png; with ``--baseline DIR``
     also comparison.md (:mod:`wbcomp.study.compare`; DIR's table as that run wrote it).
+    ``--tasks DIR`` writes the selected cells' task files instead, to rerun one cell alone.
     """
     from ..study import load_study, run_study
     from ..study.cache import ResultCache
@@ -148,6 +176,9 @@ def study(
     loaded = _with_overrides(load_study(file), sets)
     folder = out if out is not None else Path("runs") / "study" / loaded.name
     filters = _where(where)
+    if tasks_dir is not None:
+        _write_tasks(loaded, filters, tasks_dir)
+        return
     if dry_run:
         from ..study.estimate import estimate_plan
         from ..study.plan import plan_study
