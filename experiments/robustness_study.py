@@ -6,6 +6,8 @@ module tabulates the share of ok cells per backend and box height, over all cell
 tuning part and the held-out part, against the requirement: ≥ 99 % at every height up to
 2.5 cm, ≥ 95 % up to 4 cm. With ``--baseline DIR0`` (the same study run on another
 controller) each rate is given as ``before → after`` over the cells both folders hold.
+A second table counts the cells each plant draw loses, per backend, beside the draw's plant
+(its random axes): the plants a controller does not hold, one row each.
 
 Command line::
 
@@ -21,7 +23,14 @@ import pandas as pd
 
 from wbcomp.study.summary import read_table
 
-__all__ = ["HEIGHT", "height_table", "required_rate", "to_markdown"]
+__all__ = [
+    "HEIGHT",
+    "draw_table",
+    "draws_to_markdown",
+    "height_table",
+    "required_rate",
+    "to_markdown",
+]
 
 #: The grid axis of the box height [m].
 HEIGHT = "terrain.boxes.0.height"
@@ -98,13 +107,47 @@ def to_markdown(table: pd.DataFrame) -> str:
     return "\n".join([*lines, "", f"Required: {required}; bold: below it."])
 
 
+def draw_table(table: pd.DataFrame, axes: list[str] | None = None) -> pd.DataFrame:
+    """One row per (backend, draw): cells, lost cells, and the draw's value of each axis.
+
+    Args:
+        table: A study table (``read_table``) with a ``draw`` column.
+        axes: Columns to show per draw (its plant); default: every column whose value is
+            the same in all the draw's cells of a backend and differs between draws.
+    """
+    keys = ["sim.backend", "draw"]
+    groups = table.groupby(keys, sort=True)
+    if axes is None:
+        skip = {*keys, "cell", "part", "ok", "key"}
+        constant = groups.nunique(dropna=False).max() <= 1
+        varies = table.groupby("sim.backend").nunique(dropna=False).max() > 1
+        axes = [c for c in table.columns if c not in skip and constant.get(c) and varies.get(c)]
+    out = groups.agg(cells=("ok", "size"), lost=("ok", lambda ok: int((~ok.astype(bool)).sum())))
+    return out.join(groups[axes].first()).reset_index()
+
+
+def draws_to_markdown(draws: pd.DataFrame) -> str:
+    """The table of :func:`draw_table` in Markdown, most lost cells first."""
+    rows = draws.sort_values(["lost", "sim.backend", "draw"], ascending=[False, True, True])
+    header = list(rows.columns)
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for row in rows.itertuples(index=False):
+        cells = ["-" if v is None or pd.isna(v) else f"{v:.4g}" if isinstance(v, float) else str(v)
+                 for v in row]  # fmt: skip
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def main() -> None:  # pragma: no cover - command line
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folder", type=Path, help="output folder of the study")
     parser.add_argument("--baseline", type=Path, help="the same study on another controller")
     args = parser.parse_args()
     before = read_table(args.baseline) if args.baseline else None
-    print(to_markdown(height_table(read_table(args.folder), before)))
+    table = read_table(args.folder)
+    print(to_markdown(height_table(table, before)))
+    print()
+    print(draws_to_markdown(draw_table(table)))
 
 
 if __name__ == "__main__":  # pragma: no cover

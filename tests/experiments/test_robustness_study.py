@@ -5,7 +5,14 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from experiments.robustness_study import HEIGHT, height_table, required_rate, to_markdown
+from experiments.robustness_study import (
+    HEIGHT,
+    draw_table,
+    draws_to_markdown,
+    height_table,
+    required_rate,
+    to_markdown,
+)
 
 
 def _table(ok_of):
@@ -48,3 +55,20 @@ def test_a_baseline_pairs_cells_and_counts_only_those_both_hold():
     assert out.loc[("mujoco", "all", 0.025), "ok_before"] == pytest.approx(1.0)
     assert 0.04 not in out.index.get_level_values("height_m")
     assert "| builtin | all | 0/2 → 2/2 |" in to_markdown(height_table(after, before))
+
+
+def test_draw_table_counts_lost_cells_per_backend_and_draw_beside_its_plant():
+    table = _table(lambda h, b, d: not (b == "builtin" and d == 1))
+    table["sim.servo.bandwidth"] = table["draw"].map({0: 20.0, 1: 35.0})
+    stiff = table["draw"].map({0: 1e5, 1: 4e5})
+    table["sole_stiffness"] = stiff.where(table["sim.backend"] == "builtin")
+    out = draw_table(table).set_index(["sim.backend", "draw"])
+    assert out.loc[("builtin", 1), "lost"] == 2 and out.loc[("builtin", 0), "lost"] == 0
+    assert out.loc[("mujoco", 1), "cells"] == 2
+    assert out.loc[("builtin", 1), "sim.servo.bandwidth"] == 35.0
+    assert out.loc[("builtin", 1), "sole_stiffness"] == 4e5
+    assert HEIGHT not in out.columns and "part" not in out.columns  # vary within a draw
+    text = draws_to_markdown(draw_table(table))
+    first = text.splitlines()[2]
+    assert first == "| builtin | 1 | 2 | 2 | 35 | 4e+05 |"
+    assert "| mujoco | 0 | 2 | 0 | 20 | - |" in text
