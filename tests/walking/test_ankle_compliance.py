@@ -123,6 +123,7 @@ def test_force_rate_deadband_and_clamp():
     cfg = AnkleComplianceConfig(
         rate_deadband=(1e4, 100.0, 100.0),
         rate_error_limit=(500, 50, 50),
+        rate_lead_time=(0.0, 0.0, 0.0),
         desired_force="pattern",
     )
     ankle = AnkleCompliance(cfg, DT)
@@ -138,6 +139,27 @@ def test_force_rate_deadband_and_clamp():
     plain.update(wrench(245.0, 245.0), fz, np.zeros((2, 2)))
     out = plain.update(wrench(255.0, 245.0), fz, np.zeros((2, 2)))
     assert out.rate_error[0, 0] > 0.0
+
+
+def test_force_rate_lead_adds_the_rate_error_at_t_kappa1_over_kappa2():
+    t = 0.01
+    cfg = AnkleComplianceConfig(rate_lead_time=(t, t, t), desired_force="pattern")
+    plain = AnkleComplianceConfig(
+        rate_deadband=0.0, rate_error_limit=math.inf, rate_lead_time=0.0, desired_force="pattern"
+    )
+    outs = []
+    for c in (cfg, plain):
+        ankle = AnkleCompliance(c, DT)
+        fz = np.array([245.0, 245.0])
+        ankle.update(wrench(245.0, 245.0), fz, np.zeros((2, 2)))
+        outs.append(ankle.update(wrench(255.0, 245.0, (1.0, 0.0)), fz, np.zeros((2, 2))))
+    led, rate = outs[0].rate_error, outs[1].rate_error  # rate: the filters' ḟ - ḟ^d
+    assert rate[0, 0] > 0.0 and rate[0, 1] > 0.0  # inside the default deadband
+    kappa = ankle.controller.kappa
+    lead = t * np.abs(kappa[:3, 0] / kappa[:3, 1])
+    np.testing.assert_allclose(led[0], lead * rate[0], rtol=1e-9)
+    assert lead[0] * abs(kappa[0, 1]) == pytest.approx(t * abs(kappa[0, 0]))  # κ2 e' = t κ1 e
+    np.testing.assert_array_equal(led[1], 0.0)
 
 
 def test_non_finite_measurements_are_rejected_and_counted():
@@ -189,6 +211,7 @@ def test_config_from_dict():
         ({"z": 3}, "ankle_compliance.z"),
         ({"desired_force": "model"}, "ankle_compliance.desired_force"),
         ({"rate_deadband": [1.0, 2.0]}, "ankle_compliance.rate_deadband"),
+        ({"rate_lead_time": [0.01, -0.01, 0.0]}, "ankle_compliance.rate_lead_time"),
         ("yes", "ankle_compliance"),
     ],
 )

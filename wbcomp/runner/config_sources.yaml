@@ -234,6 +234,7 @@ controller.config of walking:
   "ankle_compliance.pitch.derivative.derivative_limit": "wbcomp's estimate (the paper's limiting filters, Sec. III-A, give no numbers)"
   "ankle_compliance.rate_deadband": "wbcomp's estimate"
   "ankle_compliance.rate_error_limit": "wbcomp's estimate"
+  "ankle_compliance.rate_lead_time": "wbcomp's choice (off; 0.01 s measured, chosen on the first second of the robustness study's tuning cells)"
   "ankle_compliance.desired_force": "wbcomp's choice (the paper's is pattern, Sec. III-A)"
   "ankle_compliance.min_total_force": "wbcomp's estimate"
   "ankle_compliance.landed_force_limit": "wbcomp's estimate"

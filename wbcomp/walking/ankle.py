@@ -48,6 +48,19 @@ amplitude ≈ 0.36 · (T |κ2| K / 2) · L, kept below D by the defaults (z: D =
 L = 1e3 N/s; roll/pitch: D = 2e3 N·m/s, L = 100 N·m/s). ``rate_deadband: 0`` and
 ``rate_error_limit: .inf`` give the plain Eq. (18).
 
+**Force-rate lead** (``rate_lead_time`` t). Inside the deadband the z axis of Eq. (18) is a
+spring-mass loop through the sole's contact stiffness K: ``Δp̈ + κ4 Δṗ + (κ3 + |κ1| K) Δp``
+driven by the force error, 10 Hz with a damping ratio of 0.065 on BHR-6P's nominal sole
+(K ≈ 1e6 N/m) and 13 Hz, 0.05 on a sole 1.6 times as stiff; the servo's lag and one or two
+periods of latency then make it oscillate (the robustness study's stiff-sole plants,
+``docs/walking.md``). The rate error also enters in full, scaled to give the term
+``κ1 t (ḟ - ḟ^d)``, i.e. the force error led by t: through the contact it damps the loop by
+|κ1| t K, which grows with K as the loop's stiffness term does (ζ ≈ 0.4 at K ≈ 1e6 N/m
+with t = 10 ms). Its gain is t κ1/κ2 of the printed κ2 term's (1/750 on z, 1/1500 on roll
+and pitch), so the chatter that the printed term causes on a stiff sole stays away
+(``rate_lead_time: 0``, the default: off; ``docs/walking.md`` has what it gains across the
+plant ensemble and why it stays off).
+
 **Leg-length difference** (``tilt_guard``). With both feet on the ground, a difference s =
 Δp_z,l - Δp_z,r of the z offsets does not move the feet: it tilts the whole robot by about
 s / w (w the feet's lateral distance) towards the retracted foot, which moves the CoM, by
@@ -135,6 +148,10 @@ class AnkleComplianceConfig(ConfigBase):
             wbcomp's estimate).
         rate_error_limit: Clamp of the force-rate error after the deadband, per axis
             [N/s, N·m/s, N·m/s] (wbcomp's estimate; ``inf`` in code: none).
+        rate_lead_time: [s] per axis ``[z, roll, pitch]``: the force-rate error also
+            enters Eq. (18) in full, scaled so that its term is ``κ1 t (ḟ - ḟ^d)`` beside
+            ``κ1 (f - f^d)`` (see the module docstring, *force-rate lead*). 0 (the default):
+            the deadband and clamp alone; 0.01 is the measured setting (wbcomp's estimate).
         desired_force: ``"measured_total"`` (not in the paper, wbcomp's addition) or
             ``"pattern"`` (the paper's; see the module docstring).
         min_total_force: [N] below this total measured vertical force the Eq. (19) split
@@ -217,6 +234,7 @@ class AnkleComplianceConfig(ConfigBase):
     pitch: ComplianceAxisConfig = field(default_factory=lambda: default_axes()["pitch"])
     rate_deadband: tuple[float, float, float] = (1.5e5, 2000.0, 2000.0)
     rate_error_limit: tuple[float, float, float] = (1000.0, 100.0, 100.0)
+    rate_lead_time: tuple[float, float, float] = (0.0, 0.0, 0.0)
     desired_force: Literal["measured_total", "pattern"] = "measured_total"
     min_total_force: Annotated[float, Positive] = 10.0
     landed_force_limit: Annotated[float, Positive] = 100.0
@@ -230,7 +248,7 @@ class AnkleComplianceConfig(ConfigBase):
     tilt_guard: bool = True
 
     def _validate(self, path: str) -> None:
-        for name in ("rate_deadband", "rate_error_limit", "dcm_cop_gain"):
+        for name in ("rate_deadband", "rate_error_limit", "rate_lead_time", "dcm_cop_gain"):
             if any(not v >= 0.0 for v in getattr(self, name)):
                 fail(f"{path}.{name}" if path else name, "expected numbers >= 0")
 
@@ -303,6 +321,9 @@ class AnkleCompliance:
         self._rates = ForwardDifference.from_configs(filters * 2, self.dt)
         self._deadband = np.array(c.rate_deadband * 2)
         self._rate_limit = np.array(c.rate_error_limit * 2)
+        kappa = self.controller.kappa  # the rate error scaled by t κ1/κ2: κ2 e' = t κ1 e
+        self._lead = np.array(c.rate_lead_time * 2) * np.abs(kappa[:, 0] / kappa[:, 1])
+        self._lead_on = bool(np.any(self._lead != 0.0))
         self._measured = np.zeros((2, 3))
         self._feed = np.zeros((2, 3))
         self._feed6 = self._feed.reshape(6)  # views: per-foot buffers as the 6 axes
@@ -543,7 +564,7 @@ class AnkleCompliance:
             des[i, 2] = min(max(float(des[i, 2]), -f * x_hi), -f * x_lo)
 
     def _rate_error(self) -> np.ndarray:
-        """ḟ - ḟ^d by the limiting filters, then the deadband and clamp; returns ḟ^d.
+        """ḟ - ḟ^d by the limiting filters, the deadband and clamp, plus its lead part.
 
         Writes the error to ``_err`` and the ḟ fed to Eq. (18) (ḟ^d + error) to ``_f_dot``.
         """
@@ -553,6 +574,8 @@ class AnkleCompliance:
         self._err[:] = np.copysign(
             np.minimum(np.maximum(np.abs(e) - self._deadband, 0.0), self._rate_limit), e
         )
+        if self._lead_on:
+            self._err += self._lead * e
         self._f_dot[:] = rate_des + self._err
         return rate_des.copy()
 

@@ -3,8 +3,8 @@
 With ``preset: paper`` (or ``paper_table_i``) in the walking controller's configuration, the
 controller runs Eqs. (16)-(29) as printed and nothing else:
 
-* Eq. (18) with its ḟ term, no rate deadband and no rate-error clamp
-  (``rate_deadband: [0, 0, 0]``, ``rate_error_limit: inf``);
+* Eq. (18) with its ḟ term, no rate deadband, no rate-error clamp and no lead
+  (``rate_deadband: [0, 0, 0]``, ``rate_error_limit: inf``, ``rate_lead_time: [0, 0, 0]``);
 * f^d and τ^d from the pattern (``desired_force: pattern``), plus the posture feedback's
   Δτ^d split by Eq. (19);
 * no foot damping, no DCM term in the desired CoP, no bound on the z offsets of a foot
@@ -133,6 +133,7 @@ def _printed_ankle(ankle: AnkleComplianceConfig, name: str) -> AnkleComplianceCo
         ankle,
         rate_deadband=(0.0, 0.0, 0.0),
         rate_error_limit=(math.inf, math.inf, math.inf),
+        rate_lead_time=(0.0, 0.0, 0.0),
         desired_force="pattern",
         damping=None,
         dcm_cop_gain=(0.0, 0.0),
