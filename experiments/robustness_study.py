@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from wbcomp.study.summary import read_table
+from wbcomp.study.summary import format_cell, markdown_table, read_table
 
 __all__ = [
     "HEIGHT",
@@ -129,13 +129,8 @@ def draw_table(table: pd.DataFrame, axes: list[str] | None = None) -> pd.DataFra
 def draws_to_markdown(draws: pd.DataFrame) -> str:
     """The table of :func:`draw_table` in Markdown, most lost cells first."""
     rows = draws.sort_values(["lost", "sim.backend", "draw"], ascending=[False, True, True])
-    header = list(rows.columns)
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for row in rows.itertuples(index=False):
-        cells = ["-" if v is None or pd.isna(v) else f"{v:.4g}" if isinstance(v, float) else str(v)
-                 for v in row]  # fmt: skip
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+    cells = [[format_cell(v) for v in row] for row in rows.itertuples(index=False)]
+    return "\n".join(markdown_table(list(rows.columns), cells)).rstrip("\n")
 
 
 def main() -> None:  # pragma: no cover - command line

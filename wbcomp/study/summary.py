@@ -27,6 +27,7 @@ from .plan import StudyPlan
 
 __all__ = [
     "build_table",
+    "format_cell",
     "groups",
     "markdown_table",
     "metric_value",
@@ -154,7 +155,8 @@ def markdown_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list
     return [*lines, ""]
 
 
-def _fmt(x: Any) -> str:
+def format_cell(x: Any) -> str:
+    """A table cell: ``-`` for a missing value, a float to 4 significant digits."""
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return "-"
     return f"{x:.4g}" if isinstance(x, float) else str(x)
@@ -171,7 +173,7 @@ def groups(table: pd.DataFrame, name: str, random: bool) -> tuple[pd.Series, lis
         bins = pd.qcut(column, 4, duplicates="drop")
         labels = [str(b) for b in bins.cat.categories]
         return bins.astype(str).where(column.notna(), "-"), [*labels, "-"]
-    keys = column.map(_fmt)
+    keys = column.map(format_cell)
     return keys, list(pd.unique(keys))
 
 
@@ -200,10 +202,10 @@ def _worst(table: pd.DataFrame, cfg: StudyConfig) -> list[str]:
         [
             r["cell"],
             r["task"],
-            *(_fmt(r[n]) for n in names),
+            *(format_cell(r[n]) for n in names),
             "yes" if r["ok"] else "**no**",
-            _fmt(r["error_type"]),
-            *(_fmt(r[m]) for m in cfg.metrics),
+            format_cell(r["error_type"]),
+            *(format_cell(r[m]) for m in cfg.metrics),
         ]
         for _, r in order.iterrows()
     ]
@@ -231,7 +233,12 @@ def summary_markdown(table: pd.DataFrame, cfg: StudyConfig, name: str = "study")
     numeric = [m for m in cfg.metrics if pd.api.types.is_float_dtype(table[m])]
     if numeric:
         rows = [
-            [m, _fmt(table[m].median()), _fmt(table[m].quantile(0.9)), _fmt(table[m].max())]
+            [
+                m,
+                format_cell(table[m].median()),
+                format_cell(table[m].quantile(0.9)),
+                format_cell(table[m].max()),
+            ]
             for m in numeric
         ]
         lines += ["## metrics", "", *markdown_table(["metric", "median", "90 %", "max"], rows)]
