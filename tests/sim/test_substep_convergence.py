@@ -7,9 +7,11 @@ contact forces per body (period means, see ``ContactSimulator.ground_truth``) wi
 The peaks of a stiff impact (``fall_forward``) are step-dependent; their means over
 20 ms (``peak_contact_force_20ms_N``) are not, on either plant. The blind touchdown of
 ``walk_uneven``'s right toes on the box edge is such an impact too: its verdict, tilt and
-20 ms peaks agree, its per-tick peak not within 10 % (a strict xfail). The blind walk over
-``walk_rough``'s field gets the same verdict at the default and a 4x finer step on both
-plants, on two seeds of the field, one that walks and one that falls (``ROUGH_SEEDS``).
+20 ms peaks agree, its per-tick peak not within 10 % (a strict xfail). On ``walk_ramp``
+the right swing sole scuffs the ramp before its touch-down, and that touch-down's peaks
+(per tick and over 20 ms) differ (strict xfails). The blind walk over ``walk_rough``'s
+field gets the same verdict at the default and a 4x finer step on both plants, on two
+seeds of the field, one that walks and one that falls (``ROUGH_SEEDS``).
 """
 
 from __future__ import annotations
@@ -23,6 +25,15 @@ from wbcomp.sim.mujoco import MujocoConfig
 REL = 0.10
 TILT_FLOOR = 0.1  # [deg]
 FORCE_FLOOR = 0.05  # fraction of m g
+#: The right swing sole scuffs the ramp 0.3 s before its touch-down (4.9 s): one F/T
+#: sample of 94 N at the default substep, 484 N at the 4x finer one. The z axis of Eq. (18)
+#: retracts the swinging foot by 15 mm against 7 mm, and it touches down 40 ms later and
+#: harder (1854 N against 1414 N, over 20 ms 1408 against 1119 N); tilt and verdict agree.
+_RAMP_SCUFF = (
+    "the right swing sole scuffs the ramp before its touch-down, one F/T sample of 94 N "
+    "at 0.5 ms and 484 N at 0.125 ms: its retraction and touch-down differ (peak 1854 "
+    "against 1414 N, over 20 ms 1408 against 1119 N)"
+)
 #: Tasks whose peak impact forces are not converged at the default substep.
 CHAOTIC = {
     "fall_forward": "a fall onto torque-saturated arms: the impact peaks (hands, knees, "
@@ -31,6 +42,7 @@ CHAOTIC = {
     "walk_uneven": "the right toes meet the box edge blind, an impact on a rigid sole plate: "
     "the right sole's peak is 1891 N at 0.5 ms and 2235 N at 0.125 ms (over 20 ms 1444 and "
     "1553 N)",
+    "walk_ramp": _RAMP_SCUFF,
 }
 
 
@@ -91,7 +103,7 @@ def test_peak_forces_agree_with_a_4x_finer_substep(bhr6p, runs, task):
 
 
 #: Tasks whose 20 ms peaks are not converged at the default substep.
-UNSETTLED: dict[str, str] = {}
+UNSETTLED: dict[str, str] = {"walk_ramp": _RAMP_SCUFF}
 
 
 @pytest.mark.slow

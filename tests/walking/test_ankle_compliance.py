@@ -1,5 +1,6 @@
 """Ankle compliance of both feet (Eqs. (18)-(21)) on the compliance core."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -299,6 +300,30 @@ def test_foot_damping_turns_a_loaded_foot_until_the_torque_error_vanishes():
     # an unloaded foot only leaks back: e^(-8 s / 10 s) of the clamp is left after 8 s
     out = run(damped, wrench(0.0, 0.0), np.zeros(2), np.zeros((2, 2)), 2000)
     assert out.offset[0, 2] == pytest.approx(math.radians(5.0) * math.exp(-0.8), abs=5e-3)
+
+
+def test_foot_damping_is_scaled_to_the_robot_mass():
+    """for_mass keeps the sole's turn rate per CoP error: D grows with the load."""
+    base = AnkleComplianceConfig()
+    heavy = base.for_mass(90.0)
+    assert heavy.damping == pytest.approx(base.damping * 90.0 / base.reference_mass)
+    assert heavy.reference_mass == 90.0
+    assert heavy.for_mass(90.0) == heavy  # the same law again
+    assert base.for_mass(base.reference_mass) == base
+    assert AnkleComplianceConfig(damping=None).for_mass(90.0).damping is None
+    with pytest.raises(ConfigError):
+        base.for_mass(math.nan)
+    # the same CoP error under a load 90/50 times larger turns the sole at the same rate
+    rates = []
+    for mass, fz in ((50.0, 490.0), (90.0, 882.0)):
+        cfg = AnkleComplianceConfig(desired_force="pattern", damping_leak_time=1e3)
+        ankle = AnkleCompliance(cfg.for_mass(mass), DT)
+        plain = AnkleCompliance(dataclasses.replace(cfg, damping=None), DT)
+        measured = wrench(fz, 0.0, tau_l=(0.0, 0.06 * fz))  # CoP 6 cm behind
+        for a in (ankle, plain):
+            run(a, measured, np.array([fz, 0.0]), np.zeros((2, 2)), 25)
+        rates.append(ankle.output.offset[0, 2] - plain.output.offset[0, 2])
+    assert rates[1] == pytest.approx(rates[0], rel=1e-6)
 
 
 @pytest.mark.parametrize("key", ["damping", "damping_leak_time", "damping_min_force"])

@@ -186,7 +186,14 @@ class AnkleComplianceConfig(ConfigBase):
             a foot whose F/T sample is rejected (non-finite) only leaks. The sampled loop
             on a flat foot is stable for ``T k_rot / damping`` well below 2 (k_rot, the
             sole's rotational contact stiffness, is about 6e3 N·m/rad for BHR-6P:
-            damping above ~15).
+            damping above ~15). The default 200 turns a sole whose heel lands on a box's
+            far edge onto the ground in time to take its CoP forward: on the robustness
+            study's 4 cm cells it holds more than 400 did, on both plants and on its
+            held-out positions (``docs/walking.md``); a slower foot lets the robot pitch
+            over the edge instead. The price is a faster loop on stiff soles: the
+            study's stiffest built-in plant draws oscillate more while standing. Given for
+            a robot of ``reference_mass`` and applied scaled by m / ``reference_mass``
+            (:meth:`for_mass`).
         damping_leak_time: [s] time constant with which that extra rotation returns to
             zero (always, and alone on an unloaded foot; wbcomp's estimate).
         damping_min_force: [N] measured f_z above which a foot counts as loaded for it
@@ -216,6 +223,11 @@ class AnkleComplianceConfig(ConfigBase):
             sole rectangle (the ``sole_bounds`` the ankle is built with; ``None``: no
             clamp). See the module docstring, *sole capacity*. 0.02 m, the walking
             metrics' ZMP margin (not in the paper; wbcomp's choice).
+        reference_mass: [kg] mass of the robot that ``damping`` is given for (BHR-6P's
+            50 kg). The walking controller applies it scaled by m / ``reference_mass``
+            (m: ``walking.mass``; :meth:`for_mass`): a CoP error then turns a sole at the
+            same rate on every robot, the torque error growing with the load (wbcomp's
+            choice).
 
     The printed Eq. (18) alone (no rate deadband, pattern f^d, no damping, no CoP term) is
     the walking controller's ``preset: paper`` (:mod:`~wbcomp.walking.paper_preset`).
@@ -239,18 +251,34 @@ class AnkleComplianceConfig(ConfigBase):
     min_total_force: Annotated[float, Positive] = 10.0
     landed_force_limit: Annotated[float, Positive] = 100.0
     landed_height_limit: Annotated[float, Positive] | None = None
-    damping: Annotated[float, Positive] | None = 400.0
+    damping: Annotated[float, Positive] | None = 200.0
     damping_leak_time: Annotated[float, Positive] = 1.0
     damping_min_force: Annotated[float, Positive] = 100.0
     dcm_cop_gain: tuple[float, float] = (1.0, 0.0)
     dcm_cop_limit: Annotated[float, Positive] = 0.1
     cop_margin: Annotated[float, NonNegative] | None = 0.02
     tilt_guard: bool = True
+    reference_mass: Annotated[float, Positive] = 50.0
 
     def _validate(self, path: str) -> None:
         for name in ("rate_deadband", "rate_error_limit", "rate_lead_time", "dcm_cop_gain"):
             if any(not v >= 0.0 for v in getattr(self, name)):
                 fail(f"{path}.{name}" if path else name, "expected numbers >= 0")
+
+    def for_mass(self, mass: float) -> AnkleComplianceConfig:
+        """This configuration with ``damping`` scaled to a robot of ``mass`` [kg].
+
+        Returns:
+            A copy with ``damping`` multiplied by ``mass / reference_mass`` and
+            ``reference_mass = mass`` (the same law again).
+
+        Raises:
+            ConfigError: ``mass`` is not a finite number > 0.
+        """
+        if not (math.isfinite(mass) and mass > 0.0):
+            fail("walking.mass", f"must be a finite number > 0 [kg], got {mass!r}")
+        damping = None if self.damping is None else self.damping * mass / self.reference_mass
+        return dataclasses.replace(self, damping=damping, reference_mass=float(mass))
 
     def axes(self) -> list[ComplianceAxisConfig]:
         """The six axis configurations, order ``[l_z, l_roll, l_pitch, r_z, r_roll, r_pitch]``."""

@@ -13,7 +13,9 @@ One control tick (paper Sec. III, Figs. 3-4), from sensor readings only:
    PD -> Δτ^d, its gains scaled to the robot's mass
    (:meth:`~wbcomp.walking.config.PostureConfig.for_mass`).
 4. **Ankle compliance** Eqs. (18)-(20) with Eq. (19)
-   (:class:`~wbcomp.walking.ankle.AnkleCompliance`): per foot Δp_z, Δθ_r, Δθ_p.
+   (:class:`~wbcomp.walking.ankle.AnkleCompliance`): per foot Δp_z, Δθ_r, Δθ_p, its foot
+   damping scaled to the robot's mass
+   (:meth:`~wbcomp.walking.ankle.AnkleComplianceConfig.for_mass`).
 5. **Landing** (:class:`~wbcomp.walking.landing.LandingAdapter`): a swing foot that touches
    before its planned touch-down is held at the height it touched and treated as landed
    (its desired f_z follows the measured one until then).
@@ -273,7 +275,8 @@ class WalkingController:
         ref = self.torque_reference[:, :2]
         soles = np.array([robot.sole.bounds(side) for side in ("left", "right")])
         soles -= np.column_stack((ref[:, 0], ref[:, 0], ref[:, 1], ref[:, 1]))
-        self.ankle = AnkleCompliance(cfg.ankle_compliance, self.dt, soles)
+        ankle = cfg.ankle_compliance.for_mass(wc.mass)  # foot damping per robot mass
+        self.ankle = AnkleCompliance(ankle, self.dt, soles)
         self.landing = LandingAdapter(cfg.landing)
         self.com_height = CoMHeightAdapter(cfg.com_height, self.dt)
         self.leveler = SoleLeveler(cfg.leveling, self.dt)
