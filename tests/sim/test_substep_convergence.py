@@ -6,7 +6,7 @@ contact forces per body (period means, see ``ContactSimulator.ground_truth``) wi
 10 %, with floors for readings near zero: 0.1 deg of tilt, 5 % of the robot's weight.
 The peaks of a stiff impact (``fall_forward``) are step-dependent; their means over
 20 ms (``peak_contact_force_20ms_N``) are not, on either plant. The blind touchdown of
-``walk_uneven``'s right toes on the box edge is such an impact too: its verdict, tilt and
+``walk_uneven``'s left sole on the box top is such an impact too: its verdict, tilt and
 20 ms peaks agree, its per-tick peak not within 10 % (a strict xfail). On ``walk_ramp``
 the right swing sole scuffs the ramp before its touch-down, and that touch-down's peaks
 (per tick and over 20 ms) differ (strict xfails). The blind walk over ``walk_rough``'s
@@ -39,9 +39,8 @@ CHAOTIC = {
     "fall_forward": "a fall onto torque-saturated arms: the impact peaks (hands, knees, "
     "chest) change by 20-60 % between 0.5 and 0.125 ms; its tilt, verdict and the 20 ms peaks of "
     "its soles and hands do not",
-    "walk_uneven": "the right toes meet the box edge blind, an impact on a rigid sole plate: "
-    "the right sole's peak is 1891 N at 0.5 ms and 2235 N at 0.125 ms (over 20 ms 1444 and "
-    "1553 N)",
+    "walk_uneven": "the left sole lands blind on the box top, an impact on a rigid sole plate: "
+    "its peak is 2236 N at 0.5 ms and 1705 N at 0.125 ms (over 20 ms 1484 and 1384 N)",
     "walk_ramp": _RAMP_SCUFF,
 }
 

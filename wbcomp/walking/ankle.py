@@ -188,7 +188,7 @@ class AnkleComplianceConfig(ConfigBase):
             sole's rotational contact stiffness, is about 6e3 N·m/rad for BHR-6P:
             damping above ~15). The default 200 turns a sole whose heel lands on a box's
             far edge onto the ground in time to take its CoP forward: on the robustness
-            study's 4 cm cells it holds more than 400 did, on both plants and on its
+            study's 4 cm cells it holds more than 400 does, on both plants and on its
             held-out positions (``docs/walking.md``); a slower foot lets the robot pitch
             over the edge instead. The price is a faster loop on stiff soles: the
             study's stiffest built-in plant draws oscillate more while standing. Given for
