@@ -105,6 +105,7 @@ from ..control import (
 )
 from ..exceptions import ParameterError
 from ._kernels import foot_damping_step
+from .config import mass_ratio
 from .posture import left_share
 
 __all__ = ["AXES", "AnkleCompliance", "AnkleComplianceConfig", "AnkleOutput", "default_axes"]
@@ -275,9 +276,8 @@ class AnkleComplianceConfig(ConfigBase):
         Raises:
             ConfigError: ``mass`` is not a finite number > 0.
         """
-        if not (math.isfinite(mass) and mass > 0.0):
-            fail("walking.mass", f"must be a finite number > 0 [kg], got {mass!r}")
-        damping = None if self.damping is None else self.damping * mass / self.reference_mass
+        s = mass_ratio(mass, self.reference_mass)
+        damping = None if self.damping is None else self.damping * s
         return dataclasses.replace(self, damping=damping, reference_mass=float(mass))
 
     def axes(self) -> list[ComplianceAxisConfig]:

@@ -171,6 +171,17 @@ class StabilizerConfig(ConfigBase):
     default_path: ClassVar[str] = "stabilizer"
 
 
+def mass_ratio(mass: float, reference_mass: float) -> float:
+    """``mass / reference_mass``: the factor of gains given for ``reference_mass`` [kg].
+
+    Raises:
+        ConfigError: ``mass`` (``walking.mass``) is not a finite number > 0.
+    """
+    if not (math.isfinite(mass) and mass > 0.0):
+        fail("walking.mass", f"must be a finite number > 0 [kg], got {mass!r}")
+    return mass / reference_mass
+
+
 @dataclass(frozen=True)
 class PostureConfig(ConfigBase):
     """PD posture feedback on the torso giving the ankle torque modifications Δτ^d.
@@ -218,9 +229,7 @@ class PostureConfig(ConfigBase):
         Raises:
             ConfigError: ``mass`` is not a finite number > 0.
         """
-        if not (math.isfinite(mass) and mass > 0.0):
-            fail("walking.mass", f"must be a finite number > 0 [kg], got {mass!r}")
-        s = mass / self.reference_mass
+        s = mass_ratio(mass, self.reference_mass)
         return dataclasses.replace(
             self,
             kp_roll=self.kp_roll * s,
